@@ -1,0 +1,24 @@
+add_library(kiln_render STATIC
+  bsdf.cpp
+  camera.cpp
+  film.cpp
+  image_io.cpp
+  integrator.cpp
+  integrator_bsdf.cpp
+  integrator_emit_reflect.cpp
+  integrator_naive.cpp
+  integrator_nee.cpp
+  integrator_path.cpp
+  progress.cpp
+  renderer.cpp
+  rfilter.cpp
+  sampler.cpp
+  scene.cpp
+  scene_xml.cpp
+  shape.cpp
+  transform.cpp
+  warp.cpp
+)
+target_include_directories(kiln_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kiln_render PUBLIC embree TBB::tbb OpenImageIO::OpenImageIO
+  PRIVATE tinyobjloader::tinyobjloader pugixml::pugixml)

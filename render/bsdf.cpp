@@ -1,0 +1,72 @@
+#include "bsdf.h"
+
+#include "scene_xml.h"
+#include "warp.h"
+
+namespace kiln {
+
+Color DiffuseBSDF::eval(const Vec3& wo, const Vec3& wi) const {
+  if (wo.z <= 0 || wi.z <= 0) return Color(0);
+  return r_ * (kInvPi * wi.z);
+}
+
+float DiffuseBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+  if (wo.z <= 0 || wi.z <= 0) return 0;
+  return cosineHemispherePdf(wi);
+}
+
+bool DiffuseBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out) const {
+  if (wo.z <= 0) return false;
+  out.wi = squareToCosineHemisphere(u);
+  out.pdf = cosineHemispherePdf(out.wi);
+  if (out.pdf <= 0) return false;
+  out.weight = r_;  // (r/pi * cos) / (cos/pi)
+  out.delta = false;
+  return true;
+}
+
+namespace {
+Vec3 flipZ(const Vec3& v) { return {v.x, v.y, -v.z}; }
+}  // namespace
+
+Color TwoSidedBSDF::eval(const Vec3& wo, const Vec3& wi) const {
+  if (wo.z >= 0) return front_->eval(wo, wi);
+  return back_->eval(flipZ(wo), flipZ(wi));
+}
+
+float TwoSidedBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+  if (wo.z >= 0) return front_->pdf(wo, wi);
+  return back_->pdf(flipZ(wo), flipZ(wi));
+}
+
+bool TwoSidedBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const {
+  if (wo.z >= 0) return front_->sample(wo, uLobe, u, out);
+  if (!back_->sample(flipZ(wo), uLobe, u, out)) return false;
+  out.wi = flipZ(out.wi);
+  return true;
+}
+
+Color TwoSidedBSDF::albedo(const Vec3& wo) const {
+  return wo.z >= 0 ? front_->albedo(wo) : back_->albedo(flipZ(wo));
+}
+
+std::shared_ptr<BSDF> createBSDF(const PluginNode& node) {
+  std::shared_ptr<BSDF> result;
+  if (node.type == "diffuse") {
+    result = std::make_shared<DiffuseBSDF>(node.getRGB("reflectance", Color(0.5f)));
+    for (auto& c : node.children) c->fail("a diffuse BSDF takes no nested plugins here");
+  } else if (node.type == "twosided") {
+    auto nested = node.childrenWithTag("bsdf");
+    if (nested.empty() || nested.size() > 2 || nested.size() != node.children.size())
+      node.fail("twosided needs one or two nested <bsdf> elements");
+    auto front = createBSDF(*nested[0]);
+    auto back = nested.size() == 2 ? createBSDF(*nested[1]) : front;
+    result = std::make_shared<TwoSidedBSDF>(front, back);
+  } else {
+    node.fail("unknown BSDF type \"" + node.type + "\"; Kiln supports diffuse and twosided");
+  }
+  node.checkAllRead();
+  return result;
+}
+
+}  // namespace kiln

@@ -1,0 +1,49 @@
+#include "camera.h"
+
+#include <stdexcept>
+
+#include "error.h"
+
+namespace kiln {
+
+PerspectiveCamera::PerspectiveCamera(const Transform& toWorld, float fovDegrees,
+                                     const std::string& fovAxis, int width, int height,
+                                     float nearClip, float farClip)
+    : toWorld_(toWorld), width_(width), height_(height), near_(nearClip), far_(farClip) {
+  origin_ = toWorld_.point(Vec3(0));
+  const float t = std::tan(fovDegrees * kPi / 360.0f);
+  const float aspect = float(width) / float(height);
+  // Mitsuba measures the fov along one axis and derives the other by aspect.
+  std::string axis = fovAxis;
+  if (axis == "smaller") axis = width <= height ? "x" : "y";
+  if (axis == "larger") axis = width >= height ? "x" : "y";
+  if (axis == "x") {
+    tanX_ = t;
+    tanY_ = t / aspect;
+  } else if (axis == "y") {
+    tanY_ = t;
+    tanX_ = t * aspect;
+  } else if (axis == "diagonal") {
+    const float diag = std::sqrt(1 + 1 / (aspect * aspect));
+    tanX_ = t / diag;
+    tanY_ = tanX_ / aspect;
+  } else {
+    throw Error("fov_axis \"" + fovAxis + "\" is not x, y, diagonal, smaller or larger");
+  }
+}
+
+Ray PerspectiveCamera::generateRay(float fx, float fy) const {
+  const float sx = fx / float(width_), sy = fy / float(height_);
+  const Vec3 dLocal(tanX_ * (1 - 2 * sx), tanY_ * (1 - 2 * sy), 1);
+  Ray r;
+  const Vec3 dir = toWorld_.vector(dLocal);
+  const float len = length(dir);
+  r.d = dir / len;
+  // Clip planes are perpendicular to the view axis: a ray with local z = 1
+  // reaches them at near_ and far_ times its length.
+  r.o = origin_ + r.d * (near_ * len);
+  r.tmax = (far_ - near_) * len;
+  return r;
+}
+
+}  // namespace kiln

@@ -1,0 +1,32 @@
+// Mitsuba's `perspective` sensor: a pinhole looking down local +z, with +x to
+// the left of the image and +y up, placed by `to_world`.
+#pragma once
+
+#include <string>
+
+#include "math.h"
+#include "transform.h"
+
+namespace kiln {
+
+class PluginNode;
+
+class PerspectiveCamera {
+ public:
+  PerspectiveCamera() = default;
+  // fovAxis: x, y, diagonal, smaller or larger (Mitsuba's names).
+  PerspectiveCamera(const Transform& toWorld, float fovDegrees, const std::string& fovAxis,
+                    int width, int height, float nearClip, float farClip);
+  // (fx, fy) in pixels from the image's top-left corner.
+  Ray generateRay(float fx, float fy) const;
+  const Vec3& position() const { return origin_; }
+
+ private:
+  Transform toWorld_;
+  Vec3 origin_;
+  float tanX_ = 1, tanY_ = 1;
+  int width_ = 1, height_ = 1;
+  float near_ = 1e-2f, far_ = 1e4f;
+};
+
+}  // namespace kiln

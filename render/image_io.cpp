@@ -1,0 +1,218 @@
+#include "image_io.h"
+
+#include <OpenImageIO/deepdata.h>
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "error.h"
+
+namespace kiln {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tempNameFor(const std::string& path) {
+  const fs::path p(path);
+  return (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid())))
+      .string();
+}
+
+void applyMetadata(OIIO::ImageSpec& spec, const RenderMetadata& meta) {
+  for (const auto& [k, v] : meta.strings)
+    spec.attribute(k.find(':') == std::string::npos ? "kiln:" + k : k, v);
+  for (const auto& [k, v] : meta.numbers)
+    spec.attribute(k.find(':') == std::string::npos ? "kiln:" + k : k, float(v));
+}
+
+// Opens, writes through `body`, closes, renames; removes the temporary on any
+// failure so no partial output is left.
+template <class Body>
+void writeAtomically(const std::string& path, const char* format, OIIO::ImageSpec& spec,
+                     Body body) {
+  checkWritable(path);
+  const std::string tmp = tempNameFor(path);
+  auto out = OIIO::ImageOutput::create(format);
+  if (!out) throw Error(path, 0, std::string("OpenImageIO cannot write ") + format);
+  bool ok = out->open(tmp, spec) && body(*out) && out->close();
+  if (!ok) {
+    const std::string msg = out->geterror();
+    out.reset();
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw Error(path, 0, "cannot write the image: " + msg);
+  }
+  out.reset();
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(path, 0, "cannot move the finished image into place: " + ec.message());
+  }
+}
+
+float srgbEncode(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+}
+
+}  // namespace
+
+void checkWritable(const std::string& path) {
+  if (path.empty()) throw Error("no output path given; pass -o FILE");
+  fs::path p(path);
+  fs::path dir = p.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw Error(path, 0, "the folder " + dir.string() + " does not exist; create it first");
+  if (fs::is_directory(p, ec)) throw Error(path, 0, "is a folder; give a file name");
+  if (access(dir.c_str(), W_OK) != 0)
+    throw Error(path, 0, "the folder " + dir.string() + " is not writable");
+  if (fs::exists(p, ec) && access(p.c_str(), W_OK) != 0)
+    throw Error(path, 0, "the file exists and is not writable");
+}
+
+void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
+  // Channel list: (name, value index into PixelStats, which statistic).
+  enum Stat { Mean, Var, HalfA, HalfB, Count };
+  struct Ch {
+    std::string name;
+    int k;
+    Stat s;
+  };
+  std::vector<Ch> chans;
+  const char* rgb[3] = {"R", "G", "B"};
+  const char* xyz[3] = {"X", "Y", "Z"};
+  for (int c = 0; c < 3; ++c) chans.push_back({rgb[c], c, Mean});
+  for (int c = 0; c < 3; ++c) chans.push_back({std::string("variance.") + rgb[c], c, Var});
+  for (int c = 0; c < 3; ++c) chans.push_back({std::string("halfA.") + rgb[c], c, HalfA});
+  for (int c = 0; c < 3; ++c) chans.push_back({std::string("halfB.") + rgb[c], c, HalfB});
+  chans.push_back({"spp", 0, Count});
+  struct Feature {
+    const char* name;
+    int first;
+    int count;
+    const char** comps;
+  };
+  const char* none[1] = {""};
+  const Feature features[] = {{"albedo", 3, 3, rgb}, {"N", 6, 3, xyz}, {"Z", 9, 1, none}};
+  for (const Feature& f : features) {
+    const std::string base = f.name;
+    auto nm = [&](const std::string& layer, int c) {
+      const std::string comp = f.comps[c];
+      return comp.empty() ? layer : layer + "." + comp;
+    };
+    for (int c = 0; c < f.count; ++c) chans.push_back({nm(base, c), f.first + c, Mean});
+    for (int c = 0; c < f.count; ++c) chans.push_back({nm(base + "Variance", c), f.first + c, Var});
+    for (int c = 0; c < f.count; ++c) chans.push_back({nm(base + "HalfA", c), f.first + c, HalfA});
+    for (int c = 0; c < f.count; ++c) chans.push_back({nm(base + "HalfB", c), f.first + c, HalfB});
+  }
+
+  const int w = film.width(), h = film.height(), nc = int(chans.size());
+  std::vector<float> data(size_t(w) * h * nc);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const PixelStats& p = film.pixel(x, y);
+      float* d = &data[(size_t(y) * w + x) * nc];
+      for (int c = 0; c < nc; ++c) {
+        const Ch& ch = chans[c];
+        switch (ch.s) {
+          case Mean: d[c] = float(p.mean[ch.k]); break;
+          case Var: d[c] = float(p.varianceOfMean(ch.k)); break;
+          case HalfA: d[c] = float(p.meanA[ch.k]); break;
+          case HalfB: d[c] = float(p.meanB[ch.k]); break;
+          case Count: d[c] = float(p.n); break;
+        }
+      }
+    }
+  OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
+  spec.channelnames.clear();
+  for (const Ch& c : chans) spec.channelnames.push_back(c.name);
+  spec.alpha_channel = -1;
+  spec.z_channel = -1;
+  spec.attribute("compression", "zip");
+  applyMetadata(spec, meta);
+  writeAtomically(path, "openexr", spec, [&](OIIO::ImageOutput& out) {
+    return out.write_image(OIIO::TypeDesc::FLOAT, data.data());
+  });
+}
+
+void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
+  const int w = film.width(), h = film.height();
+  const float scale = std::exp2(exposure);
+  std::vector<unsigned char> px(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = srgbEncode(float(film.pixel(x, y).mean[c]) * scale);
+        px[(size_t(y) * w + x) * 3 + c] = (unsigned char)std::lround(v * 255.0f);
+      }
+  OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
+  writeAtomically(path, "png", spec, [&](OIIO::ImageOutput& out) {
+    return out.write_image(OIIO::TypeDesc::UINT8, px.data());
+  });
+}
+
+void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
+  if (!film.keepsSamples()) throw Error(path, 0, "the film kept no samples to write");
+  const std::vector<std::string> names = {"R",   "G",   "B",   "albedo.R", "albedo.G", "albedo.B",
+                                          "N.X", "N.Y", "N.Z", "Z",        "sampleIndex"};
+  const int w = film.width(), h = film.height(), nc = int(names.size());
+  OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
+  spec.deep = true;
+  spec.channelnames = names;
+  spec.channelformats.assign(size_t(nc), OIIO::TypeDesc::FLOAT);
+  spec.channelformats.back() = OIIO::TypeDesc::UINT;
+  spec.z_channel = 9;
+  spec.alpha_channel = -1;
+  spec.attribute("compression", "zips");
+  applyMetadata(spec, meta);
+  OIIO::DeepData dd;
+  dd.init(spec);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      dd.set_samples(int64_t(y) * w + x, int(film.samples(x, y).size()));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int64_t p = int64_t(y) * w + x;
+      const auto& ss = film.samples(x, y);
+      for (int s = 0; s < int(ss.size()); ++s) {
+        for (int c = 0; c < kSampleValues; ++c) dd.set_deep_value(p, c, s, ss[s].v[c]);
+        dd.set_deep_value(p, kSampleValues, s, uint32_t(ss[s].index));
+      }
+    }
+  writeAtomically(path, "openexr", spec,
+                  [&](OIIO::ImageOutput& out) { return out.write_deep_image(dd); });
+}
+
+int Image::channel(const std::string& name) const {
+  for (size_t i = 0; i < channels.size(); ++i)
+    if (channels[i] == name) return int(i);
+  return -1;
+}
+
+Image readImage(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(path, 0, "image not found; check the path");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw Error(path, 0, "cannot read the image: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.deep) throw Error(path, 0, "is a deep image; this command needs a flat image");
+  Image img;
+  img.width = spec.width;
+  img.height = spec.height;
+  img.channels = spec.channelnames;
+  img.data.resize(size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data.data()))
+    throw Error(path, 0, "cannot read the pixels: " + in->geterror());
+  for (const auto& p : spec.extra_attribs) img.metadata[p.name().string()] = p.get_string();
+  in->close();
+  return img;
+}
+
+}  // namespace kiln

@@ -1,0 +1,44 @@
+// Image files through OpenImageIO: the Film as one multi-layer float EXR with
+// DESIGN.md's channel names, a tone-mapped sRGB PNG, the per-sample deep EXR,
+// and a reader that gives any image's channels by name.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "film.h"
+
+namespace kiln {
+
+struct RenderMetadata {
+  std::map<std::string, std::string> strings;  // written as "kiln:<key>" (or as is with ':')
+  std::map<std::string, double> numbers;
+};
+
+// Writes atomically: to a temporary name in the same folder, then renames, so a
+// failure never leaves a partial file. Throws kiln::Error naming the path.
+void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
+// Mean radiance, clamped and sRGB-encoded to 8 bits; `exposure` in stops.
+void writeFilmPNG(const Film& film, const std::string& path, float exposure = 0);
+// Every stored sample as one deep sample (OpenEXR deep scanline). Channels:
+// R G B, albedo.R/G/B, N.X/Y/Z, Z (distance), sampleIndex (uint).
+void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  std::vector<float> data;  // interleaved, channels.size() per pixel
+  std::map<std::string, std::string> metadata;
+
+  int channel(const std::string& name) const;  // -1 when absent
+  float at(int x, int y, int c) const { return data[(size_t(y) * width + x) * channels.size() + c]; }
+};
+
+Image readImage(const std::string& path);
+
+// Creates the output's folder check up front: throws when `path` cannot be
+// written (missing folder, no permission), before any work is done.
+void checkWritable(const std::string& path);
+
+}  // namespace kiln

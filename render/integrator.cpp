@@ -1,0 +1,80 @@
+#include "integrator.h"
+
+#include "error.h"
+#include "integrator_bsdf.h"
+#include "integrator_emit_reflect.h"
+#include "integrator_naive.h"
+#include "integrator_nee.h"
+#include "integrator_path.h"
+#include "scene_xml.h"
+#include "shape.h"
+
+namespace kiln {
+
+bool RussianRoulette::survive(Color& beta, int bounces, float u) const {
+  const float m = maxComponent(beta);
+  float q = 1;
+  if (mode == Mode::Throughput) {
+    if (bounces < depth) return true;
+    q = std::min(m, 0.95f);
+  } else {
+    if (!(m < threshold)) return true;
+    q = m / threshold;  // survivors carry weight `threshold`
+  }
+  if (!(q > 0) || u >= q) return false;
+  beta /= q;
+  return true;
+}
+
+void Integrator::recordFeatures(PathSample& s, const Hit& hit, const Color& albedo,
+                                float distance) {
+  s.albedo = albedo;
+  s.normal = hit.ns;
+  s.depth = distance;
+}
+
+std::vector<std::string> integratorNames() { return {"naive", "emit-reflect", "bsdf", "nee", "path"}; }
+
+std::unique_ptr<Integrator> createIntegrator(const std::string& type, const PluginNode& node) {
+  std::unique_ptr<Integrator> it;
+  if (type == "naive") {
+    it = std::make_unique<NaiveIntegrator>();
+  } else if (type == "emit-reflect") {
+    auto er = std::make_unique<EmitReflectIntegrator>();
+    er->emitProbability = float(node.getFloat("emit_prob", 0.9));
+    if (!(er->emitProbability > 0 && er->emitProbability < 1))
+      node.fail("emit_prob must lie strictly between 0 and 1");
+    it = std::move(er);
+  } else if (type == "bsdf") {
+    it = std::make_unique<BSDFIntegrator>();
+  } else if (type == "nee") {
+    it = std::make_unique<NEEIntegrator>();
+  } else if (type == "path") {
+    it = std::make_unique<PathIntegrator>();
+  } else {
+    std::string known;
+    for (auto& n : integratorNames()) known += (known.empty() ? "" : ", ") + n;
+    throw Error(node.file, node.line,
+                "unknown integrator \"" + type + "\"; Kiln has " + known);
+  }
+  it->maxDepth = node.getInt("max_depth", -1);
+  if (it->maxDepth == 0 || it->maxDepth < -1)
+    node.fail("max_depth must be -1 (unlimited) or at least 1");
+  it->rr.depth = node.getInt("rr_depth", 5);
+  if (it->rr.depth < 1) node.fail("rr_depth must be at least 1");
+  const std::string mode = node.getString("rr_mode", "throughput");
+  if (mode == "throughput") {
+    it->rr.mode = RussianRoulette::Mode::Throughput;
+  } else if (mode == "threshold") {
+    it->rr.mode = RussianRoulette::Mode::Threshold;
+  } else {
+    node.fail("rr_mode must be throughput or threshold");
+  }
+  it->rr.threshold = float(node.getFloat("rr_threshold", 0.1));
+  if (!(it->rr.threshold > 0)) node.fail("rr_threshold must be positive");
+  for (auto& c : node.children) c->fail("an integrator takes no nested plugins");
+  node.checkAllRead();
+  return it;
+}
+
+}  // namespace kiln

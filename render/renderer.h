@@ -1,0 +1,39 @@
+// Drives an integrator over the image: TBB over 16x16 tiles, in waves of
+// 1, 1, 2, 4, ... samples per pixel so an early stop (time limit, Ctrl-C)
+// keeps a usable image. Each pixel's samples are taken in index order by one
+// thread, so the Film is bitwise identical for any thread count.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
+#include "film.h"
+#include "integrator.h"
+#include "sampler.h"
+#include "scene.h"
+
+namespace kiln {
+
+struct RenderOptions {
+  int spp = 16;
+  uint64_t firstSample = 0;  // sample indices continue from here (for more passes)
+  int threads = 0;           // 0: all cores
+  double timeLimit = 0;      // seconds; 0: none
+  bool progress = false;
+  const std::atomic<bool>* cancel = nullptr;  // set to stop early
+};
+
+struct RenderStats {
+  double seconds = 0;
+  uint64_t samples = 0;
+  uint64_t rays = 0;
+  uint64_t rejected = 0;  // NaN/Inf samples dropped
+  int completedSpp = 0;   // samples every pixel received
+  bool stoppedEarly = false;
+};
+
+RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const Sampler& sampler,
+                       Film& film, const RenderOptions& options);
+
+}  // namespace kiln

@@ -1,0 +1,28 @@
+// Pixel reconstruction filters applied by filter importance sampling: each
+// sample's film position is drawn from the filter's distribution around its own
+// pixel centre and the sample is weighted 1, so a sample belongs to one pixel
+// and per-pixel statistics stay independent (Ernst et al. 2006).
+#pragma once
+
+#include <string>
+
+#include "math.h"
+
+namespace kiln {
+
+class PluginNode;
+
+struct PixelFilter {
+  enum class Kind { Box, Tent, Gaussian } kind = Kind::Box;
+  float radius = 0.5f;   // box: half-width; tent: support radius
+  float stddev = 0.5f;   // gaussian
+  std::string name() const;
+  // Offset from the pixel centre, in pixels, distributed as the filter.
+  Vec2 sample(Vec2 u) const;
+};
+
+PixelFilter createPixelFilter(const PluginNode& node);
+// For --rfilter on the command line: box, tent or gaussian with Mitsuba's defaults.
+PixelFilter pixelFilterByName(const std::string& name);
+
+}  // namespace kiln

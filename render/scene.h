@@ -1,0 +1,103 @@
+// A loaded scene: shapes and lights in an Embree BVH, the camera, and the
+// render settings the XML gives (film size, spp, pixel filter, integrator).
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "camera.h"
+#include "rfilter.h"
+#include "scene_xml.h"
+#include "shape.h"
+
+namespace kiln {
+
+struct LightSample {
+  Vec3 p, n;     // point on the light and its normal
+  Color Le;      // emitted radiance toward the reference point
+  float pdf = 0; // solid angle density, light choice included
+  const Shape* light = nullptr;
+};
+
+// What the command line may override in the scene's own settings.
+struct SceneOverrides {
+  std::map<std::string, std::string> defines;  // -D name=value
+  int spp = 0;                                 // 0: keep the scene's
+  std::string rfilter;                         // empty: keep the scene's
+  std::string integrator;                      // empty: keep the scene's
+};
+
+class Scene {
+ public:
+  static std::unique_ptr<Scene> load(const std::string& file, const SceneOverrides& ov = {});
+  static std::unique_ptr<Scene> fromString(const std::string& xml, const std::string& directory,
+                                           const SceneOverrides& ov = {});
+  ~Scene();
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  bool intersect(const Ray& ray, Hit& hit) const;
+  // True when something blocks the open segment between two surface points.
+  bool occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& to,
+                const Vec3& toNormal) const;
+
+  // Chooses a light by power and a point on it as seen from `ref`.
+  bool sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u, LightSample& out) const;
+  // Density (solid angle, choice included) that sampleLight picks `onLight`.
+  float lightPdf(const Vec3& ref, const Hit& onLight) const;
+  // Emitted radiance leaving a hit on an emitter toward wo (front side only).
+  static Color emitted(const Hit& hit, const Vec3& wo);
+
+  const PerspectiveCamera& camera() const { return camera_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int spp() const { return spp_; }
+  uint64_t samplerSeed() const { return samplerSeed_; }
+  const std::string& samplerName() const { return samplerName_; }
+  const PixelFilter& pixelFilter() const { return filter_; }
+  const PluginNode& integratorNode() const { return *integratorNode_; }
+  const std::string& integratorType() const { return integratorType_; }
+  const std::vector<std::shared_ptr<Shape>>& shapes() const { return shapes_; }
+  size_t lightCount() const { return lights_.size(); }
+  Bounds bounds() const { return bounds_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  size_t degenerateTriangles() const { return stats_.degenerateTriangles; }
+  const std::string& file() const { return file_; }
+  RTCScene embreeScene() const { return rtcScene_; }
+
+ private:
+  Scene() = default;
+  void build(const SceneDescription& d, const SceneOverrides& ov);
+
+  RTCDevice device_ = nullptr;
+  RTCScene rtcScene_ = nullptr;
+  std::vector<std::shared_ptr<Shape>> shapes_;
+  std::vector<const Shape*> geomToShape_;
+  std::vector<const Shape*> lights_;
+  std::vector<float> lightCdf_;
+  std::map<const Shape*, float> lightPmf_;
+  PerspectiveCamera camera_;
+  PixelFilter filter_;
+  int width_ = 768, height_ = 576, spp_ = 4;
+  uint64_t samplerSeed_ = 0;
+  std::string samplerName_ = "independent";
+  std::shared_ptr<PluginNode> integratorNode_;
+  std::string integratorType_ = "path";
+  Bounds bounds_;
+  ShapeStats stats_;
+  std::vector<std::string> warnings_;
+  std::string file_;
+};
+
+// Moves a ray origin off a surface along its normal (pointing to the side the
+// ray leaves by) far enough to avoid self-intersection at any distance from the
+// origin, by integer ULP steps (Waechter & Binder, Ray Tracing Gems ch. 6).
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n);
+// A ray leaving surface point p (normal ng) in direction d.
+Ray spawnRay(const Vec3& p, const Vec3& ng, const Vec3& d);
+
+}  // namespace kiln

@@ -1,0 +1,11 @@
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/version.h @ONLY)
+
+add_executable(kiln
+  kiln.cpp
+  cmd_bench.cpp
+  cmd_render.cpp
+  defines.cpp
+  interrupt.cpp
+)
+target_include_directories(kiln PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(kiln PRIVATE kiln_render CLI11::CLI11)

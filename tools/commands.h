@@ -1,0 +1,25 @@
+// Each `kiln` subcommand registers its options on the CLI11 app and runs from
+// the callback; one file per command.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace kiln::cli {
+
+void addRenderCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
+
+// Parses repeated "-D name=value" arguments; throws kiln::Error on a bad one.
+std::map<std::string, std::string> parseDefines(const std::vector<std::string>& defs);
+
+// Installs a SIGINT/SIGTERM handler that asks long work to stop and keep what
+// it has; a second signal ends the process at once.
+const std::atomic<bool>& installInterruptHandler();
+
+}  // namespace kiln::cli

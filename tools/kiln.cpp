@@ -1,0 +1,37 @@
+// The `kiln` command-line tool: one subcommand per pipeline stage.
+#include <cstdio>
+
+#include "commands.h"
+#include "error.h"
+#include "version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"
+               "Render a Mitsuba 3 scene into a multi-layer EXR of per-pixel statistics and AOVs.",
+               "kiln"};
+  app.set_version_flag("--version", std::string("kiln ") + KILN_VERSION);
+  app.require_subcommand(1);
+  kiln::cli::addRenderCommand(app);
+  kiln::cli::addBenchCommand(app);
+  app.footer("Run `kiln COMMAND --help` for a command's options.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "kiln: error: %s\nRun `kiln --help` or `kiln COMMAND --help`.\n",
+                 e.what());
+    return 2;
+  } catch (const kiln::Error& e) {
+    std::fprintf(stderr, "kiln: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kiln: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
