@@ -1,1 +1,23 @@
+include(GoogleTest)
 
+add_executable(kiln_tests
+  test_cli.cpp
+  test_cornell.cpp
+  test_determinism.cpp
+  test_film.cpp
+  test_furnace.cpp
+  test_lambert.cpp
+  test_light_sampling.cpp
+  test_scene_xml.cpp
+  test_warp.cpp
+  stats.cpp
+  render_helpers.cpp
+)
+target_include_directories(kiln_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kiln_tests PRIVATE kiln_render kiln_reconstruct GTest::gtest_main)
+target_compile_definitions(kiln_tests PRIVATE
+  KILN_BINARY="$<TARGET_FILE:kiln>"
+  KILN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KILN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+add_dependencies(kiln_tests kiln)
+gtest_discover_tests(kiln_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -1,0 +1,201 @@
+// `kiln` as a user runs it: bad input gives `kiln: error: FILE:LINE: ...`, a
+// non-zero exit and no output file; good input writes the EXR (and PNG, deep
+// samples); an interrupted render keeps what it has.
+#include <gtest/gtest.h>
+#include <OpenImageIO/deepdata.h>
+#include <OpenImageIO/imageio.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "image_io.h"
+
+extern char** environ;
+
+namespace kiln::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+CliResult kiln(const std::string& args) {
+  const std::string cmd = std::string(KILN_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, out};
+}
+
+class Cli : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::path(testing::TempDir()) /
+          ("kiln_cli_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  }
+  std::string out(const std::string& name) { return (dir / name).string(); }
+  void expectFailure(const std::string& args, std::initializer_list<std::string> parts) {
+    const std::string o = out("never.exr");
+    const CliResult r = kiln(args + " -o " + o);
+    EXPECT_NE(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("kiln: error: "), std::string::npos) << r.output;
+    for (const std::string& p : parts)
+      EXPECT_NE(r.output.find(p), std::string::npos) << "output lacks \"" << p << "\":\n" << r.output;
+    EXPECT_FALSE(fs::exists(o)) << "output left behind for: " << args;
+    for (auto& e : fs::directory_iterator(dir))
+      EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  fs::path dir;
+  const std::string cornell = std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml";
+};
+
+const char* kSensor = R"(<sensor type="perspective"><film type="hdrfilm">
+<integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+)";
+
+TEST_F(Cli, BadInputIsAClearError) {
+  expectFailure("render " + out("missing.xml"), {"missing.xml", "not found"});
+  const std::string bad = write("bad.xml", "<scene version=\"3.0.0\">\n<shape type=\"cube\">\n</scene>\n");
+  expectFailure("render " + bad, {"bad.xml:3:", "malformed XML"});
+  const std::string unk = write("unknown.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                                                   "<shape type=\"teapot\"/>\n</scene>\n");
+  expectFailure("render " + unk, {"unknown.xml:4:", "teapot"});
+  const std::string nanm = write(
+      "nan.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                     "<shape type=\"cube\"><transform name=\"to_world\">\n"
+                     "<matrix value=\"1 0 0 0 0 nan 0 0 0 0 1 0 0 0 0 1\"/></transform></shape>\n</scene>\n");
+  expectFailure("render " + nanm, {"nan.xml:5:", "not a finite number"});
+  const std::string sing = write(
+      "singular.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                          "<shape type=\"cube\"><transform name=\"to_world\">\n"
+                          "<scale value=\"1 0 1\"/></transform></shape>\n</scene>\n");
+  expectFailure("render " + sing, {"singular.xml:5:", "singular"});
+  const std::string mesh = write("mesh.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                                                 "<shape type=\"obj\">\n<string name=\"filename\" "
+                                                 "value=\"nowhere.obj\"/></shape>\n</scene>\n");
+  expectFailure("render " + mesh, {"mesh.xml:5:", "nowhere.obj", "not found"});
+  expectFailure("render " + cornell + " -D resx=0", {"cornell-box.xml", "resolution 0x256"});
+  expectFailure("render " + cornell + " -D resx=100000", {"out of range"});
+  expectFailure("render " + cornell + " --spp 0", {"--spp"});
+  expectFailure("render " + cornell + " -D nosuch=1", {"nosuch", "not used"});
+  expectFailure("render " + cornell + " --integrator photon", {"unknown integrator \"photon\""});
+  expectFailure("render " + cornell + " --rfilter lanczos", {"lanczos"});
+  const CliResult r = kiln("render " + cornell + " -D resx=8 -D resy=8 --spp 1 -o /nonexistent-dir/x.exr");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("kiln: error: /nonexistent-dir/x.exr: the folder"), std::string::npos)
+      << r.output;
+}
+
+TEST_F(Cli, RendersExrPngAndDeepSamples) {
+  const std::string exr = out("c.exr"), png = out("c.png"), deep = out("s.exr");
+  const CliResult r = kiln("render " + cornell + " -D resx=16 -D resy=12 --spp 4 --seed 2 -o " + exr +
+                     " --png " + png + " --samples " + deep);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("4 spp"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rays/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0 NaN/Inf"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("\r"), std::string::npos) << "progress bar drawn into a pipe";
+  const Image img = readImage(exr);
+  EXPECT_EQ(img.width, 16);
+  EXPECT_EQ(img.height, 12);
+  EXPECT_EQ(img.metadata.at("kiln:seed"), "2");
+  EXPECT_TRUE(fs::exists(png));
+
+  auto in = OIIO::ImageInput::open(deep);
+  ASSERT_TRUE(in);
+  ASSERT_TRUE(in->spec().deep);
+  OIIO::DeepData dd;
+  ASSERT_TRUE(in->read_native_deep_image(0, 0, dd));
+  ASSERT_EQ(dd.pixels(), 16 * 12);
+  const int rc = in->spec().channelindex("R"), ic = in->spec().channelindex("sampleIndex");
+  ASSERT_GE(rc, 0);
+  ASSERT_GE(ic, 0);
+  const int p = 5 * 16 + 7;
+  ASSERT_EQ(dd.samples(p), 4);
+  double sum = 0;
+  for (int s = 0; s < 4; ++s) {
+    sum += dd.deep_value(p, rc, s);
+    EXPECT_EQ(dd.deep_value_uint(p, ic, s), uint32_t(s));
+  }
+  EXPECT_NEAR(sum / 4, img.at(7, 5, img.channel("R")), 1e-5);
+}
+
+TEST_F(Cli, DegenerateTrianglesAreSkippedAndReported) {
+  std::ofstream(dir / "tri.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 2 2\nf 1 2 3\nf 1 1 4\nf 4 4 4\n";
+  const std::string scene = write(
+      "tri.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                     "<shape type=\"obj\"><string name=\"filename\" value=\"tri.obj\"/>\n"
+                     "<emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter></shape>\n"
+                     "</scene>\n");
+  const CliResult r = kiln("render " + scene + " --spp 1 -o " + out("t.exr"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipped 2 degenerate triangles"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, InterruptedRenderKeepsWhatItHas) {
+  const std::string exr = out("i.exr");
+  const std::string bin = KILN_BINARY;
+  std::vector<std::string> args = {bin,  "render", cornell, "-D", "resx=64", "-D", "resy=64",
+                                   "--spp", "1000000", "-o",    exr,  "-q"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid;
+  ASSERT_EQ(posix_spawn(&pid, bin.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const Image img = readImage(exr);
+  const int spp = std::stoi(img.metadata.at("kiln:spp"));
+  EXPECT_GE(spp, 1);
+  EXPECT_LT(spp, 1000000);
+  EXPECT_GE(img.at(10, 10, img.channel("spp")), float(spp));
+}
+
+TEST_F(Cli, TimeLimitStopsTheRender) {
+  const std::string exr = out("t.exr");
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = kiln("render " + cornell + " -D resx=32 -D resy=32 --spp 1000000 --time-limit 1 -o " + exr);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LT(secs, 10);  // generous: process start and scene build on a loaded machine
+  EXPECT_NE(r.output.find("stopped early"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(exr));
+}
+
+TEST_F(Cli, HelpListsCommandsAndOptions) {
+  const CliResult top = kiln("--help");
+  EXPECT_EQ(top.code, 0);
+  EXPECT_NE(top.output.find("render"), std::string::npos);
+  EXPECT_NE(top.output.find("bench"), std::string::npos);
+  const CliResult render = kiln("render --help");
+  EXPECT_EQ(render.code, 0);
+  for (const char* opt : {"--spp", "--integrator", "--threads", "--seed", "-D", "--rfilter",
+                          "--time-limit", "--png", "--samples"})
+    EXPECT_NE(render.output.find(opt), std::string::npos) << opt;
+}
+
+}  // namespace
+}  // namespace kiln::test

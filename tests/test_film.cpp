@@ -1,0 +1,113 @@
+// The Film's statistics: Welford against a two-pass computation, Chan's merge
+// against a single pass, half buffers by sample index, NaN/Inf rejection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "film.h"
+#include "hash.h"
+#include "image_io.h"
+
+namespace kiln::test {
+namespace {
+
+PathSample sampleValue(uint64_t i) {
+  PathSample s;
+  const float u = toUnitFloat(hash4(1, i, 0, 0));
+  s.L = Color(1000 + u, 2 * u, u * u);  // a large offset stresses cancellation
+  s.albedo = Color(u);
+  s.normal = Vec3(0, 0, 1);
+  s.depth = 3 + u;
+  return s;
+}
+
+TEST(Film, WelfordMatchesTwoPass) {
+  Film film(1, 1);
+  const int n = 1000;
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    film.add(0, 0, uint64_t(i), sampleValue(uint64_t(i)));
+    sum += sampleValue(uint64_t(i)).L.x;
+  }
+  const double mean = sum / n;
+  double ss = 0;
+  for (int i = 0; i < n; ++i) ss += std::pow(sampleValue(uint64_t(i)).L.x - mean, 2);
+  const PixelStats& p = film.pixel(0, 0);
+  EXPECT_EQ(p.n, uint32_t(n));
+  EXPECT_NEAR(p.mean[0], mean, 1e-9);
+  EXPECT_NEAR(p.varianceOfMean(0), ss / (n - 1) / n, 1e-12);
+}
+
+TEST(Film, MergeEqualsOnePass) {
+  Film all(1, 1), a(1, 1), b(1, 1);
+  for (uint64_t i = 0; i < 500; ++i) {
+    all.add(0, 0, i, sampleValue(i));
+    (i < 173 ? a : b).add(0, 0, i, sampleValue(i));
+  }
+  a.merge(b);
+  const PixelStats &p = all.pixel(0, 0), &q = a.pixel(0, 0);
+  EXPECT_EQ(p.n, q.n);
+  EXPECT_EQ(p.nA, q.nA);
+  for (int k = 0; k < kSampleValues; ++k) {
+    EXPECT_NEAR(p.mean[k], q.mean[k], 1e-9 * std::abs(p.mean[k]) + 1e-12);
+    EXPECT_NEAR(p.m2[k], q.m2[k], 1e-8 * std::abs(p.m2[k]) + 1e-12);
+    EXPECT_NEAR(p.meanA[k], q.meanA[k], 1e-9 * std::abs(p.meanA[k]) + 1e-12);
+    EXPECT_NEAR(p.meanB[k], q.meanB[k], 1e-9 * std::abs(p.meanB[k]) + 1e-12);
+  }
+  EXPECT_THROW(a.merge(Film(2, 1)), std::exception);
+}
+
+TEST(Film, HalvesSplitEveryAlignedBlockEvenly) {
+  for (uint64_t base = 0; base < 64; base += 4) {
+    int a = 0;
+    for (uint64_t i = base; i < base + 4; ++i) a += halfOfSample(i) == 0;
+    EXPECT_EQ(a, 2);
+  }
+  Film film(1, 1);
+  for (uint64_t i = 0; i < 16; ++i) film.add(0, 0, i, sampleValue(i));
+  EXPECT_EQ(film.pixel(0, 0).nA, 8u);
+  EXPECT_EQ(film.pixel(0, 0).nB, 8u);
+}
+
+TEST(Film, NonFiniteSamplesAreDroppedAndCounted) {
+  Film film(2, 1);
+  PathSample bad = sampleValue(0);
+  bad.L.y = NAN;
+  PathSample inf = sampleValue(1);
+  inf.depth = INFINITY;
+  EXPECT_FALSE(film.add(0, 0, 0, bad));
+  EXPECT_FALSE(film.add(1, 0, 1, inf));
+  EXPECT_TRUE(film.add(0, 0, 2, sampleValue(2)));
+  EXPECT_EQ(film.rejectedSamples(), 2u);
+  EXPECT_EQ(film.pixel(0, 0).n, 1u);
+  EXPECT_EQ(film.pixel(1, 0).n, 0u);
+  EXPECT_TRUE(std::isfinite(film.pixel(0, 0).mean[1]));
+}
+
+TEST(Film, ExrHoldsTheDesignChannelsAndRoundTrips) {
+  Film film(3, 2);
+  for (uint64_t i = 0; i < 10; ++i)
+    for (int y = 0; y < 2; ++y)
+      for (int x = 0; x < 3; ++x) film.add(x, y, i, sampleValue(i * 7 + uint64_t(x + 3 * y)));
+  const std::string path = testing::TempDir() + "/kiln_film_roundtrip.exr";
+  RenderMetadata meta;
+  meta.numbers["spp"] = 10;
+  meta.strings["integrator"] = "path";
+  writeFilmEXR(film, path, meta);
+  const Image img = readImage(path);
+  for (const char* ch :
+       {"R", "G", "B", "variance.R", "variance.G", "variance.B", "halfA.R", "halfB.B", "albedo.R",
+        "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "spp", "albedoVariance.R", "albedoHalfA.G",
+        "albedoHalfB.B", "NVariance.X", "NHalfA.Y", "NHalfB.Z", "ZVariance", "ZHalfA", "ZHalfB"})
+    EXPECT_GE(img.channel(ch), 0) << ch;
+  EXPECT_EQ(img.metadata.at("kiln:integrator"), "path");
+  const PixelStats& p = film.pixel(2, 1);
+  EXPECT_FLOAT_EQ(img.at(2, 1, img.channel("R")), float(p.mean[0]));
+  EXPECT_FLOAT_EQ(img.at(2, 1, img.channel("variance.G")), float(p.varianceOfMean(1)));
+  EXPECT_FLOAT_EQ(img.at(2, 1, img.channel("halfB.B")), float(p.meanB[2]));
+  EXPECT_FLOAT_EQ(img.at(2, 1, img.channel("spp")), 10.0f);
+  EXPECT_FLOAT_EQ(img.at(2, 1, img.channel("ZVariance")), float(p.varianceOfMean(9)));
+}
+
+}  // namespace
+}  // namespace kiln::test

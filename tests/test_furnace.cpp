@@ -1,0 +1,144 @@
+// White furnace: the camera inside a closed cube whose diffuse walls have albedo
+// a and emit 1. Every path gains a factor a per bounce, so every pixel is
+// sum_k a^k: 1/(1-a) with max_depth -1, 1 + a + a^2 with max_depth 3.
+//
+// Which albedos each estimator is tested at, and why: a z-test needs a finite
+// variance, and the sample variance it divides by must itself be well behaved,
+// so we test where the estimator's 4th moment is finite too. Per bounce the
+// k-th moment grows by p_reflect^(1-k) * E[(2 a cos)^k] = p^(1-k) (2a)^k / (k+1)
+// for uniform hemisphere directions:
+//   naive (p = 1/2):         k=2: 8a^2/3 < 1 <=> a < 0.61; k=4: 25.6 a^4 < 1 <=> a < 0.44
+//   emit-reflect (p = 0.1):  k=2: 13.3 a^2 < 1 <=> a < 0.27; k=4: 3200 a^4 < 1 <=> a < 0.13
+// so naive is tested at a = 0.4 and emit-reflect at a = 0.1 with unlimited depth.
+// bsdf, nee and path sample the cosine exactly (weight a per bounce, bounded),
+// so they are tested at a = 0.5 and 0.8, with 16384 spp because Russian
+// roulette skews their samples (see InsideSphere below). With max_depth 3 every moment of every
+// estimator is finite, so all five are tested at a = 0.5 there.
+//
+// Significance: per test, a family-wise level of 1e-3 over the 64 pixels (Sidak),
+// plus a pooled z-test of the image mean at 1e-3.
+#include <gtest/gtest.h>
+
+#include "render_helpers.h"
+#include "stats.h"
+
+namespace kiln::test {
+namespace {
+
+struct FurnaceCase {
+  std::string integrator;
+  double albedo;
+  int maxDepth;
+  int spp;
+};
+
+std::string caseName(const testing::TestParamInfo<FurnaceCase>& info) {
+  std::string n = info.param.integrator + "_a" + std::to_string(int(info.param.albedo * 100)) +
+                  "_depth" + (info.param.maxDepth < 0 ? std::string("inf") :
+                                                        std::to_string(info.param.maxDepth));
+  for (char& c : n)
+    if (c == '-') c = '_';
+  return n;
+}
+
+class Furnace : public testing::TestWithParam<FurnaceCase> {};
+
+TEST_P(Furnace, EveryPixelMatchesTheGeometricSeries) {
+  const FurnaceCase& fc = GetParam();
+  double expected = 0;
+  if (fc.maxDepth < 0) {
+    expected = 1 / (1 - fc.albedo);
+  } else {
+    for (int k = 0; k < fc.maxDepth; ++k) expected += std::pow(fc.albedo, k);
+  }
+  auto scene = sceneFromString(furnaceScene(fc.albedo, 1.0, fc.maxDepth));
+  Film film = renderScene(*scene, fc.integrator, fc.spp);
+  const size_t P = size_t(film.width()) * film.height();
+  const double zCrit = normalCritical(sidak(1e-3, P));
+  double sumMean = 0, sumVar = 0;
+  for (int y = 0; y < film.height(); ++y)
+    for (int x = 0; x < film.width(); ++x) {
+      const PixelStats& p = film.pixel(x, y);
+      ASSERT_EQ(p.n, uint32_t(fc.spp));
+      const double v = p.varianceOfMean(0);
+      if (v == 0) {
+        // A zero-variance estimator (cosine sampling with a depth limit and no
+        // roulette gives exactly 1 + a + a^2): it must be exact, to float rounding.
+        EXPECT_NEAR(p.mean[0], expected, 1e-6 * expected);
+        sumMean += p.mean[0];
+        continue;
+      }
+      const double z = (p.mean[0] - expected) / std::sqrt(v);
+      EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " mean " << p.mean[0]
+                                     << " expected " << expected;
+      // Grey walls: the three channels carry the same samples.
+      EXPECT_EQ(p.mean[0], p.mean[2]);
+      sumMean += p.mean[0];
+      sumVar += v;
+    }
+  const double pooled = sumMean / double(P), pooledSd = std::sqrt(sumVar) / double(P);
+  if (sumVar > 0) {
+    EXPECT_LT(std::abs(pooled - expected) / pooledSd, normalCritical(1e-3))
+        << "image mean " << pooled << " +- " << pooledSd << ", expected " << expected;
+  }
+  EXPECT_EQ(film.rejectedSamples(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllIntegrators, Furnace,
+    testing::Values(FurnaceCase{"naive", 0.4, -1, 4096}, FurnaceCase{"emit-reflect", 0.1, -1, 4096},
+                    FurnaceCase{"bsdf", 0.5, -1, 16384}, FurnaceCase{"bsdf", 0.8, -1, 16384},
+                    FurnaceCase{"nee", 0.5, -1, 16384}, FurnaceCase{"nee", 0.8, -1, 16384},
+                    FurnaceCase{"path", 0.5, -1, 16384}, FurnaceCase{"path", 0.8, -1, 16384},
+                    FurnaceCase{"naive", 0.5, 3, 4096}, FurnaceCase{"emit-reflect", 0.5, 3, 4096},
+                    FurnaceCase{"bsdf", 0.5, 3, 1024}, FurnaceCase{"nee", 0.5, 3, 1024},
+                    FurnaceCase{"path", 0.5, 3, 1024}),
+    caseName);
+
+// A camera inside a sphere (flip_normals) with kd = 0.5 emitting 0.5:
+// L = 0.5 / (1 - 0.5) = 1 everywhere. Exercises the analytic sphere, its
+// area sampling from inside, and MIS between the two. Same test and levels.
+class InsideSphere : public testing::TestWithParam<std::string> {};
+
+TEST_P(InsideSphere, SeesRadianceOne) {
+  const std::string xml = R"(<scene version="3.0.0">
+  <sensor type="perspective">
+    <float name="fov" value="100"/>
+    <transform name="to_world"><lookat origin="0.3, -0.2, 0.1" target="1, 1, 1"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+      <rfilter type="box"/></film>
+  </sensor>
+  <shape type="sphere">
+    <point name="center" x="0.1" y="0.2" z="-0.3"/>
+    <float name="radius" value="2"/>
+    <boolean name="flip_normals" value="true"/>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="0.5"/></emitter>
+  </shape>
+</scene>)";
+  auto scene = sceneFromString(xml);
+  // Russian roulette makes these samples very skewed: after 5 bounces only
+  // 1 in 32 paths survives, and the survivors carry the rest of the mean. The
+  // z-test needs many survivors per pixel for its normal approximation and
+  // for the sample variance to be trustworthy (at 1024 spp, ~32 survivors, it
+  // was not), so each pixel gets 32768 samples (~1000 survivors).
+  const int spp = 32768;
+  Film film = renderScene(*scene, GetParam(), spp);
+  const double zCrit = normalCritical(sidak(1e-3, 64));
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const PixelStats& p = film.pixel(x, y);
+      const double z = (p.mean[1] - 1.0) / std::sqrt(p.varianceOfMean(1));
+      EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " mean " << p.mean[1];
+    }
+}
+
+// naive at kd 0.5 has a finite variance (8a^2/3 = 0.67) but an infinite 4th
+// moment; emit-reflect's variance is infinite at kd 0.5 (13.3 a^2 > 1), so it
+// is left out here: a mean test of it would prove nothing.
+INSTANTIATE_TEST_SUITE_P(Integrators, InsideSphere,
+                         testing::Values("bsdf", "nee", "path"),
+                         [](const testing::TestParamInfo<std::string>& i) { return i.param; });
+
+}  // namespace
+}  // namespace kiln::test

@@ -1,0 +1,101 @@
+// A one-sided rectangular light over a diffuse plane: the radiance leaving the
+// plane at x is (rho/pi) E(x), with the irradiance E from Lambert's formula for
+// a polygon, E = L/2 * |sum_i theta_i (n . unit(v_i x v_(i+1)))|, computed here
+// in double. Rays are shot straight down at 16 points; each of the five
+// estimators must agree at a family-wise level of 1e-3 over the 16 x 3 tests
+// (Sidak).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+
+#include "render_helpers.h"
+#include "sampler.h"
+#include "stats.h"
+
+namespace kiln::test {
+namespace {
+
+using D3 = std::array<double, 3>;
+D3 sub(D3 a, D3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dotd(D3 a, D3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+D3 crossd(D3 a, D3 b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+D3 unit(D3 a) {
+  const double l = std::sqrt(dotd(a, a));
+  return {a[0] / l, a[1] / l, a[2] / l};
+}
+
+// Irradiance per unit radiance at x (normal n) from the polygon `verts`.
+double lambertIrradiance(D3 x, D3 n, const std::vector<D3>& verts) {
+  double sum = 0;
+  for (size_t i = 0; i < verts.size(); ++i) {
+    const D3 a = unit(sub(verts[i], x)), b = unit(sub(verts[(i + 1) % verts.size()], x));
+    const double theta = std::acos(std::clamp(dotd(a, b), -1.0, 1.0));
+    sum += theta * dotd(n, unit(crossd(a, b)));
+  }
+  return 0.5 * std::abs(sum);
+}
+
+class PolygonLight : public testing::TestWithParam<std::string> {};
+
+TEST_P(PolygonLight, MatchesLambertsFormula) {
+  // The light: rectangle scaled (0.8, 0.5), rotated to face down (normal -z),
+  // at height 1, shifted in x by 0.3. The plane: z = 0, normal +z, rho = 0.6.
+  const std::string xml = R"(<scene version="3.0.0">
+  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
+    <integer name="height" value="4"/></film></sensor>
+  <shape type="rectangle">
+    <transform name="to_world"><scale x="10" y="10"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world">
+      <scale x="0.8" y="0.5"/><rotate x="1" angle="180"/><translate x="0.3" z="1"/>
+    </transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter>
+  </shape>
+</scene>)";
+  auto scene = sceneFromString(xml);
+  const std::vector<D3> corners = {{-0.5, -0.5, 1}, {1.1, -0.5, 1}, {1.1, 0.5, 1}, {-0.5, 0.5, 1}};
+  auto integrator = createIntegrator(GetParam(), scene->integratorNode());
+  auto sampler = createSampler("independent", 1);
+  const double zCrit = normalCritical(sidak(1e-3, 16 * 3));
+  const int n = GetParam() == "naive" || GetParam() == "emit-reflect" ? 200000 : 20000;
+  uint32_t point = 0;
+  for (double px : {-1.2, -0.2, 0.4, 1.5})
+    for (double py : {-1.0, -0.3, 0.1, 0.9}) {
+      const double E = lambertIrradiance({px, py, 0}, {0, 0, 1}, corners);
+      Welford w[3];
+      uint64_t rays = 0;
+      for (int s = 0; s < n; ++s) {
+        sampler->startSample(point, uint64_t(s));
+        Ray r;
+        r.o = Vec3(float(px), float(py), 0.5f);
+        r.d = Vec3(0, 0, -1);
+        const PathSample ps = integrator->sample(*scene, r, *sampler, rays);
+        for (int c = 0; c < 3; ++c) w[c].add(ps.L[c]);
+      }
+      for (int c = 0; c < 3; ++c) {
+        const double expected = 0.6 / M_PI * E * (c + 1);
+        const double z = (w[c].mean - expected) / std::sqrt(w[c].varianceOfMean());
+        EXPECT_LT(std::abs(z), zCrit) << "at (" << px << ", " << py << ") channel " << c << ": "
+                                      << w[c].mean << " vs " << expected;
+      }
+      ++point;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllIntegrators, PolygonLight,
+                         testing::Values("naive", "emit-reflect", "bsdf", "nee", "path"),
+                         [](const testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace kiln::test

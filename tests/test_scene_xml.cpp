@@ -1,0 +1,138 @@
+// The Mitsuba 3 XML subset: parameters, references, transforms, and the errors
+// that name the file and line.
+#include <gtest/gtest.h>
+
+#include "error.h"
+#include "render_helpers.h"
+#include "scene_xml.h"
+
+namespace kiln::test {
+namespace {
+
+const std::string kSensor = R"(<sensor type="perspective"><film type="hdrfilm">
+  <integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>)";
+
+// Expects loading to throw a kiln::Error whose message contains every part.
+void expectError(const std::string& xml, std::initializer_list<std::string> parts,
+                 const SceneOverrides& ov = {}) {
+  try {
+    auto s = Scene::fromString(xml, ".", ov);
+    ADD_FAILURE() << "no error for:\n" << xml;
+  } catch (const Error& e) {
+    for (const std::string& p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
+          << "message \"" << e.what() << "\" lacks \"" << p << "\"";
+  }
+}
+
+TEST(SceneXml, DefaultsAndOverrides) {
+  const std::string xml = R"(<scene version="3.0.0">
+  <default name="w" value="16"/><default name="h" value="8"/>
+  <sensor type="perspective"><film type="hdrfilm">
+    <integer name="width" value="$w"/><integer name="height" value="$h"/></film></sensor>
+</scene>)";
+  auto a = Scene::fromString(xml, ".");
+  EXPECT_EQ(a->width(), 16);
+  EXPECT_EQ(a->height(), 8);
+  SceneOverrides ov;
+  ov.defines = {{"w", "5"}};
+  auto b = Scene::fromString(xml, ".", ov);
+  EXPECT_EQ(b->width(), 5);
+  ov.defines = {{"typo", "5"}};
+  expectError(xml, {"-D typo=5", "not used"}, ov);
+}
+
+TEST(SceneXml, MissingParameterNamesTheFix) {
+  expectError(R"(<scene version="3.0.0">
+<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="$res"/></film></sensor>
+</scene>)",
+              {"<string>:2:", "$res", "-D res="});
+}
+
+TEST(SceneXml, TransformsComposeInOrder) {
+  const std::string xml = R"(<scene version="3.0.0">
+  <shape type="rectangle" id="r">
+    <transform name="to_world"><translate x="1"/><scale value="2"/><rotate z="1" angle="90"/></transform>
+  </shape>
+</scene>)";
+  SceneDescription d = parseSceneString(xml, "t.xml", ".", {});
+  const Transform t = d.root->children[0]->getTransform("to_world");
+  // (1,0,0) -> translate (2,0,0) -> scale (4,0,0) -> rotate 90 about z (0,4,0).
+  const Vec3 p = t.point(Vec3(1, 0, 0));
+  EXPECT_NEAR(p.x, 0, 1e-6);
+  EXPECT_NEAR(p.y, 4, 1e-6);
+  EXPECT_NEAR(p.z, 0, 1e-6);
+  const Vec3 back = Transform(t).point(Vec3(0));
+  EXPECT_NEAR(back.y, 2, 1e-6);
+}
+
+TEST(SceneXml, LookAtMatchesMitsuba) {
+  auto t = Transform::lookAt(Vec3(0, 0, 5), Vec3(0, 0, 0), Vec3(0, 1, 0));
+  ASSERT_TRUE(t);
+  const Vec3 dir = t->vector(Vec3(0, 0, 1)), left = t->vector(Vec3(1, 0, 0));
+  EXPECT_NEAR(dir.z, -1, 1e-6);
+  EXPECT_NEAR(left.x, -1, 1e-6);  // +x is the camera's left: world -x here
+}
+
+TEST(SceneXml, ValuesParseInEveryForm) {
+  const std::string xml = R"(<scene version="3.0.0">
+  <bsdf type="diffuse" id="a"><rgb name="reflectance" value="0.1, 0.2 0.3"/></bsdf>
+  <shape type="sphere"><point name="center" value="1 2 3"/><float name="radius" value="+0.5"/>
+    <ref id="a"/></shape>
+</scene>)";
+  SceneDescription d = parseSceneString(xml, "t.xml", ".", {});
+  const Color c = d.root->children[0]->getRGB("reflectance", Color(0));
+  EXPECT_FLOAT_EQ(c.y, 0.2f);
+  EXPECT_FLOAT_EQ(c.z, 0.3f);
+  const auto& sphere = d.root->children[1];
+  EXPECT_FLOAT_EQ(sphere->getPoint("center", Vec3(0)).z, 3);
+  EXPECT_EQ(sphere->children[0].get(), d.root->children[0].get());
+}
+
+TEST(SceneXml, ErrorsNameFileLineAndWhatToDo) {
+  expectError("<scene version=\"3.0.0\">\n<shape type=\"rectangle\">\n</scene>",
+              {"<string>:3:", "malformed XML"});
+  expectError("<scene version=\"3.0.0\">" + kSensor + "\n<shape type=\"teapot\"/>\n</scene>",
+              {"<string>:3:", "unknown shape type \"teapot\""});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"rectangle\">\n<float name=\"sharpness\" value=\"2\"/>\n</shape></scene>",
+              {"<string>:4:", "\"sharpness\"", "not supported"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"rectangle\"><ref id=\"nope\"/></shape></scene>",
+              {"<string>:3:", "<ref id=\"nope\">"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"rectangle\"><transform name=\"to_world\">\n"
+                  "<matrix value=\"1 0 0 0 0 1 0 0 0 0 0 0 0 0 0 1\"/></transform></shape></scene>",
+              {"<string>:4:", "singular"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"nan\"/></shape></scene>",
+              {"<string>:4:", "not a finite number"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"1.5x\"/></shape></scene>",
+              {"<string>:4:", "not a number"});
+  expectError("<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><film type=\"hdrfilm\">\n"
+              "<integer name=\"width\" value=\"0\"/></film></sensor></scene>",
+              {"resolution", "out of range"});
+  expectError("<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><film type=\"hdrfilm\">\n"
+              "<integer name=\"width\" value=\"100000\"/></film></sensor></scene>",
+              {"out of range"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape></scene>",
+              {"<string>:3:", "missing.obj", "not found"});
+}
+
+// The unknown integrator is only found when the integrator is built.
+TEST(SceneXml, UnknownIntegratorIsAnError) {
+  auto s = Scene::fromString("<scene version=\"3.0.0\">" + kSensor +
+                                 "\n<integrator type=\"photon\"/></scene>",
+                             ".");
+  EXPECT_THROW(createIntegrator(s->integratorType(), s->integratorNode()), Error);
+  auto t = Scene::fromString("<scene version=\"3.0.0\">" + kSensor +
+                                 "\n<integrator type=\"path\"><integer name=\"max_depth\" "
+                                 "value=\"0\"/></integrator></scene>",
+                             ".");
+  EXPECT_THROW(createIntegrator(t->integratorType(), t->integratorNode()), Error);
+}
+
+}  // namespace
+}  // namespace kiln::test

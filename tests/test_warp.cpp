@@ -1,0 +1,87 @@
+// Chi-squared goodness-of-fit of the direction warps against their densities,
+// each at significance 1e-3 with 10^6 samples, plus pdf normalisation.
+#include <gtest/gtest.h>
+
+#include "direction_chi2.h"
+#include "hash.h"
+#include "warp.h"
+
+namespace kiln::test {
+namespace {
+
+Vec2 rand2(size_t i) {
+  const uint64_t h = hash4(42, i, 0, 0);
+  return {toUnitFloat(h), toUnitFloat(mix64(h))};
+}
+
+TEST(Warp, CosineHemisphereFitsItsPdf) {
+  DirectionChi2 t;
+  t.zMin = 0;
+  int dof = 0;
+  const double p = t.pValue(
+      1000000, [](size_t i, Vec3& d) { d = squareToCosineHemisphere(rand2(i)); return true; },
+      [](const Vec3& d) { return double(cosineHemispherePdf(d)); }, &dof);
+  EXPECT_GT(p, 1e-3) << "dof " << dof;
+}
+
+TEST(Warp, UniformHemisphereFitsItsPdf) {
+  DirectionChi2 t;
+  t.zMin = 0;
+  const double p = t.pValue(
+      1000000, [](size_t i, Vec3& d) { d = squareToUniformHemisphere(rand2(i)); return true; },
+      [](const Vec3& d) { return double(uniformHemispherePdf(d)); });
+  EXPECT_GT(p, 1e-3);
+}
+
+TEST(Warp, UniformSphereFitsItsPdf) {
+  DirectionChi2 t;
+  const double p = t.pValue(
+      1000000, [](size_t i, Vec3& d) { d = squareToUniformSphere(rand2(i)); return true; },
+      [](const Vec3&) { return double(uniformSpherePdf()); });
+  EXPECT_GT(p, 1e-3);
+}
+
+TEST(Warp, ConeFitsItsPdf) {
+  const float cosMax = 0.8f;
+  DirectionChi2 t;
+  t.zMin = 0;
+  const double p = t.pValue(
+      1000000, [&](size_t i, Vec3& d) { d = squareToUniformCone(rand2(i), cosMax); return true; },
+      [&](const Vec3& d) { return d.z >= cosMax ? double(uniformConePdf(cosMax)) : 0.0; });
+  EXPECT_GT(p, 1e-3);
+}
+
+// The test must be able to fail: a cosine sampler checked against the uniform
+// density is rejected.
+TEST(Warp, ChiSquaredRejectsAWrongPdf) {
+  DirectionChi2 t;
+  t.zMin = 0;
+  const double p = t.pValue(
+      100000, [](size_t i, Vec3& d) { d = squareToCosineHemisphere(rand2(i)); return true; },
+      [](const Vec3& d) { return double(uniformHemispherePdf(d)); });
+  EXPECT_LT(p, 1e-6);
+}
+
+TEST(Warp, TrianglePointsAreUniform) {
+  // Barycentrics binned on a 10x10 grid of the unit square's lower triangle.
+  std::vector<double> obs(100, 0), exp(100, 0);
+  const size_t n = 1000000;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2 b = squareToUniformTriangle(rand2(i));
+    ASSERT_GE(b.x, 0);
+    ASSERT_GE(b.y, 0);
+    ASSERT_LE(b.x + b.y, 1.0001f);
+    obs[size_t(std::min(9, int(b.x * 10))) * 10 + size_t(std::min(9, int(b.y * 10)))] += 1;
+  }
+  for (int a = 0; a < 10; ++a)
+    for (int b = 0; b < 10; ++b) {
+      // Area of cell [a,a+1]x[b,b+1]/10 under x + y <= 1: whole, half (on the
+      // diagonal) or none.
+      const double area = (a + b <= 8 ? 1.0 : (a + b == 9 ? 0.5 : 0.0)) / 100;
+      exp[size_t(a * 10 + b)] = area * 2 * double(n);
+    }
+  EXPECT_GT(chiSquaredTest(obs, exp), 1e-3);
+}
+
+}  // namespace
+}  // namespace kiln::test
