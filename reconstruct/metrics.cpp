@@ -10,8 +10,7 @@ RGBImage layerOf(const Image& img, const std::string& layer, const std::string& 
   const std::string prefix = layer.empty() ? "" : layer + ".";
   const int r = img.channel(prefix + "R"), g = img.channel(prefix + "G"),
             b = img.channel(prefix + "B");
-  if (r < 0 || g < 0 || b < 0)
-    throw Error(name, 0, "has no " + prefix + "R/G/B channels");
+  if (r < 0 || g < 0 || b < 0) throw Error(name, 0, "has no " + prefix + "R/G/B channels");
   RGBImage out;
   out.width = img.width;
   out.height = img.height;
@@ -24,7 +23,9 @@ RGBImage layerOf(const Image& img, const std::string& layer, const std::string& 
   return out;
 }
 
-RGBImage rgbOf(const Image& img, const std::string& name) { return layerOf(img, "", name); }
+RGBImage rgbOf(const Image& img, const std::string& name) {
+  return layerOf(img, "", name);
+}
 
 RGBImage boxDownsample(const RGBImage& img, int f) {
   if (f < 1 || img.width % f || img.height % f)

@@ -26,7 +26,9 @@ bool DiffuseBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out) const {
 }
 
 namespace {
-Vec3 flipZ(const Vec3& v) { return {v.x, v.y, -v.z}; }
+Vec3 flipZ(const Vec3& v) {
+  return {v.x, v.y, -v.z};
+}
 }  // namespace
 
 Color TwoSidedBSDF::eval(const Vec3& wo, const Vec3& wi) const {

@@ -9,8 +9,11 @@ namespace kiln {
 PerspectiveCamera::PerspectiveCamera(const Transform& toWorld, float fovDegrees,
                                      const std::string& fovAxis, int width, int height,
                                      float nearClip, float farClip)
-    : toWorld_(toWorld), width_(width), height_(height), near_(nearClip), far_(farClip) {
-  origin_ = toWorld_.point(Vec3(0));
+    : width_(width), height_(height), near_(nearClip), far_(farClip) {
+  origin_ = toWorld.point(Vec3(0));
+  axisX_ = toWorld.vector(Vec3(1, 0, 0));
+  axisY_ = toWorld.vector(Vec3(0, 1, 0));
+  axisZ_ = toWorld.vector(Vec3(0, 0, 1));
   const float t = std::tan(fovDegrees * kPi / 360.0f);
   const float aspect = float(width) / float(height);
   // Mitsuba measures the fov along one axis and derives the other by aspect.
@@ -34,9 +37,8 @@ PerspectiveCamera::PerspectiveCamera(const Transform& toWorld, float fovDegrees,
 
 Ray PerspectiveCamera::generateRay(float fx, float fy) const {
   const float sx = fx / float(width_), sy = fy / float(height_);
-  const Vec3 dLocal(tanX_ * (1 - 2 * sx), tanY_ * (1 - 2 * sy), 1);
   Ray r;
-  const Vec3 dir = toWorld_.vector(dLocal);
+  const Vec3 dir = axisX_ * (tanX_ * (1 - 2 * sx)) + axisY_ * (tanY_ * (1 - 2 * sy)) + axisZ_;
   const float len = length(dir);
   r.d = dir / len;
   // Clip planes are perpendicular to the view axis: a ray with local z = 1

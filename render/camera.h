@@ -22,7 +22,7 @@ class PerspectiveCamera {
   const Vec3& position() const { return origin_; }
 
  private:
-  Transform toWorld_;
+  Vec3 axisX_, axisY_, axisZ_;  // to_world's linear part in float, per column
   Vec3 origin_;
   float tanX_ = 1, tanY_ = 1;
   int width_ = 1, height_ = 1;

@@ -76,7 +76,8 @@ void Film::merge(const Film& o) {
   for (size_t i = 0; i < px_.size(); ++i) {
     px_[i].merge(o.px_[i]);
     rejected_[i] += o.rejected_[i];
-    if (keep_ && o.keep_) stored_[i].insert(stored_[i].end(), o.stored_[i].begin(), o.stored_[i].end());
+    if (keep_ && o.keep_)
+      stored_[i].insert(stored_[i].end(), o.stored_[i].begin(), o.stored_[i].end());
   }
 }
 

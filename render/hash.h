@@ -26,6 +26,8 @@ inline uint64_t hash4(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
 }
 
 // Top 24 bits to a float in [0, 1): exactly representable, never 1.
-inline float toUnitFloat(uint64_t h) { return float(h >> 40) * 0x1p-24f; }
+inline float toUnitFloat(uint64_t h) {
+  return float(h >> 40) * 0x1p-24f;
+}
 
 }  // namespace kiln

@@ -16,10 +16,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A hidden name beside the target, unique per process.
 std::string tempNameFor(const std::string& path) {
   const fs::path p(path);
-  return (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid())))
-      .string();
+  std::string name(1, '.');
+  name.append(p.filename().string());
+  name.append(".tmp");
+  name.append(std::to_string(getpid()));
+  return (p.parent_path() / name).string();
 }
 
 void applyMetadata(OIIO::ImageSpec& spec, const RenderMetadata& meta) {
@@ -122,11 +126,21 @@ void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadat
       for (int c = 0; c < nc; ++c) {
         const Ch& ch = chans[c];
         switch (ch.s) {
-          case Mean: d[c] = float(p.mean[ch.k]); break;
-          case Var: d[c] = float(p.varianceOfMean(ch.k)); break;
-          case HalfA: d[c] = float(p.meanA[ch.k]); break;
-          case HalfB: d[c] = float(p.meanB[ch.k]); break;
-          case Count: d[c] = float(p.n); break;
+          case Mean:
+            d[c] = float(p.mean[ch.k]);
+            break;
+          case Var:
+            d[c] = float(p.varianceOfMean(ch.k));
+            break;
+          case HalfA:
+            d[c] = float(p.meanA[ch.k]);
+            break;
+          case HalfB:
+            d[c] = float(p.meanB[ch.k]);
+            break;
+          case Count:
+            d[c] = float(p.n);
+            break;
         }
       }
     }
@@ -160,7 +174,7 @@ void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
 
 void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
   if (!film.keepsSamples()) throw Error(path, 0, "the film kept no samples to write");
-  const std::vector<std::string> names = {"R",   "G",   "B",   "albedo.R", "albedo.G", "albedo.B",
+  const std::vector<std::string> names = {"R",   "G",   "B",   "albedo.R", "albedo.G",   "albedo.B",
                                           "N.X", "N.Y", "N.Z", "Z",        "sampleIndex"};
   const int w = film.width(), h = film.height(), nc = int(names.size());
   OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
@@ -175,8 +189,7 @@ void writeSamplesDeepEXR(const Film& film, const std::string& path, const Render
   OIIO::DeepData dd;
   dd.init(spec);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      dd.set_samples(int64_t(y) * w + x, int(film.samples(x, y).size()));
+    for (int x = 0; x < w; ++x) dd.set_samples(int64_t(y) * w + x, int(film.samples(x, y).size()));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const int64_t p = int64_t(y) * w + x;

@@ -32,7 +32,9 @@ struct Image {
   std::map<std::string, std::string> metadata;
 
   int channel(const std::string& name) const;  // -1 when absent
-  float at(int x, int y, int c) const { return data[(size_t(y) * width + x) * channels.size() + c]; }
+  float at(int x, int y, int c) const {
+    return data[(size_t(y) * width + x) * channels.size() + c];
+  }
 };
 
 Image readImage(const std::string& path);

@@ -33,7 +33,9 @@ void Integrator::recordFeatures(PathSample& s, const Hit& hit, const Color& albe
   s.depth = distance;
 }
 
-std::vector<std::string> integratorNames() { return {"naive", "emit-reflect", "bsdf", "nee", "path"}; }
+std::vector<std::string> integratorNames() {
+  return {"naive", "emit-reflect", "bsdf", "nee", "path"};
+}
 
 std::unique_ptr<Integrator> createIntegrator(const std::string& type, const PluginNode& node) {
   std::unique_ptr<Integrator> it;
@@ -54,8 +56,7 @@ std::unique_ptr<Integrator> createIntegrator(const std::string& type, const Plug
   } else {
     std::string known;
     for (auto& n : integratorNames()) known += (known.empty() ? "" : ", ") + n;
-    throw Error(node.file, node.line,
-                "unknown integrator \"" + type + "\"; Kiln has " + known);
+    throw Error(node.file, node.line, "unknown integrator \"" + type + "\"; Kiln has " + known);
   }
   it->maxDepth = node.getInt("max_depth", -1);
   if (it->maxDepth == 0 || it->maxDepth < -1)

@@ -27,8 +27,8 @@ struct PathSample {
 // Russian roulette, in the two forms the lecture and Mitsuba use.
 struct RussianRoulette {
   enum class Mode { Throughput, Threshold } mode = Mode::Throughput;
-  int depth = 5;            // Throughput: applies from this many bounces on
-  float threshold = 0.1f;   // Threshold: applies when max(weight) < threshold
+  int depth = 5;           // Throughput: applies from this many bounces on
+  float threshold = 0.1f;  // Threshold: applies when max(weight) < threshold
   // Returns false when the path ends; on survival divides beta by the
   // survival probability, so the estimator stays unbiased.
   bool survive(Color& beta, int bounces, float u) const;

@@ -5,7 +5,9 @@
 
 namespace kiln {
 
-std::string BSDFIntegrator::name() const { return "bsdf"; }
+std::string BSDFIntegrator::name() const {
+  return "bsdf";
+}
 
 PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                   uint64_t& rays) const {
@@ -32,7 +34,7 @@ PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
     beta *= bs.weight;
     if (isBlack(beta)) break;
     if (!rr.survive(beta, depth, sampler.get1D())) break;
-    ray = spawnRay(hit.p, hit.ng, sp.frame.toWorld(bs.wi));
+    ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
   }
   return out;
 }

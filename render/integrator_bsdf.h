@@ -1,4 +1,5 @@
-// BSDF importance sampling only: emission is found by hitting lights; Russian roulette after rr_depth bounces.
+// BSDF importance sampling only: emission is found by hitting lights; Russian roulette after
+// rr_depth bounces.
 #pragma once
 
 #include "integrator.h"

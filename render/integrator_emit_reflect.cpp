@@ -6,10 +6,12 @@
 
 namespace kiln {
 
-std::string EmitReflectIntegrator::name() const { return "emit-reflect"; }
+std::string EmitReflectIntegrator::name() const {
+  return "emit-reflect";
+}
 
-PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRay,
-                                         Sampler& sampler, uint64_t& rays) const {
+PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
+                                         uint64_t& rays) const {
   PathSample out;
   Ray ray = cameraRay;
   Color beta(1);
@@ -35,7 +37,7 @@ PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRa
     beta = beta * f / (kInv2Pi * (1 - pEmit));
     if (isBlack(beta)) break;
     if (!emits && !rr.survive(beta, depth, sampler.get1D())) break;
-    ray = spawnRay(hit.p, hit.ng, sp.frame.toWorld(wi));
+    ray = spawnRay(hit, sp.frame.toWorld(wi));
   }
   return out;
 }

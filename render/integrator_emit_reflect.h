@@ -1,4 +1,6 @@
-// The lecture's macro-level importance sampling of the emit/reflect choice: p_emit = 0 where Le = 0, else emit_prob (0.9). Directions stay uniform over the hemisphere. Where p_emit = 0 nothing would end the path, so Russian roulette applies at non-emitting hits.
+// The lecture's macro-level importance sampling of the emit/reflect choice: p_emit = 0 where Le =
+// 0, else emit_prob (0.9). Directions stay uniform over the hemisphere. Where p_emit = 0 nothing
+// would end the path, so Russian roulette applies at non-emitting hits.
 #pragma once
 
 #include "integrator.h"

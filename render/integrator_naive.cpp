@@ -6,7 +6,9 @@
 
 namespace kiln {
 
-std::string NaiveIntegrator::name() const { return "naive"; }
+std::string NaiveIntegrator::name() const {
+  return "naive";
+}
 
 PathSample NaiveIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                    uint64_t& rays) const {
@@ -33,7 +35,7 @@ PathSample NaiveIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sam
     beta = beta * f / (kInv2Pi * (1 - pEmit));
     if (isBlack(beta)) break;
     const Vec3 d = sp.frame.toWorld(wi);
-    ray = spawnRay(hit.p, hit.ng, d);
+    ray = spawnRay(hit, d);
   }
   return out;
 }

@@ -1,4 +1,6 @@
-// The lecture's simplest estimator: at every hit choose emitted or reflected light with probability 1/2 each, reflect into a uniformly random hemisphere direction, weight by 1/probability. Unbiased, and its variance is infinite once 8a^2/3 >= 1 (albedo a >= 0.61).
+// The lecture's simplest estimator: at every hit choose emitted or reflected light with probability
+// 1/2 each, reflect into a uniformly random hemisphere direction, weight by 1/probability.
+// Unbiased, and its variance is infinite once 8a^2/3 >= 1 (albedo a >= 0.61).
 #pragma once
 
 #include "integrator.h"

@@ -5,7 +5,9 @@
 
 namespace kiln {
 
-std::string NEEIntegrator::name() const { return "nee"; }
+std::string NEEIntegrator::name() const {
+  return "nee";
+}
 
 PathSample NEEIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                  uint64_t& rays) const {
@@ -41,7 +43,7 @@ PathSample NEEIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampl
     beta *= bs.weight;
     if (isBlack(beta)) break;
     if (!rr.survive(beta, depth, sampler.get1D())) break;
-    ray = spawnRay(hit.p, hit.ng, sp.frame.toWorld(bs.wi));
+    ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
   }
   return out;
 }

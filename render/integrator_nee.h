@@ -1,4 +1,6 @@
-// Next-event estimation: one light sample per non-specular hit for direct light, BSDF sampling for the indirect path; emission seen by BSDF-sampled rays is counted only after specular bounces (no MIS).
+// Next-event estimation: one light sample per non-specular hit for direct light, BSDF sampling for
+// the indirect path; emission seen by BSDF-sampled rays is counted only after specular bounces (no
+// MIS).
 #pragma once
 
 #include "integrator.h"

@@ -5,7 +5,9 @@
 
 namespace kiln {
 
-std::string PathIntegrator::name() const { return "path"; }
+std::string PathIntegrator::name() const {
+  return "path";
+}
 
 PathSample PathIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                   uint64_t& rays) const {
@@ -49,7 +51,7 @@ PathSample PathIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
     beta *= bs.weight;
     if (isBlack(beta)) break;
     if (!rr.survive(beta, depth, sampler.get1D())) break;
-    ray = spawnRay(hit.p, hit.ng, sp.frame.toWorld(bs.wi));
+    ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
   }
   return out;
 }

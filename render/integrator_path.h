@@ -1,4 +1,5 @@
-// Unidirectional path tracing with light and BSDF sampling combined by multiple importance sampling (power heuristic), Russian roulette after rr_depth.
+// Unidirectional path tracing with light and BSDF sampling combined by multiple importance sampling
+// (power heuristic), Russian roulette after rr_depth.
 #pragma once
 
 #include "integrator.h"

@@ -27,38 +27,76 @@ struct Vec3 {
   constexpr Vec3 operator*(float s) const { return {x * s, y * s, z * s}; }
   constexpr Vec3 operator/(float s) const { return {x / s, y / s, z / s}; }
   constexpr Vec3 operator-() const { return {-x, -y, -z}; }
-  Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  Vec3& operator*=(const Vec3& o) { x *= o.x; y *= o.y; z *= o.z; return *this; }
-  Vec3& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
-  Vec3& operator/=(float s) { x /= s; y /= s; z /= s; return *this; }
+  Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  Vec3& operator*=(const Vec3& o) {
+    x *= o.x;
+    y *= o.y;
+    z *= o.z;
+    return *this;
+  }
+  Vec3& operator*=(float s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
+  Vec3& operator/=(float s) {
+    x /= s;
+    y /= s;
+    z /= s;
+    return *this;
+  }
   constexpr bool operator==(const Vec3& o) const = default;
 };
 
 // RGB radiance and reflectance share the vector type; the alias documents intent.
 using Color = Vec3;
 
-constexpr Vec3 operator*(float s, const Vec3& v) { return v * s; }
-constexpr float dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr Vec3 operator*(float s, const Vec3& v) {
+  return v * s;
+}
+constexpr float dot(const Vec3& a, const Vec3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline float length(const Vec3& v) { return std::sqrt(dot(v, v)); }
-inline float lengthSquared(const Vec3& v) { return dot(v, v); }
-inline Vec3 normalize(const Vec3& v) { return v / length(v); }
-inline float maxComponent(const Vec3& v) { return std::max(v.x, std::max(v.y, v.z)); }
-inline float minComponent(const Vec3& v) { return std::min(v.x, std::min(v.y, v.z)); }
+inline float length(const Vec3& v) {
+  return std::sqrt(dot(v, v));
+}
+inline float lengthSquared(const Vec3& v) {
+  return dot(v, v);
+}
+inline Vec3 normalize(const Vec3& v) {
+  return v / length(v);
+}
+inline float maxComponent(const Vec3& v) {
+  return std::max(v.x, std::max(v.y, v.z));
+}
+inline float minComponent(const Vec3& v) {
+  return std::min(v.x, std::min(v.y, v.z));
+}
 inline Vec3 vmin(const Vec3& a, const Vec3& b) {
   return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)};
 }
 inline Vec3 vmax(const Vec3& a, const Vec3& b) {
   return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)};
 }
-inline bool isBlack(const Color& c) { return c.x == 0 && c.y == 0 && c.z == 0; }
+inline bool isBlack(const Color& c) {
+  return c.x == 0 && c.y == 0 && c.z == 0;
+}
 inline bool isFinite(const Vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 // Rec. 709 luminance: used for light selection and tone-aware heuristics.
-inline float luminance(const Color& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+inline float luminance(const Color& c) {
+  return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+}
 
 struct Vec2 {
   float x = 0, y = 0;

@@ -6,14 +6,18 @@
 
 namespace kiln {
 
-bool Progress::stderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
+bool Progress::stderrIsTerminal() {
+  return isatty(STDERR_FILENO) == 1;
+}
 
 Progress::Progress(std::string label, uint64_t total, bool enabled)
     : label_(std::move(label)), total_(total ? total : 1), enabled_(enabled) {
   start_ = lastDraw_ = std::chrono::steady_clock::now();
 }
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::advance(uint64_t amount) {
   if (!enabled_) return;
@@ -40,8 +44,8 @@ void Progress::draw(bool force) {
   std::string bar(size_t(filled), '#');
   bar.resize(size_t(width), '.');
   const double eta = f > 0 ? secs * (1 - f) / f : 0;
-  std::fprintf(stderr, "\r%s [%s] %5.1f%%  %.1fs elapsed, %.1fs left ", label_.c_str(),
-               bar.c_str(), 100 * f, secs, eta);
+  std::fprintf(stderr, "\r%s [%s] %5.1f%%  %.1fs elapsed, %.1fs left ", label_.c_str(), bar.c_str(),
+               100 * f, secs, eta);
   std::fflush(stderr);
 }
 

@@ -68,8 +68,8 @@ RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const S
                     for (uint64_t s = s0; s < s1; ++s) {
                       smp->startSample(pixelIndex, s);
                       const Vec2 off = filter.sample(smp->get2D());
-                      const Ray ray = cam.generateRay(float(x) + 0.5f + off.x,
-                                                      float(y) + 0.5f + off.y);
+                      const Ray ray =
+                          cam.generateRay(float(x) + 0.5f + off.x, float(y) + 0.5f + off.y);
                       film.add(x, y, s, integrator.sample(scene, ray, *smp, localRays));
                       ++localSamples;
                     }

@@ -16,17 +16,14 @@ float sampleTent(float u, float r) {
 // truncated to +-4 sigma as Mitsuba's gaussian filter is.
 float inverseNormal(float uf) {
   double u = std::clamp(double(uf), 3.2e-5, 1 - 3.2e-5);
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                             -2.759285104469687e+02, 1.383577518672690e+02,
-                             -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                             -1.556989798598866e+02, 6.680131188771972e+01,
-                             -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                             -2.400758277161838e+00, -2.549732539343734e+00,
-                             4.374664141464968e+00,  2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                             2.445134137142996e+00, 3.754408661907416e+00};
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
   const double pl = 0.02425;
   double x;
   if (u < pl) {
@@ -48,18 +45,24 @@ float inverseNormal(float uf) {
 
 std::string PixelFilter::name() const {
   switch (kind) {
-    case Kind::Box: return "box";
-    case Kind::Tent: return "tent";
-    case Kind::Gaussian: return "gaussian";
+    case Kind::Box:
+      return "box";
+    case Kind::Tent:
+      return "tent";
+    case Kind::Gaussian:
+      return "gaussian";
   }
   return "?";
 }
 
 Vec2 PixelFilter::sample(Vec2 u) const {
   switch (kind) {
-    case Kind::Box: return {(2 * u.x - 1) * radius, (2 * u.y - 1) * radius};
-    case Kind::Tent: return {sampleTent(u.x, radius), sampleTent(u.y, radius)};
-    case Kind::Gaussian: return {inverseNormal(u.x) * stddev, inverseNormal(u.y) * stddev};
+    case Kind::Box:
+      return {(2 * u.x - 1) * radius, (2 * u.y - 1) * radius};
+    case Kind::Tent:
+      return {sampleTent(u.x, radius), sampleTent(u.y, radius)};
+    case Kind::Gaussian:
+      return {inverseNormal(u.x) * stddev, inverseNormal(u.y) * stddev};
   }
   return {0, 0};
 }

@@ -14,8 +14,8 @@ class PluginNode;
 
 struct PixelFilter {
   enum class Kind { Box, Tent, Gaussian } kind = Kind::Box;
-  float radius = 0.5f;   // box: half-width; tent: support radius
-  float stddev = 0.5f;   // gaussian
+  float radius = 0.5f;  // box: half-width; tent: support radius
+  float stddev = 0.5f;  // gaussian
   std::string name() const;
   // Offset from the pixel centre, in pixels, distributed as the filter.
   Vec2 sample(Vec2 u) const;

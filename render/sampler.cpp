@@ -10,7 +10,7 @@ std::unique_ptr<Sampler> IndependentSampler::clone() const {
 }
 
 float IndependentSampler::get1D() {
-  return toUnitFloat(hash4(seed_, pixel_, index_, dimension_++));
+  return toUnitFloat(hashCombine(sampleHash_, dimension_++));
 }
 
 Vec2 IndependentSampler::get2D() {
@@ -19,7 +19,9 @@ Vec2 IndependentSampler::get2D() {
   return {a, b};
 }
 
-std::vector<std::string> samplerNames() { return {"independent"}; }
+std::vector<std::string> samplerNames() {
+  return {"independent"};
+}
 
 std::unique_ptr<Sampler> createSampler(const std::string& name, uint64_t seed) {
   if (name == "independent") return std::make_unique<IndependentSampler>(seed);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "hash.h"
 #include "math.h"
 
 namespace kiln {
@@ -23,6 +24,7 @@ class Sampler {
     pixel_ = pixelIndex;
     index_ = sampleIndex;
     dimension_ = 0;
+    sampleHash_ = hash4(seed_, pixelIndex, sampleIndex, 0);
   }
   virtual float get1D() = 0;
   virtual Vec2 get2D() = 0;
@@ -35,6 +37,7 @@ class Sampler {
   uint32_t pixel_ = 0;
   uint64_t index_ = 0;
   uint32_t dimension_ = 0;
+  uint64_t sampleHash_ = 0;  // of (seed, pixel, index): dimensions hash from it
 };
 
 // Uniform random numbers: each dimension hashed independently.
@@ -56,6 +59,8 @@ std::unique_ptr<Sampler> createSampler(const std::string& name, uint64_t seed);
 // (Thue-Morse). Each aligned block of 2^k samples splits evenly, and for
 // (0,m,2)-sequences each half of such a block is itself stratified, which plain
 // even/odd parity is not.
-inline int halfOfSample(uint64_t sampleIndex) { return __builtin_popcountll(sampleIndex) & 1; }
+inline int halfOfSample(uint64_t sampleIndex) {
+  return __builtin_popcountll(sampleIndex) & 1;
+}
 
 }  // namespace kiln

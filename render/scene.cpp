@@ -1,6 +1,5 @@
 #include "scene.h"
 
-#include <bit>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -9,23 +8,29 @@
 
 namespace kiln {
 
-Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n) {
-  constexpr float kOrigin = 1.0f / 32.0f;
-  constexpr float kFloatScale = 1.0f / 65536.0f;
-  constexpr float kIntScale = 256.0f;
-  Vec3 r;
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& pError, const Vec3& n) {
+  // Past the bound on p's own error (x4), and past the rounding Embree makes
+  // when it translates the primitive to the ray origin, which is a few ulps
+  // of p's largest coordinate whatever p's error along the normal (a point on
+  // the plane z = 0 has none).
+  const float maxAbs = std::max(std::abs(p.x), std::max(std::abs(p.y), std::abs(p.z)));
+  const float d =
+      4 * (std::abs(n.x) * pError.x + std::abs(n.y) * pError.y + std::abs(n.z) * pError.z) +
+      16 * 0x1p-24f * maxAbs;
+  const Vec3 offset = n * d;
+  Vec3 po = p + offset;
   for (int i = 0; i < 3; ++i) {
-    const int off = int(kIntScale * n[i]);
-    const int bits = std::bit_cast<int>(p[i]) + (p[i] < 0 ? -off : off);
-    const float pi = std::bit_cast<float>(bits);
-    r[i] = std::abs(p[i]) < kOrigin ? p[i] + kFloatScale * n[i] : pi;
+    if (offset[i] > 0)
+      po[i] = std::nextafter(po[i], INFINITY);
+    else if (offset[i] < 0)
+      po[i] = std::nextafter(po[i], -INFINITY);
   }
-  return r;
+  return po;
 }
 
-Ray spawnRay(const Vec3& p, const Vec3& ng, const Vec3& d) {
+Ray spawnRay(const Hit& hit, const Vec3& d) {
   Ray r;
-  r.o = offsetRayOrigin(p, dot(ng, d) >= 0 ? ng : -ng);
+  r.o = offsetRayOrigin(hit.p, hit.pError, dot(hit.ng, d) >= 0 ? hit.ng : -hit.ng);
   r.d = d;
   r.tmax = INFINITY;
   return r;
@@ -158,10 +163,9 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
     sensor.fail("fov_axis must be x, y, diagonal, smaller or larger");
   const float nearClip = float(sensor.getFloat("near_clip", 1e-2));
   const float farClip = float(sensor.getFloat("far_clip", 1e4));
-  if (!(nearClip > 0) || !(farClip > nearClip))
-    sensor.fail("need 0 < near_clip < far_clip");
-  camera_ = PerspectiveCamera(sensor.getTransform("to_world"), fov, axis, width_, height_,
-                              nearClip, farClip);
+  if (!(nearClip > 0) || !(farClip > nearClip)) sensor.fail("need 0 < near_clip < far_clip");
+  camera_ = PerspectiveCamera(sensor.getTransform("to_world"), fov, axis, width_, height_, nearClip,
+                              farClip);
   sensor.checkAllRead();
 
   // Embree.
@@ -181,15 +185,17 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
 
   // Lights chosen in proportion to emitted power (area x luminance).
   float total = 0;
-  for (auto& s : shapes_)
-    if (s->isEmitter()) {
+  std::vector<size_t> lightShapeIndex;
+  for (size_t i = 0; i < shapes_.size(); ++i)
+    if (const auto& s = shapes_[i]; s->isEmitter()) {
+      lightShapeIndex.push_back(i);
       lights_.push_back(s.get());
       total += s->area() * std::max(luminance(s->radiance), 1e-6f);
       lightCdf_.push_back(total);
     }
   for (size_t i = 0; i < lights_.size(); ++i) {
     const float prev = i == 0 ? 0 : lightCdf_[i - 1];
-    lightPmf_[lights_[i]] = (lightCdf_[i] - prev) / total;
+    shapes_[lightShapeIndex[i]]->lightPmf = (lightCdf_[i] - prev) / total;
   }
 }
 
@@ -215,11 +221,12 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
   return true;
 }
 
-bool Scene::occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& to,
-                     const Vec3& toNormal) const {
+bool Scene::occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
+                     const Vec3& to, const Vec3& toNormal, const Vec3& toError) const {
   const Vec3 dir0 = to - from;
-  const Vec3 o = offsetRayOrigin(from, dot(fromNormal, dir0) >= 0 ? fromNormal : -fromNormal);
-  const Vec3 t = offsetRayOrigin(to, dot(toNormal, dir0) <= 0 ? toNormal : -toNormal);
+  const Vec3 o =
+      offsetRayOrigin(from, fromError, dot(fromNormal, dir0) >= 0 ? fromNormal : -fromNormal);
+  const Vec3 t = offsetRayOrigin(to, toError, dot(toNormal, dir0) <= 0 ? toNormal : -toNormal);
   const Vec3 d = t - o;
   const float dist = length(d);
   if (!(dist > 0)) return false;
@@ -249,16 +256,16 @@ bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
   const Vec3 wo = ref - ss.p;  // from the light toward the reference point
   out.p = ss.p;
   out.n = ss.n;
+  out.pError = ss.pError;
   out.light = light;
   out.Le = dot(ss.n, wo) > 0 ? light->radiance : Color(0);
-  out.pdf = ss.pdf * lightPmf_.at(light);
+  out.pdf = ss.pdf * light->lightPmf;
   return out.pdf > 0;
 }
 
 float Scene::lightPdf(const Vec3& ref, const Hit& onLight) const {
-  auto it = lightPmf_.find(onLight.shape);
-  if (it == lightPmf_.end()) return 0;
-  return it->second * onLight.shape->pdfToward(ref, onLight);
+  if (onLight.shape->lightPmf == 0) return 0;
+  return onLight.shape->lightPmf * onLight.shape->pdfToward(ref, onLight);
 }
 
 Color Scene::emitted(const Hit& hit, const Vec3& wo) {

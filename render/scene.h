@@ -17,9 +17,10 @@
 namespace kiln {
 
 struct LightSample {
-  Vec3 p, n;     // point on the light and its normal
-  Color Le;      // emitted radiance toward the reference point
-  float pdf = 0; // solid angle density, light choice included
+  Vec3 p, n;      // point on the light and its normal
+  Vec3 pError;    // float error bound of p
+  Color Le;       // emitted radiance toward the reference point
+  float pdf = 0;  // solid angle density, light choice included
   const Shape* light = nullptr;
 };
 
@@ -41,9 +42,10 @@ class Scene {
   Scene& operator=(const Scene&) = delete;
 
   bool intersect(const Ray& ray, Hit& hit) const;
-  // True when something blocks the open segment between two surface points.
-  bool occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& to,
-                const Vec3& toNormal) const;
+  // True when something blocks the open segment between two surface points
+  // (each with its normal and float error bound).
+  bool occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError, const Vec3& to,
+                const Vec3& toNormal, const Vec3& toError) const;
 
   // Chooses a light by power and a point on it as seen from `ref`.
   bool sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u, LightSample& out) const;
@@ -79,7 +81,6 @@ class Scene {
   std::vector<const Shape*> geomToShape_;
   std::vector<const Shape*> lights_;
   std::vector<float> lightCdf_;
-  std::map<const Shape*, float> lightPmf_;
   PerspectiveCamera camera_;
   PixelFilter filter_;
   int width_ = 768, height_ = 576, spp_ = 4;
@@ -93,11 +94,14 @@ class Scene {
   std::string file_;
 };
 
-// Moves a ray origin off a surface along its normal (pointing to the side the
-// ray leaves by) far enough to avoid self-intersection at any distance from the
-// origin, by integer ULP steps (Waechter & Binder, Ray Tracing Gems ch. 6).
-Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n);
-// A ray leaving surface point p (normal ng) in direction d.
-Ray spawnRay(const Vec3& p, const Vec3& ng, const Vec3& d);
+// Moves a ray origin off a surface along its unit normal n (facing the side
+// the ray leaves by) just past the bound on p's float error and Embree's
+// rounding, then rounds away
+// from the surface, so the ray cannot re-hit the surface it leaves at any
+// distance from the origin (pbrt-v4's scheme). Unlike a fixed ULP step, the
+// move is along the normal, so near an edge it does not cross the adjacent face.
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& pError, const Vec3& n);
+// A ray leaving the hit in direction d.
+Ray spawnRay(const Hit& hit, const Vec3& d);
 
 }  // namespace kiln

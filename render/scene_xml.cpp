@@ -15,14 +15,22 @@ namespace kiln {
 
 const char* kindName(Property::Kind k) {
   switch (k) {
-    case Property::Kind::Float: return "float";
-    case Property::Kind::Integer: return "integer";
-    case Property::Kind::Boolean: return "boolean";
-    case Property::Kind::String: return "string";
-    case Property::Kind::RGB: return "rgb";
-    case Property::Kind::Point: return "point";
-    case Property::Kind::Vector: return "vector";
-    case Property::Kind::Transform: return "transform";
+    case Property::Kind::Float:
+      return "float";
+    case Property::Kind::Integer:
+      return "integer";
+    case Property::Kind::Boolean:
+      return "boolean";
+    case Property::Kind::String:
+      return "string";
+    case Property::Kind::RGB:
+      return "rgb";
+    case Property::Kind::Point:
+      return "point";
+    case Property::Kind::Vector:
+      return "vector";
+    case Property::Kind::Transform:
+      return "transform";
   }
   return "?";
 }
@@ -181,8 +189,7 @@ struct Parser {
   std::string attr(const pugi::xml_node& n, const char* name, bool required = true) {
     pugi::xml_attribute a = n.attribute(name);
     if (!a) {
-      if (required)
-        fail(n, std::string("<") + n.name() + "> needs a \"" + name + "\" attribute");
+      if (required) fail(n, std::string("<") + n.name() + "> needs a \"" + name + "\" attribute");
       return "";
     }
     return substitute(n, a.value());
@@ -193,8 +200,8 @@ struct Parser {
       bool ok = false;
       for (const char* s : allowed) ok = ok || std::strcmp(s, a.name()) == 0;
       if (!ok)
-        fail(n, std::string("<") + n.name() + "> has an unsupported attribute \"" + a.name() +
-                    "\"");
+        fail(n,
+             std::string("<") + n.name() + "> has an unsupported attribute \"" + a.name() + "\"");
     }
   }
 
@@ -206,8 +213,7 @@ struct Parser {
     if (b < e && *b == '+') ++b;
     double v = 0;
     auto [ptr, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || ptr != e || b == e)
-      fail(n, "\"" + s + "\" is not a number");
+    if (ec != std::errc() || ptr != e || b == e) fail(n, "\"" + s + "\" is not a number");
     if (!std::isfinite(v)) fail(n, "\"" + s + "\" is not a finite number");
     return v;
   }
@@ -273,9 +279,12 @@ struct Parser {
       } else if (tag == "scale") {
         checkAttributes(c, {"value", "x", "y", "z"});
         Vec3 v;
-        if (c.attribute("value")) v = vec3(c, attr(c, "value"), true);
-        else v = xyz(c, 1);
-        if (v.x == 0 || v.y == 0 || v.z == 0) fail(c, "<scale> by zero makes the transform singular");
+        if (c.attribute("value"))
+          v = vec3(c, attr(c, "value"), true);
+        else
+          v = xyz(c, 1);
+        if (v.x == 0 || v.y == 0 || v.z == 0)
+          fail(c, "<scale> by zero makes the transform singular");
         step = Transform::scale(v.x, v.y, v.z);
       } else if (tag == "rotate") {
         checkAttributes(c, {"value", "x", "y", "z", "angle"});
@@ -288,11 +297,13 @@ struct Parser {
         Vec3 tg = vec3(c, attr(c, "target"), false);
         Vec3 up = c.attribute("up") ? vec3(c, attr(c, "up"), false) : Vec3(0, 1, 0);
         auto r = Transform::lookAt(o, tg, up);
-        if (!r) fail(c, "<lookat> is degenerate: origin equals target or up is parallel to the view");
+        if (!r)
+          fail(c, "<lookat> is degenerate: origin equals target or up is parallel to the view");
         step = *r;
       } else {
-        fail(c, "<" + tag + "> is not a transform operation (use matrix, translate, rotate, "
-                            "scale or lookat)");
+        fail(c, "<" + tag +
+                    "> is not a transform operation (use matrix, translate, rotate, "
+                    "scale or lookat)");
       }
       t = step * t;
     }
@@ -358,8 +369,10 @@ struct Parser {
         const std::string id = attr(c, "id");
         auto it = ids.find(id);
         if (it == ids.end())
-          fail(c, "<ref id=\"" + id + "\"> names nothing defined before it; define the object "
-                  "with id=\"" + id + "\" earlier in the file");
+          fail(c, "<ref id=\"" + id +
+                      "\"> names nothing defined before it; define the object "
+                      "with id=\"" +
+                      id + "\" earlier in the file");
         owner.children.push_back(it->second);
         continue;
       }
@@ -378,9 +391,12 @@ struct Parser {
         p.kind = Property::Kind::Boolean;
         std::string v = attr(c, "value");
         for (char& ch : v) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-        if (v == "true" || v == "1") p.boolean = true;
-        else if (v == "false" || v == "0") p.boolean = false;
-        else fail(c, "boolean \"" + p.name + "\" must be true or false, not \"" + v + "\"");
+        if (v == "true" || v == "1")
+          p.boolean = true;
+        else if (v == "false" || v == "0")
+          p.boolean = false;
+        else
+          fail(c, "boolean \"" + p.name + "\" must be true or false, not \"" + v + "\"");
       } else if (tag == "string") {
         checkAttributes(c, {"name", "value"});
         p.kind = Property::Kind::String;
@@ -411,8 +427,8 @@ struct Parser {
       if (buffer[i] == '\n') lineStarts.push_back(i + 1);
 
     pugi::xml_document doc;
-    pugi::xml_parse_result res = doc.load_buffer(buffer.data(), buffer.size(),
-                                                 pugi::parse_default | pugi::parse_comments);
+    pugi::xml_parse_result res =
+        doc.load_buffer(buffer.data(), buffer.size(), pugi::parse_default | pugi::parse_comments);
     if (!res) {
       auto it = std::upper_bound(lineStarts.begin(), lineStarts.end(), size_t(res.offset));
       throw Error(file, int(it - lineStarts.begin()),
@@ -471,8 +487,7 @@ SceneDescription parseSceneFile(const std::string& file,
                                 const std::map<std::string, std::string>& overrides) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(file, ec))
-    throw Error(file, 0, "scene file not found; check the path");
+  if (!fs::exists(file, ec)) throw Error(file, 0, "scene file not found; check the path");
   if (fs::is_directory(file, ec))
     throw Error(file, 0, "is a directory; give the scene's .xml file");
   std::ifstream in(file, std::ios::binary);

@@ -17,10 +17,10 @@ struct Property {
   enum class Kind { Float, Integer, Boolean, String, RGB, Point, Vector, Transform };
   std::string name;
   Kind kind = Kind::Float;
-  double number = 0;   // Float, Integer
+  double number = 0;  // Float, Integer
   bool boolean = false;
-  std::string text;    // String
-  Vec3 vec;            // RGB, Point, Vector
+  std::string text;  // String
+  Vec3 vec;          // RGB, Point, Vector
   Transform transform;
   int line = 0;
   mutable bool used = false;
@@ -72,7 +72,7 @@ class PluginNode {
 struct SceneDescription {
   std::string file;  // path of the XML, as given
   std::string directory;
-  std::shared_ptr<PluginNode> root;  // tag "scene"
+  std::shared_ptr<PluginNode> root;               // tag "scene"
   std::map<std::string, std::string> parameters;  // after defaults and -D
 };
 

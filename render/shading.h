@@ -9,7 +9,7 @@ namespace kiln {
 
 struct ShadingPoint {
   Frame frame;
-  Vec3 wo;       // world, toward where the ray came from
+  Vec3 wo;  // world, toward where the ray came from
   Vec3 woLocal;
   const BSDF* bsdf;
 
@@ -19,9 +19,8 @@ struct ShadingPoint {
 
 // Direct light at a hit from one light sample, the BSDF's density for the same
 // direction returned through bsdfPdf (for MIS). Counts the shadow ray.
-inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint& sp,
-                          float uLight, float uSelect, Vec2 u, uint64_t& rays, float& lightPdf,
-                          float& bsdfPdf) {
+inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint& sp, float uLight,
+                          float uSelect, Vec2 u, uint64_t& rays, float& lightPdf, float& bsdfPdf) {
   LightSample ls;
   lightPdf = bsdfPdf = 0;
   if (!scene.sampleLight(hit.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
@@ -32,7 +31,7 @@ inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint
   // Shading normals must not let light in from below the geometric surface.
   if (dot(wi, hit.ng) * dot(sp.wo, hit.ng) <= 0) return Color(0);
   ++rays;
-  if (scene.occluded(hit.p, hit.ng, ls.p, ls.n)) return Color(0);
+  if (scene.occluded(hit.p, hit.ng, hit.pError, ls.p, ls.n, ls.pError)) return Color(0);
   lightPdf = ls.pdf;
   bsdfPdf = sp.bsdf->pdf(sp.woLocal, wiLocal);
   return f * ls.Le / ls.pdf;

@@ -39,9 +39,8 @@ TriangleMesh::TriangleMesh(std::vector<Vec3> positions, std::vector<Vec3> normal
 
 unsigned TriangleMesh::attach(RTCDevice device, RTCScene scene) const {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                        p_.size()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), p_.size()));
   for (size_t i = 0; i < p_.size(); ++i) {
     v[3 * i] = p_[i].x, v[3 * i + 1] = p_[i].y, v[3 * i + 2] = p_[i].z;
   }
@@ -62,7 +61,9 @@ void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const
   // From the barycentrics rather than o + t*d: the point lies on the triangle
   // to within float rounding, wherever the ray started.
   hit.p = p_[i0] * b0 + p_[i1] * b1 + p_[i2] * b2;
-  Vec3 ng = normalize(cross(p_[i1] - p_[i0], p_[i2] - p_[i0]));
+  hit.pError = barycentricError(p_[i0], p_[i1], p_[i2], b0, b1, b2);
+  // Embree's unnormalised geometric normal is the same edge cross product.
+  Vec3 ng = normalize(Vec3(rh.Ng_x, rh.Ng_y, rh.Ng_z));
   if (faceNormals_) {
     if (flip_) ng = -ng;
     hit.ng = hit.ns = ng;
@@ -92,6 +93,7 @@ bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSam
   const Vec3 &a = p_[indices_[3 * t]], &b = p_[indices_[3 * t + 1]], &c = p_[indices_[3 * t + 2]];
   const Vec2 bc = squareToUniformTriangle(u);
   out.p = a * (1 - bc.x - bc.y) + b * bc.x + c * bc.y;
+  out.pError = barycentricError(a, b, c, 1 - bc.x - bc.y, bc.x, bc.y);
   Vec3 n = normalize(cross(b - a, c - a));
   if (!faceNormals_) {
     const Vec3 ns = n_[indices_[3 * t]] * (1 - bc.x - bc.y) + n_[indices_[3 * t + 1]] * bc.x +
@@ -120,10 +122,19 @@ float TriangleMesh::pdfToward(const Vec3& ref, const Hit& onShape) const {
 
 // ---------------------------------------------------------------- Sphere
 
+namespace {
+// A point re-projected onto the sphere as c + r n is within a few ulps of |p|
+// (pbrt's gamma(5) bound).
+Vec3 sphereError(const Vec3& p) {
+  constexpr float kGamma = 5 * 0x1p-24f / (1 - 5 * 0x1p-24f);
+  return Vec3(std::abs(p.x), std::abs(p.y), std::abs(p.z)) * kGamma;
+}
+}  // namespace
+
 unsigned Sphere::attach(RTCDevice device, RTCScene scene) const {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-  auto* v = static_cast<float*>(
-      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
   v[0] = c_.x, v[1] = c_.y, v[2] = c_.z, v[3] = r_;
   rtcCommitGeometry(g);
   const unsigned id = rtcAttachGeometry(scene, g);
@@ -136,8 +147,10 @@ void Sphere::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
   // Project back onto the surface so the spawn offset starts from the sphere.
   const Vec3 n = normalize(p - c_);
   hit.p = c_ + n * r_;
+  hit.pError = sphereError(hit.p);
   hit.ng = hit.ns = flip_ ? -n : n;
-  hit.uv = {std::atan2(n.y, n.x) * kInv2Pi + 0.5f, std::acos(std::clamp(n.z, -1.0f, 1.0f)) * kInvPi};
+  hit.uv = {std::atan2(n.y, n.x) * kInv2Pi + 0.5f,
+            std::acos(std::clamp(n.z, -1.0f, 1.0f)) * kInvPi};
 }
 
 Bounds Sphere::bounds() const {
@@ -154,6 +167,7 @@ bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) cons
     // Inside (or on) the sphere every point is visible: sample by area.
     const Vec3 n = squareToUniformSphere(u);
     out.p = c_ + n * r_;
+    out.pError = sphereError(out.p);
     out.n = flip_ ? -n : n;
     const Vec3 d = out.p - ref;
     const float dist2 = lengthSquared(d);
@@ -175,6 +189,7 @@ bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) cons
   const float t = b - std::sqrt(disc);
   const Vec3 n = normalize(ref + w * t - c_);
   out.p = c_ + n * r_;
+  out.pError = sphereError(out.p);
   out.n = flip_ ? -n : n;
   out.pdf = uniformConePdf(cosMax);
   return std::isfinite(out.pdf) && out.pdf > 0;
@@ -332,8 +347,7 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
       if (shape->bsdf) c->fail("a shape takes at most one BSDF");
       shape->bsdf = createBSDF(*c);
     } else if (c->tag == "emitter") {
-      if (c->type != "area")
-        c->fail("only \"area\" emitters can be attached to a shape");
+      if (c->type != "area") c->fail("only \"area\" emitters can be attached to a shape");
       if (shape->isEmitter()) c->fail("a shape takes at most one emitter");
       shape->radiance = c->getRGB("radiance", Color(1));
       if (!isFinite(shape->radiance) || minComponent(shape->radiance) < 0)

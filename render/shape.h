@@ -29,8 +29,9 @@ struct Bounds {
 struct Hit {
   float t = INFINITY;
   Vec3 p;
-  Vec3 ng;  // unit geometric normal, on the shape's front (after flip_normals)
-  Vec3 ns;  // unit shading normal, same hemisphere as ng
+  Vec3 ng;      // unit geometric normal, on the shape's front (after flip_normals)
+  Vec3 ns;      // unit shading normal, same hemisphere as ng
+  Vec3 pError;  // bound on the absolute float error of p, per component
   Vec2 uv;
   const Shape* shape = nullptr;
   uint32_t prim = 0;
@@ -38,9 +39,17 @@ struct Hit {
 
 // A point on a shape sampled from a reference point, density per solid angle.
 struct ShapeSample {
-  Vec3 p, n;
+  Vec3 p, n, pError;
   float pdf = 0;
 };
+
+// Error bound of a point computed as b0 p0 + b1 p1 + b2 p2 in float.
+inline Vec3 barycentricError(const Vec3& p0, const Vec3& p1, const Vec3& p2, float b0, float b1,
+                             float b2) {
+  constexpr float kGamma = 7 * 0x1p-24f / (1 - 7 * 0x1p-24f);
+  auto a = [](const Vec3& v) { return Vec3(std::abs(v.x), std::abs(v.y), std::abs(v.z)); };
+  return (a(p0 * b0) + a(p1 * b1) + a(p2 * b2)) * kGamma;
+}
 
 class Shape {
  public:
@@ -57,7 +66,8 @@ class Shape {
   std::shared_ptr<BSDF> bsdf;
   Color radiance{0};  // area emitter's radiance; zero when not a light
   bool isEmitter() const { return !isBlack(radiance); }
-  std::string id;  // for messages
+  float lightPmf = 0;  // probability that light sampling picks this shape (set by Scene)
+  std::string id;      // for messages
 };
 
 class TriangleMesh final : public Shape {

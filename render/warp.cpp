@@ -43,7 +43,9 @@ Vec3 squareToUniformCone(Vec2 u, float cosThetaMax) {
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
-float uniformConePdf(float cosThetaMax) { return 1 / (2 * kPi * (1 - cosThetaMax)); }
+float uniformConePdf(float cosThetaMax) {
+  return 1 / (2 * kPi * (1 - cosThetaMax));
+}
 
 Vec2 squareToUniformTriangle(Vec2 u) {
   const float su = std::sqrt(u.x);

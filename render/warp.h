@@ -10,13 +10,19 @@ Vec2 squareToUniformDiskConcentric(Vec2 u);
 
 // Local frame: z is the normal.
 Vec3 squareToCosineHemisphere(Vec2 u);
-inline float cosineHemispherePdf(const Vec3& v) { return v.z > 0 ? v.z * kInvPi : 0.0f; }
+inline float cosineHemispherePdf(const Vec3& v) {
+  return v.z > 0 ? v.z * kInvPi : 0.0f;
+}
 
 Vec3 squareToUniformHemisphere(Vec2 u);
-inline float uniformHemispherePdf(const Vec3& v) { return v.z > 0 ? kInv2Pi : 0.0f; }
+inline float uniformHemispherePdf(const Vec3& v) {
+  return v.z > 0 ? kInv2Pi : 0.0f;
+}
 
 Vec3 squareToUniformSphere(Vec2 u);
-inline float uniformSpherePdf() { return kInv4Pi; }
+inline float uniformSpherePdf() {
+  return kInv4Pi;
+}
 
 // Uniform over the cone of directions within acos(cosThetaMax) of +z.
 Vec3 squareToUniformCone(Vec2 u, float cosThetaMax);

@@ -44,6 +44,8 @@ std::string furnaceScene(double albedo, double emit, int maxDepth) {
   return s.str();
 }
 
-std::string sharedPath(const std::string& rel) { return std::string(KILN_SHARED_DIR) + "/" + rel; }
+std::string sharedPath(const std::string& rel) {
+  return std::string(KILN_SHARED_DIR) + "/" + rel;
+}
 
 }  // namespace kiln::test

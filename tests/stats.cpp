@@ -15,7 +15,9 @@ double normalCritical(double alpha) {
   return 0.5 * (lo + hi);
 }
 
-double sidak(double alpha, size_t n) { return -std::expm1(std::log1p(-alpha) / double(n)); }
+double sidak(double alpha, size_t n) {
+  return -std::expm1(std::log1p(-alpha) / double(n));
+}
 
 namespace {
 // Regularised lower incomplete gamma P(a, x) by series, Q by continued fraction
@@ -49,7 +51,9 @@ double gammaQ(double a, double x) {
 }
 }  // namespace
 
-double chiSquaredSurvival(double x, double k) { return gammaQ(k / 2, x / 2); }
+double chiSquaredSurvival(double x, double k) {
+  return gammaQ(k / 2, x / 2);
+}
 
 double chiSquaredTest(const std::vector<double>& obs, const std::vector<double>& exp, int* dofOut) {
   // Pool cells with small expectations into one, as Mitsuba's and pbrt's tests do.

@@ -1,9 +1,9 @@
 // `kiln` as a user runs it: bad input gives `kiln: error: FILE:LINE: ...`, a
 // non-zero exit and no output file; good input writes the EXR (and PNG, deep
 // samples); an interrupted render keeps what it has.
-#include <gtest/gtest.h>
 #include <OpenImageIO/deepdata.h>
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -43,8 +43,9 @@ CliResult kiln(const std::string& args) {
 class Cli : public testing::Test {
  protected:
   void SetUp() override {
-    dir = fs::path(testing::TempDir()) /
-          ("kiln_cli_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir =
+        fs::path(testing::TempDir()) /
+        ("kiln_cli_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
@@ -59,7 +60,8 @@ class Cli : public testing::Test {
     EXPECT_NE(r.code, 0) << r.output;
     EXPECT_NE(r.output.find("kiln: error: "), std::string::npos) << r.output;
     for (const std::string& p : parts)
-      EXPECT_NE(r.output.find(p), std::string::npos) << "output lacks \"" << p << "\":\n" << r.output;
+      EXPECT_NE(r.output.find(p), std::string::npos) << "output lacks \"" << p << "\":\n"
+                                                     << r.output;
     EXPECT_FALSE(fs::exists(o)) << "output left behind for: " << args;
     for (auto& e : fs::directory_iterator(dir))
       EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
@@ -74,20 +76,23 @@ const char* kSensor = R"(<sensor type="perspective"><film type="hdrfilm">
 
 TEST_F(Cli, BadInputIsAClearError) {
   expectFailure("render " + out("missing.xml"), {"missing.xml", "not found"});
-  const std::string bad = write("bad.xml", "<scene version=\"3.0.0\">\n<shape type=\"cube\">\n</scene>\n");
+  const std::string bad =
+      write("bad.xml", "<scene version=\"3.0.0\">\n<shape type=\"cube\">\n</scene>\n");
   expectFailure("render " + bad, {"bad.xml:3:", "malformed XML"});
-  const std::string unk = write("unknown.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
-                                                   "<shape type=\"teapot\"/>\n</scene>\n");
+  const std::string unk =
+      write("unknown.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                               "<shape type=\"teapot\"/>\n</scene>\n");
   expectFailure("render " + unk, {"unknown.xml:4:", "teapot"});
   const std::string nanm = write(
-      "nan.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
-                     "<shape type=\"cube\"><transform name=\"to_world\">\n"
-                     "<matrix value=\"1 0 0 0 0 nan 0 0 0 0 1 0 0 0 0 1\"/></transform></shape>\n</scene>\n");
+      "nan.xml",
+      std::string("<scene version=\"3.0.0\">\n") + kSensor +
+          "<shape type=\"cube\"><transform name=\"to_world\">\n"
+          "<matrix value=\"1 0 0 0 0 nan 0 0 0 0 1 0 0 0 0 1\"/></transform></shape>\n</scene>\n");
   expectFailure("render " + nanm, {"nan.xml:5:", "not a finite number"});
-  const std::string sing = write(
-      "singular.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
-                          "<shape type=\"cube\"><transform name=\"to_world\">\n"
-                          "<scale value=\"1 0 1\"/></transform></shape>\n</scene>\n");
+  const std::string sing =
+      write("singular.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                                "<shape type=\"cube\"><transform name=\"to_world\">\n"
+                                "<scale value=\"1 0 1\"/></transform></shape>\n</scene>\n");
   expectFailure("render " + sing, {"singular.xml:5:", "singular"});
   const std::string mesh = write("mesh.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
                                                  "<shape type=\"obj\">\n<string name=\"filename\" "
@@ -99,7 +104,8 @@ TEST_F(Cli, BadInputIsAClearError) {
   expectFailure("render " + cornell + " -D nosuch=1", {"nosuch", "not used"});
   expectFailure("render " + cornell + " --integrator photon", {"unknown integrator \"photon\""});
   expectFailure("render " + cornell + " --rfilter lanczos", {"lanczos"});
-  const CliResult r = kiln("render " + cornell + " -D resx=8 -D resy=8 --spp 1 -o /nonexistent-dir/x.exr");
+  const CliResult r =
+      kiln("render " + cornell + " -D resx=8 -D resy=8 --spp 1 -o /nonexistent-dir/x.exr");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("kiln: error: /nonexistent-dir/x.exr: the folder"), std::string::npos)
       << r.output;
@@ -107,8 +113,8 @@ TEST_F(Cli, BadInputIsAClearError) {
 
 TEST_F(Cli, RendersExrPngAndDeepSamples) {
   const std::string exr = out("c.exr"), png = out("c.png"), deep = out("s.exr");
-  const CliResult r = kiln("render " + cornell + " -D resx=16 -D resy=12 --spp 4 --seed 2 -o " + exr +
-                     " --png " + png + " --samples " + deep);
+  const CliResult r = kiln("render " + cornell + " -D resx=16 -D resy=12 --spp 4 --seed 2 -o " +
+                           exr + " --png " + png + " --samples " + deep);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("4 spp"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("rays/s"), std::string::npos) << r.output;
@@ -140,12 +146,14 @@ TEST_F(Cli, RendersExrPngAndDeepSamples) {
 }
 
 TEST_F(Cli, DegenerateTrianglesAreSkippedAndReported) {
-  std::ofstream(dir / "tri.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 2 2\nf 1 2 3\nf 1 1 4\nf 4 4 4\n";
-  const std::string scene = write(
-      "tri.xml", std::string("<scene version=\"3.0.0\">\n") + kSensor +
-                     "<shape type=\"obj\"><string name=\"filename\" value=\"tri.obj\"/>\n"
-                     "<emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter></shape>\n"
-                     "</scene>\n");
+  std::ofstream(dir / "tri.obj")
+      << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 2 2\nf 1 2 3\nf 1 1 4\nf 4 4 4\n";
+  const std::string scene =
+      write("tri.xml",
+            std::string("<scene version=\"3.0.0\">\n") + kSensor +
+                "<shape type=\"obj\"><string name=\"filename\" value=\"tri.obj\"/>\n"
+                "<emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter></shape>\n"
+                "</scene>\n");
   const CliResult r = kiln("render " + scene + " --spp 1 -o " + out("t.exr"));
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("skipped 2 degenerate triangles"), std::string::npos) << r.output;
@@ -154,8 +162,8 @@ TEST_F(Cli, DegenerateTrianglesAreSkippedAndReported) {
 TEST_F(Cli, InterruptedRenderKeepsWhatItHas) {
   const std::string exr = out("i.exr");
   const std::string bin = KILN_BINARY;
-  std::vector<std::string> args = {bin,  "render", cornell, "-D", "resx=64", "-D", "resy=64",
-                                   "--spp", "1000000", "-o",    exr,  "-q"};
+  std::vector<std::string> args = {bin,       "render", cornell,   "-D", "resx=64", "-D",
+                                   "resy=64", "--spp",  "1000000", "-o", exr,       "-q"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -177,7 +185,8 @@ TEST_F(Cli, InterruptedRenderKeepsWhatItHas) {
 TEST_F(Cli, TimeLimitStopsTheRender) {
   const std::string exr = out("t.exr");
   const auto t0 = std::chrono::steady_clock::now();
-  const CliResult r = kiln("render " + cornell + " -D resx=32 -D resy=32 --spp 1000000 --time-limit 1 -o " + exr);
+  const CliResult r =
+      kiln("render " + cornell + " -D resx=32 -D resy=32 --spp 1000000 --time-limit 1 -o " + exr);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_LT(secs, 10);  // generous: process start and scene build on a loaded machine

@@ -71,7 +71,8 @@ TEST(CornellBox, MatchesTheTungstenReference) {
         int nd = 0;
         for (int j = 0; j < f; ++j)
           for (int i = 0; i + 1 < f; ++i) {
-            const double d = full.at(x * f + i + 1, y * f + j, c) - full.at(x * f + i, y * f + j, c);
+            const double d =
+                full.at(x * f + i + 1, y * f + j, c) - full.at(x * f + i, y * f + j, c);
             d2 += d * d;
             ++nd;
           }

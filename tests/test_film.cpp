@@ -95,10 +95,31 @@ TEST(Film, ExrHoldsTheDesignChannelsAndRoundTrips) {
   meta.strings["integrator"] = "path";
   writeFilmEXR(film, path, meta);
   const Image img = readImage(path);
-  for (const char* ch :
-       {"R", "G", "B", "variance.R", "variance.G", "variance.B", "halfA.R", "halfB.B", "albedo.R",
-        "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "spp", "albedoVariance.R", "albedoHalfA.G",
-        "albedoHalfB.B", "NVariance.X", "NHalfA.Y", "NHalfB.Z", "ZVariance", "ZHalfA", "ZHalfB"})
+  for (const char* ch : {"R",
+                         "G",
+                         "B",
+                         "variance.R",
+                         "variance.G",
+                         "variance.B",
+                         "halfA.R",
+                         "halfB.B",
+                         "albedo.R",
+                         "albedo.G",
+                         "albedo.B",
+                         "N.X",
+                         "N.Y",
+                         "N.Z",
+                         "Z",
+                         "spp",
+                         "albedoVariance.R",
+                         "albedoHalfA.G",
+                         "albedoHalfB.B",
+                         "NVariance.X",
+                         "NHalfA.Y",
+                         "NHalfB.Z",
+                         "ZVariance",
+                         "ZHalfA",
+                         "ZHalfB"})
     EXPECT_GE(img.channel(ch), 0) << ch;
   EXPECT_EQ(img.metadata.at("kiln:integrator"), "path");
   const PixelStats& p = film.pixel(2, 1);

@@ -19,6 +19,8 @@
 // plus a pooled z-test of the image mean at 1e-3.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "render_helpers.h"
 #include "stats.h"
 
@@ -33,9 +35,9 @@ struct FurnaceCase {
 };
 
 std::string caseName(const testing::TestParamInfo<FurnaceCase>& info) {
-  std::string n = info.param.integrator + "_a" + std::to_string(int(info.param.albedo * 100)) +
-                  "_depth" + (info.param.maxDepth < 0 ? std::string("inf") :
-                                                        std::to_string(info.param.maxDepth));
+  std::string n =
+      info.param.integrator + "_a" + std::to_string(int(info.param.albedo * 100)) + "_depth" +
+      (info.param.maxDepth < 0 ? std::string("inf") : std::to_string(info.param.maxDepth));
   for (char& c : n)
     if (c == '-') c = '_';
   return n;
@@ -69,8 +71,8 @@ TEST_P(Furnace, EveryPixelMatchesTheGeometricSeries) {
         continue;
       }
       const double z = (p.mean[0] - expected) / std::sqrt(v);
-      EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " mean " << p.mean[0]
-                                     << " expected " << expected;
+      EXPECT_LT(std::abs(z), zCrit)
+          << "pixel " << x << "," << y << " mean " << p.mean[0] << " expected " << expected;
       // Grey walls: the three channels carry the same samples.
       EXPECT_EQ(p.mean[0], p.mean[2]);
       sumMean += p.mean[0];
@@ -88,20 +90,64 @@ INSTANTIATE_TEST_SUITE_P(
     AllIntegrators, Furnace,
     testing::Values(FurnaceCase{"naive", 0.4, -1, 4096}, FurnaceCase{"emit-reflect", 0.1, -1, 4096},
                     FurnaceCase{"bsdf", 0.5, -1, 16384}, FurnaceCase{"bsdf", 0.8, -1, 16384},
-                    FurnaceCase{"nee", 0.5, -1, 16384}, FurnaceCase{"nee", 0.8, -1, 16384},
                     FurnaceCase{"path", 0.5, -1, 16384}, FurnaceCase{"path", 0.8, -1, 16384},
                     FurnaceCase{"naive", 0.5, 3, 4096}, FurnaceCase{"emit-reflect", 0.5, 3, 4096},
-                    FurnaceCase{"bsdf", 0.5, 3, 1024}, FurnaceCase{"nee", 0.5, 3, 1024},
-                    FurnaceCase{"path", 0.5, 3, 1024}),
+                    FurnaceCase{"bsdf", 0.5, 3, 1024}, FurnaceCase{"path", 0.5, 3, 1024}),
     caseName);
 
-// A camera inside a sphere (flip_normals) with kd = 0.5 emitting 0.5:
-// L = 0.5 / (1 - 0.5) = 1 everywhere. Exercises the analytic sphere, its
-// area sampling from inside, and MIS between the two. Same test and levels.
-class InsideSphere : public testing::TestWithParam<std::string> {};
-
-TEST_P(InsideSphere, SeesRadianceOne) {
+// Rays leave surfaces robustly far from the origin too: the same furnace,
+// 100 units across, placed 10^5 units away (a float ulp there is 0.008). A
+// leak or a self-intersection would break the exact answer 1/(1-a) = 2.
+TEST(FurnaceFarAway, NoLeaksOrAcne) {
   const std::string xml = R"(<scene version="3.0.0">
+  <sensor type="perspective">
+    <float name="fov" value="90"/>
+    <transform name="to_world">
+      <lookat origin="100000, -50000, 20000" target="100001, -49999, 20001"/>
+    </transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+      <rfilter type="box"/></film>
+  </sensor>
+  <shape type="cube">
+    <transform name="to_world"><scale value="50"/><rotate x="1" y="1" angle="30"/>
+      <translate x="100000" y="-50000" z="20000"/></transform>
+    <boolean name="flip_normals" value="true"/>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter>
+  </shape>
+  <shape type="sphere">
+    <point name="center" x="100020" y="-50010" z="20005"/><float name="radius" value="10"/>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter>
+  </shape>
+</scene>)";
+  auto scene = sceneFromString(xml);
+  Film film = renderScene(*scene, "path", 16384);
+  const double zCrit = normalCritical(sidak(1e-3, 64));
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const PixelStats& p = film.pixel(x, y);
+      const double z = (p.mean[0] - 2.0) / std::sqrt(p.varianceOfMean(0));
+      EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " mean " << p.mean[0];
+    }
+}
+
+// A camera inside a closed sphere (flip_normals) with albedo a emitting e:
+// L = e / (1 - a) everywhere. kd = 0.5 emitting 0.5 gives 1. The sphere has no
+// edges, so here nee's light estimate is bounded (from inside, area sampling
+// gives every light sample the same weight a * e) and nee can be tested; its
+// estimator is the furnace one for a = 0.8 too. Same levels as above.
+struct SphereCase {
+  std::string integrator;
+  double albedo, emit;
+};
+
+class InsideSphere : public testing::TestWithParam<SphereCase> {};
+
+TEST_P(InsideSphere, SeesTheGeometricSeries) {
+  const SphereCase& sc = GetParam();
+  std::ostringstream xml;
+  xml << R"(<scene version="3.0.0">
   <sensor type="perspective">
     <float name="fov" value="100"/>
     <transform name="to_world"><lookat origin="0.3, -0.2, 0.1" target="1, 1, 1"/></transform>
@@ -112,33 +158,41 @@ TEST_P(InsideSphere, SeesRadianceOne) {
     <point name="center" x="0.1" y="0.2" z="-0.3"/>
     <float name="radius" value="2"/>
     <boolean name="flip_normals" value="true"/>
-    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
-    <emitter type="area"><rgb name="radiance" value="0.5"/></emitter>
+    <bsdf type="diffuse"><rgb name="reflectance" value=")"
+      << sc.albedo << R"("/></bsdf>
+    <emitter type="area"><rgb name="radiance" value=")"
+      << sc.emit << R"("/></emitter>
   </shape>
 </scene>)";
-  auto scene = sceneFromString(xml);
-  // Russian roulette makes these samples very skewed: after 5 bounces only
-  // 1 in 32 paths survives, and the survivors carry the rest of the mean. The
-  // z-test needs many survivors per pixel for its normal approximation and
-  // for the sample variance to be trustworthy (at 1024 spp, ~32 survivors, it
-  // was not), so each pixel gets 32768 samples (~1000 survivors).
+  auto scene = sceneFromString(xml.str());
+  // Russian roulette makes these samples very skewed: after 5 bounces at
+  // a = 0.5 only 1 in 32 paths survives, and the survivors carry the rest of
+  // the mean. The z-test needs many survivors per pixel for its normal
+  // approximation and for the sample variance to be trustworthy (at 1024 spp,
+  // ~32 survivors, it was not), so each pixel gets 32768 samples.
   const int spp = 32768;
-  Film film = renderScene(*scene, GetParam(), spp);
+  const double expected = sc.emit / (1 - sc.albedo);
+  Film film = renderScene(*scene, sc.integrator, spp);
   const double zCrit = normalCritical(sidak(1e-3, 64));
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
       const PixelStats& p = film.pixel(x, y);
-      const double z = (p.mean[1] - 1.0) / std::sqrt(p.varianceOfMean(1));
-      EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " mean " << p.mean[1];
+      const double z = (p.mean[1] - expected) / std::sqrt(p.varianceOfMean(1));
+      EXPECT_LT(std::abs(z), zCrit)
+          << "pixel " << x << "," << y << " mean " << p.mean[1] << " expected " << expected;
     }
 }
 
-// naive at kd 0.5 has a finite variance (8a^2/3 = 0.67) but an infinite 4th
-// moment; emit-reflect's variance is infinite at kd 0.5 (13.3 a^2 > 1), so it
-// is left out here: a mean test of it would prove nothing.
+// naive and emit-reflect are covered by the cube: at kd 0.5 naive's 4th
+// moment and emit-reflect's variance are infinite (see the top of this file).
 INSTANTIATE_TEST_SUITE_P(Integrators, InsideSphere,
-                         testing::Values("bsdf", "nee", "path"),
-                         [](const testing::TestParamInfo<std::string>& i) { return i.param; });
+                         testing::Values(SphereCase{"bsdf", 0.5, 0.5}, SphereCase{"nee", 0.5, 0.5},
+                                         SphereCase{"path", 0.5, 0.5}, SphereCase{"nee", 0.8, 1.0},
+                                         SphereCase{"path", 0.8, 1.0}),
+                         [](const testing::TestParamInfo<SphereCase>& i) {
+                           return i.param.integrator + "_a" +
+                                  std::to_string(int(i.param.albedo * 100));
+                         });
 
 }  // namespace
 }  // namespace kiln::test

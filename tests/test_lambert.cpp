@@ -17,8 +17,12 @@ namespace kiln::test {
 namespace {
 
 using D3 = std::array<double, 3>;
-D3 sub(D3 a, D3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dotd(D3 a, D3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+D3 sub(D3 a, D3 b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+double dotd(D3 a, D3 b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 D3 crossd(D3 a, D3 b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }

@@ -50,7 +50,8 @@ const char* kEmitter = R"(<emitter type="area"><rgb name="radiance" value="1"/><
 TEST(LightSampling, RectangleByArea) {
   auto scene = sceneFromString(lightScene(std::string(R"(<shape type="rectangle">
     <transform name="to_world"><scale x="2" y="0.5"/><rotate x="1" angle="30"/>
-      <translate z="1.5"/></transform>)") + kEmitter + "</shape>"));
+      <translate z="1.5"/></transform>)") +
+                                          kEmitter + "</shape>"));
   int dof = 0;
   EXPECT_GT(lightChi2(*scene, Vec3(0.4f, -0.3f, 0), &dof), 1e-3) << "dof " << dof;
 }

@@ -94,9 +94,10 @@ TEST(SceneXml, ErrorsNameFileLineAndWhatToDo) {
               {"<string>:3:", "malformed XML"});
   expectError("<scene version=\"3.0.0\">" + kSensor + "\n<shape type=\"teapot\"/>\n</scene>",
               {"<string>:3:", "unknown shape type \"teapot\""});
-  expectError("<scene version=\"3.0.0\">" + kSensor +
-                  "\n<shape type=\"rectangle\">\n<float name=\"sharpness\" value=\"2\"/>\n</shape></scene>",
-              {"<string>:4:", "\"sharpness\"", "not supported"});
+  expectError(
+      "<scene version=\"3.0.0\">" + kSensor +
+          "\n<shape type=\"rectangle\">\n<float name=\"sharpness\" value=\"2\"/>\n</shape></scene>",
+      {"<string>:4:", "\"sharpness\"", "not supported"});
   expectError("<scene version=\"3.0.0\">" + kSensor +
                   "\n<shape type=\"rectangle\"><ref id=\"nope\"/></shape></scene>",
               {"<string>:3:", "<ref id=\"nope\">"});
@@ -104,28 +105,32 @@ TEST(SceneXml, ErrorsNameFileLineAndWhatToDo) {
                   "\n<shape type=\"rectangle\"><transform name=\"to_world\">\n"
                   "<matrix value=\"1 0 0 0 0 1 0 0 0 0 0 0 0 0 0 1\"/></transform></shape></scene>",
               {"<string>:4:", "singular"});
-  expectError("<scene version=\"3.0.0\">" + kSensor +
-                  "\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"nan\"/></shape></scene>",
-              {"<string>:4:", "not a finite number"});
-  expectError("<scene version=\"3.0.0\">" + kSensor +
-                  "\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"1.5x\"/></shape></scene>",
-              {"<string>:4:", "not a number"});
-  expectError("<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><film type=\"hdrfilm\">\n"
-              "<integer name=\"width\" value=\"0\"/></film></sensor></scene>",
-              {"resolution", "out of range"});
-  expectError("<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><film type=\"hdrfilm\">\n"
-              "<integer name=\"width\" value=\"100000\"/></film></sensor></scene>",
-              {"out of range"});
-  expectError("<scene version=\"3.0.0\">" + kSensor +
-                  "\n<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape></scene>",
-              {"<string>:3:", "missing.obj", "not found"});
+  expectError(
+      "<scene version=\"3.0.0\">" + kSensor +
+          "\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"nan\"/></shape></scene>",
+      {"<string>:4:", "not a finite number"});
+  expectError(
+      "<scene version=\"3.0.0\">" + kSensor +
+          "\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"1.5x\"/></shape></scene>",
+      {"<string>:4:", "not a number"});
+  expectError(
+      "<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><film type=\"hdrfilm\">\n"
+      "<integer name=\"width\" value=\"0\"/></film></sensor></scene>",
+      {"resolution", "out of range"});
+  expectError(
+      "<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><film type=\"hdrfilm\">\n"
+      "<integer name=\"width\" value=\"100000\"/></film></sensor></scene>",
+      {"out of range"});
+  expectError(
+      "<scene version=\"3.0.0\">" + kSensor +
+          "\n<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape></scene>",
+      {"<string>:3:", "missing.obj", "not found"});
 }
 
 // The unknown integrator is only found when the integrator is built.
 TEST(SceneXml, UnknownIntegratorIsAnError) {
-  auto s = Scene::fromString("<scene version=\"3.0.0\">" + kSensor +
-                                 "\n<integrator type=\"photon\"/></scene>",
-                             ".");
+  auto s = Scene::fromString(
+      "<scene version=\"3.0.0\">" + kSensor + "\n<integrator type=\"photon\"/></scene>", ".");
   EXPECT_THROW(createIntegrator(s->integratorType(), s->integratorNode()), Error);
   auto t = Scene::fromString("<scene version=\"3.0.0\">" + kSensor +
                                  "\n<integrator type=\"path\"><integer name=\"max_depth\" "

@@ -19,7 +19,11 @@ TEST(Warp, CosineHemisphereFitsItsPdf) {
   t.zMin = 0;
   int dof = 0;
   const double p = t.pValue(
-      1000000, [](size_t i, Vec3& d) { d = squareToCosineHemisphere(rand2(i)); return true; },
+      1000000,
+      [](size_t i, Vec3& d) {
+        d = squareToCosineHemisphere(rand2(i));
+        return true;
+      },
       [](const Vec3& d) { return double(cosineHemispherePdf(d)); }, &dof);
   EXPECT_GT(p, 1e-3) << "dof " << dof;
 }
@@ -28,7 +32,11 @@ TEST(Warp, UniformHemisphereFitsItsPdf) {
   DirectionChi2 t;
   t.zMin = 0;
   const double p = t.pValue(
-      1000000, [](size_t i, Vec3& d) { d = squareToUniformHemisphere(rand2(i)); return true; },
+      1000000,
+      [](size_t i, Vec3& d) {
+        d = squareToUniformHemisphere(rand2(i));
+        return true;
+      },
       [](const Vec3& d) { return double(uniformHemispherePdf(d)); });
   EXPECT_GT(p, 1e-3);
 }
@@ -36,7 +44,11 @@ TEST(Warp, UniformHemisphereFitsItsPdf) {
 TEST(Warp, UniformSphereFitsItsPdf) {
   DirectionChi2 t;
   const double p = t.pValue(
-      1000000, [](size_t i, Vec3& d) { d = squareToUniformSphere(rand2(i)); return true; },
+      1000000,
+      [](size_t i, Vec3& d) {
+        d = squareToUniformSphere(rand2(i));
+        return true;
+      },
       [](const Vec3&) { return double(uniformSpherePdf()); });
   EXPECT_GT(p, 1e-3);
 }
@@ -46,7 +58,11 @@ TEST(Warp, ConeFitsItsPdf) {
   DirectionChi2 t;
   t.zMin = 0;
   const double p = t.pValue(
-      1000000, [&](size_t i, Vec3& d) { d = squareToUniformCone(rand2(i), cosMax); return true; },
+      1000000,
+      [&](size_t i, Vec3& d) {
+        d = squareToUniformCone(rand2(i), cosMax);
+        return true;
+      },
       [&](const Vec3& d) { return d.z >= cosMax ? double(uniformConePdf(cosMax)) : 0.0; });
   EXPECT_GT(p, 1e-3);
 }
@@ -57,7 +73,11 @@ TEST(Warp, ChiSquaredRejectsAWrongPdf) {
   DirectionChi2 t;
   t.zMin = 0;
   const double p = t.pValue(
-      100000, [](size_t i, Vec3& d) { d = squareToCosineHemisphere(rand2(i)); return true; },
+      100000,
+      [](size_t i, Vec3& d) {
+        d = squareToCosineHemisphere(rand2(i));
+        return true;
+      },
       [](const Vec3& d) { return double(uniformHemispherePdf(d)); });
   EXPECT_LT(p, 1e-6);
 }

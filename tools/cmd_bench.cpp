@@ -38,8 +38,8 @@ double embreeRaysPerSecond(const Scene& scene, int64_t count, int threads) {
   arena.execute([&] {
     tbb::parallel_for(int64_t(0), chunks * chunk, [&](int64_t i) {
       const uint64_t h = hash4(7, uint64_t(i), 0, 0);
-      const Vec3 o = b.lo + ext * Vec3(toUnitFloat(h), toUnitFloat(mix64(h + 1)),
-                                       toUnitFloat(mix64(h + 2)));
+      const Vec3 o =
+          b.lo + ext * Vec3(toUnitFloat(h), toUnitFloat(mix64(h + 1)), toUnitFloat(mix64(h + 2)));
       const Vec3 d = squareToUniformSphere({toUnitFloat(mix64(h + 3)), toUnitFloat(mix64(h + 4))});
       RTCRayHit& r = rays[size_t(i)];
       r.ray.org_x = o.x, r.ray.org_y = o.y, r.ray.org_z = o.z;
@@ -56,7 +56,8 @@ double embreeRaysPerSecond(const Scene& scene, int64_t count, int threads) {
     tbb::parallel_for(int64_t(0), chunks, [&](int64_t c) {
       RTCIntersectContext ctx;
       rtcInitIntersectContext(&ctx);
-      for (int64_t i = c * chunk; i < (c + 1) * chunk; ++i) rtcIntersect1(rs, &ctx, &rays[size_t(i)]);
+      for (int64_t i = c * chunk; i < (c + 1) * chunk; ++i)
+        rtcIntersect1(rs, &ctx, &rays[size_t(i)]);
     });
   });
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -89,8 +90,9 @@ void runBenchRays(const BenchRaysArgs& a) {
   std::printf("threads: %d\n", a.threads > 0 ? a.threads : tbb::this_task_arena::max_concurrency());
   std::printf("(a) embree rtcIntersect1, incoherent: %10.3f M rays/s (%lld rays)\n", raw / 1e6,
               (long long)a.rays);
-  std::printf("(b) path integrator:                  %10.3f M rays/s, %.3f M samples/s, %.2f rays/sample\n",
-              pathRays / 1e6, pathSamples / 1e6, double(st.rays) / double(st.samples));
+  std::printf(
+      "(b) path integrator:                  %10.3f M rays/s, %.3f M samples/s, %.2f rays/sample\n",
+      pathRays / 1e6, pathSamples / 1e6, double(st.rays) / double(st.samples));
   std::printf("ratio b/a: %.3f\n", pathRays / raw);
 }
 

@@ -35,10 +35,11 @@ void runRender(const RenderArgs& a) {
   ov.rfilter = a.rfilter;
   ov.integrator = a.integrator;
   auto scene = Scene::load(a.scene, ov);
-  for (const std::string& w : scene->warnings()) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
+  for (const std::string& w : scene->warnings())
+    std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
   if (scene->degenerateTriangles() > 0)
-    std::fprintf(stderr, "kiln: warning: %s: skipped %zu degenerate triangles\n",
-                 a.scene.c_str(), scene->degenerateTriangles());
+    std::fprintf(stderr, "kiln: warning: %s: skipped %zu degenerate triangles\n", a.scene.c_str(),
+                 scene->degenerateTriangles());
   if (scene->lightCount() == 0)
     std::fprintf(stderr, "kiln: warning: %s: the scene has no emitters; the image will be black\n",
                  a.scene.c_str());

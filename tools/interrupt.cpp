@@ -21,5 +21,4 @@ const std::atomic<bool>& installInterruptHandler() {
   return gInterrupted;
 }
 
-
 }  // namespace kiln::cli

@@ -6,9 +6,10 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"
-               "Render a Mitsuba 3 scene into a multi-layer EXR of per-pixel statistics and AOVs.",
-               "kiln"};
+  CLI::App app{
+      "Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"
+      "Render a Mitsuba 3 scene into a multi-layer EXR of per-pixel statistics and AOVs.",
+      "kiln"};
   app.set_version_flag("--version", std::string("kiln ") + KILN_VERSION);
   app.require_subcommand(1);
   kiln::cli::addRenderCommand(app);
