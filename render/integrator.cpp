@@ -26,13 +26,6 @@ bool RussianRoulette::survive(Color& beta, int bounces, float u) const {
   return true;
 }
 
-void Integrator::recordFeatures(PathSample& s, const Hit& hit, const Color& albedo,
-                                float distance) {
-  s.albedo = albedo;
-  s.normal = hit.ns;
-  s.depth = distance;
-}
-
 std::vector<std::string> integratorNames() {
   return {"naive", "emit-reflect", "bsdf", "nee", "path"};
 }

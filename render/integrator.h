@@ -46,8 +46,6 @@ class Integrator {
 
  protected:
   bool canBounce(int depth) const { return maxDepth < 0 || depth < maxDepth; }
-  // Records the features of the first non-specular hit.
-  static void recordFeatures(PathSample& s, const Hit& hit, const Color& albedo, float distance);
 };
 
 std::vector<std::string> integratorNames();

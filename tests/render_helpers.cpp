@@ -22,11 +22,12 @@ Film renderScene(const Scene& scene, const std::string& integrator, int spp, int
   return film;
 }
 
-std::string furnaceScene(double albedo, double emit, int maxDepth) {
+std::string furnaceScene(double albedo, double emit, int maxDepth,
+                         const std::string& integratorExtra) {
   std::ostringstream s;
   s << R"(<scene version="3.0.0">
   <integrator type="path"><integer name="max_depth" value=")"
-    << maxDepth << R"("/></integrator>
+    << maxDepth << R"("/>)" << integratorExtra << R"(</integrator>
   <sensor type="perspective">
     <float name="fov" value="90"/>
     <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
@@ -42,6 +43,13 @@ std::string furnaceScene(double albedo, double emit, int maxDepth) {
   </shape>
 </scene>)";
   return s.str();
+}
+
+std::string integratorParamName(const testing::TestParamInfo<std::string>& info) {
+  std::string n = info.param;
+  for (char& c : n)
+    if (c == '-') c = '_';
+  return n;
 }
 
 std::string sharedPath(const std::string& rel) {

@@ -37,12 +37,7 @@ TEST_P(Determinism, IdenticalForOneAndTwoThreads) {
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, Determinism,
                          testing::Values("naive", "emit-reflect", "bsdf", "nee", "path"),
-                         [](const testing::TestParamInfo<std::string>& i) {
-                           std::string n = i.param;
-                           for (char& c : n)
-                             if (c == '-') c = '_';
-                           return n;
-                         });
+                         integratorParamName);
 
 }  // namespace
 }  // namespace kiln::test

@@ -32,12 +32,14 @@ struct FurnaceCase {
   double albedo;
   int maxDepth;
   int spp;
+  std::string integratorExtra = "";
 };
 
 std::string caseName(const testing::TestParamInfo<FurnaceCase>& info) {
   std::string n =
       info.param.integrator + "_a" + std::to_string(int(info.param.albedo * 100)) + "_depth" +
       (info.param.maxDepth < 0 ? std::string("inf") : std::to_string(info.param.maxDepth));
+  if (!info.param.integratorExtra.empty()) n += "_rrthreshold";
   for (char& c : n)
     if (c == '-') c = '_';
   return n;
@@ -53,7 +55,7 @@ TEST_P(Furnace, EveryPixelMatchesTheGeometricSeries) {
   } else {
     for (int k = 0; k < fc.maxDepth; ++k) expected += std::pow(fc.albedo, k);
   }
-  auto scene = sceneFromString(furnaceScene(fc.albedo, 1.0, fc.maxDepth));
+  auto scene = sceneFromString(furnaceScene(fc.albedo, 1.0, fc.maxDepth, fc.integratorExtra));
   Film film = renderScene(*scene, fc.integrator, fc.spp);
   const size_t P = size_t(film.width()) * film.height();
   const double zCrit = normalCritical(sidak(1e-3, P));
@@ -88,11 +90,15 @@ TEST_P(Furnace, EveryPixelMatchesTheGeometricSeries) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllIntegrators, Furnace,
-    testing::Values(FurnaceCase{"naive", 0.4, -1, 4096}, FurnaceCase{"emit-reflect", 0.1, -1, 4096},
-                    FurnaceCase{"bsdf", 0.5, -1, 16384}, FurnaceCase{"bsdf", 0.8, -1, 16384},
-                    FurnaceCase{"path", 0.5, -1, 16384}, FurnaceCase{"path", 0.8, -1, 16384},
-                    FurnaceCase{"naive", 0.5, 3, 4096}, FurnaceCase{"emit-reflect", 0.5, 3, 4096},
-                    FurnaceCase{"bsdf", 0.5, 3, 1024}, FurnaceCase{"path", 0.5, 3, 1024}),
+    testing::Values(
+        FurnaceCase{"naive", 0.4, -1, 4096}, FurnaceCase{"emit-reflect", 0.1, -1, 4096},
+        FurnaceCase{"bsdf", 0.5, -1, 16384}, FurnaceCase{"bsdf", 0.8, -1, 16384},
+        FurnaceCase{"path", 0.5, -1, 16384}, FurnaceCase{"path", 0.8, -1, 16384},
+        FurnaceCase{"naive", 0.5, 3, 4096}, FurnaceCase{"emit-reflect", 0.5, 3, 4096},
+        FurnaceCase{"bsdf", 0.5, 3, 1024}, FurnaceCase{"path", 0.5, 3, 1024},
+        // The lecture's roulette: below weight 0.1, continue with probability w/0.1.
+        FurnaceCase{"bsdf", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"},
+        FurnaceCase{"path", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"}),
     caseName);
 
 // Rays leave surfaces robustly far from the origin too: the same furnace,

@@ -94,12 +94,7 @@ TEST_P(PolygonLight, MatchesLambertsFormula) {
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, PolygonLight,
                          testing::Values("naive", "emit-reflect", "bsdf", "nee", "path"),
-                         [](const testing::TestParamInfo<std::string>& i) {
-                           std::string n = i.param;
-                           for (char& c : n)
-                             if (c == '-') c = '_';
-                           return n;
-                         });
+                         integratorParamName);
 
 }  // namespace
 }  // namespace kiln::test

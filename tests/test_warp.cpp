@@ -2,8 +2,11 @@
 // each at significance 1e-3 with 10^6 samples, plus pdf normalisation.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "direction_chi2.h"
 #include "hash.h"
+#include "rfilter.h"
 #include "warp.h"
 
 namespace kiln::test {
@@ -101,6 +104,39 @@ TEST(Warp, TrianglePointsAreUniform) {
       exp[size_t(a * 10 + b)] = area * 2 * double(n);
     }
   EXPECT_GT(chiSquaredTest(obs, exp), 1e-3);
+}
+
+// Filter importance sampling: the offsets of each pixel filter follow the
+// filter's own 1-D profile (chi-squared on 40 bins over its support, 1e-3).
+void expectFilterProfile(const PixelFilter& f, double support,
+                         const std::function<double(double)>& profile) {
+  const int bins = 40;
+  const size_t n = 400000;
+  std::vector<double> obs(bins, 0), exp(bins, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2 o = f.sample(rand2(i));
+    const int b = int((o.x + support) / (2 * support) * bins);
+    if (b >= 0 && b < bins) obs[size_t(b)] += 1;
+  }
+  double total = 0;
+  for (int b = 0; b < bins; ++b) {
+    double s = 0;
+    for (int k = 0; k < 200; ++k)
+      s += profile(-support + (b + (k + 0.5) / 200) * 2 * support / bins);
+    exp[size_t(b)] = s;
+    total += s;
+  }
+  for (double& e : exp) e *= double(n) / total;
+  EXPECT_GT(chiSquaredTest(obs, exp), 1e-3) << f.name();
+}
+
+TEST(PixelFilter, OffsetsFollowTheFilter) {
+  expectFilterProfile(pixelFilterByName("box"), 0.5, [](double) { return 1.0; });
+  expectFilterProfile(pixelFilterByName("tent"), 1.0,
+                      [](double x) { return std::max(0.0, 1 - std::abs(x)); });
+  // Mitsuba's gaussian: stddev 0.5, truncated at 4 sigma.
+  expectFilterProfile(pixelFilterByName("gaussian"), 2.0,
+                      [](double x) { return std::exp(-x * x / (2 * 0.25)); });
 }
 
 }  // namespace
