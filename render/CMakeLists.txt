@@ -1,7 +1,10 @@
 add_library(kiln_render STATIC
   bsdf.cpp
+  bsdf_conductor.cpp
+  bsdf_dielectric.cpp
   camera.cpp
   film.cpp
+  fresnel.cpp
   image_io.cpp
   integrator.cpp
   integrator_bsdf.cpp
@@ -9,6 +12,7 @@ add_library(kiln_render STATIC
   integrator_naive.cpp
   integrator_nee.cpp
   integrator_path.cpp
+  microfacet.cpp
   progress.cpp
   renderer.cpp
   rfilter.cpp

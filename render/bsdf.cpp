@@ -1,5 +1,7 @@
 #include "bsdf.h"
 
+#include "bsdf_conductor.h"
+#include "bsdf_dielectric.h"
 #include "scene_xml.h"
 #include "warp.h"
 
@@ -64,8 +66,15 @@ std::shared_ptr<BSDF> createBSDF(const PluginNode& node) {
     auto front = createBSDF(*nested[0]);
     auto back = nested.size() == 2 ? createBSDF(*nested[1]) : front;
     result = std::make_shared<TwoSidedBSDF>(front, back);
+  } else if (node.type == "conductor" || node.type == "roughconductor") {
+    result = createConductor(node, node.type == "roughconductor");
+    for (auto& c : node.children) c->fail("a conductor takes no nested plugins here");
+  } else if (node.type == "dielectric") {
+    result = createDielectric(node);
+    for (auto& c : node.children) c->fail("a dielectric takes no nested plugins here");
   } else {
-    node.fail("unknown BSDF type \"" + node.type + "\"; Kiln supports diffuse and twosided");
+    node.fail("unknown BSDF type \"" + node.type +
+              "\"; Kiln supports diffuse, twosided, conductor, roughconductor and dielectric");
   }
   node.checkAllRead();
   return result;

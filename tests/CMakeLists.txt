@@ -1,6 +1,7 @@
 include(GoogleTest)
 
 add_executable(kiln_tests
+  test_bsdf.cpp
   test_cli.cpp
   test_cornell.cpp
   test_determinism.cpp

@@ -1,0 +1,191 @@
+// BSDF sampling against the densities the integrators use for MIS: chi-squared
+// goodness of fit (significance 1e-3 per case) at several incident angles,
+// roughness 0.05-0.5, both distributions; pdf/eval/weight consistency,
+// reciprocity and energy.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "bsdf_conductor.h"
+#include "bsdf_dielectric.h"
+#include "direction_chi2.h"
+#include "fresnel.h"
+#include "hash.h"
+#include "stats.h"
+
+namespace kiln::test {
+namespace {
+
+float rnd(size_t i, int k) {
+  return toUnitFloat(hash4(77, i, uint64_t(k), 0));
+}
+
+Vec3 fromAngle(float degrees) {
+  const float t = degrees * kPi / 180;
+  return {std::sin(t), 0, std::cos(t)};
+}
+
+// Gold-like complex IOR, as in the veach scenes.
+const Color kEta(0.200438f, 0.924033f, 1.10221f), kK(3.91295f, 2.45285f, 2.14219f);
+
+struct RoughCase {
+  Microfacet::Type type;
+  float alpha, theta;
+};
+
+class RoughConductor : public testing::TestWithParam<RoughCase> {
+ protected:
+  RoughConductorBSDF bsdf() const {
+    return RoughConductorBSDF(Microfacet(GetParam().type, GetParam().alpha), kEta, kK, Color(1));
+  }
+};
+
+TEST_P(RoughConductor, SamplingFitsThePdf) {
+  const RoughConductorBSDF b = bsdf();
+  const Vec3 wo = fromAngle(GetParam().theta);
+  DirectionChi2 t;
+  t.zMin = 0;
+  t.subdiv = 48;
+  int dof = 0;
+  const double p = t.pValue(
+      300000,
+      [&](size_t i, Vec3& d) {
+        BSDFSample s;
+        if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) return false;
+        d = s.wi;
+        return true;
+      },
+      [&](const Vec3& d) { return double(b.pdf(wo, d)); }, &dof);
+  EXPECT_GT(p, 1e-3) << "dof " << dof;
+}
+
+TEST_P(RoughConductor, WeightIsEvalOverPdfAndReciprocal) {
+  const RoughConductorBSDF b = bsdf();
+  const Vec3 wo = fromAngle(GetParam().theta);
+  double albedo = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    BSDFSample s;
+    if (!b.sample(wo, rnd(size_t(i), 0), {rnd(size_t(i), 1), rnd(size_t(i), 2)}, s)) continue;
+    const Color f = b.eval(wo, s.wi);
+    const float pdf = b.pdf(wo, s.wi);
+    ASSERT_GT(pdf, 0);
+    EXPECT_NEAR(pdf, s.pdf, 1e-3f * pdf);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(f[c] / pdf, s.weight[c], 2e-3f * s.weight[c] + 1e-6f);
+      // f(wo, wi) = f(wi, wo): eval carries cos(wi), so divide it out.
+      const float fwd = f[c] / s.wi.z, rev = b.eval(s.wi, wo)[c] / wo.z;
+      EXPECT_NEAR(fwd, rev, 1e-3f * fwd + 1e-6f);
+    }
+    albedo += s.weight[1];
+  }
+  EXPECT_LE(albedo / n, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, RoughConductor,
+                         testing::Values(RoughCase{Microfacet::Type::Beckmann, 0.05f, 10},
+                                         RoughCase{Microfacet::Type::Beckmann, 0.2f, 45},
+                                         RoughCase{Microfacet::Type::Beckmann, 0.5f, 80},
+                                         RoughCase{Microfacet::Type::Beckmann, 0.5f, 20},
+                                         RoughCase{Microfacet::Type::Beckmann, 0.1f, 70},
+                                         RoughCase{Microfacet::Type::GGX, 0.05f, 30},
+                                         RoughCase{Microfacet::Type::GGX, 0.2f, 60},
+                                         RoughCase{Microfacet::Type::GGX, 0.5f, 5},
+                                         RoughCase{Microfacet::Type::GGX, 0.5f, 85}),
+                         [](const testing::TestParamInfo<RoughCase>& i) {
+                           return std::string(i.param.type == Microfacet::Type::GGX ? "ggx"
+                                                                                    : "beckmann") +
+                                  "_a" + std::to_string(int(i.param.alpha * 100)) + "_theta" +
+                                  std::to_string(int(i.param.theta));
+                         });
+
+// A white rough conductor (F = 1) loses energy only to masking: its
+// directional albedo is at most 1 and, for a smooth-ish lobe at normal
+// incidence, close to it.
+TEST(RoughConductorEnergy, WhiteAlbedoAtMostOne) {
+  for (auto type : {Microfacet::Type::Beckmann, Microfacet::Type::GGX})
+    for (float alpha : {0.05f, 0.3f, 1.0f})
+      for (float theta : {0.0f, 60.0f, 85.0f}) {
+        RoughConductorBSDF b(Microfacet(type, alpha), Color(0), Color(1), Color(1));
+        const Vec3 wo = fromAngle(theta);
+        Welford w;
+        for (int i = 0; i < 50000; ++i) {
+          BSDFSample s;
+          const bool ok = b.sample(wo, 0, {rnd(size_t(i), 1), rnd(size_t(i), 2)}, s);
+          w.add(ok ? s.weight[0] : 0.0);
+        }
+        // One-sided at 1e-3: the albedo may not exceed 1 by more than noise.
+        EXPECT_LE(w.mean, 1 + normalCritical(2e-3) * std::sqrt(w.varianceOfMean()))
+            << "alpha " << alpha << " theta " << theta;
+        if (alpha <= 0.05f && theta == 0) {
+          EXPECT_GT(w.mean, 0.99);
+        }
+      }
+}
+
+TEST(SmoothConductor, WhiteMirrorReflectsEverything) {
+  SmoothConductorBSDF b(Color(0), Color(1), Color(1));
+  for (float theta : {0.0f, 30.0f, 89.0f}) {
+    BSDFSample s;
+    const Vec3 wo = fromAngle(theta);
+    ASSERT_TRUE(b.sample(wo, 0.5f, {0.5f, 0.5f}, s));
+    EXPECT_TRUE(s.delta);
+    EXPECT_NEAR(s.weight.x, 1, 1e-6);
+    EXPECT_NEAR(s.wi.x, -wo.x, 1e-6);
+    EXPECT_NEAR(s.wi.z, wo.z, 1e-6);
+  }
+  // Gold at normal incidence: ((n-1)^2 + k^2) / ((n+1)^2 + k^2).
+  const Color F = fresnelConductor(1, kEta, kK);
+  for (int c = 0; c < 3; ++c) {
+    const float n = kEta[c], k = kK[c];
+    EXPECT_NEAR(F[c], ((n - 1) * (n - 1) + k * k) / ((n + 1) * (n + 1) + k * k), 1e-5);
+  }
+}
+
+// The smooth dielectric: reflection chosen with probability F (binomial z-test
+// at 1e-3 over the 4 angles x 2 sides, Sidak), Snell's law, radiance scaling,
+// and R + T = 1 for a lossless interface.
+TEST(Dielectric, FresnelSnellAndRadianceScaling) {
+  const float eta = 1.5f;
+  DielectricBSDF b(eta, Color(1), Color(1));
+  const double zc = normalCritical(sidak(1e-3, 8));
+  for (float side : {1.0f, -1.0f})
+    for (float theta : {0.0f, 30.0f, 60.0f, 80.0f}) {
+      Vec3 wo = fromAngle(theta);
+      wo.z *= side;
+      const DielectricFresnel f = fresnelDielectric(wo.z, eta);
+      const int n = 40000;
+      int reflected = 0;
+      for (int i = 0; i < n; ++i) {
+        BSDFSample s;
+        ASSERT_TRUE(b.sample(wo, rnd(size_t(i), 0), {0, 0}, s));
+        EXPECT_TRUE(s.delta);
+        if (s.wi.z * wo.z > 0) {
+          ++reflected;
+          EXPECT_NEAR(s.weight.x, 1, 1e-6);
+          EXPECT_NEAR(s.pdf, f.F, 1e-6);
+        } else {
+          // Snell: eta_i sin_i = eta_t sin_t; radiance scales by (eta_i / eta_t)^2.
+          const float sinI = std::sqrt(1 - wo.z * wo.z), sinT = std::sqrt(1 - s.wi.z * s.wi.z);
+          EXPECT_NEAR(sinI, sinT * f.etaIT, 1e-5);
+          EXPECT_NEAR(s.weight.x, f.etaTI * f.etaTI, 1e-5);
+          EXPECT_NEAR(s.pdf, 1 - f.F, 1e-6);
+          EXPECT_NEAR(length(s.wi), 1, 1e-5);
+        }
+      }
+      const double pHat = double(reflected) / n;
+      const double sd = std::sqrt(std::max(f.F * (1 - f.F), 1e-12f) / n);
+      if (f.F < 1) {
+        EXPECT_LT(std::abs(pHat - f.F) / sd, zc) << "theta " << theta << " side " << side;
+      } else {
+        EXPECT_EQ(reflected, n);  // total internal reflection
+      }
+    }
+  // Beyond the critical angle inside the glass everything reflects.
+  EXPECT_EQ(fresnelDielectric(-std::cos(60 * kPi / 180), eta).F, 1.0f);
+  // Normal incidence: ((eta - 1) / (eta + 1))^2 = 0.04.
+  EXPECT_NEAR(fresnelDielectric(1, eta).F, 0.04f, 1e-6);
+}
+
+}  // namespace
+}  // namespace kiln::test
