@@ -9,6 +9,7 @@ add_executable(kiln_tests
   test_furnace.cpp
   test_lambert.cpp
   test_light_sampling.cpp
+  test_real_scenes.cpp
   test_scene_xml.cpp
   test_warp.cpp
   stats.cpp

@@ -1,0 +1,224 @@
+// veach-mis and veach-bidir, loaded unmodified, against Bitterli's Tungsten
+// references box-downsampled to our resolution, at the depths the references
+// were rendered with (veach-mis: direct light only, max_depth 2; veach-bidir:
+// max_depth 6; see ../shared/scenes/README.md).
+//
+// The references used a tent pixel filter, which blurs every very bright edge
+// (the lights and their mirror images on the plates), so reference pixels
+// brighter than 5 and their 2-pixel neighbourhood are masked, as for the
+// Cornell box. The reference's own noise is estimated from neighbouring
+// reference pixels (an overestimate where the image has gradients).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+
+#include "image_io.h"
+#include "metrics.h"
+#include "render_helpers.h"
+#include "stats.h"
+
+namespace kiln::test {
+namespace {
+
+struct Comparison {
+  RGBImage mine, ref, mineVar, refVar;
+  std::vector<unsigned char> mask;  // 1 where compared
+};
+
+Comparison compare(const std::string& scene, int w, int h, int depth, int spp) {
+  const std::string scenePath = sharedPath("scenes/" + scene + "/scene.xml");
+  const std::string refPath = sharedPath("scenes/" + scene + "/TungstenRender.exr");
+  SceneOverrides ov;
+  ov.defines = {{"resx", std::to_string(w)},
+                {"resy", std::to_string(h)},
+                {"max_depth", std::to_string(depth)}};
+  ov.rfilter = "box";
+  auto s = Scene::load(scenePath, ov);
+  Film film = renderScene(*s, "path", spp);
+  Comparison c;
+  const RGBImage full = rgbOf(readImage(refPath), refPath);
+  const int f = full.width / w;
+  EXPECT_EQ(full.height / h, f);
+  c.ref = boxDownsample(full, f);
+  c.mine = c.mineVar = c.refVar = c.ref;
+  c.mask.assign(size_t(w) * h, 1);
+  auto bright = [&](int x, int y) {
+    return 0.2126 * full.at(x, y, 0) + 0.7152 * full.at(x, y, 1) + 0.0722 * full.at(x, y, 2) > 5;
+  };
+  for (int y = 0; y < full.height; ++y)
+    for (int x = 0; x < full.width; ++x) {
+      bool near = false;
+      for (int dy = -2; dy <= 2 && !near; ++dy)
+        for (int dx = -2; dx <= 2 && !near; ++dx) {
+          const int u = x + dx, v = y + dy;
+          near = u >= 0 && v >= 0 && u < full.width && v < full.height && bright(u, v);
+        }
+      if (near) c.mask[size_t(y / f) * w + size_t(x / f)] = 0;
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int ch = 0; ch < 3; ++ch) {
+        const size_t i = (size_t(y) * w + x) * 3 + ch;
+        c.mine.rgb[i] = float(film.pixel(x, y).mean[ch]);
+        c.mineVar.rgb[i] = float(film.pixel(x, y).varianceOfMean(ch));
+        double d2 = 0;
+        int nd = 0;
+        for (int j = 0; j < f; ++j)
+          for (int k = 0; k + 1 < f; ++k) {
+            const double d =
+                full.at(x * f + k + 1, y * f + j, ch) - full.at(x * f + k, y * f + j, ch);
+            d2 += d * d;
+            ++nd;
+          }
+        c.refVar.rgb[i] = float(0.5 * d2 / nd / (f * f));
+      }
+  return c;
+}
+
+// The relMSE that noise alone would give: mean of (var_mine + var_ref) / (r^2 + 0.01).
+double noiseRelMSE(const Comparison& c) {
+  double s = 0;
+  size_t n = 0;
+  for (size_t p = 0; p < c.mask.size(); ++p) {
+    if (!c.mask[p]) continue;
+    for (int ch = 0; ch < 3; ++ch) {
+      const double r = c.ref.rgb[p * 3 + ch];
+      s += (c.mineVar.rgb[p * 3 + ch] + c.refVar.rgb[p * 3 + ch]) / (r * r + 0.01);
+      ++n;
+    }
+  }
+  return s / double(n);
+}
+
+bool haveShared() {
+  return std::filesystem::exists(sharedPath("scenes/veach-mis/scene.xml"));
+}
+
+// Region sums z-tested, with the 1% systematic tolerance the references
+// themselves carry (Tungsten re-rendered at depth 2 agreed with the veach-mis
+// reference to within +-1% in every block).
+void expectRegionMatches(const Comparison& c, const std::vector<unsigned char>& region,
+                         const std::string& name) {
+  double m = 0, r = 0, v = 0;
+  size_t n = 0;
+  for (size_t p = 0; p < region.size(); ++p) {
+    if (!region[p] || !c.mask[p]) continue;
+    for (int ch = 0; ch < 3; ++ch) {
+      m += c.mine.rgb[p * 3 + ch];
+      r += c.ref.rgb[p * 3 + ch];
+      v += c.mineVar.rgb[p * 3 + ch] + c.refVar.rgb[p * 3 + ch];
+    }
+    ++n;
+  }
+  ASSERT_GT(n, 20u) << name;
+  const double ratio = m / r, sdRatio = std::sqrt(v) / r;
+  std::printf("  %-12s %4zu px: mine/ref = %.4f (noise sd %.4f)\n", name.c_str(), n, ratio,
+              sdRatio);
+  EXPECT_LT(std::abs(ratio - 1), 0.01 + normalCritical(1e-3) * sdRatio) << name;
+}
+
+TEST(VeachMis, MatchesTheReferenceAtDepth2) {
+  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  const int w = 128, h = 72;
+  const Comparison c = compare("veach-mis", w, h, 2, 1024);
+  const double rel = relMSE(c.mine, c.ref, c.mask), noise = noiseRelMSE(c);
+  std::printf("veach-mis 128x72 depth 2, 1024 spp: relMSE %.3g, noise alone %.3g\n", rel, noise);
+  // Noise plus the 2.6e-4 Tungsten measured between two of its own depth-2
+  // renders and the reference (the references' systematic floor).
+  EXPECT_LT(rel, 2 * noise + 2.6e-4);
+
+  // Each plate and the floor, found by which shape each pixel's centre ray hits.
+  SceneOverrides ov;
+  ov.defines = {{"resx", "128"}, {"resy", "72"}};
+  auto s = Scene::load(sharedPath("scenes/veach-mis/scene.xml"), ov);
+  std::map<std::string, std::vector<unsigned char>> regions;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      Hit hit;
+      if (!s->intersect(s->camera().generateRay(x + 0.5f, y + 0.5f), hit)) continue;
+      auto& r = regions[hit.shape->id];
+      r.resize(size_t(w) * h, 0);
+      r[size_t(y) * w + x] = 1;
+    }
+  for (const char* plate : {"Smooth", "Glossy", "Rough", "SuperRough"}) {
+    ASSERT_TRUE(regions.count(plate)) << plate;
+    expectRegionMatches(c, regions[plate], plate);
+  }
+}
+
+TEST(VeachBidir, MatchesTheReferenceAtDepth6) {
+  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  const int w = 128, h = 128;
+  Comparison c = compare("veach-bidir", w, h, 6, 512);
+  // The reference holds specular fireflies inside the glass egg (and ours at
+  // 512 spp has its own): drop the worst 0.1% of pixels from the relMSE.
+  std::vector<std::pair<double, size_t>> err;
+  for (size_t p = 0; p < c.mask.size(); ++p) {
+    double e = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+      const double r = c.ref.rgb[p * 3 + ch], d = c.mine.rgb[p * 3 + ch] - r;
+      e += d * d / (r * r + 0.01);
+    }
+    err.push_back({e, p});
+  }
+  std::sort(err.rbegin(), err.rend());
+  for (size_t i = 0; i < err.size() / 1000 + 1; ++i) c.mask[err[i].second] = 0;
+  const double rel = relMSE(c.mine, c.ref, c.mask), noise = noiseRelMSE(c);
+  std::printf("veach-bidir 128x128 depth 6, 512 spp: robust relMSE %.3g, noise alone %.3g\n", rel,
+              noise);
+  EXPECT_LT(rel, 2 * noise + 2.6e-4);
+  // Median ratio of 16x16-pixel blocks, the measure the README gives (1.001
+  // for Tungsten at depth 6).
+  std::vector<double> ratios;
+  for (int by = 0; by < h; by += 16)
+    for (int bx = 0; bx < w; bx += 16) {
+      std::vector<unsigned char> block(c.mask.size(), 0);
+      double m = 0, r = 0;
+      for (int y = by; y < by + 16; ++y)
+        for (int x = bx; x < bx + 16; ++x)
+          for (int ch = 0; ch < 3; ++ch) {
+            m += c.mine.rgb[(size_t(y) * w + x) * 3 + ch];
+            r += c.ref.rgb[(size_t(y) * w + x) * 3 + ch];
+          }
+      ratios.push_back(m / r);
+    }
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  const double median = ratios[ratios.size() / 2];
+  std::printf("veach-bidir median 16x16 block ratio mine/ref: %.4f\n", median);
+  EXPECT_NEAR(median, 1.0, 0.01);
+}
+
+// More bounces only add light: with the same seed, every sample of a depth-65
+// render repeats the depth-limited one's first vertices (same random numbers,
+// roulette starts at depth 5) and adds non-negative terms, so no pixel may be
+// darker, and the image must be brighter overall.
+void expectDeeperIsBrighter(const std::string& scene, int w, int h, int shallow) {
+  SceneOverrides ov;
+  ov.defines = {{"resx", std::to_string(w)}, {"resy", std::to_string(h)}, {"max_depth", "65"}};
+  auto deep = Scene::load(sharedPath("scenes/" + scene + "/scene.xml"), ov);
+  ov.defines["max_depth"] = std::to_string(shallow);
+  auto flat = Scene::load(sharedPath("scenes/" + scene + "/scene.xml"), ov);
+  const Film a = renderScene(*deep, "path", 16), b = renderScene(*flat, "path", 16);
+  double sa = 0, sb = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int ch = 0; ch < 3; ++ch) {
+        const double va = a.pixel(x, y).mean[ch], vb = b.pixel(x, y).mean[ch];
+        EXPECT_GE(va, vb * (1 - 1e-5) - 1e-7) << scene << " pixel " << x << "," << y;
+        sa += va;
+        sb += vb;
+      }
+  std::printf("%s: depth 65 / depth %d brightness = %.4f\n", scene.c_str(), shallow, sa / sb);
+  EXPECT_GT(sa, sb * 1.01);
+}
+
+TEST(RealScenes, Depth65IsNeverDarker) {
+  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  expectDeeperIsBrighter("veach-mis", 64, 36, 2);
+  expectDeeperIsBrighter("veach-bidir", 48, 48, 6);
+}
+
+}  // namespace
+}  // namespace kiln::test
