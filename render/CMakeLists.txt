@@ -17,6 +17,9 @@ add_library(kiln_render STATIC
   renderer.cpp
   rfilter.cpp
   sampler.cpp
+  sampler_lhs.cpp
+  sampler_sobol.cpp
+  sampler_stratified.cpp
   scene.cpp
   scene_xml.cpp
   shape.cpp

@@ -1,10 +1,12 @@
 #include "scene.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
 #include "error.h"
+#include "sampler.h"
 
 namespace kiln {
 
@@ -145,11 +147,16 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
   if (!ov.rfilter.empty()) filter_ = pixelFilterByName(ov.rfilter);
   if (samplerNode) {
     const PluginNode& sn = *samplerNode;
-    samplerName_ = sn.type;
+    // Mitsuba's names where they mean the same pattern; Kiln's own otherwise.
+    samplerName_ = sn.type == "ldsampler" ? "sobol" : sn.type;
     spp_ = sn.getInt("sample_count", 4);
     samplerSeed_ = uint64_t(sn.getInt("seed", 0));
-    if (sn.type != "independent")
-      sn.fail("unknown sampler \"" + sn.type + "\"; Kiln's scene files support independent");
+    const auto names = samplerNames();
+    if (std::find(names.begin(), names.end(), samplerName_) == names.end())
+      sn.fail("unknown sampler \"" + sn.type +
+              "\"; Kiln has independent, stratified, lhs, sobol (and reads ldsampler as sobol)");
+    if (sn.type == "stratified" && !sn.getBool("jitter", true))
+      sn.fail("stratified with jitter=false is not supported");
     for (auto& c : sn.children) c->fail("a sampler takes no nested plugins");
     sn.checkAllRead();
     if (spp_ <= 0) sn.fail("sample_count must be at least 1");

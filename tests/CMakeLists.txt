@@ -10,6 +10,7 @@ add_executable(kiln_tests
   test_lambert.cpp
   test_light_sampling.cpp
   test_real_scenes.cpp
+  test_sampler.cpp
   test_scene_xml.cpp
   test_warp.cpp
   stats.cpp

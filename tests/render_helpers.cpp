@@ -11,9 +11,9 @@ std::unique_ptr<Scene> sceneFromString(const std::string& xml, const SceneOverri
 }
 
 Film renderScene(const Scene& scene, const std::string& integrator, int spp, int threads,
-                 uint64_t seed) {
+                 uint64_t seed, const std::string& samplerName) {
   auto it = createIntegrator(integrator, scene.integratorNode());
-  auto sampler = createSampler("independent", seed);
+  auto sampler = createSampler(samplerName, seed, spp);
   Film film(scene.width(), scene.height());
   RenderOptions opt;
   opt.spp = spp;

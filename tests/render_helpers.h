@@ -15,7 +15,7 @@ namespace kiln::test {
 
 std::unique_ptr<Scene> sceneFromString(const std::string& xml, const SceneOverrides& ov = {});
 Film renderScene(const Scene& scene, const std::string& integrator, int spp, int threads = 0,
-                 uint64_t seed = 0);
+                 uint64_t seed = 0, const std::string& sampler = "independent");
 // A closed cube around the camera (flip_normals) with diffuse albedo a,
 // emitting `emit`, at 8x8 pixels.
 // `integratorExtra` is XML placed inside the <integrator> element.

@@ -33,6 +33,7 @@ struct FurnaceCase {
   int maxDepth;
   int spp;
   std::string integratorExtra = "";
+  std::string sampler = "independent";
 };
 
 std::string caseName(const testing::TestParamInfo<FurnaceCase>& info) {
@@ -40,6 +41,7 @@ std::string caseName(const testing::TestParamInfo<FurnaceCase>& info) {
       info.param.integrator + "_a" + std::to_string(int(info.param.albedo * 100)) + "_depth" +
       (info.param.maxDepth < 0 ? std::string("inf") : std::to_string(info.param.maxDepth));
   if (!info.param.integratorExtra.empty()) n += "_rrthreshold";
+  if (info.param.sampler != "independent") n += "_" + info.param.sampler;
   for (char& c : n)
     if (c == '-') c = '_';
   return n;
@@ -56,7 +58,7 @@ TEST_P(Furnace, EveryPixelMatchesTheGeometricSeries) {
     for (int k = 0; k < fc.maxDepth; ++k) expected += std::pow(fc.albedo, k);
   }
   auto scene = sceneFromString(furnaceScene(fc.albedo, 1.0, fc.maxDepth, fc.integratorExtra));
-  Film film = renderScene(*scene, fc.integrator, fc.spp);
+  Film film = renderScene(*scene, fc.integrator, fc.spp, 0, 0, fc.sampler);
   const size_t P = size_t(film.width()) * film.height();
   const double zCrit = normalCritical(sidak(1e-3, P));
   double sumMean = 0, sumVar = 0;

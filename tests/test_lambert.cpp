@@ -42,7 +42,11 @@ double lambertIrradiance(D3 x, D3 n, const std::vector<D3>& verts) {
   return 0.5 * std::abs(sum);
 }
 
-class PolygonLight : public testing::TestWithParam<std::string> {};
+struct LambertCase {
+  std::string integrator, sampler;
+};
+
+class PolygonLight : public testing::TestWithParam<LambertCase> {};
 
 TEST_P(PolygonLight, MatchesLambertsFormula) {
   // The light: rectangle scaled (0.8, 0.5), rotated to face down (normal -z),
@@ -64,10 +68,11 @@ TEST_P(PolygonLight, MatchesLambertsFormula) {
 </scene>)";
   auto scene = sceneFromString(xml);
   const std::vector<D3> corners = {{-0.5, -0.5, 1}, {1.1, -0.5, 1}, {1.1, 0.5, 1}, {-0.5, 0.5, 1}};
-  auto integrator = createIntegrator(GetParam(), scene->integratorNode());
-  auto sampler = createSampler("independent", 1);
+  const std::string name = GetParam().integrator;
+  auto integrator = createIntegrator(name, scene->integratorNode());
   const double zCrit = normalCritical(sidak(1e-3, 16 * 3));
-  const int n = GetParam() == "naive" || GetParam() == "emit-reflect" ? 200000 : 20000;
+  const int n = name == "naive" || name == "emit-reflect" ? 200000 : 20000;
+  auto sampler = createSampler(GetParam().sampler, 1, n);
   uint32_t point = 0;
   for (double px : {-1.2, -0.2, 0.4, 1.5})
     for (double py : {-1.0, -0.3, 0.1, 0.9}) {
@@ -92,9 +97,20 @@ TEST_P(PolygonLight, MatchesLambertsFormula) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllIntegrators, PolygonLight,
-                         testing::Values("naive", "emit-reflect", "bsdf", "nee", "path"),
-                         integratorParamName);
+INSTANTIATE_TEST_SUITE_P(
+    AllIntegrators, PolygonLight,
+    testing::Values(LambertCase{"naive", "independent"}, LambertCase{"emit-reflect", "independent"},
+                    LambertCase{"bsdf", "independent"}, LambertCase{"nee", "independent"},
+                    LambertCase{"path", "independent"}, LambertCase{"nee", "stratified"},
+                    LambertCase{"path", "stratified"}, LambertCase{"nee", "lhs"},
+                    LambertCase{"path", "lhs"}, LambertCase{"nee", "sobol"},
+                    LambertCase{"path", "sobol"}),
+    [](const testing::TestParamInfo<LambertCase>& i) {
+      std::string n = i.param.integrator + "_" + i.param.sampler;
+      for (char& c : n)
+        if (c == '-') c = '_';
+      return n;
+    });
 
 }  // namespace
 }  // namespace kiln::test

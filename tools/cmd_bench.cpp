@@ -71,7 +71,7 @@ void runBenchRays(const BenchRaysArgs& a) {
   ov.integrator = "path";
   auto scene = Scene::load(a.scene, ov);
   auto integrator = createIntegrator("path", scene->integratorNode());
-  auto sampler = createSampler("independent", 0);
+  auto sampler = createSampler("independent", 0, scene->spp());
 
   // Warm up caches and the TBB pool once so neither measurement pays for it.
   embreeRaysPerSecond(*scene, 1 << 16, a.threads);

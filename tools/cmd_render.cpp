@@ -15,7 +15,7 @@ namespace kiln::cli {
 namespace {
 
 struct RenderArgs {
-  std::string scene, output, png, samples, integrator, rfilter;
+  std::string scene, output, png, samples, integrator, rfilter, sampler;
   std::vector<std::string> defines;
   int spp = 0, threads = 0;
   int64_t seed = -1;
@@ -50,7 +50,8 @@ void runRender(const RenderArgs& a) {
     integrator->rr.threshold = float(a.rrThreshold);
   }
   const uint64_t seed = a.seed >= 0 ? uint64_t(a.seed) : scene->samplerSeed();
-  auto sampler = createSampler(scene->samplerName(), seed);
+  auto sampler =
+      createSampler(a.sampler.empty() ? scene->samplerName() : a.sampler, seed, scene->spp());
 
   Film film(scene->width(), scene->height(), !a.samples.empty());
   RenderOptions opt;
@@ -105,6 +106,10 @@ void addRenderCommand(CLI::App& app) {
   for (auto& n : integratorNames()) names += (names.empty() ? "" : ", ") + n;
   cmd->add_option("--integrator", args->integrator,
                   "Estimator: " + names + " (overrides the scene's integrator type)");
+  std::string snames;
+  for (auto& n : samplerNames()) snames += (snames.empty() ? "" : ", ") + n;
+  cmd->add_option("--sampler", args->sampler,
+                  "Sample pattern: " + snames + " (overrides the scene's sampler)");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
       ->check(CLI::Range(0, 1024));
   cmd->add_option("--seed", args->seed, "Random seed (default: the scene sampler's seed, 0)")
