@@ -156,20 +156,26 @@ void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadat
   });
 }
 
-void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
-  const int w = film.width(), h = film.height();
+void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string& path,
+                 float exposure) {
+  if (rgb.size() != size_t(w) * h * 3) throw Error(path, 0, "image size does not match its pixels");
   const float scale = std::exp2(exposure);
-  std::vector<unsigned char> px(size_t(w) * h * 3);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const float v = srgbEncode(float(film.pixel(x, y).mean[c]) * scale);
-        px[(size_t(y) * w + x) * 3 + c] = (unsigned char)std::lround(v * 255.0f);
-      }
+  std::vector<unsigned char> px(rgb.size());
+  for (size_t i = 0; i < rgb.size(); ++i)
+    px[i] = (unsigned char)std::lround(srgbEncode(rgb[i] * scale) * 255.0f);
   OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
   writeAtomically(path, "png", spec, [&](OIIO::ImageOutput& out) {
     return out.write_image(OIIO::TypeDesc::UINT8, px.data());
   });
+}
+
+void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
+  const int w = film.width(), h = film.height();
+  std::vector<float> rgb(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = float(film.pixel(x, y).mean[c]);
+  writeRGBPNG(rgb, w, h, path, exposure);
 }
 
 void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {

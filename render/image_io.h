@@ -21,6 +21,9 @@ struct RenderMetadata {
 void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
 // Mean radiance, clamped and sRGB-encoded to 8 bits; `exposure` in stops.
 void writeFilmPNG(const Film& film, const std::string& path, float exposure = 0);
+// An RGB float image (3 floats per pixel, row-major), tone-mapped the same way.
+void writeRGBPNG(const std::vector<float>& rgb, int width, int height, const std::string& path,
+                 float exposure = 0);
 // Every stored sample as one deep sample (OpenEXR deep scanline). Channels:
 // R G B, albedo.R/G/B, N.X/Y/Z, Z (distance), sampleIndex (uint).
 void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta);

@@ -85,8 +85,35 @@ void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const
   }
 }
 
+void TriangleMesh::markParallelograms() {
+  parallelograms_ = skipped == 0 && triangleCount() % 2 == 0;
+  for (size_t t = 0; parallelograms_ && t < triangleCount(); t += 2)
+    parallelograms_ = indices_[3 * t] == indices_[3 * t + 3] &&
+                      indices_[3 * t + 2] == indices_[3 * t + 4];
+}
+
 bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
   if (areaCdf_.empty()) return false;
+  if (parallelograms_) {
+    // Choose a parallelogram by area (its two triangles' running sum), then
+    // place u on it: a + (b - a) u.x + (d - a) u.y.
+    const size_t quads = triangleCount() / 2;
+    const float target = uSelect * totalArea_;
+    size_t q = 0;
+    while (q + 1 < quads && areaCdf_[2 * q + 1] <= target) ++q;
+    const uint32_t* t = &indices_[6 * q];
+    const Vec3 &a = p_[t[0]], &b = p_[t[1]], &d = p_[t[5]];
+    out.p = a * (1 - u.x - u.y) + b * u.x + d * u.y;
+    out.pError = barycentricError(a, b, d, 1 - u.x - u.y, u.x, u.y);
+    Vec3 n = normalize(cross(b - a, d - a));
+    out.n = flip_ ? -n : n;
+    const Vec3 dv = out.p - ref;
+    const float dist2 = lengthSquared(dv);
+    const float cosL = std::abs(dot(out.n, dv)) / std::sqrt(dist2);
+    if (!(cosL > 0) || !(dist2 > 0)) return false;
+    out.pdf = dist2 / (cosL * totalArea_);
+    return std::isfinite(out.pdf);
+  }
   const float target = uSelect * totalArea_;
   size_t t = std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin();
   t = std::min(t, areaCdf_.size() - 1);
@@ -338,6 +365,7 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
               "\"; Kiln supports rectangle, cube, sphere and obj");
   }
   if (auto* mesh = dynamic_cast<TriangleMesh*>(shape.get())) {
+    if (node.type == "rectangle" || node.type == "cube") mesh->markParallelograms();
     stats.degenerateTriangles += mesh->skipped;
     if (mesh->triangleCount() == 0) node.fail("the shape has no non-degenerate triangles");
   }

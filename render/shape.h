@@ -83,6 +83,11 @@ class TriangleMesh final : public Shape {
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
   size_t triangleCount() const { return indices_.size() / 3; }
   size_t skipped = 0;
+  // Declares that triangles 2k and 2k+1 are (a,b,c) and (a,c,d) of a
+  // parallelogram (rectangles and cube faces): light samples then map the 2-D
+  // sample onto the parallelogram directly, which keeps a stratified or QMC
+  // pattern stratified over the light instead of splitting it by triangle.
+  void markParallelograms();
 
  private:
   std::vector<Vec3> p_, n_;
@@ -91,6 +96,7 @@ class TriangleMesh final : public Shape {
   std::vector<float> areaCdf_;  // running sum of triangle areas
   float totalArea_ = 0;
   bool flip_, faceNormals_;
+  bool parallelograms_ = false;
   Bounds bounds_;
 };
 

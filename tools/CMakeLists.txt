@@ -2,10 +2,13 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/version.h @ONLY)
 
 add_executable(kiln
   kiln.cpp
+  bench_rays.cpp
+  bench_samplers.cpp
   cmd_bench.cpp
   cmd_render.cpp
   defines.cpp
   interrupt.cpp
 )
 target_include_directories(kiln PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(kiln PRIVATE kiln_render CLI11::CLI11)
+target_link_libraries(kiln PRIVATE kiln_render kiln_reconstruct CLI11::CLI11)
+target_compile_definitions(kiln PRIVATE KILN_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -1,0 +1,29 @@
+// The benchmarks behind `kiln bench`: each prints its figures and is run by
+// hand, never asserted.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+
+namespace kiln::cli {
+
+struct BenchRaysArgs {
+  std::string scene;
+  std::vector<std::string> defines;
+  int threads = 0, spp = 16;
+  int64_t rays = 4 << 20;
+};
+void runBenchRays(const BenchRaysArgs& a);
+
+struct BenchSamplersArgs {
+  std::string scene;
+  std::vector<std::string> defines;
+  int referenceSpp = 65536, threads = 0;
+  std::string outputPrefix = "out/samplers";
+};
+void runBenchSamplers(const BenchSamplersArgs& a);
+
+}  // namespace kiln::cli
