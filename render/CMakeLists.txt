@@ -23,6 +23,7 @@ add_library(kiln_render STATIC
   scene.cpp
   scene_xml.cpp
   shape.cpp
+  texture.cpp
   transform.cpp
   warp.cpp
 )

@@ -7,22 +7,22 @@
 
 namespace kiln {
 
-Color DiffuseBSDF::eval(const Vec3& wo, const Vec3& wi) const {
+Color DiffuseBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
   if (wo.z <= 0 || wi.z <= 0) return Color(0);
-  return r_ * (kInvPi * wi.z);
+  return r_->eval(uv) * (kInvPi * wi.z);
 }
 
-float DiffuseBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+float DiffuseBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2) const {
   if (wo.z <= 0 || wi.z <= 0) return 0;
   return cosineHemispherePdf(wi);
 }
 
-bool DiffuseBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out) const {
+bool DiffuseBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out, Vec2 uv) const {
   if (wo.z <= 0) return false;
   out.wi = squareToCosineHemisphere(u);
   out.pdf = cosineHemispherePdf(out.wi);
   if (out.pdf <= 0) return false;
-  out.weight = r_;  // (r/pi * cos) / (cos/pi)
+  out.weight = r_->eval(uv);  // (r/pi * cos) / (cos/pi)
   out.delta = false;
   return true;
 }
@@ -33,32 +33,37 @@ Vec3 flipZ(const Vec3& v) {
 }
 }  // namespace
 
-Color TwoSidedBSDF::eval(const Vec3& wo, const Vec3& wi) const {
-  if (wo.z >= 0) return front_->eval(wo, wi);
-  return back_->eval(flipZ(wo), flipZ(wi));
+Color TwoSidedBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
+  if (wo.z >= 0) return front_->eval(wo, wi, uv);
+  return back_->eval(flipZ(wo), flipZ(wi), uv);
 }
 
-float TwoSidedBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
-  if (wo.z >= 0) return front_->pdf(wo, wi);
-  return back_->pdf(flipZ(wo), flipZ(wi));
+float TwoSidedBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
+  if (wo.z >= 0) return front_->pdf(wo, wi, uv);
+  return back_->pdf(flipZ(wo), flipZ(wi), uv);
 }
 
-bool TwoSidedBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const {
-  if (wo.z >= 0) return front_->sample(wo, uLobe, u, out);
-  if (!back_->sample(flipZ(wo), uLobe, u, out)) return false;
+bool TwoSidedBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const {
+  if (wo.z >= 0) return front_->sample(wo, uLobe, u, out, uv);
+  if (!back_->sample(flipZ(wo), uLobe, u, out, uv)) return false;
   out.wi = flipZ(out.wi);
   return true;
 }
 
-Color TwoSidedBSDF::albedo(const Vec3& wo) const {
-  return wo.z >= 0 ? front_->albedo(wo) : back_->albedo(flipZ(wo));
+Color TwoSidedBSDF::albedo(const Vec3& wo, Vec2 uv) const {
+  return wo.z >= 0 ? front_->albedo(wo, uv) : back_->albedo(flipZ(wo), uv);
 }
 
 std::shared_ptr<BSDF> createBSDF(const PluginNode& node) {
   std::shared_ptr<BSDF> result;
   if (node.type == "diffuse") {
-    result = std::make_shared<DiffuseBSDF>(node.getRGB("reflectance", Color(0.5f)));
-    for (auto& c : node.children) c->fail("a diffuse BSDF takes no nested plugins here");
+    auto r = readTexture(node, "reflectance", Color(0.5f));
+    if (r->minValue() < 0 || r->maxValue() > 1)
+      node.fail("reflectance must lie in [0, 1] (energy conservation)");
+    result = std::make_shared<DiffuseBSDF>(r);
+    for (auto& c : node.children)
+      if (!(c->tag == "texture" && c->name == "reflectance"))
+        c->fail("a diffuse BSDF takes only a reflectance texture");
   } else if (node.type == "twosided") {
     auto nested = node.childrenWithTag("bsdf");
     if (nested.empty() || nested.size() > 2 || nested.size() != node.children.size())

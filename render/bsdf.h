@@ -7,6 +7,7 @@
 #include <string>
 
 #include "math.h"
+#include "texture.h"
 
 namespace kiln {
 
@@ -22,12 +23,13 @@ struct BSDFSample {
 class BSDF {
  public:
   virtual ~BSDF() = default;
-  virtual Color eval(const Vec3& wo, const Vec3& wi) const = 0;
-  virtual float pdf(const Vec3& wo, const Vec3& wi) const = 0;
+  // `uv` is the surface's texture coordinate, for textured parameters.
+  virtual Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv = {}) const = 0;
+  virtual float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv = {}) const = 0;
   // Returns false when no direction could be sampled (the path ends).
-  virtual bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const = 0;
+  virtual bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv = {}) const = 0;
   // Directional-hemispherical reflectance estimate for the albedo AOV.
-  virtual Color albedo(const Vec3& wo) const = 0;
+  virtual Color albedo(const Vec3& wo, Vec2 uv = {}) const = 0;
   // True when every lobe is a Dirac delta: feature AOVs look past such hits.
   virtual bool isDelta() const { return false; }
 };
@@ -35,15 +37,17 @@ class BSDF {
 // Mitsuba `diffuse`: Lambertian reflection on the front side only.
 class DiffuseBSDF final : public BSDF {
  public:
-  explicit DiffuseBSDF(Color reflectance) : r_(reflectance) {}
-  Color eval(const Vec3& wo, const Vec3& wi) const override;
-  float pdf(const Vec3& wo, const Vec3& wi) const override;
-  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const override;
-  Color albedo(const Vec3& wo) const override { return wo.z > 0 ? r_ : Color(0); }
-  const Color& reflectance() const { return r_; }
+  explicit DiffuseBSDF(std::shared_ptr<Texture> reflectance) : r_(std::move(reflectance)) {}
+  explicit DiffuseBSDF(Color reflectance) : r_(std::make_shared<ConstantTexture>(reflectance)) {}
+  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override {
+    return wo.z > 0 ? r_->eval(uv) : Color(0);
+  }
 
  private:
-  Color r_;
+  std::shared_ptr<Texture> r_;
 };
 
 // Mitsuba `twosided`: the nested BSDF (or a second one for the back) seen from
@@ -52,10 +56,10 @@ class TwoSidedBSDF final : public BSDF {
  public:
   TwoSidedBSDF(std::shared_ptr<BSDF> front, std::shared_ptr<BSDF> back)
       : front_(std::move(front)), back_(std::move(back)) {}
-  Color eval(const Vec3& wo, const Vec3& wi) const override;
-  float pdf(const Vec3& wo, const Vec3& wi) const override;
-  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const override;
-  Color albedo(const Vec3& wo) const override;
+  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override;
   bool isDelta() const override { return front_->isDelta() && back_->isDelta(); }
 
  private:

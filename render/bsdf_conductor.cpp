@@ -5,7 +5,7 @@
 
 namespace kiln {
 
-bool SmoothConductorBSDF::sample(const Vec3& wo, float, Vec2, BSDFSample& out) const {
+bool SmoothConductorBSDF::sample(const Vec3& wo, float, Vec2, BSDFSample& out, Vec2) const {
   if (wo.z <= 0) return false;
   out.wi = Vec3(-wo.x, -wo.y, wo.z);
   out.weight = spec_ * fresnelConductor(wo.z, eta_, k_);
@@ -14,11 +14,11 @@ bool SmoothConductorBSDF::sample(const Vec3& wo, float, Vec2, BSDFSample& out) c
   return true;
 }
 
-Color SmoothConductorBSDF::albedo(const Vec3& wo) const {
+Color SmoothConductorBSDF::albedo(const Vec3& wo, Vec2) const {
   return wo.z > 0 ? spec_ * fresnelConductor(wo.z, eta_, k_) : Color(0);
 }
 
-Color RoughConductorBSDF::eval(const Vec3& wo, const Vec3& wi) const {
+Color RoughConductorBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2) const {
   if (wo.z <= 0 || wi.z <= 0) return Color(0);
   const Vec3 m = normalize(wo + wi);
   const float D = dist_.D(m);
@@ -27,14 +27,14 @@ Color RoughConductorBSDF::eval(const Vec3& wo, const Vec3& wi) const {
   return spec_ * fresnelConductor(dot(wi, m), eta_, k_) * (D * G / (4 * wo.z));
 }
 
-float RoughConductorBSDF::pdf(const Vec3& wo, const Vec3& wi) const {
+float RoughConductorBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2) const {
   if (wo.z <= 0 || wi.z <= 0) return 0;
   const Vec3 m = normalize(wo + wi);
   // Visible-normal density of m, times the Jacobian of reflection 1/(4 wo.m).
   return dist_.G1(wo, m) * dist_.D(m) / (4 * wo.z);
 }
 
-bool RoughConductorBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out) const {
+bool RoughConductorBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out, Vec2) const {
   if (wo.z <= 0) return false;
   const Vec3 m = dist_.sampleVisible(wo, u);
   const Vec3 wi = reflect(wo, m);
@@ -48,7 +48,7 @@ bool RoughConductorBSDF::sample(const Vec3& wo, float, Vec2 u, BSDFSample& out) 
   return true;
 }
 
-Color RoughConductorBSDF::albedo(const Vec3& wo) const {
+Color RoughConductorBSDF::albedo(const Vec3& wo, Vec2) const {
   return wo.z > 0 ? spec_ * fresnelConductor(wo.z, eta_, k_) : Color(0);
 }
 

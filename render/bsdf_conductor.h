@@ -11,10 +11,10 @@ namespace kiln {
 class SmoothConductorBSDF final : public BSDF {
  public:
   SmoothConductorBSDF(Color eta, Color k, Color specular) : eta_(eta), k_(k), spec_(specular) {}
-  Color eval(const Vec3&, const Vec3&) const override { return Color(0); }
-  float pdf(const Vec3&, const Vec3&) const override { return 0; }
-  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const override;
-  Color albedo(const Vec3& wo) const override;
+  Color eval(const Vec3&, const Vec3&, Vec2) const override { return Color(0); }
+  float pdf(const Vec3&, const Vec3&, Vec2) const override { return 0; }
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override;
   bool isDelta() const override { return true; }
 
  private:
@@ -25,10 +25,10 @@ class RoughConductorBSDF final : public BSDF {
  public:
   RoughConductorBSDF(Microfacet dist, Color eta, Color k, Color specular)
       : dist_(dist), eta_(eta), k_(k), spec_(specular) {}
-  Color eval(const Vec3& wo, const Vec3& wi) const override;
-  float pdf(const Vec3& wo, const Vec3& wi) const override;
-  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out) const override;
-  Color albedo(const Vec3& wo) const override;
+  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override;
 
  private:
   Microfacet dist_;

@@ -7,7 +7,7 @@
 
 namespace kiln {
 
-bool DielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2, BSDFSample& out) const {
+bool DielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2, BSDFSample& out, Vec2) const {
   const DielectricFresnel f = fresnelDielectric(wo.z, eta_);
   out.delta = true;
   if (uLobe < f.F) {

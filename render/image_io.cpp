@@ -174,7 +174,8 @@ void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
   std::vector<float> rgb(size_t(w) * h * 3);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = float(film.pixel(x, y).mean[c]);
+      for (int c = 0; c < 3; ++c)
+        rgb[(size_t(y) * w + x) * 3 + c] = float(film.pixel(x, y).mean[c]);
   writeRGBPNG(rgb, w, h, path, exposure);
 }
 

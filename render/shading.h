@@ -17,9 +17,14 @@ struct ShadingPoint {
   Vec3 wo;  // world, toward where the ray came from
   Vec3 woLocal;
   const BSDF* bsdf;
+  Vec2 uv;
 
   ShadingPoint(const Hit& hit, const Vec3& rayDir)
-      : frame(hit.ns), wo(-rayDir), woLocal(frame.toLocal(-rayDir)), bsdf(hit.shape->bsdf.get()) {}
+      : frame(hit.ns),
+        wo(-rayDir),
+        woLocal(frame.toLocal(-rayDir)),
+        bsdf(hit.shape->bsdf.get()),
+        uv(hit.uv) {}
 };
 
 // Traces a camera path segment by segment: counts each ray, adds up the
@@ -34,7 +39,7 @@ class CameraPath {
     travelled_ += hit.t;
     ShadingPoint sp(hit, ray.d);
     if (!featuresDone_ && !sp.bsdf->isDelta()) {
-      out_.albedo = sp.bsdf->albedo(sp.woLocal);
+      out_.albedo = sp.bsdf->albedo(sp.woLocal, sp.uv);
       out_.normal = hit.ns;
       out_.depth = travelled_;
       featuresDone_ = true;
@@ -55,7 +60,7 @@ class CameraPath {
 inline bool scatterByBSDF(const RussianRoulette& rr, const Hit& hit, const ShadingPoint& sp,
                           Sampler& sampler, int depth, Color& beta, Ray& ray, BSDFSample& bs) {
   const float uLobe = sampler.get1D();
-  if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler.get2D(), bs)) return false;
+  if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler.get2D(), bs, sp.uv)) return false;
   beta *= bs.weight;
   if (isBlack(beta)) return false;
   if (!rr.survive(beta, depth, sampler.get1D())) return false;
@@ -69,7 +74,7 @@ inline bool reflectUniformly(const Hit& hit, const ShadingPoint& sp, Sampler& sa
                              float pReflect, Color& beta, Ray& ray) {
   Vec3 wi = squareToUniformHemisphere(sampler.get2D());
   if (sp.woLocal.z < 0) wi.z = -wi.z;
-  beta = beta * sp.bsdf->eval(sp.woLocal, wi) / (kInv2Pi * pReflect);
+  beta = beta * sp.bsdf->eval(sp.woLocal, wi, sp.uv) / (kInv2Pi * pReflect);
   if (isBlack(beta)) return false;
   ray = spawnRay(hit, sp.frame.toWorld(wi));
   return true;
@@ -84,14 +89,14 @@ inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint
   if (!scene.sampleLight(hit.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
   const Vec3 wi = normalize(ls.p - hit.p);
   const Vec3 wiLocal = sp.frame.toLocal(wi);
-  const Color f = sp.bsdf->eval(sp.woLocal, wiLocal);
+  const Color f = sp.bsdf->eval(sp.woLocal, wiLocal, sp.uv);
   if (isBlack(f)) return Color(0);
   // Shading normals must not let light in from below the geometric surface.
   if (dot(wi, hit.ng) * dot(sp.wo, hit.ng) <= 0) return Color(0);
   ++rays;
   if (scene.occluded(hit.p, hit.ng, hit.pError, ls.p, ls.n, ls.pError)) return Color(0);
   lightPdf = ls.pdf;
-  bsdfPdf = sp.bsdf->pdf(sp.woLocal, wiLocal);
+  bsdfPdf = sp.bsdf->pdf(sp.woLocal, wiLocal, sp.uv);
   return f * ls.Le / ls.pdf;
 }
 

@@ -88,8 +88,8 @@ void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const
 void TriangleMesh::markParallelograms() {
   parallelograms_ = skipped == 0 && triangleCount() % 2 == 0;
   for (size_t t = 0; parallelograms_ && t < triangleCount(); t += 2)
-    parallelograms_ = indices_[3 * t] == indices_[3 * t + 3] &&
-                      indices_[3 * t + 2] == indices_[3 * t + 4];
+    parallelograms_ =
+        indices_[3 * t] == indices_[3 * t + 3] && indices_[3 * t + 2] == indices_[3 * t + 4];
 }
 
 bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {

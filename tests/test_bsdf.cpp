@@ -41,7 +41,8 @@ class RoughConductor : public testing::TestWithParam<RoughCase> {
 };
 
 TEST_P(RoughConductor, SamplingFitsThePdf) {
-  const RoughConductorBSDF b = bsdf();
+  const RoughConductorBSDF bo = bsdf();
+  const BSDF& b = bo;
   const Vec3 wo = fromAngle(GetParam().theta);
   DirectionChi2 t;
   t.zMin = 0;
@@ -60,7 +61,8 @@ TEST_P(RoughConductor, SamplingFitsThePdf) {
 }
 
 TEST_P(RoughConductor, WeightIsEvalOverPdfAndReciprocal) {
-  const RoughConductorBSDF b = bsdf();
+  const RoughConductorBSDF bo = bsdf();
+  const BSDF& b = bo;
   const Vec3 wo = fromAngle(GetParam().theta);
   double albedo = 0;
   const int n = 20000;
@@ -106,7 +108,8 @@ TEST(RoughConductorEnergy, WhiteAlbedoAtMostOne) {
   for (auto type : {Microfacet::Type::Beckmann, Microfacet::Type::GGX})
     for (float alpha : {0.05f, 0.3f, 1.0f})
       for (float theta : {0.0f, 60.0f, 85.0f}) {
-        RoughConductorBSDF b(Microfacet(type, alpha), Color(0), Color(1), Color(1));
+        RoughConductorBSDF bo(Microfacet(type, alpha), Color(0), Color(1), Color(1));
+        const BSDF& b = bo;
         const Vec3 wo = fromAngle(theta);
         Welford w;
         for (int i = 0; i < 50000; ++i) {
@@ -124,7 +127,8 @@ TEST(RoughConductorEnergy, WhiteAlbedoAtMostOne) {
 }
 
 TEST(SmoothConductor, WhiteMirrorReflectsEverything) {
-  SmoothConductorBSDF b(Color(0), Color(1), Color(1));
+  SmoothConductorBSDF bo(Color(0), Color(1), Color(1));
+  const BSDF& b = bo;
   for (float theta : {0.0f, 30.0f, 89.0f}) {
     BSDFSample s;
     const Vec3 wo = fromAngle(theta);
@@ -147,7 +151,8 @@ TEST(SmoothConductor, WhiteMirrorReflectsEverything) {
 // and R + T = 1 for a lossless interface.
 TEST(Dielectric, FresnelSnellAndRadianceScaling) {
   const float eta = 1.5f;
-  DielectricBSDF b(eta, Color(1), Color(1));
+  DielectricBSDF bo(eta, Color(1), Color(1));
+  const BSDF& b = bo;
   const double zc = normalCritical(sidak(1e-3, 8));
   for (float side : {1.0f, -1.0f})
     for (float theta : {0.0f, 30.0f, 60.0f, 80.0f}) {
