@@ -2,6 +2,7 @@ add_library(kiln_render STATIC
   bsdf.cpp
   bsdf_conductor.cpp
   bsdf_dielectric.cpp
+  bsdf_plastic.cpp
   camera.cpp
   film.cpp
   fresnel.cpp

@@ -2,6 +2,7 @@
 
 #include "bsdf_conductor.h"
 #include "bsdf_dielectric.h"
+#include "bsdf_plastic.h"
 #include "scene_xml.h"
 #include "warp.h"
 
@@ -74,12 +75,15 @@ std::shared_ptr<BSDF> createBSDF(const PluginNode& node) {
   } else if (node.type == "conductor" || node.type == "roughconductor") {
     result = createConductor(node, node.type == "roughconductor");
     for (auto& c : node.children) c->fail("a conductor takes no nested plugins here");
+  } else if (node.type == "plastic") {
+    result = createPlastic(node);
   } else if (node.type == "dielectric") {
     result = createDielectric(node);
     for (auto& c : node.children) c->fail("a dielectric takes no nested plugins here");
   } else {
     node.fail("unknown BSDF type \"" + node.type +
-              "\"; Kiln supports diffuse, twosided, conductor, roughconductor and dielectric");
+              "\"; Kiln supports diffuse, twosided, conductor, roughconductor, dielectric and "
+              "plastic");
   }
   node.checkAllRead();
   return result;

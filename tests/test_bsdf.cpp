@@ -8,6 +8,7 @@
 
 #include "bsdf_conductor.h"
 #include "bsdf_dielectric.h"
+#include "bsdf_plastic.h"
 #include "direction_chi2.h"
 #include "fresnel.h"
 #include "hash.h"
@@ -190,6 +191,49 @@ TEST(Dielectric, FresnelSnellAndRadianceScaling) {
   EXPECT_EQ(fresnelDielectric(-std::cos(60 * kPi / 180), eta).F, 1.0f);
   // Normal incidence: ((eta - 1) / (eta + 1))^2 = 0.04.
   EXPECT_NEAR(fresnelDielectric(1, eta).F, 0.04f, 1e-6);
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Plastic: the diffuse part's sampling against its pdf (the delta lobe's share
+// is the mass the pdf leaves out), weights, and energy (albedo <= 1 for a white
+// base), at significance 1e-3 per angle.
+TEST(Plastic, SamplingFitsThePdfAndConservesEnergy) {
+  PlasticBSDF bo(std::make_shared<ConstantTexture>(Color(1, 0.6f, 0.2f)), Color(1), 1.49f, false);
+  const BSDF& b = bo;
+  for (float theta : {5.0f, 50.0f, 85.0f}) {
+    const Vec3 wo = fromAngle(theta);
+    DirectionChi2 t;
+    t.zMin = 0;
+    const double p = t.pValue(
+        300000,
+        [&](size_t i, Vec3& d) {
+          BSDFSample s;
+          if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s) || s.delta) return false;
+          d = s.wi;
+          return true;
+        },
+        [&](const Vec3& d) { return double(b.pdf(wo, d)); });
+    EXPECT_GT(p, 1e-3) << "theta " << theta;
+    Welford albedo;
+    for (size_t i = 0; i < 50000; ++i) {
+      BSDFSample s;
+      if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) {
+        albedo.add(0);
+        continue;
+      }
+      if (!s.delta) {
+        EXPECT_NEAR(s.weight.x, b.eval(wo, s.wi).x / s.pdf, 1e-3f * s.weight.x);
+      }
+      albedo.add(s.weight.x);
+    }
+    EXPECT_LE(albedo.mean, 1 + normalCritical(2e-3) * std::sqrt(albedo.varianceOfMean()))
+        << "theta " << theta;
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // that name the file and line.
 #include <gtest/gtest.h>
 
+#include "bsdf.h"
 #include "error.h"
 #include "render_helpers.h"
 #include "scene_xml.h"
@@ -137,6 +138,38 @@ TEST(SceneXml, UnknownIntegratorIsAnError) {
                                  "value=\"0\"/></integrator></scene>",
                              ".");
   EXPECT_THROW(createIntegrator(t->integratorType(), t->integratorNode()), Error);
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Mitsuba's checkerboard, nested as a BSDF's reflectance, with to_uv.
+TEST(SceneXml, CheckerboardTextureAsReflectance) {
+  const std::string xml = R"(<scene version="3.0.0">
+  <bsdf type="diffuse" id="c">
+    <texture type="checkerboard" name="reflectance">
+      <rgb name="color0" value="0.9"/><rgb name="color1" value="0.1"/>
+      <transform name="to_uv"><scale value="2"/></transform>
+    </texture>
+  </bsdf>
+</scene>)";
+  SceneDescription d = parseSceneString(xml, "t.xml", ".", {});
+  auto bsdf = createBSDF(*d.root->children[0]);
+  const Vec3 up(0, 0, 1);
+  // uv (0.3, 0.3) -> (0.6, 0.6): both halves agree -> color0; (0.3, 0.1) -> (0.6, 0.2): color1.
+  EXPECT_NEAR(bsdf->albedo(up, {0.3f, 0.3f}).x, 0.9f, 1e-6);
+  EXPECT_NEAR(bsdf->albedo(up, {0.3f, 0.1f}).x, 0.1f, 1e-6);
+  EXPECT_NEAR(bsdf->albedo(up, {0.1f, 0.1f}).x, 0.9f, 1e-6);
+  EXPECT_NEAR(bsdf->eval(up, up, {0.3f, 0.1f}).x, 0.1f / kPi, 1e-6);
+  expectError(
+      R"(<scene version="3.0.0"><bsdf type="diffuse"><texture type="noise" name="reflectance"/></bsdf></scene>)",
+      {"unknown texture type \"noise\""});
+  expectError(
+      R"(<scene version="3.0.0"><bsdf type="diffuse"><rgb name="reflectance" value="1.5"/></bsdf></scene>)",
+      {"reflectance must lie in [0, 1]"});
 }
 
 }  // namespace
