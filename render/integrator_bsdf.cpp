@@ -18,7 +18,10 @@ PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
   for (int depth = 1;; ++depth) {
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
-    if (!sp) break;
+    if (!sp) {
+      out.L += beta * scene.environmentLe(ray.d);
+      break;
+    }
     out.L += beta * Scene::emitted(hit, sp->wo);
     BSDFSample bs;
     if (!canBounce(depth) || !scatterByBSDF(rr, hit, *sp, sampler, depth, beta, ray, bs)) break;

@@ -19,7 +19,10 @@ PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRa
   for (int depth = 1;; ++depth) {
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
-    if (!sp) break;
+    if (!sp) {  // the environment emits and cannot reflect: p_emit = 1
+      out.L += beta * scene.environmentLe(ray.d);
+      break;
+    }
     const Color Le = Scene::emitted(hit, sp->wo);
     const bool emits = !isBlack(Le);
     const float pEmit = !canBounce(depth) ? 1.0f : (emits ? emitProbability : 0.0f);

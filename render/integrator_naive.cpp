@@ -19,7 +19,10 @@ PathSample NaiveIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sam
   for (int depth = 1;; ++depth) {
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
-    if (!sp) break;
+    if (!sp) {  // the environment emits and cannot reflect: p_emit = 1
+      out.L += beta * scene.environmentLe(ray.d);
+      break;
+    }
     // At the depth limit reflection is not allowed, so emission is chosen surely.
     const float pEmit = canBounce(depth) ? 0.5f : 1.0f;
     if (sampler.get1D() < pEmit) {

@@ -19,7 +19,10 @@ PathSample NEEIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampl
   for (int depth = 1;; ++depth) {
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
-    if (!sp) break;
+    if (!sp) {
+      if (countEmission) out.L += beta * scene.environmentLe(ray.d);
+      break;
+    }
     if (countEmission) out.L += beta * Scene::emitted(hit, sp->wo);
     if (!canBounce(depth)) break;
     // The sampler's dimensions are drawn in the same order at every vertex.

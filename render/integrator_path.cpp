@@ -21,7 +21,14 @@ PathSample PathIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
   for (int depth = 1;; ++depth) {
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
-    if (!sp) break;
+    if (!sp) {
+      const Color Le = scene.environmentLe(ray.d);
+      if (!isBlack(Le)) {
+        const float w = prevDelta ? 1.0f : powerHeuristic(prevPdf, scene.environmentPdf(ray.d));
+        out.L += beta * Le * w;
+      }
+      break;
+    }
     const Color Le = Scene::emitted(hit, sp->wo);
     if (!isBlack(Le)) {
       const float w = prevDelta ? 1.0f : powerHeuristic(prevPdf, scene.lightPdf(prevP, hit));

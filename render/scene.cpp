@@ -84,8 +84,8 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
     } else if (c->tag == "bsdf") {
       createBSDF(*c);  // validates definitions that are only referenced later
     } else if (c->tag == "emitter") {
-      c->fail("emitter type \"" + c->type +
-              "\" outside a shape is not supported yet (Kiln has area emitters on shapes)");
+      if (env_) c->fail("the scene already has an environment emitter; Kiln takes one");
+      env_ = createEnvironment(*c, d.directory);
     } else {
       c->fail("<" + c->tag + "> is not supported at the top level of a scene");
     }
@@ -190,20 +190,29 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
   }
   rtcCommitScene(rtcScene_);
 
-  // Lights chosen in proportion to emitted power (area x luminance).
+  // Lights chosen in proportion to emitted power: pi x area x luminance for an
+  // area light; for the environment, what it pours onto a disk the size of the
+  // scene's bounding sphere (pi R^2 x pi x mean luminance).
   float total = 0;
   std::vector<size_t> lightShapeIndex;
   for (size_t i = 0; i < shapes_.size(); ++i)
     if (const auto& s = shapes_[i]; s->isEmitter()) {
       lightShapeIndex.push_back(i);
       lights_.push_back(s.get());
-      total += s->area() * std::max(luminance(s->radiance), 1e-6f);
+      total += kPi * s->area() * std::max(luminance(s->radiance), 1e-6f);
       lightCdf_.push_back(total);
     }
+  if (env_) {
+    const float R = bounds_.valid() ? 0.5f * length(bounds_.hi - bounds_.lo) : 1.0f;
+    total += kPi * kPi * std::max(R * R, 1e-6f) * std::max(env_->meanLuminance(), 1e-6f);
+    lightCdf_.push_back(total);
+  }
   for (size_t i = 0; i < lights_.size(); ++i) {
     const float prev = i == 0 ? 0 : lightCdf_[i - 1];
     shapes_[lightShapeIndex[i]]->lightPmf = (lightCdf_[i] - prev) / total;
   }
+  if (env_)
+    envPmf_ = (lightCdf_.back() - (lights_.empty() ? 0 : lightCdf_[lights_.size() - 1])) / total;
 }
 
 bool Scene::intersect(const Ray& ray, Hit& hit) const {
@@ -251,12 +260,40 @@ bool Scene::occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromE
   return r.tfar < 0;  // Embree sets tfar to -inf on a hit
 }
 
+bool Scene::occludedToward(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
+                           const Vec3& dir) const {
+  const Vec3 o =
+      offsetRayOrigin(from, fromError, dot(fromNormal, dir) >= 0 ? fromNormal : -fromNormal);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r;
+  r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+  r.dir_x = dir.x, r.dir_y = dir.y, r.dir_z = dir.z;
+  r.tnear = 0;
+  r.tfar = INFINITY;
+  r.mask = 0xffffffff;
+  r.flags = 0;
+  r.time = 0;
+  rtcOccluded1(rtcScene_, &ctx, &r);
+  return r.tfar < 0;
+}
+
 bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
                         LightSample& out) const {
-  if (lights_.empty()) return false;
+  if (lightCdf_.empty()) return false;
   const float target = uLight * lightCdf_.back();
   size_t i = std::upper_bound(lightCdf_.begin(), lightCdf_.end(), target) - lightCdf_.begin();
-  i = std::min(i, lights_.size() - 1);
+  i = std::min(i, lightCdf_.size() - 1);
+  if (i == lights_.size()) {  // the environment
+    float pdf;
+    if (!env_->sample(u, out.dir, pdf)) return false;
+    out.infinite = true;
+    out.light = nullptr;
+    out.Le = env_->Le(out.dir);
+    out.pdf = pdf * envPmf_;
+    return out.pdf > 0;
+  }
+  out.infinite = false;
   const Shape* light = lights_[i];
   ShapeSample ss;
   if (!light->sampleToward(ref, uSelect, u, ss)) return false;

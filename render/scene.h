@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "camera.h"
+#include "environment.h"
 #include "rfilter.h"
 #include "scene_xml.h"
 #include "shape.h"
@@ -17,8 +18,10 @@
 namespace kiln {
 
 struct LightSample {
-  Vec3 p, n;      // point on the light and its normal
-  Vec3 pError;    // float error bound of p
+  Vec3 p, n;              // point on the light and its normal
+  Vec3 pError;            // float error bound of p
+  bool infinite = false;  // the environment: p is unused, dir points toward it
+  Vec3 dir;
   Color Le;       // emitted radiance toward the reference point
   float pdf = 0;  // solid angle density, light choice included
   const Shape* light = nullptr;
@@ -53,6 +56,14 @@ class Scene {
   float lightPdf(const Vec3& ref, const Hit& onLight) const;
   // Emitted radiance leaving a hit on an emitter toward wo (front side only).
   static Color emitted(const Hit& hit, const Vec3& wo);
+  // Radiance from the environment seen along dir (0 without one), and the
+  // density (solid angle, choice included) that sampleLight picks dir.
+  Color environmentLe(const Vec3& dir) const { return env_ ? env_->Le(dir) : Color(0); }
+  float environmentPdf(const Vec3& dir) const { return env_ ? envPmf_ * env_->pdf(dir) : 0; }
+  bool hasEnvironment() const { return env_ != nullptr; }
+  // True when something blocks the ray from a surface point toward infinity.
+  bool occludedToward(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
+                      const Vec3& dir) const;
 
   const PerspectiveCamera& camera() const { return camera_; }
   int width() const { return width_; }
@@ -64,7 +75,7 @@ class Scene {
   const PluginNode& integratorNode() const { return *integratorNode_; }
   const std::string& integratorType() const { return integratorType_; }
   const std::vector<std::shared_ptr<Shape>>& shapes() const { return shapes_; }
-  size_t lightCount() const { return lights_.size(); }
+  size_t lightCount() const { return lights_.size() + (env_ ? 1 : 0); }
   Bounds bounds() const { return bounds_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
   size_t degenerateTriangles() const { return stats_.degenerateTriangles; }
@@ -80,7 +91,9 @@ class Scene {
   std::vector<std::shared_ptr<Shape>> shapes_;
   std::vector<const Shape*> geomToShape_;
   std::vector<const Shape*> lights_;
-  std::vector<float> lightCdf_;
+  std::vector<float> lightCdf_;  // area lights, then the environment (if any)
+  std::unique_ptr<Environment> env_;
+  float envPmf_ = 0;
   PerspectiveCamera camera_;
   PixelFilter filter_;
   int width_ = 768, height_ = 576, spp_ = 4;

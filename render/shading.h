@@ -87,14 +87,17 @@ inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint
   LightSample ls;
   lightPdf = bsdfPdf = 0;
   if (!scene.sampleLight(hit.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
-  const Vec3 wi = normalize(ls.p - hit.p);
+  const Vec3 wi = ls.infinite ? ls.dir : normalize(ls.p - hit.p);
   const Vec3 wiLocal = sp.frame.toLocal(wi);
   const Color f = sp.bsdf->eval(sp.woLocal, wiLocal, sp.uv);
   if (isBlack(f)) return Color(0);
   // Shading normals must not let light in from below the geometric surface.
   if (dot(wi, hit.ng) * dot(sp.wo, hit.ng) <= 0) return Color(0);
   ++rays;
-  if (scene.occluded(hit.p, hit.ng, hit.pError, ls.p, ls.n, ls.pError)) return Color(0);
+  const bool blocked = ls.infinite
+                           ? scene.occludedToward(hit.p, hit.ng, hit.pError, wi)
+                           : scene.occluded(hit.p, hit.ng, hit.pError, ls.p, ls.n, ls.pError);
+  if (blocked) return Color(0);
   lightPdf = ls.pdf;
   bsdfPdf = sp.bsdf->pdf(sp.woLocal, wiLocal, sp.uv);
   return f * ls.Le / ls.pdf;

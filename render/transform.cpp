@@ -150,6 +150,12 @@ Vec3 Transform::vector(const Vec3& v) const {
   return Vec3(float(r[0]), float(r[1]), float(r[2]));
 }
 
+Vec3 Transform::inverseVector(const Vec3& v) const {
+  double r[3];
+  for (int i = 0; i < 3; ++i) r[i] = inv[i][0] * v.x + inv[i][1] * v.y + inv[i][2] * v.z;
+  return Vec3(float(r[0]), float(r[1]), float(r[2]));
+}
+
 Vec3 Transform::normal(const Vec3& n) const {
   double r[3];
   for (int i = 0; i < 3; ++i) r[i] = inv[0][i] * n.x + inv[1][i] * n.y + inv[2][i] * n.z;

@@ -28,6 +28,7 @@ struct Transform {
   Vec3 point(const Vec3& p) const;
   Vec3 vector(const Vec3& v) const;
   Vec3 normal(const Vec3& n) const;  // by the inverse transpose, not normalised
+  Vec3 inverseVector(const Vec3& v) const;
   double determinant3x3() const;
 };
 

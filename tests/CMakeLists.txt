@@ -5,6 +5,7 @@ add_executable(kiln_tests
   test_cli.cpp
   test_cornell.cpp
   test_determinism.cpp
+  test_environment.cpp
   test_film.cpp
   test_furnace.cpp
   test_lambert.cpp
