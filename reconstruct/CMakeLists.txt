@@ -1,5 +1,11 @@
 add_library(kiln_reconstruct STATIC
+  filter.cpp
+  filter_atrous.cpp
+  filter_bilateral.cpp
+  filter_box.cpp
+  filter_io.cpp
+  filter_nlmeans.cpp
   metrics.cpp
 )
 target_include_directories(kiln_reconstruct PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kiln_reconstruct PUBLIC kiln_render)
+target_link_libraries(kiln_reconstruct PUBLIC kiln_render TBB::tbb)

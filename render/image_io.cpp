@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "error.h"
 
@@ -81,7 +82,7 @@ void checkWritable(const std::string& path) {
     throw Error(path, 0, "the file exists and is not writable");
 }
 
-void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
+Image filmToImage(const Film& film, const RenderMetadata& meta) {
   // Channel list: (name, value index into PixelStats, which statistic).
   enum Stat { Mean, Var, HalfA, HalfB, Count };
   struct Ch {
@@ -144,9 +145,26 @@ void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadat
         }
       }
     }
-  OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
-  spec.channelnames.clear();
-  for (const Ch& c : chans) spec.channelnames.push_back(c.name);
+  Image img;
+  img.width = w;
+  img.height = h;
+  for (const Ch& c : chans) img.channels.push_back(c.name);
+  img.data = std::move(data);
+  for (const auto& [k, v] : meta.strings)
+    img.metadata[k.find(':') == std::string::npos ? "kiln:" + k : k] = v;
+  for (const auto& [k, v] : meta.numbers) {
+    std::ostringstream o;
+    o << v;
+    img.metadata[k.find(':') == std::string::npos ? "kiln:" + k : k] = o.str();
+  }
+  return img;
+}
+
+void writeImageEXR(const std::vector<float>& data, int w, int h,
+                   const std::vector<std::string>& channels, const std::string& path,
+                   const RenderMetadata& meta) {
+  OIIO::ImageSpec spec(w, h, int(channels.size()), OIIO::TypeDesc::FLOAT);
+  spec.channelnames = channels;
   spec.alpha_channel = -1;
   spec.z_channel = -1;
   spec.attribute("compression", "zip");
@@ -154,6 +172,11 @@ void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadat
   writeAtomically(path, "openexr", spec, [&](OIIO::ImageOutput& out) {
     return out.write_image(OIIO::TypeDesc::FLOAT, data.data());
   });
+}
+
+void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
+  const Image img = filmToImage(film, {});
+  writeImageEXR(img.data, img.width, img.height, img.channels, path, meta);
 }
 
 void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string& path,

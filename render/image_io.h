@@ -16,9 +16,17 @@ struct RenderMetadata {
   std::map<std::string, double> numbers;
 };
 
+struct Image;
+
 // Writes atomically: to a temporary name in the same folder, then renames, so a
 // failure never leaves a partial file. Throws kiln::Error naming the path.
 void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
+// Any float image with named channels (interleaved), atomically.
+void writeImageEXR(const std::vector<float>& data, int width, int height,
+                   const std::vector<std::string>& channels, const std::string& path,
+                   const RenderMetadata& meta);
+// The Film as the flat EXR would hold it (channels and metadata as strings).
+Image filmToImage(const Film& film, const RenderMetadata& meta);
 // Mean radiance, clamped and sRGB-encoded to 8 bits; `exposure` in stops.
 void writeFilmPNG(const Film& film, const std::string& path, float exposure = 0);
 // An RGB float image (3 floats per pixel, row-major), tone-mapped the same way.

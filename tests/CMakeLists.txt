@@ -7,6 +7,7 @@ add_executable(kiln_tests
   test_determinism.cpp
   test_environment.cpp
   test_film.cpp
+  test_filters.cpp
   test_furnace.cpp
   test_lambert.cpp
   test_light_sampling.cpp

@@ -1,0 +1,216 @@
+#include "filter.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "error.h"
+#include "filter_atrous.h"
+#include "filter_bilateral.h"
+#include "filter_box.h"
+#include "filter_nlmeans.h"
+
+namespace kiln {
+
+void ReconstructionFilter::setInput(const std::string& name, Plane p) {
+  static const std::map<std::string, int> channels = {
+      {"color", 3},          {"variance", 3},       {"halfA", 3},        {"halfB", 3},
+      {"albedo", 3},         {"normal", 3},         {"depth", 1},        {"spp", 1},
+      {"albedoVariance", 3}, {"normalVariance", 3}, {"depthVariance", 1}};
+  auto it = channels.find(name);
+  if (it == channels.end()) throw Error("filter input \"" + name + "\" is not a known input");
+  if (p.channels != it->second)
+    throw Error("filter input \"" + name + "\" needs " + std::to_string(it->second) +
+                " channels, got " + std::to_string(p.channels));
+  inputs_[name] = std::move(p);
+  committed_ = false;
+}
+
+const Plane& ReconstructionFilter::input(const std::string& name) const {
+  auto it = inputs_.find(name);
+  if (it == inputs_.end())
+    throw Error("filter " + this->name() + " needs the input \"" + name + "\"");
+  return it->second;
+}
+
+void ReconstructionFilter::setParameter(const std::string& name, double value) {
+  params_[name] = value;
+  committed_ = false;
+}
+
+double ReconstructionFilter::param(const std::string& name) const {
+  return params_.at(name);
+}
+
+void ReconstructionFilter::commit() {
+  for (const std::string& r : requiredInputs())
+    if (!hasInput(r))
+      throw Error("filter " + name() + " needs the input \"" + r + "\" (EXR channels " +
+                  (r == "color" ? std::string("R,G,B") : r + ".*") + "), which is missing");
+  const Plane& c = input("color");
+  for (auto& [n, p] : inputs_)
+    if (!p.sameSize(c))
+      throw Error("filter input \"" + n + "\" is " + std::to_string(p.width) + "x" +
+                  std::to_string(p.height) + " but color is " + std::to_string(c.width) + "x" +
+                  std::to_string(c.height));
+  // Every filter takes the firefly treatment; the rest are its own.
+  std::map<std::string, double> known = {{"fireflies", 0}};
+  for (const auto& pi : parameters()) known[pi.name] = pi.defaultValue;
+  for (auto& [n, v] : params_) {
+    if (!known.count(n)) {
+      std::string list;
+      for (auto& [k, d] : known) list += (list.empty() ? "" : ", ") + k;
+      throw Error("filter " + name() + " has no parameter \"" + n + "\"; it has " + list);
+    }
+    if (!std::isfinite(v)) throw Error("filter parameter \"" + n + "\" must be finite");
+  }
+  for (auto& [k, d] : known)
+    if (!params_.count(k)) params_[k] = d;
+  if (param("fireflies") < 0) throw Error("fireflies must be 0 (off) or a positive k");
+  sanitise();
+  committed_ = true;
+}
+
+// Non-finite or negative radiance would poison every weighted sum: replaced by
+// 0 (negative) or by 0 with an infinite variance (non-finite, so variance-aware
+// weights ignore the pixel), and reported.
+void ReconstructionFilter::sanitise() {
+  size_t bad = 0;
+  for (const char* n : {"color", "halfA", "halfB", "variance", "albedo", "normal", "depth"}) {
+    if (!hasInput(n)) continue;
+    for (float& v : inputs_[n].data) {
+      if (!std::isfinite(v)) {
+        v = 0;
+        ++bad;
+      } else if (v < 0 && std::string(n) != "normal") {
+        v = 0;
+        ++bad;
+      }
+    }
+  }
+  if (bad)
+    warnings_.push_back(std::to_string(bad) +
+                        " NaN, infinite or negative input values were replaced by 0");
+  // Firefly treatment: a pixel brighter than the median of its 3x3
+  // neighbourhood by more than k * s * n^(1/4), s the neighbourhood's median
+  // per-sample deviation sqrt(n var), is clamped to that bound. The bound grows
+  // with the sample count n, so the clamp stops acting as n grows and the
+  // treatment is consistent; at low n it removes isolated outliers.
+  const double k = param("fireflies");
+  if (k > 0) {
+    Plane& c = inputs_["color"];
+    const Plane& var = inputs_["variance"];
+    const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;
+    Plane out = c;
+    size_t clamped = 0;
+    for (int y = 0; y < c.height; ++y)
+      for (int x = 0; x < c.width; ++x) {
+        const double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
+        for (int ch = 0; ch < 3; ++ch) {
+          std::vector<float> vals, devs;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int u = std::clamp(x + dx, 0, c.width - 1),
+                        v = std::clamp(y + dy, 0, c.height - 1);
+              if (dx || dy) {
+                vals.push_back(c.at(u, v, ch));
+                devs.push_back(std::sqrt(float(n) * var.at(u, v, ch)));
+              }
+            }
+          std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
+          std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
+          const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
+          if (c.at(x, y, ch) > bound) {
+            out.at(x, y, ch) = float(bound);
+            ++clamped;
+          }
+        }
+      }
+    c = std::move(out);
+    if (clamped) warnings_.push_back("fireflies: clamped " + std::to_string(clamped) + " values");
+  }
+}
+
+bool ReconstructionFilter::execute(const ProgressCallback& progress) {
+  if (!committed_) commit();
+  bool cancelled = false;
+  auto part = [&](double base) -> ProgressCallback {
+    return [&, base](double f) {
+      if (cancelled) return false;
+      if (progress && !progress(base + f / 3)) cancelled = true;
+      return !cancelled;
+    };
+  };
+  output_ = Plane(input("color").width, input("color").height, 3);
+  filter(input("color"), input("variance"), output_, part(0));
+  if (cancelled) return false;
+  estimateError(part(1.0 / 3));
+  if (progress) progress(1.0);
+  return !cancelled;
+}
+
+// Dual-buffer error estimate (Rousselle et al. 2012, Bitterli et al. 2016
+// sec. 5): each half is filtered on its own; since the halves are
+// independent, E[(F_A - c_B)^2] = MSE(F_A) + Var(c_B) and
+// E[(F_A - F_B)^2] = 2 Var(F_half). The full output's MSE is then estimated as
+// bias^2 + Var(F_half) / 2, smoothed over 5x5 pixels (each term is noisy).
+// Without half buffers the estimate is the input variance (box filter's MSE).
+void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
+  const Plane& color = input("color");
+  const Plane& var = input("variance");
+  error_ = Plane(color.width, color.height, 3);
+  if (!hasInput("halfA") || !hasInput("halfB")) {
+    error_ = var;
+    warnings_.push_back("no half buffers: the error estimate is the input variance");
+    return;
+  }
+  const Plane &A = input("halfA"), &B = input("halfB");
+  Plane halfVar = var;
+  for (float& v : halfVar.data) v *= 2;  // a half holds half the samples
+  Plane FA(color.width, color.height, 3), FB(color.width, color.height, 3);
+  filter(A, halfVar, FA, [&](double f) { return !progress || progress(f * 0.5); });
+  filter(B, halfVar, FB, [&](double f) { return !progress || progress(0.5 + f * 0.5); });
+  Plane raw(color.width, color.height, 3);
+  for (size_t i = 0; i < raw.data.size(); ++i) {
+    const double hv = halfVar.data[i];
+    const double mseA = double(FA.data[i] - B.data[i]) * (FA.data[i] - B.data[i]) - hv;
+    const double mseB = double(FB.data[i] - A.data[i]) * (FB.data[i] - A.data[i]) - hv;
+    const double varHalf = 0.5 * double(FA.data[i] - FB.data[i]) * (FA.data[i] - FB.data[i]);
+    const double bias2 = std::max(0.0, 0.5 * (mseA + mseB) - varHalf);
+    raw.data[i] = float(bias2 + 0.5 * varHalf);
+  }
+  const int r = 2;
+  tbb::parallel_for(0, color.height, [&](int y) {
+    for (int x = 0; x < color.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        double s = 0;
+        int n = 0;
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            const int u = x + dx, v = y + dy;
+            if (u < 0 || v < 0 || u >= color.width || v >= color.height) continue;
+            s += raw.at(u, v, c);
+            ++n;
+          }
+        error_.at(x, y, c) = float(s / n);
+      }
+  });
+}
+
+std::vector<std::string> filterNames() {
+  return {"box", "gaussian", "bilateral", "nlmeans", "atrous"};
+}
+
+std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
+  if (name == "box") return std::make_unique<BoxFilter>();
+  if (name == "gaussian") return std::make_unique<GaussianFilter>();
+  if (name == "bilateral") return std::make_unique<BilateralFilter>();
+  if (name == "nlmeans") return std::make_unique<NLMeansFilter>();
+  if (name == "atrous") return std::make_unique<AtrousFilter>();
+  std::string known;
+  for (auto& n : filterNames()) known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown filter \"" + name + "\"; known filters: " + known);
+}
+
+}  // namespace kiln

@@ -1,0 +1,74 @@
+// The reconstruction filter object model, after Open Image Denoise: a filter is
+// created by name, given named inputs and parameters, committed (inputs and
+// parameters checked, with errors naming what is missing or malformed), then
+// executed with a progress callback that may cancel. Every filter also returns
+// a per-pixel estimate of its own error (mean squared error per channel).
+//
+// Inputs: "color", "variance" (of the mean), "halfA", "halfB", "albedo",
+// "normal", "depth" (1 channel), "spp" (1 channel); feature variances where
+// present ("albedoVariance", "normalVariance", "depthVariance").
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "plane.h"
+
+namespace kiln {
+
+// Returns false to cancel; the argument is the fraction done.
+using ProgressCallback = std::function<bool(double)>;
+
+class ReconstructionFilter {
+ public:
+  virtual ~ReconstructionFilter() = default;
+  virtual std::string name() const = 0;
+
+  void setInput(const std::string& name, Plane p);
+  bool hasInput(const std::string& name) const { return inputs_.count(name) > 0; }
+  const Plane& input(const std::string& name) const;
+  // Parameters by name; unknown names are an error at commit().
+  void setParameter(const std::string& name, double value);
+  // Checks inputs and parameters; throws kiln::Error saying what is wrong.
+  void commit();
+  // Runs the filter; returns false when the callback cancelled.
+  bool execute(const ProgressCallback& progress = {});
+  const Plane& output() const { return output_; }
+  const Plane& errorEstimate() const { return error_; }
+  // Warnings collected by commit/execute (e.g. sanitised NaN input).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
+  // Parameter names with their defaults and a one-line description each.
+  struct ParameterInfo {
+    std::string name;
+    double defaultValue;
+    std::string description;
+  };
+  virtual std::vector<ParameterInfo> parameters() const { return {}; }
+  virtual std::vector<std::string> requiredInputs() const { return {"color", "variance"}; }
+
+ protected:
+  // Filters `color` (with its `variance` of the mean) into `out`. Features
+  // come from inputs(). Called on the full image and on each half buffer.
+  virtual void filter(const Plane& color, const Plane& variance, Plane& out,
+                      const ProgressCallback& progress) = 0;
+  double param(const std::string& name) const;
+
+ private:
+  void sanitise();
+  void estimateError(const ProgressCallback& progress);
+  std::map<std::string, Plane> inputs_;
+  std::map<std::string, double> params_;
+  Plane output_, error_;
+  std::vector<std::string> warnings_;
+  bool committed_ = false;
+};
+
+std::vector<std::string> filterNames();
+// Throws kiln::Error for an unknown name, listing the known ones.
+std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name);
+
+}  // namespace kiln

@@ -1,0 +1,104 @@
+#include "filter_atrous.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "error.h"
+
+namespace kiln {
+
+namespace {
+inline float lum(const float* c) {
+  return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+}
+}  // namespace
+
+void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
+                          const ProgressCallback& progress) {
+  const int levels = int(param("levels"));
+  if (levels < 1 || levels > 10) throw Error("atrous: levels must lie in 1..10");
+  const float sl = float(param("sigma_l")), sn = float(param("sigma_n")),
+              sz = float(param("sigma_z")), sa = float(param("sigma_a"));
+  const int w = color.width, h = color.height;
+  const Plane* N = hasInput("normal") ? &input("normal") : nullptr;
+  const Plane* Z = hasInput("depth") ? &input("depth") : nullptr;
+  const Plane* Al = hasInput("albedo") ? &input("albedo") : nullptr;
+  // Depth gradient magnitude per pixel (central differences).
+  Plane grad(w, h, 1);
+  if (Z)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const float gx = Z->at(std::min(x + 1, w - 1), y, 0) - Z->at(std::max(x - 1, 0), y, 0);
+        const float gy = Z->at(x, std::min(y + 1, h - 1), 0) - Z->at(x, std::max(y - 1, 0), 0);
+        grad.at(x, y, 0) = 0.5f * (std::abs(gx) + std::abs(gy));
+      }
+  Plane c = color, v = variance, c2(w, h, 3), v2(w, h, 3);
+  const float b3[5] = {1 / 16.0f, 1 / 4.0f, 3 / 8.0f, 1 / 4.0f, 1 / 16.0f};
+  for (int level = 0; level < levels; ++level) {
+    const int step = 1 << level;
+    tbb::parallel_for(0, h, [&](int y) {
+      for (int x = 0; x < w; ++x) {
+        const float* cp = c.px(x, y);
+        const float lp = lum(cp);
+        // Luminance deviation from the 3x3-blurred variance (SVGF).
+        float vl = 0, vw = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int u = std::clamp(x + dx, 0, w - 1), q = std::clamp(y + dy, 0, h - 1);
+            const float k = (dx ? 0.5f : 1.0f) * (dy ? 0.5f : 1.0f);
+            vl += k * lum(v.px(u, q));
+            vw += k;
+          }
+        const float sdl = std::sqrt(std::max(0.0f, vl / vw));
+        double sum[3] = {0, 0, 0}, vsum[3] = {0, 0, 0}, ws = 0;
+        for (int j = -2; j <= 2; ++j)
+          for (int i = -2; i <= 2; ++i) {
+            const int u = x + i * step, q = y + j * step;
+            if (u < 0 || q < 0 || u >= w || q >= h) continue;
+            const float* cq = c.px(u, q);
+            float wgt = b3[i + 2] * b3[j + 2];
+            if (i || j) {
+              wgt *= std::exp(-std::abs(lp - lum(cq)) / (sl * sdl + 1e-6f));
+              if (N) {
+                const float d = N->at(x, y, 0) * N->at(u, q, 0) + N->at(x, y, 1) * N->at(u, q, 1) +
+                                N->at(x, y, 2) * N->at(u, q, 2);
+                wgt *= std::pow(std::max(0.0f, d), sn);
+              }
+              if (Z) {
+                const float dz = std::abs(Z->at(x, y, 0) - Z->at(u, q, 0));
+                const float scale =
+                    sz * (grad.at(x, y, 0) * float(step) * std::max(std::abs(i), std::abs(j)) +
+                          1e-3f * Z->at(x, y, 0)) +
+                    1e-6f;
+                wgt *= std::exp(-dz / scale);
+              }
+              if (Al) {
+                float d2 = 0;
+                for (int ch = 0; ch < 3; ++ch) {
+                  const float d = Al->at(x, y, ch) - Al->at(u, q, ch);
+                  d2 += d * d;
+                }
+                wgt *= std::exp(-d2 / (sa * sa));
+              }
+            }
+            ws += wgt;
+            for (int ch = 0; ch < 3; ++ch) {
+              sum[ch] += wgt * cq[ch];
+              vsum[ch] += double(wgt) * wgt * v.at(u, q, ch);
+            }
+          }
+        for (int ch = 0; ch < 3; ++ch) {
+          c2.at(x, y, ch) = float(sum[ch] / ws);
+          v2.at(x, y, ch) = float(vsum[ch] / (ws * ws));
+        }
+      }
+    });
+    std::swap(c, c2);
+    std::swap(v, v2);
+    if (progress && !progress(double(level + 1) / levels)) break;
+  }
+  out = std::move(c);
+}
+
+}  // namespace kiln

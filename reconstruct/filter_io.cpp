@@ -1,0 +1,132 @@
+#include "filter_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <chrono>
+#include <stdexcept>
+
+#include "error.h"
+
+namespace kiln {
+
+namespace {
+bool takePlane(const Image& img, const std::vector<std::string>& names, Plane& out) {
+  std::vector<int> idx;
+  for (const auto& n : names) {
+    const int i = img.channel(n);
+    if (i < 0) return false;
+    idx.push_back(i);
+  }
+  out = Plane(img.width, img.height, int(names.size()));
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (size_t c = 0; c < idx.size(); ++c) out.at(x, y, int(c)) = img.at(x, y, idx[c]);
+  return true;
+}
+}  // namespace
+
+std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
+                                         const std::string& name) {
+  struct Spec {
+    const char* input;
+    std::vector<std::string> channels;
+  };
+  const std::vector<Spec> specs = {
+      {"color", {"R", "G", "B"}},
+      {"variance", {"variance.R", "variance.G", "variance.B"}},
+      {"halfA", {"halfA.R", "halfA.G", "halfA.B"}},
+      {"halfB", {"halfB.R", "halfB.G", "halfB.B"}},
+      {"albedo", {"albedo.R", "albedo.G", "albedo.B"}},
+      {"normal", {"N.X", "N.Y", "N.Z"}},
+      {"depth", {"Z"}},
+      {"spp", {"spp"}},
+      {"albedoVariance", {"albedoVariance.R", "albedoVariance.G", "albedoVariance.B"}},
+      {"normalVariance", {"NVariance.X", "NVariance.Y", "NVariance.Z"}},
+      {"depthVariance", {"ZVariance"}}};
+  std::vector<std::string> missing;
+  for (const Spec& s : specs) {
+    Plane p;
+    if (takePlane(img, s.channels, p)) {
+      f.setInput(s.input, std::move(p));
+    } else {
+      missing.push_back(s.input);
+    }
+  }
+  if (!f.hasInput("color")) throw Error(name, 0, "has no R, G, B channels to filter");
+  if (!f.hasInput("variance")) {
+    // Plain colour input (any image OIIO reads): without a variance the
+    // variance-guided filters have nothing to go on, so say what to pass.
+    throw Error(name, 0,
+                "has no variance.R/G/B channels; filters need the variance of the mean "
+                "(render with kiln render, or write those channels)");
+  }
+  return missing;
+}
+
+FilterResult runFilter(const Image& img, const std::string& name,
+                       const std::vector<std::string>& params, const std::string& nameForErrors,
+                       const ProgressCallback& progress) {
+  auto f = createFilter(name);
+  setFilterInputs(*f, img, nameForErrors);
+  for (const std::string& kv : params) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("--param " + kv + ": write --param key=value (for example --param sigma=2)");
+    double v = 0;
+    try {
+      size_t used = 0;
+      v = std::stod(kv.substr(eq + 1), &used);
+      if (used != kv.size() - eq - 1) throw std::invalid_argument(kv);
+    } catch (const std::exception&) {
+      throw Error("--param " + kv + ": the value is not a number");
+    }
+    f->setParameter(kv.substr(0, eq), v);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  f->commit();
+  FilterResult r;
+  if (!f->execute(progress)) throw Error("the filter was cancelled");
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.color = f->output();
+  r.error = f->errorEstimate();
+  r.warnings = f->warnings();
+  return r;
+}
+
+void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta) {
+  std::vector<std::string> names = img.channels;
+  for (const char* e : {"error.R", "error.G", "error.B"})
+    if (img.channel(e) < 0) names.push_back(e);
+  const int nc = int(names.size());
+  std::vector<float> data(size_t(img.width) * img.height * nc);
+  const int r = img.channel("R"), g = img.channel("G"), b = img.channel("B");
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      float* d = &data[(size_t(y) * img.width + x) * nc];
+      for (int c = 0; c < nc; ++c) {
+        const std::string& n = names[size_t(c)];
+        if (c == r)
+          d[c] = color.at(x, y, 0);
+        else if (c == g)
+          d[c] = color.at(x, y, 1);
+        else if (c == b)
+          d[c] = color.at(x, y, 2);
+        else if (n == "error.R")
+          d[c] = error.at(x, y, 0);
+        else if (n == "error.G")
+          d[c] = error.at(x, y, 1);
+        else if (n == "error.B")
+          d[c] = error.at(x, y, 2);
+        else
+          d[c] = img.at(x, y, c);
+      }
+    }
+  RenderMetadata md;
+  for (const auto& [k, v] : img.metadata)
+    if (k.rfind("kiln:", 0) == 0) md.strings[k] = v;
+  for (const auto& [k, v] : meta) md.strings[k] = v;
+  writeImageEXR(data, img.width, img.height, names, path, md);
+}
+
+}  // namespace kiln

@@ -1,0 +1,34 @@
+// Filter inputs from any EXR with DESIGN.md's channel names, and the filtered
+// EXR written back with the input's AOVs and metadata.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "filter.h"
+#include "image_io.h"
+
+namespace kiln {
+
+// Sets every input the image provides; says on stderr-free terms what it
+// lacked through the returned list (e.g. "halfA/halfB", "albedo").
+std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
+                                         const std::string& nameForErrors);
+
+struct FilterResult {
+  Plane color, error;
+  double seconds = 0;
+  std::vector<std::string> warnings;
+};
+// Creates the filter, sets the image's inputs and the parameters
+// ("key=value" strings), runs it. Throws kiln::Error on bad names or input.
+FilterResult runFilter(const Image& img, const std::string& filter,
+                       const std::vector<std::string>& params, const std::string& nameForErrors,
+                       const ProgressCallback& progress = {});
+
+// Writes the filtered colour as R,G,B with every other channel of `img` kept,
+// plus `error.R/G/B` (the filter's MSE estimate), atomically.
+void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta);
+
+}  // namespace kiln

@@ -1,0 +1,122 @@
+#include "filter_nlmeans.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "error.h"
+
+namespace kiln {
+
+namespace {
+// In-place separable box sum of radius f over a single-channel image.
+void boxSum(std::vector<float>& img, std::vector<float>& tmp, int w, int h, int f) {
+  tbb::parallel_for(0, h, [&](int y) {
+    const float* row = &img[size_t(y) * w];
+    float* o = &tmp[size_t(y) * w];
+    double s = 0;
+    for (int x = -f; x <= f; ++x) s += row[std::clamp(x, 0, w - 1)];
+    for (int x = 0; x < w; ++x) {
+      o[x] = float(s);
+      s += row[std::clamp(x + f + 1, 0, w - 1)] - row[std::clamp(x - f, 0, w - 1)];
+    }
+  });
+  tbb::parallel_for(0, w, [&](int x) {
+    double s = 0;
+    for (int y = -f; y <= f; ++y) s += tmp[size_t(std::clamp(y, 0, h - 1)) * w + x];
+    for (int y = 0; y < h; ++y) {
+      img[size_t(y) * w + x] = float(s);
+      s += tmp[size_t(std::clamp(y + f + 1, 0, h - 1)) * w + x] -
+           tmp[size_t(std::clamp(y - f, 0, h - 1)) * w + x];
+    }
+  });
+}
+}  // namespace
+
+void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Plane& out, int r,
+                  int f, float k, float alpha, const ProgressCallback& progress) {
+  const int w = guide.width, h = guide.height;
+  const size_t n = size_t(w) * h;
+  std::vector<double> acc(n * 3, 0), wsum(n, 0);
+  std::vector<float> d(n), tmp(n);
+  const float norm = 1.0f / (3.0f * float((2 * f + 1) * (2 * f + 1)));
+  int done = 0;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) {
+      tbb::parallel_for(0, h, [&](int y) {
+        const int qy = std::clamp(y + dy, 0, h - 1);
+        for (int x = 0; x < w; ++x) {
+          const int qx = std::clamp(x + dx, 0, w - 1);
+          float s = 0;
+          for (int c = 0; c < 3; ++c) {
+            const float vp = var.at(x, y, c), vq = var.at(qx, qy, c);
+            const float diff = guide.at(x, y, c) - guide.at(qx, qy, c);
+            s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10f + k * k * (vp + vq));
+          }
+          d[size_t(y) * w + x] = s;
+        }
+      });
+      boxSum(d, tmp, w, h, f);
+      tbb::parallel_for(0, h, [&](int y) {
+        const int qy = std::clamp(y + dy, 0, h - 1);
+        for (int x = 0; x < w; ++x) {
+          const int qx = std::clamp(x + dx, 0, w - 1);
+          const size_t i = size_t(y) * w + x;
+          const float wt = std::exp(-std::max(0.0f, d[i] * norm));
+          wsum[i] += wt;
+          for (int c = 0; c < 3; ++c) acc[i * 3 + c] += wt * values.at(qx, qy, c);
+        }
+      });
+      ++done;
+    }
+    if (progress && !progress(double(done) / ((2 * r + 1) * (2 * r + 1)))) return;
+  }
+  out = Plane(w, h, 3);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) out.data[i * 3 + c] = float(acc[i * 3 + c] / wsum[i]);
+}
+
+namespace {
+// A 16-spp sample variance is itself very noisy and, for the heavy-tailed
+// samples of a path tracer, usually too small; Rousselle et al. (sec. 4.2)
+// smooth it before use. A 7x7 box over each channel.
+Plane smoothedVariance(const Plane& v) {
+  Plane out = v;
+  const int w = v.width, h = v.height;
+  std::vector<float> ch(size_t(w) * h), tmp(ch.size());
+  for (int c = 0; c < 3; ++c) {
+    for (size_t i = 0; i < ch.size(); ++i) ch[i] = v.data[i * 3 + c];
+    boxSum(ch, tmp, w, h, 3);
+    for (size_t i = 0; i < ch.size(); ++i) out.data[i * 3 + c] = ch[i] / 49.0f;
+  }
+  return out;
+}
+}  // namespace
+
+void NLMeansFilter::filter(const Plane& color, const Plane& varianceIn, Plane& out,
+                           const ProgressCallback& progress) {
+  const Plane variance = smoothedVariance(varianceIn);
+  const int r = int(param("radius")), f = int(param("patch"));
+  const float k = float(param("k")), alpha = float(param("alpha"));
+  if (r < 1 || r > 32 || f < 0 || f > 10)
+    throw Error("nlmeans: need 1 <= radius <= 32, 0 <= patch <= 10");
+  if (!(k > 0)) throw Error("nlmeans: k must be positive");
+  const bool full = &color == &input("color") && hasInput("halfA") && hasInput("halfB");
+  if (!full) {
+    nlmeansApply(color, variance, color, out, r, f, k, alpha, progress);
+    return;
+  }
+  // Dual buffer: weights from one half, values from the other, then averaged.
+  const Plane &A = input("halfA"), &B = input("halfB");
+  Plane halfVar = variance;
+  for (float& v : halfVar.data) v *= 2;
+  Plane outA, outB;
+  nlmeansApply(B, halfVar, A, outA, r, f, k, alpha,
+               [&](double p) { return !progress || progress(0.5 * p); });
+  nlmeansApply(A, halfVar, B, outB, r, f, k, alpha,
+               [&](double p) { return !progress || progress(0.5 + 0.5 * p); });
+  out = Plane(color.width, color.height, 3);
+  for (size_t i = 0; i < out.data.size(); ++i) out.data[i] = 0.5f * (outA.data[i] + outB.data[i]);
+}
+
+}  // namespace kiln

@@ -1,0 +1,36 @@
+// Dual-buffer non-local means (Rousselle, Knaus & Zwicker 2012, "Adaptive
+// Rendering with Non-Local Means Filtering", sec. 4): the patch distance
+//   d^2 = mean over the patch and channels of
+//         [(u_p - u_q)^2 - alpha (Var_p + min(Var_p, Var_q))] / [eps + k^2 (Var_p + Var_q)]
+// subtracts the expected noise (variance cancellation), weights are
+// exp(-max(0, d^2)), and each half buffer is filtered with weights computed on
+// the other, so weights and values are independent. Patch sums use separable
+// box filters per offset. As the variance falls, any real difference makes d^2
+// large and the output tends to the input: consistent.
+#pragma once
+
+#include "filter.h"
+
+namespace kiln {
+
+class NLMeansFilter final : public ReconstructionFilter {
+ public:
+  std::string name() const override { return "nlmeans"; }
+  std::vector<ParameterInfo> parameters() const override {
+    return {{"radius", 7, "search window radius r: (2r+1)^2 candidate pixels"},
+            {"patch", 3, "patch radius f: (2f+1)^2 pixels per patch"},
+            {"k", 0.45, "sensitivity: larger filters more"},
+            {"alpha", 1, "variance cancellation strength"}};
+  }
+
+ protected:
+  void filter(const Plane& color, const Plane& variance, Plane& out,
+              const ProgressCallback& progress) override;
+};
+
+// Weights from `guide` (with its variance) applied to `values`: the NL-means
+// core, shared with the dual-buffer arrangement.
+void nlmeansApply(const Plane& guide, const Plane& variance, const Plane& values, Plane& out,
+                  int radius, int patch, float k, float alpha, const ProgressCallback& progress);
+
+}  // namespace kiln

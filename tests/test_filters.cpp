@@ -1,0 +1,231 @@
+// Reconstruction filters: properties every filter must have, and error bounds
+// on a rendered scene. Random inputs come from a fixed hash, so each test is
+// deterministic; the thresholds state the margin they leave.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "error.h"
+#include "filter.h"
+#include "filter_io.h"
+#include "hash.h"
+#include "metrics.h"
+#include "render_helpers.h"
+
+namespace kiln::test {
+namespace {
+
+float gauss(uint64_t a, uint64_t b, uint64_t c) {
+  const float u1 = std::max(toUnitFloat(hash4(a, b, c, 1)), 1e-7f),
+              u2 = toUnitFloat(hash4(a, b, c, 2));
+  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2);
+}
+
+// A clean image `clean`, noisy halves with per-half variance 2 v, their mean as
+// colour and v as the variance of the mean; features as given.
+struct Synthetic {
+  Plane clean, color, variance, halfA, halfB, albedo, normal, depth;
+};
+
+Synthetic makeSynthetic(int w, int h, float v, const std::function<float(int, int)>& value,
+                        const std::function<float(int, int)>& albedo) {
+  Synthetic s;
+  s.clean = Plane(w, h, 3);
+  s.color = s.variance = s.halfA = s.halfB = s.albedo = s.normal = s.clean;
+  s.depth = Plane(w, h, 1, 2.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float m = value(x, y);
+        const float a = m + std::sqrt(2 * v) * gauss(uint64_t(x), uint64_t(y), uint64_t(c)),
+                    b = m + std::sqrt(2 * v) * gauss(uint64_t(x) + 1000, uint64_t(y), uint64_t(c));
+        s.clean.at(x, y, c) = m;
+        s.halfA.at(x, y, c) = a;
+        s.halfB.at(x, y, c) = b;
+        s.color.at(x, y, c) = 0.5f * (a + b);
+        s.variance.at(x, y, c) = v;
+        s.albedo.at(x, y, c) = albedo(x, y);
+        s.normal.at(x, y, c) = c == 2 ? 1.0f : 0.0f;
+      }
+  return s;
+}
+
+std::unique_ptr<ReconstructionFilter> make(const std::string& name, const Synthetic& s) {
+  auto f = createFilter(name);
+  f->setInput("color", s.color);
+  f->setInput("variance", s.variance);
+  f->setInput("halfA", s.halfA);
+  f->setInput("halfB", s.halfB);
+  f->setInput("albedo", s.albedo);
+  f->setInput("normal", s.normal);
+  f->setInput("depth", s.depth);
+  f->commit();
+  return f;
+}
+
+double mse(const Plane& a, const Plane& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.data.size(); ++i)
+    s += double(a.data[i] - b.data[i]) * (a.data[i] - b.data[i]);
+  return s / double(a.data.size());
+}
+
+class EveryFilter : public testing::TestWithParam<std::string> {};
+
+TEST_P(EveryFilter, ConstantImageStaysConstant) {
+  Synthetic s = makeSynthetic(
+      24, 20, 0.01f, [](int, int) { return 0.5f; }, [](int, int) { return 0.7f; });
+  s.color = s.halfA = s.halfB = s.clean;  // no noise, but a non-zero variance
+  auto f = make(GetParam(), s);
+  ASSERT_TRUE(f->execute());
+  for (float v : f->output().data) EXPECT_NEAR(v, 0.5f, 1e-5f);
+}
+
+TEST_P(EveryFilter, ZeroVarianceGivesBackTheInput) {
+  // Identical halves: the variance is zero, so a consistent filter must not
+  // touch anything.
+  Synthetic s = makeSynthetic(
+      24, 20, 0.0f, [](int x, int y) { return 0.1f + 0.03f * float((x * 7 + y * 13) % 11); },
+      [](int, int) { return 0.7f; });
+  auto f = make(GetParam(), s);
+  ASSERT_TRUE(f->execute());
+  for (size_t i = 0; i < s.color.data.size(); ++i)
+    EXPECT_NEAR(f->output().data[i], s.color.data[i], 1e-5f) << i;
+}
+
+TEST_P(EveryFilter, NonFiniteAndNegativeInputGiveFiniteOutput) {
+  Synthetic s = makeSynthetic(
+      16, 16, 0.01f, [](int, int) { return 0.5f; }, [](int, int) { return 0.5f; });
+  s.color.at(3, 3, 0) = NAN;
+  s.color.at(5, 7, 1) = INFINITY;
+  s.color.at(9, 2, 2) = -4;
+  s.halfA.at(3, 3, 0) = NAN;
+  s.variance.at(8, 8, 0) = NAN;
+  auto f = make(GetParam(), s);
+  ASSERT_TRUE(f->execute());
+  for (float v : f->output().data) EXPECT_TRUE(std::isfinite(v));
+  for (float v : f->errorEstimate().data) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_FALSE(f->warnings().empty());
+}
+
+TEST_P(EveryFilter, MissingInputIsAClearError) {
+  auto f = createFilter(GetParam());
+  f->setInput("color", Plane(4, 4, 3, 0.5f));
+  try {
+    f->commit();
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("\"variance\""), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(f->setInput("albedo", Plane(4, 4, 1)), Error);  // wrong channel count
+  f->setInput("variance", Plane(4, 4, 3, 0.1f));
+  f->setParameter("no_such_parameter", 1);
+  EXPECT_THROW(f->commit(), Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, EveryFilter,
+                         testing::Values("box", "gaussian", "bilateral", "nlmeans", "atrous"),
+                         integratorParamName);
+
+// Noise falls on a smooth image with a known answer: every smoothing filter at
+// least halves the MSE (measured: 5-20x).
+class Smoothing : public testing::TestWithParam<std::string> {};
+
+TEST_P(Smoothing, NoiseFallsOnASmoothImage) {
+  const Synthetic s = makeSynthetic(
+      48, 40, 0.004f,
+      [](int x, int y) { return 0.3f + 0.2f * std::sin(x * 0.1f) * std::cos(y * 0.08f); },
+      [](int, int) { return 0.6f; });
+  auto f = make(GetParam(), s);
+  ASSERT_TRUE(f->execute());
+  const double before = mse(s.color, s.clean), after = mse(f->output(), s.clean);
+  std::printf("%s: MSE %.3g -> %.3g\n", GetParam().c_str(), before, after);
+  EXPECT_LT(after, before / 2);
+}
+
+// An albedo edge (a checkerboard in the albedo and the colour) survives the
+// feature-guided filters: the mean contrast across cells keeps 90%.
+TEST_P(Smoothing, AlbedoEdgesSurvive) {
+  auto checker = [](int x, int y) { return ((x / 8) + (y / 8)) % 2 ? 0.8f : 0.2f; };
+  const Synthetic s = makeSynthetic(48, 48, 0.002f, checker, checker);
+  auto f = make(GetParam(), s);
+  ASSERT_TRUE(f->execute());
+  double hi = 0, lo = 0;
+  int nh = 0, nl = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 48; ++x) {
+      if (x % 8 != 0 && x % 8 != 7) continue;  // pixels on a cell's border
+      (checker(x, y) > 0.5f ? hi : lo) += f->output().at(x, y, 1);
+      (checker(x, y) > 0.5f ? nh : nl) += 1;
+    }
+  const double contrast = hi / nh - lo / nl;
+  EXPECT_GT(contrast, 0.9 * 0.6) << "border contrast " << contrast;
+}
+
+INSTANTIATE_TEST_SUITE_P(Filters, Smoothing,
+                         testing::Values("gaussian", "bilateral", "nlmeans", "atrous"),
+                         integratorParamName);
+
+// The shared Cornell box at 128x128, 16 spp, against our own 1024-spp render:
+// each filter must lower relMSE by a stated factor, and its error estimate must
+// correlate with its true squared error (both over 5x5 pixels, Pearson r).
+// Measured here: relMSE 1.29e-2 -> bilateral 2.0e-3 (6.4x), nlmeans 1.9e-3
+// (6.8x), atrous 2.9e-3 (4.5x), gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each.
+// The bounds sit below those factors (regressions fail, seed changes do not)
+// and r > 0.5.
+TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
+  const std::string path = sharedPath("scenes/cornell-box/scene.xml");
+  SceneOverrides ov;
+  ov.defines = {{"resx", "128"}, {"resy", "128"}};
+  ov.rfilter = "box";
+  auto scene = Scene::load(path, ov);
+  const Film noisy = renderScene(*scene, "path", 16, 0, 1);
+  const Film refFilm = renderScene(*scene, "path", 1024, 0, 2);
+  const Image img = filmToImage(noisy, {});
+  const RGBImage ref = rgbOf(filmToImage(refFilm, {}), "reference");
+  const double input = relMSE(rgbOf(img, "noisy"), ref);
+  const std::map<std::string, double> factor = {
+      {"bilateral", 4}, {"nlmeans", 4}, {"atrous", 3}, {"gaussian", 1.2}};
+  for (const auto& [name, minFactor] : factor) {
+    const FilterResult r = runFilter(img, name, {}, "noisy");
+    RGBImage out;
+    out.width = r.color.width;
+    out.height = r.color.height;
+    out.rgb = r.color.data;
+    const double rel = relMSE(out, ref);
+    // Pearson correlation of estimated and true squared error (5x5 means).
+    const int w = out.width, h = out.height;
+    std::vector<double> est, tru;
+    for (int y = 2; y < h - 2; ++y)
+      for (int x = 2; x < w - 2; ++x) {
+        double e = 0, t = 0;
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx)
+            for (int c = 0; c < 3; ++c) {
+              const double d = out.at(x + dx, y + dy, c) - ref.at(x + dx, y + dy, c);
+              t += d * d;
+            }
+        for (int c = 0; c < 3; ++c) e += r.error.at(x, y, c);
+        est.push_back(e / 3);
+        tru.push_back(t / 75);
+      }
+    double me = 0, mt = 0;
+    for (size_t i = 0; i < est.size(); ++i) me += est[i], mt += tru[i];
+    me /= double(est.size()), mt /= double(tru.size());
+    double se = 0, st = 0, sc = 0;
+    for (size_t i = 0; i < est.size(); ++i) {
+      se += (est[i] - me) * (est[i] - me);
+      st += (tru[i] - mt) * (tru[i] - mt);
+      sc += (est[i] - me) * (tru[i] - mt);
+    }
+    const double corr = sc / std::sqrt(se * st);
+    std::printf("cornell 128^2 16spp %-9s relMSE %.4g -> %.4g (%.1fx), error-estimate r = %.2f\n",
+                name.c_str(), input, rel, input / rel, corr);
+    EXPECT_LT(rel, input / minFactor) << name;
+    EXPECT_GT(corr, 0.5) << name;
+  }
+}
+
+}  // namespace
+}  // namespace kiln::test
