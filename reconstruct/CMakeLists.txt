@@ -1,6 +1,7 @@
 add_library(kiln_reconstruct STATIC
   filter.cpp
   filter_atrous.cpp
+  filter_auto.cpp
   filter_bilateral.cpp
   filter_box.cpp
   filter_io.cpp

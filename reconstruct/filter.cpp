@@ -7,6 +7,7 @@
 
 #include "error.h"
 #include "filter_atrous.h"
+#include "filter_auto.h"
 #include "filter_bilateral.h"
 #include "filter_box.h"
 #include "filter_nlmeans.h"
@@ -145,7 +146,7 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
   output_ = Plane(input("color").width, input("color").height, 3);
   filter(input("color"), input("variance"), output_, part(0));
   if (cancelled) return false;
-  estimateError(part(1.0 / 3));
+  if (!ownErrorEstimate(error_)) estimateError(part(1.0 / 3));
   if (progress) progress(1.0);
   return !cancelled;
 }
@@ -199,7 +200,7 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
 }
 
 std::vector<std::string> filterNames() {
-  return {"box", "gaussian", "bilateral", "nlmeans", "atrous"};
+  return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "auto"};
 }
 
 std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
@@ -208,6 +209,7 @@ std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
   if (name == "bilateral") return std::make_unique<BilateralFilter>();
   if (name == "nlmeans") return std::make_unique<NLMeansFilter>();
   if (name == "atrous") return std::make_unique<AtrousFilter>();
+  if (name == "auto") return std::make_unique<AutoFilter>();
   std::string known;
   for (auto& n : filterNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown filter \"" + name + "\"; known filters: " + known);

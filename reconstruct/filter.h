@@ -56,6 +56,14 @@ class ReconstructionFilter {
   virtual void filter(const Plane& color, const Plane& variance, Plane& out,
                       const ProgressCallback& progress) = 0;
   double param(const std::string& name) const;
+  // A filter that knows its error better (auto) fills `error` and returns true;
+  // otherwise the dual-buffer estimate below is used.
+  virtual bool ownErrorEstimate(Plane& error) {
+    (void)error;
+    return false;
+  }
+  // The inputs as set (sanitised after commit), for filters that run others.
+  const std::map<std::string, Plane>& allInputs() const { return inputs_; }
 
  private:
   void sanitise();

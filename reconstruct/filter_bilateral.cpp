@@ -34,7 +34,10 @@ void BilateralFilter::filter(const Plane& color, const Plane& variance, Plane& o
           float dc = 0;
           for (int c = 0; c < 3; ++c) {
             const float d = color.at(x, y, c) - color.at(u, v, c);
-            dc += d * d / (k * k * (variance.at(x, y, c) + variance.at(u, v, c)) + 1e-12f);
+            // The centre pixel's own variance: a noisy centre (a firefly) is
+            // averaged freely, while a very noisy neighbour (a sub-pixel light)
+            // cannot spread into a clean pixel.
+            dc += d * d / (k * k * 2 * variance.at(x, y, c) + 1e-12f);
           }
           e -= dc / 3;
           if (Al)

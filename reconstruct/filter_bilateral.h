@@ -1,7 +1,9 @@
 // Joint (cross) bilateral filtering (Eisemann & Durand 2004; Petschnigg et al.
 // 2004), guided by the render's features: a spatial Gaussian times range
 // weights on albedo, normal and relative depth, and on colour normalised by the
-// two pixels' variances, exp(-|c_p - c_q|^2 / (k^2 (Var_p + Var_q))). The
+// centre pixel's variance, exp(-|c_p - c_q|^2 / (2 k^2 Var_p)): a noisy centre
+// (a firefly) is averaged freely, a very noisy neighbour (a sub-pixel light)
+// cannot bleed into a clean pixel. The
 // colour term makes the filter consistent: as the variance vanishes, any real
 // difference stops the filter and the output tends to the input.
 #pragma once

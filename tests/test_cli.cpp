@@ -194,11 +194,48 @@ TEST_F(Cli, TimeLimitStopsTheRender) {
   EXPECT_TRUE(fs::exists(exr));
 }
 
+TEST_F(Cli, ReconstructFiltersAnExrAndRejectsBadInput) {
+  const std::string in = out("in.exr"), o = out("f.exr");
+  ASSERT_EQ(kiln("render " + cornell + " -D resx=24 -D resy=16 --spp 8 -o " + in).code, 0);
+  const CliResult r = kiln("reconstruct " + in + " --filter atrous --param levels=3 -o " + o);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Image img = readImage(o);
+  EXPECT_EQ(img.metadata.at("kiln:filter"), "atrous");
+  EXPECT_GE(img.channel("error.R"), 0);
+  EXPECT_GE(img.channel("albedo.G"), 0);  // the input's AOVs are kept
+  EXPECT_GE(img.channel("halfA.R"), 0);
+  const auto expect = [&](const std::string& args, const std::string& part) {
+    const std::string bad = out("bad.exr");
+    const CliResult b = kiln(args + " -o " + bad);
+    EXPECT_NE(b.code, 0) << args;
+    EXPECT_LT(b.code, 128) << args;
+    EXPECT_NE(b.output.find(part), std::string::npos) << b.output;
+    EXPECT_FALSE(fs::exists(bad)) << args;
+  };
+  expect("reconstruct " + in + " --filter nfor2", "unknown filter \"nfor2\"");
+  expect("reconstruct " + in + " --param sigma=2", "has no parameter \"sigma\"");
+  expect("reconstruct " + in + " --filter gaussian --param sigma=x", "not a number");
+  expect("reconstruct " + out("none.exr"), "not found");
+  ASSERT_EQ(kiln("render " + cornell + " -D resx=8 -D resy=8 --spp 1 -o " + out("p.exr") +
+                 " --png " + out("p.png"))
+                .code,
+            0);
+  expect("reconstruct " + out("p.png"), "has no variance.R/G/B channels");
+  std::ofstream(dir / "trunc.exr") << "v/1\x01garbage";
+  expect("reconstruct " + out("trunc.exr"), "kiln: error:");
+  expect("render " + cornell + " --filter nosuch", "unknown filter");
+  const CliResult fused = kiln(
+      "render " + cornell + " -D resx=16 -D resy=16 --spp 4 --filter auto -o " + out("fused.exr"));
+  ASSERT_EQ(fused.code, 0) << fused.output;
+  EXPECT_EQ(readImage(out("fused.exr")).metadata.at("kiln:filter"), "auto");
+}
+
 TEST_F(Cli, HelpListsCommandsAndOptions) {
   const CliResult top = kiln("--help");
   EXPECT_EQ(top.code, 0);
   EXPECT_NE(top.output.find("render"), std::string::npos);
   EXPECT_NE(top.output.find("bench"), std::string::npos);
+  EXPECT_NE(top.output.find("reconstruct"), std::string::npos);
   const CliResult render = kiln("render --help");
   EXPECT_EQ(render.code, 0);
   for (const char* opt : {"--spp", "--integrator", "--threads", "--seed", "-D", "--rfilter",

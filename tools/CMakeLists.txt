@@ -2,6 +2,7 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/version.h @ONLY)
 
 add_executable(kiln
   kiln.cpp
+  bench_filters.cpp
   bench_rays.cpp
   bench_samplers.cpp
   cmd_bench.cpp

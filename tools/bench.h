@@ -26,4 +26,11 @@ struct BenchSamplersArgs {
 };
 void runBenchSamplers(const BenchSamplersArgs& a);
 
+struct BenchFiltersArgs {
+  std::string scene, reference;
+  std::vector<std::string> defines;
+  int spp = 16, referenceSpp = 4096, threads = 0;
+};
+void runBenchFilters(const BenchFiltersArgs& a);
+
 }  // namespace kiln::cli

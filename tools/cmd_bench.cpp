@@ -38,6 +38,23 @@ void addBenchCommand(CLI::App& app) {
       ->check(CLI::Range(0, 1024));
   smp->add_option("-o,--output", sargs->outputPrefix,
                   "Prefix of the PNG and SVG written (default out/samplers)");
+  auto fargs = std::make_shared<BenchFiltersArgs>();
+  CLI::App* flt = bench->add_subcommand(
+      "filters",
+      "Every reconstruction filter on the scene's render at --spp (box pixel filter) against a "
+      "reference of our own: relMSE, seconds, seconds per megapixel");
+  flt->add_option("scene", fargs->scene, "Scene file (Mitsuba 3 XML)")->required();
+  flt->add_option("-D", fargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  flt->add_option("--spp", fargs->spp, "Input samples per pixel (default 16)")
+      ->check(CLI::Range(1, 1 << 20));
+  flt->add_option("--reference-spp", fargs->referenceSpp, "Reference spp (default 4096)")
+      ->check(CLI::Range(64, 1 << 24));
+  flt->add_option("--reference", fargs->reference,
+                  "Reference EXR: read if it exists, else rendered and written there");
+  flt->add_option("--threads", fargs->threads, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024));
+  flt->callback([fargs] { runBenchFilters(*fargs); });
+
   smp->callback([sargs] {
     if (sargs->scene.empty()) sargs->scene = std::string(KILN_DATA_DIR) + "/soft-shadow.xml";
     runBenchSamplers(*sargs);

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "error.h"
+#include "filter_io.h"
 #include "image_io.h"
 #include "progress.h"
 #include "renderer.h"
@@ -15,7 +16,8 @@ namespace kiln::cli {
 namespace {
 
 struct RenderArgs {
-  std::string scene, output, png, samples, integrator, rfilter, sampler;
+  std::string scene, output, png, samples, integrator, rfilter, sampler, filter;
+  std::vector<std::string> filterParams;
   std::vector<std::string> defines;
   int spp = 0, threads = 0;
   int64_t seed = -1;
@@ -28,6 +30,7 @@ void runRender(const RenderArgs& a) {
   checkWritable(a.output);
   if (!a.png.empty()) checkWritable(a.png);
   if (!a.samples.empty()) checkWritable(a.samples);
+  if (!a.filter.empty()) createFilter(a.filter);  // an unknown name fails before rendering
 
   SceneOverrides ov;
   ov.defines = parseDefines(a.defines);
@@ -74,8 +77,22 @@ void runRender(const RenderArgs& a) {
   meta.strings["filter"] = "none";
   meta.strings["version"] = KILN_VERSION;
   meta.strings["scene"] = std::filesystem::absolute(a.scene).string();
-  writeFilmEXR(film, a.output, meta);
-  if (!a.png.empty()) writeFilmPNG(film, a.png, float(a.exposure));
+  if (a.filter.empty()) {
+    writeFilmEXR(film, a.output, meta);
+    if (!a.png.empty()) writeFilmPNG(film, a.png, float(a.exposure));
+  } else {
+    // Fused reconstruction: the same filter `kiln reconstruct` runs, on the
+    // Film in memory; the EXR keeps every statistic and adds error.R/G/B.
+    const Image img = filmToImage(film, meta);
+    const FilterResult r = runFilter(img, a.filter, a.filterParams, a.output);
+    for (const auto& w : r.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
+    writeFilteredEXR(
+        img, r.color, r.error, a.output,
+        {{"kiln:filter", a.filter}, {"kiln:filterSeconds", std::to_string(r.seconds)}});
+    if (!a.png.empty())
+      writeRGBPNG(r.color.data, r.color.width, r.color.height, a.png, float(a.exposure));
+    std::printf("kiln render: filtered with %s in %.3f s\n", a.filter.c_str(), r.seconds);
+  }
   if (!a.samples.empty()) writeSamplesDeepEXR(film, a.samples, meta);
 
   const double secs = std::max(st.seconds, 1e-9);
@@ -127,6 +144,12 @@ void addRenderCommand(CLI::App& app) {
                   "The lecture's Russian roulette: when the path weight drops below this, "
                   "continue with probability weight/threshold")
       ->check(CLI::PositiveNumber);
+  std::string fnames;
+  for (auto& n : filterNames()) fnames += (fnames.empty() ? "" : ", ") + n;
+  cmd->add_option("--filter", args->filter,
+                  "Reconstruct in the same process with this filter (" + fnames +
+                      "); the EXR then holds the filtered R,G,B and error.R/G/B");
+  cmd->add_option("--param", args->filterParams, "Parameter key=value for --filter (repeatable)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
   cmd->callback([args] { runRender(*args); });
 }

@@ -1,0 +1,30 @@
+// `auto`: per pixel and channel, a blend of candidate filters (box, bilateral,
+// nlmeans, atrous) weighted by the inverse of each one's own dual-buffer error
+// estimate raised to `sharpness`, so that where a filter is estimated to do
+// badly (a sub-pixel light, a firefly, a caustic edge) the others, or the
+// unfiltered input, take over. In the spirit of Rousselle et al. 2011's
+// per-pixel selection by estimated error, made soft to avoid seams. Its error
+// estimate is the blend of the candidates' estimates.
+#pragma once
+
+#include "filter.h"
+
+namespace kiln {
+
+class AutoFilter final : public ReconstructionFilter {
+ public:
+  std::string name() const override { return "auto"; }
+  std::vector<ParameterInfo> parameters() const override {
+    return {{"sharpness", 2, "weights are error^-sharpness: larger picks the best harder"}};
+  }
+
+ protected:
+  void filter(const Plane& color, const Plane& variance, Plane& out,
+              const ProgressCallback& progress) override;
+  bool ownErrorEstimate(Plane& error) override;
+
+ private:
+  Plane error_;
+};
+
+}  // namespace kiln

@@ -1,0 +1,62 @@
+// `kiln bench filters`: every filter on a scene's 16-spp render against a
+// high-spp reference of our own: relMSE and seconds, plus seconds per
+// megapixel. Printed, never asserted.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "bench.h"
+#include "error.h"
+#include "filter_io.h"
+#include "metrics.h"
+#include "renderer.h"
+
+namespace kiln::cli {
+
+namespace {
+Image renderImage(const Scene& scene, int spp, uint64_t seed, int threads) {
+  auto integrator = createIntegrator(scene.integratorType(), scene.integratorNode());
+  auto sampler = createSampler("independent", seed, spp);
+  Film film(scene.width(), scene.height());
+  RenderOptions opt;
+  opt.spp = spp;
+  opt.threads = threads;
+  renderFilm(scene, *integrator, *sampler, film, opt);
+  return filmToImage(film, {});
+}
+}  // namespace
+
+void runBenchFilters(const BenchFiltersArgs& a) {
+  SceneOverrides ov;
+  ov.defines = parseDefines(a.defines);
+  ov.rfilter = "box";
+  auto scene = Scene::load(a.scene, ov);
+  Image ref;
+  if (!a.reference.empty() && std::filesystem::exists(a.reference)) {
+    ref = readImage(a.reference);
+  } else {
+    std::fprintf(stderr, "rendering the reference: %d spp...\n", a.referenceSpp);
+    ref = renderImage(*scene, a.referenceSpp, 1000, a.threads);
+    if (!a.reference.empty())
+      writeImageEXR(ref.data, ref.width, ref.height, ref.channels, a.reference, {});
+  }
+  const RGBImage refRGB = rgbOf(ref, "reference");
+  const Image noisy = renderImage(*scene, a.spp, 1, a.threads);
+  std::printf("scene %s, %dx%d, %d spp input, reference %s\n", a.scene.c_str(), scene->width(),
+              scene->height(), a.spp, a.reference.empty() ? "rendered now" : a.reference.c_str());
+  std::printf("%-10s %12s %10s %12s\n", "filter", "relMSE", "seconds", "s/Mpixel");
+  std::printf("%-10s %12.4g %10s %12s\n", "input", relMSE(rgbOf(noisy, "input"), refRGB), "-", "-");
+  const double mpix = double(scene->width()) * scene->height() / 1e6;
+  for (const std::string& f : filterNames()) {
+    if (f == "box") continue;
+    const FilterResult r = runFilter(noisy, f, {}, "input");
+    RGBImage out;
+    out.width = r.color.width;
+    out.height = r.color.height;
+    out.rgb = r.color.data;
+    std::printf("%-10s %12.4g %10.3f %12.3f\n", f.c_str(), relMSE(out, refRGB), r.seconds,
+                r.seconds / mpix);
+  }
+}
+
+}  // namespace kiln::cli
