@@ -5,6 +5,7 @@ add_library(kiln_reconstruct STATIC
   filter_bilateral.cpp
   filter_box.cpp
   filter_io.cpp
+  filter_nfor.cpp
   filter_nlmeans.cpp
   metrics.cpp
 )

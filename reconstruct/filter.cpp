@@ -10,15 +10,18 @@
 #include "filter_auto.h"
 #include "filter_bilateral.h"
 #include "filter_box.h"
+#include "filter_nfor.h"
 #include "filter_nlmeans.h"
 
 namespace kiln {
 
 void ReconstructionFilter::setInput(const std::string& name, Plane p) {
   static const std::map<std::string, int> channels = {
-      {"color", 3},          {"variance", 3},       {"halfA", 3},        {"halfB", 3},
-      {"albedo", 3},         {"normal", 3},         {"depth", 1},        {"spp", 1},
-      {"albedoVariance", 3}, {"normalVariance", 3}, {"depthVariance", 1}};
+      {"color", 3},          {"variance", 3},       {"halfA", 3},         {"halfB", 3},
+      {"albedo", 3},         {"normal", 3},         {"depth", 1},         {"spp", 1},
+      {"albedoVariance", 3}, {"normalVariance", 3}, {"depthVariance", 1}, {"albedoHalfA", 3},
+      {"albedoHalfB", 3},    {"normalHalfA", 3},    {"normalHalfB", 3},   {"depthHalfA", 1},
+      {"depthHalfB", 1}};
   auto it = channels.find(name);
   if (it == channels.end()) throw Error("filter input \"" + name + "\" is not a known input");
   if (p.channels != it->second)
@@ -200,7 +203,7 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
 }
 
 std::vector<std::string> filterNames() {
-  return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "auto"};
+  return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"};
 }
 
 std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
@@ -210,6 +213,7 @@ std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
   if (name == "nlmeans") return std::make_unique<NLMeansFilter>();
   if (name == "atrous") return std::make_unique<AtrousFilter>();
   if (name == "auto") return std::make_unique<AutoFilter>();
+  if (name == "nfor") return std::make_unique<NFORFilter>();
   std::string known;
   for (auto& n : filterNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown filter \"" + name + "\"; known filters: " + known);

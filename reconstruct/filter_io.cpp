@@ -42,7 +42,13 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
       {"spp", {"spp"}},
       {"albedoVariance", {"albedoVariance.R", "albedoVariance.G", "albedoVariance.B"}},
       {"normalVariance", {"NVariance.X", "NVariance.Y", "NVariance.Z"}},
-      {"depthVariance", {"ZVariance"}}};
+      {"depthVariance", {"ZVariance"}},
+      {"albedoHalfA", {"albedoHalfA.R", "albedoHalfA.G", "albedoHalfA.B"}},
+      {"albedoHalfB", {"albedoHalfB.R", "albedoHalfB.G", "albedoHalfB.B"}},
+      {"normalHalfA", {"NHalfA.X", "NHalfA.Y", "NHalfA.Z"}},
+      {"normalHalfB", {"NHalfB.X", "NHalfB.Y", "NHalfB.Z"}},
+      {"depthHalfA", {"ZHalfA"}},
+      {"depthHalfB", {"ZHalfB"}}};
   std::vector<std::string> missing;
   for (const Spec& s : specs) {
     Plane p;

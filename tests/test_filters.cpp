@@ -172,8 +172,8 @@ INSTANTIATE_TEST_SUITE_P(Filters, Smoothing,
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 1.8e-3 (7.0x), gaussian 7.8e-3 (1.6x);
-// r = 0.93-0.94 for each.
+// (6.8x), atrous 2.9e-3 (4.5x), auto 1.8e-3 (7.0x), nfor 1.6e-3 (8.2x),
+// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.74 for nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
 TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
@@ -187,8 +187,8 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
   const Image img = filmToImage(noisy, {});
   const RGBImage ref = rgbOf(filmToImage(refFilm, {}), "reference");
   const double input = relMSE(rgbOf(img, "noisy"), ref);
-  const std::map<std::string, double> factor = {
-      {"bilateral", 3}, {"nlmeans", 4}, {"atrous", 3}, {"gaussian", 1.2}, {"auto", 4}};
+  const std::map<std::string, double> factor = {{"bilateral", 3},  {"nlmeans", 4}, {"atrous", 3},
+                                                {"gaussian", 1.2}, {"auto", 4},    {"nfor", 4}};
   for (const auto& [name, minFactor] : factor) {
     const FilterResult r = runFilter(img, name, {}, "noisy");
     RGBImage out;

@@ -1,0 +1,321 @@
+#include "filter_nfor.h"
+
+#include <tbb/parallel_for.h>
+
+#include <array>
+#include <cmath>
+
+#include "error.h"
+#include "filter_nlmeans.h"
+
+namespace kiln {
+
+namespace {
+
+// A 1-channel plane as 3 identical channels, so NL-means can filter it.
+Plane widen(const Plane& p) {
+  if (p.channels == 3) return p;
+  Plane o(p.width, p.height, 3);
+  for (size_t i = 0; i < p.data.size(); ++i)
+    o.data[i * 3] = o.data[i * 3 + 1] = o.data[i * 3 + 2] = p.data[i];
+  return o;
+}
+
+// Sec. 4.1: cross-filter a feature's halves and average them.
+Plane prefilterFeature(const Plane& a, const Plane& b, const Plane* variance) {
+  const Plane wa = widen(a), wb = widen(b);
+  Plane var(wa.width, wa.height, 3, 1e-4f);
+  if (variance) {
+    const Plane wv = widen(*variance);
+    for (size_t i = 0; i < var.data.size(); ++i) var.data[i] = std::max(2 * wv.data[i], 1e-6f);
+  }
+  Plane fa, fb;
+  nlmeansApply(wb, var, wa, fa, 5, 3, 1.0f, 1.0f, {});
+  nlmeansApply(wa, var, wb, fb, 5, 3, 1.0f, 1.0f, {});
+  Plane out(a.width, a.height, a.channels);
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      for (int c = 0; c < a.channels; ++c)
+        out.at(x, y, c) = 0.5f * (fa.at(x, y, c) + fb.at(x, y, c));
+  return out;
+}
+
+constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
+
+// NL-means weights of every window offset, from `guide`: weights[p * n + o].
+std::vector<float> windowWeights(const Plane& guide, const Plane& var, int r, int f, float k) {
+  const int w = guide.width, h = guide.height, side = 2 * r + 1;
+  std::vector<float> weights(size_t(w) * h * side * side);
+  Plane ones(w, h, 3, 1.0f), tmp;
+  // Reuse the NL-means core one offset at a time: with `values` = an
+  // indicator image it returns normalised weights; cheaper to inline the
+  // distance here.
+  const float norm = 1.0f / (3.0f * float((2 * f + 1) * (2 * f + 1)));
+  std::vector<float> d(size_t(w) * h), t(size_t(w) * h);
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      const int o = (dy + r) * side + (dx + r);
+      tbb::parallel_for(0, h, [&](int y) {
+        const int qy = std::clamp(y + dy, 0, h - 1);
+        for (int x = 0; x < w; ++x) {
+          const int qx = std::clamp(x + dx, 0, w - 1);
+          float s = 0;
+          for (int c = 0; c < 3; ++c) {
+            const float vp = var.at(x, y, c), vq = var.at(qx, qy, c);
+            const float diff = guide.at(x, y, c) - guide.at(qx, qy, c);
+            s += (diff * diff - (vp + std::min(vp, vq))) / (1e-10f + k * k * (vp + vq));
+          }
+          d[size_t(y) * w + x] = s;
+        }
+      });
+      // Box sum over the patch (separable).
+      tbb::parallel_for(0, h, [&](int y) {
+        double s = 0;
+        const float* row = &d[size_t(y) * w];
+        for (int x = -f; x <= f; ++x) s += row[std::clamp(x, 0, w - 1)];
+        for (int x = 0; x < w; ++x) {
+          t[size_t(y) * w + x] = float(s);
+          s += row[std::clamp(x + f + 1, 0, w - 1)] - row[std::clamp(x - f, 0, w - 1)];
+        }
+      });
+      tbb::parallel_for(0, w, [&](int x) {
+        double s = 0;
+        for (int y = -f; y <= f; ++y) s += t[size_t(std::clamp(y, 0, h - 1)) * w + x];
+        for (int y = 0; y < h; ++y) {
+          const bool inside = x + dx >= 0 && x + dx < w && y + dy >= 0 && y + dy < h;
+          weights[(size_t(y) * w + x) * side * side + o] =
+              inside ? std::exp(-std::max(0.0f, float(s) * norm)) : 0.0f;
+          s += t[size_t(std::clamp(y + f + 1, 0, h - 1)) * w + x] -
+               t[size_t(std::clamp(y - f, 0, h - 1)) * w + x];
+        }
+      });
+    }
+  (void)ones;
+  (void)tmp;
+  return weights;
+}
+
+// Sec. 4.2: collaborative first-order regression of `y` on the features,
+// weights from `weights` (window radius r).
+Plane regress(const Plane& y, const std::vector<const Plane*>& feats,
+              const std::vector<float>& scale, const std::vector<float>& weights, int r,
+              float ridge) {
+  const int w = y.width, h = y.height, side = 2 * r + 1;
+  int nf = 0;
+  for (const Plane* f : feats) nf += f->channels;
+  const int m = nf + 1;
+  std::vector<double> acc(size_t(w) * h * 3, 0), wacc(size_t(w) * h, 0);
+  // Rows are independent except for the accumulation; split into bands so
+  // that no two bands in flight touch the same rows (bands of height > 2r,
+  // in two colours).
+  const int band = 2 * r + 1;
+  for (int parity = 0; parity < 2; ++parity) {
+    tbb::parallel_for(0, (h + band - 1) / band, [&](int b) {
+      if (b % 2 != parity) return;
+      std::vector<double> A(size_t(m * m)), B(size_t(m * 3));
+      std::vector<float> xq(static_cast<size_t>(m));
+      for (int py = b * band; py < std::min(h, (b + 1) * band); ++py)
+        for (int px = 0; px < w; ++px) {
+          std::fill(A.begin(), A.end(), 0.0);
+          std::fill(B.begin(), B.end(), 0.0);
+          const float* wrow = &weights[(size_t(py) * w + px) * side * side];
+          std::array<float, kMaxFeatures> fp{};
+          int j = 0;
+          for (const Plane* f : feats)
+            for (int c = 0; c < f->channels; ++c) fp[size_t(j++)] = f->at(px, py, c);
+          double wsum = 0;
+          for (int dy = -r; dy <= r; ++dy)
+            for (int dx = -r; dx <= r; ++dx) {
+              const float wt = wrow[(dy + r) * side + (dx + r)];
+              if (wt < 1e-6f) continue;
+              const int qx = px + dx, qy = py + dy;
+              xq[0] = 1;
+              j = 0;
+              for (const Plane* f : feats)
+                for (int c = 0; c < f->channels; ++c, ++j)
+                  xq[size_t(j + 1)] = (f->at(qx, qy, c) - fp[size_t(j)]) * scale[size_t(j)];
+              for (int a = 0; a < m; ++a) {
+                const double wa = wt * xq[size_t(a)];
+                for (int bb = a; bb < m; ++bb) A[size_t(a * m + bb)] += wa * xq[size_t(bb)];
+                for (int c = 0; c < 3; ++c) B[size_t(a * 3 + c)] += wa * y.at(qx, qy, c);
+              }
+              wsum += wt;
+            }
+          for (int a = 0; a < m; ++a)
+            for (int bb = 0; bb < a; ++bb) A[size_t(a * m + bb)] = A[size_t(bb * m + a)];
+          for (int a = 1; a < m; ++a) A[size_t(a * m + a)] += ridge * wsum;
+          // Cholesky solve of A beta = B for three right-hand sides.
+          std::vector<double> L(A);
+          bool ok = true;
+          for (int a = 0; a < m && ok; ++a) {
+            for (int bb = 0; bb <= a; ++bb) {
+              double s = L[size_t(a * m + bb)];
+              for (int k = 0; k < bb; ++k) s -= L[size_t(a * m + k)] * L[size_t(bb * m + k)];
+              if (a == bb) {
+                if (!(s > 1e-12))
+                  ok = false;
+                else
+                  L[size_t(a * m + a)] = std::sqrt(s);
+              } else {
+                L[size_t(a * m + bb)] = s / L[size_t(bb * m + bb)];
+              }
+            }
+          }
+          std::array<double, (kMaxFeatures + 1) * 3> beta{};
+          if (ok) {
+            for (int c = 0; c < 3; ++c) {
+              std::array<double, kMaxFeatures + 1> z{};
+              for (int a = 0; a < m; ++a) {
+                double s = B[size_t(a * 3 + c)];
+                for (int k = 0; k < a; ++k) s -= L[size_t(a * m + k)] * z[size_t(k)];
+                z[size_t(a)] = s / L[size_t(a * m + a)];
+              }
+              for (int a = m - 1; a >= 0; --a) {
+                double s = z[size_t(a)];
+                for (int k = a + 1; k < m; ++k) s -= L[size_t(k * m + a)] * beta[size_t(k * 3 + c)];
+                beta[size_t(a * 3 + c)] = s / L[size_t(a * m + a)];
+              }
+            }
+          } else {
+            // Degenerate window (only the pixel itself): the weighted mean.
+            for (int c = 0; c < 3; ++c)
+              beta[size_t(c)] = wsum > 0 ? B[size_t(c)] / wsum : y.at(px, py, c);
+          }
+          // Every pixel of the window takes this window's prediction.
+          for (int dy = -r; dy <= r; ++dy)
+            for (int dx = -r; dx <= r; ++dx) {
+              const float wt = wrow[(dy + r) * side + (dx + r)];
+              if (wt < 1e-6f) continue;
+              const int qx = px + dx, qy = py + dy;
+              xq[0] = 1;
+              j = 0;
+              for (const Plane* f : feats)
+                for (int c = 0; c < f->channels; ++c, ++j)
+                  xq[size_t(j + 1)] = (f->at(qx, qy, c) - fp[size_t(j)]) * scale[size_t(j)];
+              const size_t q = size_t(qy) * w + qx;
+              for (int c = 0; c < 3; ++c) {
+                double pred = 0;
+                for (int a = 0; a < m; ++a) pred += xq[size_t(a)] * beta[size_t(a * 3 + c)];
+                acc[q * 3 + c] += wt * pred;
+              }
+              wacc[q] += wt;
+            }
+        }
+    });
+  }
+  Plane out(w, h, 3);
+  for (size_t i = 0; i < size_t(w) * h; ++i)
+    for (int c = 0; c < 3; ++c)
+      out.data[i * 3 + c] = wacc[i] > 0 ? float(acc[i * 3 + c] / wacc[i]) : y.data[i * 3 + c];
+  return out;
+}
+
+Plane smoothBox(const Plane& p, int r) {
+  Plane o(p.width, p.height, p.channels);
+  tbb::parallel_for(0, p.height, [&](int y) {
+    for (int x = 0; x < p.width; ++x)
+      for (int c = 0; c < p.channels; ++c) {
+        double s = 0;
+        int n = 0;
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            const int u = x + dx, v = y + dy;
+            if (u < 0 || v < 0 || u >= p.width || v >= p.height) continue;
+            s += p.at(u, v, c);
+            ++n;
+          }
+        o.at(x, y, c) = float(s / n);
+      }
+  });
+  return o;
+}
+
+}  // namespace
+
+void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
+                        const ProgressCallback& progress) {
+  const int r = int(param("radius")), f = int(param("patch"));
+  const float ridge = float(param("ridge"));
+  if (r < 1 || r > 16 || f < 0 || f > 5 || !(ridge > 0))
+    throw Error("nfor: need 1 <= radius <= 16, 0 <= patch <= 5, ridge > 0");
+  const int w = color.width, h = color.height;
+  // Features, prefiltered where their halves are given (sec. 4.1).
+  struct Feat {
+    const char *mean, *a, *b, *var;
+  };
+  std::vector<Plane> featStore;
+  featStore.reserve(3);
+  for (const Feat& ft : {Feat{"albedo", "albedoHalfA", "albedoHalfB", "albedoVariance"},
+                         Feat{"normal", "normalHalfA", "normalHalfB", "normalVariance"},
+                         Feat{"depth", "depthHalfA", "depthHalfB", "depthVariance"}}) {
+    if (!hasInput(ft.mean)) continue;
+    if (hasInput(ft.a) && hasInput(ft.b))
+      featStore.push_back(
+          prefilterFeature(input(ft.a), input(ft.b), hasInput(ft.var) ? &input(ft.var) : nullptr));
+    else
+      featStore.push_back(input(ft.mean));
+  }
+  std::vector<const Plane*> feats;
+  std::vector<float> scale;
+  for (const Plane& p : featStore) {
+    feats.push_back(&p);
+    for (int c = 0; c < p.channels; ++c) {
+      double m = 0, s2 = 0;
+      for (int i = 0; i < w * h; ++i) m += p.data[size_t(i) * p.channels + c];
+      m /= w * h;
+      for (int i = 0; i < w * h; ++i) s2 += std::pow(p.data[size_t(i) * p.channels + c] - m, 2);
+      scale.push_back(float(1 / (std::sqrt(s2 / (w * h)) + 1e-3)));
+    }
+  }
+  if (progress && !progress(0.2)) return;
+  const bool full = &color == &input("color");
+  const Plane& A = full ? input("halfA") : color;
+  const Plane& B = full ? input("halfB") : color;
+  Plane halfVar = variance;
+  for (float& v : halfVar.data) v = std::max(v * (full ? 2.0f : 1.0f), 1e-8f);
+  // Bandwidth candidates (sec. 4.3); the variance is smoothed as for nlmeans.
+  Plane sv = smoothBox(halfVar, 3);
+  const std::vector<float> ks = {0.5f, 1.0f};
+  std::vector<Plane> outs, errs;
+  for (size_t i = 0; i < ks.size(); ++i) {
+    const auto wB = windowWeights(B, sv, r, f, ks[i]);
+    Plane FA = regress(A, feats, scale, wB, r, ridge);
+    const auto wA = full ? windowWeights(A, sv, r, f, ks[i]) : wB;
+    Plane FB = full ? regress(B, feats, scale, wA, r, ridge) : FA;
+    Plane F(w, h, 3), E(w, h, 3);
+    for (size_t j = 0; j < F.data.size(); ++j) {
+      F.data[j] = 0.5f * (FA.data[j] + FB.data[j]);
+      const double hv = halfVar.data[j];
+      const double ea = double(FA.data[j] - B.data[j]) * (FA.data[j] - B.data[j]) - hv;
+      const double eb = double(FB.data[j] - A.data[j]) * (FB.data[j] - A.data[j]) - hv;
+      const double vh = 0.5 * double(FA.data[j] - FB.data[j]) * (FA.data[j] - FB.data[j]);
+      E.data[j] = float(std::max(0.0, 0.5 * (ea + eb) - vh) + 0.5 * vh);
+    }
+    outs.push_back(std::move(F));
+    errs.push_back(smoothBox(E, 3));
+    if (progress && !progress(0.2 + 0.8 * double(i + 1) / ks.size())) return;
+  }
+  out = Plane(w, h, 3);
+  error_ = Plane(w, h, 3);
+  for (size_t j = 0; j < out.data.size(); ++j) {
+    double best = INFINITY;
+    for (const Plane& e : errs) best = std::min(best, double(e.data[j]));
+    const double floor = std::max(best, 1e-12);
+    double ws = 0, v = 0, ev = 0;
+    for (size_t i = 0; i < outs.size(); ++i) {
+      const double wi = std::pow(floor / std::max(double(errs[i].data[j]), floor), 2);
+      ws += wi;
+      v += wi * outs[i].data[j];
+      ev += wi * errs[i].data[j];
+    }
+    out.data[j] = float(v / ws);
+    error_.data[j] = float(ev / ws);
+  }
+}
+
+bool NFORFilter::ownErrorEstimate(Plane& error) {
+  error = error_;
+  return true;
+}
+
+}  // namespace kiln

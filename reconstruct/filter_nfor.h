@@ -1,0 +1,46 @@
+// Nonlinearly weighted first-order regression (Bitterli, Rousselle, Moon et
+// al. 2016, "Nonlinearly Weighted First-order Regression for Denoising Monte
+// Carlo Renderings"), following its sections:
+//  4.1 feature prefiltering: each feature's half buffers are cross-filtered
+//      with NL-means weights from the other half and averaged;
+//  4.2 collaborative first-order regression: per pixel, a weighted least
+//      squares fit of the colour against the prefiltered features over a
+//      window, weights from NL-means on the *other* half's colour, and every
+//      pixel of the window accumulates the window's prediction (ridge
+//      regularisation keeps constant or collinear features harmless);
+//  4.3 bandwidth selection: the regression runs at NL-means sensitivities
+//      k = 0.5 and 1.0, and per pixel the candidates are blended by the inverse
+//      of their dual-buffer MSE estimates (smoothed), as Kiln's `auto` does.
+// The paper's second filtering pass of the selection maps is replaced by that
+// smoothing. Half A is filtered with weights from B and vice versa; the output
+// is their mean. As the variance falls the NL-means weights of any real
+// difference vanish, the window shrinks to the pixel and the output tends to
+// the input: consistent.
+#pragma once
+
+#include "filter.h"
+
+namespace kiln {
+
+class NFORFilter final : public ReconstructionFilter {
+ public:
+  std::string name() const override { return "nfor"; }
+  std::vector<ParameterInfo> parameters() const override {
+    return {{"radius", 7, "regression window radius"},
+            {"patch", 1, "NL-means patch radius for the regression weights"},
+            {"ridge", 1e-2, "ridge regularisation, relative to the window's weight"}};
+  }
+  std::vector<std::string> requiredInputs() const override {
+    return {"color", "variance", "halfA", "halfB"};
+  }
+
+ protected:
+  void filter(const Plane& color, const Plane& variance, Plane& out,
+              const ProgressCallback& progress) override;
+  bool ownErrorEstimate(Plane& error) override;
+
+ private:
+  Plane error_;
+};
+
+}  // namespace kiln
