@@ -59,7 +59,7 @@ void ReconstructionFilter::commit() {
                   std::to_string(p.height) + " but color is " + std::to_string(c.width) + "x" +
                   std::to_string(c.height));
   // Every filter takes the firefly treatment; the rest are its own.
-  std::map<std::string, double> known = {{"fireflies", 0}};
+  std::map<std::string, double> known = {{"fireflies", defaultFireflies()}};
   for (const auto& pi : parameters()) known[pi.name] = pi.defaultValue;
   for (auto& [n, v] : params_) {
     if (!known.count(n)) {
@@ -103,35 +103,40 @@ void ReconstructionFilter::sanitise() {
   // treatment is consistent; at low n it removes isolated outliers.
   const double k = param("fireflies");
   if (k > 0) {
-    Plane& c = inputs_["color"];
     const Plane& var = inputs_["variance"];
     const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;
-    Plane out = c;
     size_t clamped = 0;
-    for (int y = 0; y < c.height; ++y)
-      for (int x = 0; x < c.width; ++x) {
-        const double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
-        for (int ch = 0; ch < 3; ++ch) {
-          std::vector<float> vals, devs;
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int u = std::clamp(x + dx, 0, c.width - 1),
-                        v = std::clamp(y + dy, 0, c.height - 1);
-              if (dx || dy) {
+    // The colour and each half (a half holds n/2 samples, variance 2 var).
+    for (const char* name : {"color", "halfA", "halfB"}) {
+      if (!hasInput(name)) continue;
+      const bool half = std::string(name) != "color";
+      Plane& c = inputs_[name];
+      Plane out = c;
+      for (int y = 0; y < c.height; ++y)
+        for (int x = 0; x < c.width; ++x) {
+          double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
+          if (half) n = std::max(1.0, n / 2);
+          for (int ch = 0; ch < 3; ++ch) {
+            std::vector<float> vals, devs;
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                if (!dx && !dy) continue;
+                const int u = std::clamp(x + dx, 0, c.width - 1),
+                          v = std::clamp(y + dy, 0, c.height - 1);
                 vals.push_back(c.at(u, v, ch));
-                devs.push_back(std::sqrt(float(n) * var.at(u, v, ch)));
+                devs.push_back(std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch)));
               }
+            std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
+            std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
+            const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
+            if (c.at(x, y, ch) > bound) {
+              out.at(x, y, ch) = float(bound);
+              ++clamped;
             }
-          std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
-          std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
-          const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
-          if (c.at(x, y, ch) > bound) {
-            out.at(x, y, ch) = float(bound);
-            ++clamped;
           }
         }
-      }
-    c = std::move(out);
+      c = std::move(out);
+    }
     if (clamped) warnings_.push_back("fireflies: clamped " + std::to_string(clamped) + " values");
   }
 }

@@ -49,6 +49,8 @@ class ReconstructionFilter {
   };
   virtual std::vector<ParameterInfo> parameters() const { return {}; }
   virtual std::vector<std::string> requiredInputs() const { return {"color", "variance"}; }
+  // The default of the shared `fireflies` parameter (0: off).
+  virtual double defaultFireflies() const { return 0; }
 
  protected:
   // Filters `color` (with its `variance` of the mean) into `out`. Features

@@ -231,3 +231,53 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
 
 }  // namespace
 }  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// The shared scenes at 16 spp through `auto` and `nfor`, against the Tungsten
+// references box-downsampled (veach-mis at depth 2, veach-bidir at depth 6):
+// `auto` must never be worse than the unfiltered input, on any scene; `nfor`
+// must reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
+// implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
+// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.7e-3, nfor
+// 2.6e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 2.4e-2 (nfor gains nothing
+// there, and is not required to); veach-bidir 256^2: nfor 0.025.
+TEST(SharedScenesFilters, AutoNeverWorseAndNforMatchesNforOnBidir) {
+  struct Case {
+    std::string scene;
+    int w, h, depth;
+  };
+  for (const Case& c : {Case{"cornell-box", 128, 128, 65}, Case{"veach-mis", 128, 72, 2},
+                        Case{"veach-bidir", 256, 256, 6}}) {
+    SceneOverrides ov;
+    ov.defines = {{"resx", std::to_string(c.w)},
+                  {"resy", std::to_string(c.h)},
+                  {"max_depth", std::to_string(c.depth)}};
+    ov.rfilter = "box";
+    auto scene = Scene::load(sharedPath("scenes/" + c.scene + "/scene.xml"), ov);
+    const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 1), {});
+    const std::string refPath = sharedPath("scenes/" + c.scene + "/TungstenRender.exr");
+    const RGBImage full = rgbOf(readImage(refPath), refPath);
+    const RGBImage ref = boxDownsample(full, full.width / c.w);
+    const double input = relMSE(rgbOf(img, "input"), ref);
+    std::map<std::string, double> rel;
+    for (const char* f : {"auto", "nfor"}) {
+      const FilterResult r = runFilter(img, f, {}, "input");
+      RGBImage out;
+      out.width = r.color.width;
+      out.height = r.color.height;
+      out.rgb = r.color.data;
+      rel[f] = relMSE(out, ref);
+    }
+    std::printf("%-12s 16spp: input %.4g, auto %.4g, nfor %.4g\n", c.scene.c_str(), input,
+                rel["auto"], rel["nfor"]);
+    EXPECT_LT(rel["auto"], input) << c.scene;
+    if (c.scene == "veach-bidir") {
+      EXPECT_LT(rel["nfor"], 0.029);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace kiln::test
