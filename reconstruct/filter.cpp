@@ -96,7 +96,7 @@ void ReconstructionFilter::sanitise() {
   if (bad)
     warnings_.push_back(std::to_string(bad) +
                         " NaN, infinite or negative input values were replaced by 0");
-  // Firefly treatment: a pixel brighter than the median of its 3x3
+  // Firefly treatment: a pixel with a non-zero variance, brighter than the median of its 3x3
   // neighbourhood by more than k * s * n^(1/4), s the neighbourhood's median
   // per-sample deviation sqrt(n var), is clamped to that bound. The bound grows
   // with the sample count n, so the clamp stops acting as n grows and the
@@ -117,6 +117,8 @@ void ReconstructionFilter::sanitise() {
           double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
           if (half) n = std::max(1.0, n / 2);
           for (int ch = 0; ch < 3; ++ch) {
+            // A pixel whose samples all agree is exact, never a firefly.
+            if (var.at(x, y, ch) <= 0) continue;
             std::vector<float> vals, devs;
             for (int dy = -1; dy <= 1; ++dy)
               for (int dx = -1; dx <= 1; ++dx) {
