@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "error.h"
@@ -119,14 +120,15 @@ void ReconstructionFilter::sanitise() {
           for (int ch = 0; ch < 3; ++ch) {
             // A pixel whose samples all agree is exact, never a firefly.
             if (var.at(x, y, ch) <= 0) continue;
-            std::vector<float> vals, devs;
+            std::array<float, 8> vals, devs;
+            int m = 0;
             for (int dy = -1; dy <= 1; ++dy)
               for (int dx = -1; dx <= 1; ++dx) {
                 if (!dx && !dy) continue;
                 const int u = std::clamp(x + dx, 0, c.width - 1),
                           v = std::clamp(y + dy, 0, c.height - 1);
-                vals.push_back(c.at(u, v, ch));
-                devs.push_back(std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch)));
+                vals[size_t(m)] = c.at(u, v, ch);
+                devs[size_t(m++)] = std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch));
               }
             std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
             std::nth_element(devs.begin(), devs.begin() + 4, devs.end());

@@ -95,61 +95,60 @@ std::vector<float> windowWeights(const Plane& guide, const Plane& var, int r, in
   return weights;
 }
 
-// Sec. 4.2: collaborative first-order regression of `y` on the features,
-// weights from `weights` (window radius r).
-Plane regress(const Plane& y, const std::vector<const Plane*>& feats,
-              const std::vector<float>& scale, const std::vector<float>& weights, int r,
-              float ridge) {
-  const int w = y.width, h = y.height, side = 2 * r + 1;
-  int nf = 0;
-  for (const Plane* f : feats) nf += f->channels;
-  const int m = nf + 1;
+// Sec. 4.2: collaborative first-order regression of `y` on the features
+// (packed, scaled: nf values per pixel), weights from `weights` (radius r).
+Plane regress(const Plane& y, const std::vector<float>& feat, int nf,
+              const std::vector<float>& weights, int r, float ridge) {
+  const int w = y.width, h = y.height, side = 2 * r + 1, m = nf + 1;
   std::vector<double> acc(size_t(w) * h * 3, 0), wacc(size_t(w) * h, 0);
-  // Rows are independent except for the accumulation; split into bands so
-  // that no two bands in flight touch the same rows (bands of height > 2r,
-  // in two colours).
+  // Windows overlap, so rows are processed in bands taller than a window, in
+  // two colours: no two bands in flight accumulate into the same pixels.
   const int band = 2 * r + 1;
   for (int parity = 0; parity < 2; ++parity) {
     tbb::parallel_for(0, (h + band - 1) / band, [&](int b) {
       if (b % 2 != parity) return;
-      std::vector<double> A(size_t(m * m)), B(size_t(m * 3));
-      std::vector<float> xq(static_cast<size_t>(m));
+      std::array<double, (kMaxFeatures + 1) * (kMaxFeatures + 1)> A;
+      std::array<double, (kMaxFeatures + 1) * 3> B;
+      std::vector<float> X(size_t(side * side * m));  // the window's design rows
+      std::vector<int> Q(size_t(side * side));
+      std::vector<float> W(size_t(side * side));
       for (int py = b * band; py < std::min(h, (b + 1) * band); ++py)
         for (int px = 0; px < w; ++px) {
-          std::fill(A.begin(), A.end(), 0.0);
-          std::fill(B.begin(), B.end(), 0.0);
+          A.fill(0);
+          B.fill(0);
           const float* wrow = &weights[(size_t(py) * w + px) * side * side];
-          std::array<float, kMaxFeatures> fp{};
-          int j = 0;
-          for (const Plane* f : feats)
-            for (int c = 0; c < f->channels; ++c) fp[size_t(j++)] = f->at(px, py, c);
+          const float* fp = &feat[(size_t(py) * w + px) * nf];
+          int rows = 0;
           double wsum = 0;
           for (int dy = -r; dy <= r; ++dy)
             for (int dx = -r; dx <= r; ++dx) {
               const float wt = wrow[(dy + r) * side + (dx + r)];
               if (wt < 1e-6f) continue;
-              const int qx = px + dx, qy = py + dy;
+              const int q = (py + dy) * w + (px + dx);
+              float* xq = &X[size_t(rows * m)];
+              const float* fq = &feat[size_t(q) * nf];
               xq[0] = 1;
-              j = 0;
-              for (const Plane* f : feats)
-                for (int c = 0; c < f->channels; ++c, ++j)
-                  xq[size_t(j + 1)] = (f->at(qx, qy, c) - fp[size_t(j)]) * scale[size_t(j)];
+              for (int j = 0; j < nf; ++j) xq[j + 1] = fq[j] - fp[j];
+              const float* yq = &y.data[size_t(q) * 3];
               for (int a = 0; a < m; ++a) {
-                const double wa = wt * xq[size_t(a)];
-                for (int bb = a; bb < m; ++bb) A[size_t(a * m + bb)] += wa * xq[size_t(bb)];
-                for (int c = 0; c < 3; ++c) B[size_t(a * 3 + c)] += wa * y.at(qx, qy, c);
+                const double wa = wt * xq[a];
+                for (int bb = a; bb < m; ++bb) A[size_t(a * m + bb)] += wa * xq[bb];
+                B[size_t(a * 3)] += wa * yq[0];
+                B[size_t(a * 3 + 1)] += wa * yq[1];
+                B[size_t(a * 3 + 2)] += wa * yq[2];
               }
+              Q[size_t(rows)] = q;
+              W[size_t(rows)] = wt;
+              ++rows;
               wsum += wt;
             }
-          for (int a = 0; a < m; ++a)
-            for (int bb = 0; bb < a; ++bb) A[size_t(a * m + bb)] = A[size_t(bb * m + a)];
           for (int a = 1; a < m; ++a) A[size_t(a * m + a)] += ridge * wsum;
-          // Cholesky solve of A beta = B for three right-hand sides.
-          std::vector<double> L(A);
+          // Cholesky solve of A beta = B (upper triangle of A holds the data).
+          std::array<double, (kMaxFeatures + 1) * (kMaxFeatures + 1)> L{};
           bool ok = true;
-          for (int a = 0; a < m && ok; ++a) {
+          for (int a = 0; a < m && ok; ++a)
             for (int bb = 0; bb <= a; ++bb) {
-              double s = L[size_t(a * m + bb)];
+              double s = A[size_t(bb * m + a)];
               for (int k = 0; k < bb; ++k) s -= L[size_t(a * m + k)] * L[size_t(bb * m + k)];
               if (a == bb) {
                 if (!(s > 1e-12))
@@ -160,7 +159,6 @@ Plane regress(const Plane& y, const std::vector<const Plane*>& feats,
                 L[size_t(a * m + bb)] = s / L[size_t(bb * m + bb)];
               }
             }
-          }
           std::array<double, (kMaxFeatures + 1) * 3> beta{};
           if (ok) {
             for (int c = 0; c < 3; ++c) {
@@ -182,24 +180,17 @@ Plane regress(const Plane& y, const std::vector<const Plane*>& feats,
               beta[size_t(c)] = wsum > 0 ? B[size_t(c)] / wsum : y.at(px, py, c);
           }
           // Every pixel of the window takes this window's prediction.
-          for (int dy = -r; dy <= r; ++dy)
-            for (int dx = -r; dx <= r; ++dx) {
-              const float wt = wrow[(dy + r) * side + (dx + r)];
-              if (wt < 1e-6f) continue;
-              const int qx = px + dx, qy = py + dy;
-              xq[0] = 1;
-              j = 0;
-              for (const Plane* f : feats)
-                for (int c = 0; c < f->channels; ++c, ++j)
-                  xq[size_t(j + 1)] = (f->at(qx, qy, c) - fp[size_t(j)]) * scale[size_t(j)];
-              const size_t q = size_t(qy) * w + qx;
-              for (int c = 0; c < 3; ++c) {
-                double pred = 0;
-                for (int a = 0; a < m; ++a) pred += xq[size_t(a)] * beta[size_t(a * 3 + c)];
-                acc[q * 3 + c] += wt * pred;
-              }
-              wacc[q] += wt;
+          for (int i = 0; i < rows; ++i) {
+            const float* xq = &X[size_t(i * m)];
+            const size_t q = size_t(Q[size_t(i)]);
+            const float wt = W[size_t(i)];
+            for (int c = 0; c < 3; ++c) {
+              double pred = 0;
+              for (int a = 0; a < m; ++a) pred += xq[a] * beta[size_t(a * 3 + c)];
+              acc[q * 3 + c] += wt * pred;
             }
+            wacc[q] += wt;
+          }
         }
     });
   }
@@ -255,17 +246,23 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     else
       featStore.push_back(input(ft.mean));
   }
-  std::vector<const Plane*> feats;
-  std::vector<float> scale;
+  // Features packed per pixel and scaled by their spread over the image, so
+  // the ridge term weighs every feature alike.
+  int nf = 0;
+  for (const Plane& p : featStore) nf += p.channels;
+  std::vector<float> feat(size_t(w) * h * size_t(nf));
+  int off = 0;
   for (const Plane& p : featStore) {
-    feats.push_back(&p);
     for (int c = 0; c < p.channels; ++c) {
       double m = 0, s2 = 0;
       for (int i = 0; i < w * h; ++i) m += p.data[size_t(i) * p.channels + c];
       m /= w * h;
       for (int i = 0; i < w * h; ++i) s2 += std::pow(p.data[size_t(i) * p.channels + c] - m, 2);
-      scale.push_back(float(1 / (std::sqrt(s2 / (w * h)) + 1e-3)));
+      const float scale = float(1 / (std::sqrt(s2 / (w * h)) + 1e-3));
+      for (int i = 0; i < w * h; ++i)
+        feat[size_t(i) * nf + size_t(off + c)] = p.data[size_t(i) * p.channels + c] * scale;
     }
+    off += p.channels;
   }
   if (progress && !progress(0.2)) return;
   const bool full = &color == &input("color");
@@ -279,9 +276,9 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   std::vector<Plane> outs, errs;
   for (size_t i = 0; i < ks.size(); ++i) {
     const auto wB = windowWeights(B, sv, r, f, ks[i]);
-    Plane FA = regress(A, feats, scale, wB, r, ridge);
+    Plane FA = regress(A, feat, nf, wB, r, ridge);
     const auto wA = full ? windowWeights(A, sv, r, f, ks[i]) : wB;
-    Plane FB = full ? regress(B, feats, scale, wA, r, ridge) : FA;
+    Plane FB = full ? regress(B, feat, nf, wA, r, ridge) : FA;
     Plane F(w, h, 3), E(w, h, 3);
     for (size_t j = 0; j < F.data.size(); ++j) {
       F.data[j] = 0.5f * (FA.data[j] + FB.data[j]);

@@ -26,7 +26,7 @@ class NFORFilter final : public ReconstructionFilter {
  public:
   std::string name() const override { return "nfor"; }
   std::vector<ParameterInfo> parameters() const override {
-    return {{"radius", 7, "regression window radius"},
+    return {{"radius", 5, "regression window radius"},
             {"patch", 1, "NL-means patch radius for the regression weights"},
             {"ridge", 1e-2, "ridge regularisation, relative to the window's weight"}};
   }
