@@ -211,6 +211,27 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
   });
 }
 
+void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs, double sharp,
+                  Plane& out, Plane& error) {
+  out = Plane(outs[0].width, outs[0].height, 3);
+  error = out;
+  for (size_t i = 0; i < out.data.size(); ++i) {
+    // Relative to the smallest estimate, so the weights stay finite.
+    double best = INFINITY;
+    for (const Plane& e : errs) best = std::min(best, double(e.data[i]));
+    const double floor = std::max(best, 1e-12);
+    double ws = 0, v = 0, ev = 0;
+    for (size_t k = 0; k < outs.size(); ++k) {
+      const double wk = std::pow(floor / std::max(double(errs[k].data[i]), floor), sharp);
+      ws += wk;
+      v += wk * outs[k].data[i];
+      ev += wk * errs[k].data[i];
+    }
+    out.data[i] = float(v / ws);
+    error.data[i] = float(ev / ws);
+  }
+}
+
 std::vector<std::string> filterNames() {
   return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"};
 }

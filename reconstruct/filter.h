@@ -77,6 +77,11 @@ class ReconstructionFilter {
   bool committed_ = false;
 };
 
+// Per pixel and channel, blends candidate outputs with weights
+// (min error / error)^sharpness; `error` gets the same blend of the errors.
+void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& errors,
+                  double sharpness, Plane& out, Plane& error);
+
 std::vector<std::string> filterNames();
 // Throws kiln::Error for an unknown name, listing the known ones.
 std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name);

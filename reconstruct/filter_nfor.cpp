@@ -42,56 +42,24 @@ Plane prefilterFeature(const Plane& a, const Plane& b, const Plane* variance) {
 
 constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
 
-// NL-means weights of every window offset, from `guide`: weights[p * n + o].
+// NL-means weights of every window offset, from `guide`: weights[p * n + o],
+// zero where p + o falls outside the image.
 std::vector<float> windowWeights(const Plane& guide, const Plane& var, int r, int f, float k) {
   const int w = guide.width, h = guide.height, side = 2 * r + 1;
   std::vector<float> weights(size_t(w) * h * side * side);
-  Plane ones(w, h, 3, 1.0f), tmp;
-  // Reuse the NL-means core one offset at a time: with `values` = an
-  // indicator image it returns normalised weights; cheaper to inline the
-  // distance here.
-  const float norm = 1.0f / (3.0f * float((2 * f + 1) * (2 * f + 1)));
   std::vector<float> d(size_t(w) * h), t(size_t(w) * h);
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
       const int o = (dy + r) * side + (dx + r);
+      patchDistances(guide, var, dx, dy, f, k, 1.0f, d, t);
       tbb::parallel_for(0, h, [&](int y) {
-        const int qy = std::clamp(y + dy, 0, h - 1);
         for (int x = 0; x < w; ++x) {
-          const int qx = std::clamp(x + dx, 0, w - 1);
-          float s = 0;
-          for (int c = 0; c < 3; ++c) {
-            const float vp = var.at(x, y, c), vq = var.at(qx, qy, c);
-            const float diff = guide.at(x, y, c) - guide.at(qx, qy, c);
-            s += (diff * diff - (vp + std::min(vp, vq))) / (1e-10f + k * k * (vp + vq));
-          }
-          d[size_t(y) * w + x] = s;
-        }
-      });
-      // Box sum over the patch (separable).
-      tbb::parallel_for(0, h, [&](int y) {
-        double s = 0;
-        const float* row = &d[size_t(y) * w];
-        for (int x = -f; x <= f; ++x) s += row[std::clamp(x, 0, w - 1)];
-        for (int x = 0; x < w; ++x) {
-          t[size_t(y) * w + x] = float(s);
-          s += row[std::clamp(x + f + 1, 0, w - 1)] - row[std::clamp(x - f, 0, w - 1)];
-        }
-      });
-      tbb::parallel_for(0, w, [&](int x) {
-        double s = 0;
-        for (int y = -f; y <= f; ++y) s += t[size_t(std::clamp(y, 0, h - 1)) * w + x];
-        for (int y = 0; y < h; ++y) {
           const bool inside = x + dx >= 0 && x + dx < w && y + dy >= 0 && y + dy < h;
           weights[(size_t(y) * w + x) * side * side + o] =
-              inside ? std::exp(-std::max(0.0f, float(s) * norm)) : 0.0f;
-          s += t[size_t(std::clamp(y + f + 1, 0, h - 1)) * w + x] -
-               t[size_t(std::clamp(y - f, 0, h - 1)) * w + x];
+              inside ? std::exp(-std::max(0.0f, d[size_t(y) * w + x])) : 0.0f;
         }
       });
     }
-  (void)ones;
-  (void)tmp;
   return weights;
 }
 
@@ -292,22 +260,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     errs.push_back(smoothBox(E, 3));
     if (progress && !progress(0.2 + 0.8 * double(i + 1) / ks.size())) return;
   }
-  out = Plane(w, h, 3);
-  error_ = Plane(w, h, 3);
-  for (size_t j = 0; j < out.data.size(); ++j) {
-    double best = INFINITY;
-    for (const Plane& e : errs) best = std::min(best, double(e.data[j]));
-    const double floor = std::max(best, 1e-12);
-    double ws = 0, v = 0, ev = 0;
-    for (size_t i = 0; i < outs.size(); ++i) {
-      const double wi = std::pow(floor / std::max(double(errs[i].data[j]), floor), 2);
-      ws += wi;
-      v += wi * outs[i].data[j];
-      ev += wi * errs[i].data[j];
-    }
-    out.data[j] = float(v / ws);
-    error_.data[j] = float(ev / ws);
-  }
+  blendByError(outs, errs, 2.0, out, error_);
 }
 
 bool NFORFilter::ownErrorEstimate(Plane& error) {

@@ -33,36 +33,43 @@ void boxSum(std::vector<float>& img, std::vector<float>& tmp, int w, int h, int 
 }
 }  // namespace
 
+void patchDistances(const Plane& guide, const Plane& var, int dx, int dy, int f, float k,
+                    float alpha, std::vector<float>& d, std::vector<float>& tmp) {
+  const int w = guide.width, h = guide.height;
+  const float norm = 1.0f / (3.0f * float((2 * f + 1) * (2 * f + 1)));
+  tbb::parallel_for(0, h, [&](int y) {
+    const int qy = std::clamp(y + dy, 0, h - 1);
+    for (int x = 0; x < w; ++x) {
+      const int qx = std::clamp(x + dx, 0, w - 1);
+      float s = 0;
+      for (int c = 0; c < 3; ++c) {
+        const float vp = var.at(x, y, c), vq = var.at(qx, qy, c);
+        const float diff = guide.at(x, y, c) - guide.at(qx, qy, c);
+        s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10f + k * k * (vp + vq));
+      }
+      d[size_t(y) * w + x] = s;
+    }
+  });
+  boxSum(d, tmp, w, h, f);
+  for (float& v : d) v *= norm;
+}
+
 void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Plane& out, int r,
                   int f, float k, float alpha, const ProgressCallback& progress) {
   const int w = guide.width, h = guide.height;
   const size_t n = size_t(w) * h;
   std::vector<double> acc(n * 3, 0), wsum(n, 0);
   std::vector<float> d(n), tmp(n);
-  const float norm = 1.0f / (3.0f * float((2 * f + 1) * (2 * f + 1)));
   int done = 0;
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
-      tbb::parallel_for(0, h, [&](int y) {
-        const int qy = std::clamp(y + dy, 0, h - 1);
-        for (int x = 0; x < w; ++x) {
-          const int qx = std::clamp(x + dx, 0, w - 1);
-          float s = 0;
-          for (int c = 0; c < 3; ++c) {
-            const float vp = var.at(x, y, c), vq = var.at(qx, qy, c);
-            const float diff = guide.at(x, y, c) - guide.at(qx, qy, c);
-            s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10f + k * k * (vp + vq));
-          }
-          d[size_t(y) * w + x] = s;
-        }
-      });
-      boxSum(d, tmp, w, h, f);
+      patchDistances(guide, var, dx, dy, f, k, alpha, d, tmp);
       tbb::parallel_for(0, h, [&](int y) {
         const int qy = std::clamp(y + dy, 0, h - 1);
         for (int x = 0; x < w; ++x) {
           const int qx = std::clamp(x + dx, 0, w - 1);
           const size_t i = size_t(y) * w + x;
-          const float wt = std::exp(-std::max(0.0f, d[i] * norm));
+          const float wt = std::exp(-std::max(0.0f, d[i]));
           wsum[i] += wt;
           for (int c = 0; c < 3; ++c) acc[i * 3 + c] += wt * values.at(qx, qy, c);
         }

@@ -28,6 +28,12 @@ class NLMeansFilter final : public ReconstructionFilter {
               const ProgressCallback& progress) override;
 };
 
+// The NL-means patch distance d^2 of every pixel p to p + (dx, dy), patches of
+// radius f (already divided by the patch size and channel count), into `d`;
+// `tmp` is scratch of the same size.
+void patchDistances(const Plane& guide, const Plane& variance, int dx, int dy, int f, float k,
+                    float alpha, std::vector<float>& d, std::vector<float>& tmp);
+
 // Weights from `guide` (with its variance) applied to `values`: the NL-means
 // core, shared with the dual-buffer arrangement.
 void nlmeansApply(const Plane& guide, const Plane& variance, const Plane& values, Plane& out,
