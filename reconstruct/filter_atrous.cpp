@@ -12,6 +12,16 @@ namespace {
 inline float lum(const float* c) {
   return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
 }
+
+// d^e; for SVGF's usual exponent 128 by repeated squaring, several times
+// cheaper than pow in the inner loop.
+inline float normalPow(float d, float e) {
+  if (e == 128) {
+    for (int i = 0; i < 7; ++i) d *= d;
+    return d;
+  }
+  return std::pow(d, e);
+}
 }  // namespace
 
 void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
@@ -63,7 +73,7 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
               if (N) {
                 const float d = N->at(x, y, 0) * N->at(u, q, 0) + N->at(x, y, 1) * N->at(u, q, 1) +
                                 N->at(x, y, 2) * N->at(u, q, 2);
-                wgt *= std::pow(std::max(0.0f, d), sn);
+                wgt *= normalPow(std::max(0.0f, d), sn);
               }
               if (Z) {
                 const float dz = std::abs(Z->at(x, y, 0) - Z->at(u, q, 0));

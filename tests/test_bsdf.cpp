@@ -34,6 +34,11 @@ struct RoughCase {
   float alpha, theta;
 };
 
+void PrintTo(const RoughCase& c, std::ostream* os) {
+  *os << (c.type == Microfacet::Type::GGX ? "ggx" : "beckmann") << " alpha=" << c.alpha
+      << " theta=" << c.theta;
+}
+
 class RoughConductor : public testing::TestWithParam<RoughCase> {
  protected:
   RoughConductorBSDF bsdf() const {

@@ -36,6 +36,11 @@ struct FurnaceCase {
   std::string sampler = "independent";
 };
 
+void PrintTo(const FurnaceCase& c, std::ostream* os) {
+  *os << c.integrator << " a=" << c.albedo << " max_depth=" << c.maxDepth << " spp=" << c.spp
+      << " sampler=" << c.sampler << (c.integratorExtra.empty() ? "" : " rr=threshold");
+}
+
 std::string caseName(const testing::TestParamInfo<FurnaceCase>& info) {
   std::string n =
       info.param.integrator + "_a" + std::to_string(int(info.param.albedo * 100)) + "_depth" +
@@ -149,6 +154,10 @@ struct SphereCase {
   std::string integrator;
   double albedo, emit;
 };
+
+void PrintTo(const SphereCase& c, std::ostream* os) {
+  *os << c.integrator << " a=" << c.albedo << " emit=" << c.emit;
+}
 
 class InsideSphere : public testing::TestWithParam<SphereCase> {};
 

@@ -46,6 +46,10 @@ struct LambertCase {
   std::string integrator, sampler;
 };
 
+void PrintTo(const LambertCase& c, std::ostream* os) {
+  *os << c.integrator << " " << c.sampler;
+}
+
 class PolygonLight : public testing::TestWithParam<LambertCase> {};
 
 TEST_P(PolygonLight, MatchesLambertsFormula) {
