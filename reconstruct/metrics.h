@@ -28,4 +28,26 @@ RGBImage boxDownsample(const RGBImage& img, int factor);
 // as an error of (r^2 + 1e6): large, finite, and visible.
 double relMSE(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
 
+// Mean squared error over pixels and channels (mask as for relMSE).
+double mse(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
+// Mean absolute error.
+double mae(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
+// Symmetric mean absolute percentage error: mean of 2|x - r| / (|x| + |r| + 0.01).
+double smape(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
+// PSNR in dB of the tone-mapped images: each value clamped to [0, 1] and
+// sRGB-encoded, peak 1: 10 log10(1 / MSE). +inf for identical images.
+double psnr(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
+// SSIM (Wang et al. 2004) of the tone-mapped (clamped, sRGB) Rec. 709
+// luminance: 11x11 Gaussian window, sigma 1.5, C1 = 0.01^2, C2 = 0.03^2;
+// the mean over pixels (the mask selects which).
+double ssim(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
+
+// The named metric ("relmse", "mse", "rmse", "mae", "smape", "psnr", "ssim").
+double metricByName(const std::string& name, const RGBImage& x, const RGBImage& ref,
+                    const std::vector<unsigned char>& mask = {});
+std::vector<std::string> metricNames();
+
+// A crop (x, y, w, h) of an image; throws when it does not fit.
+RGBImage crop(const RGBImage& img, int x, int y, int w, int h);
+
 }  // namespace kiln

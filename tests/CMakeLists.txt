@@ -11,6 +11,7 @@ add_executable(kiln_tests
   test_furnace.cpp
   test_lambert.cpp
   test_light_sampling.cpp
+  test_metrics.cpp
   test_real_scenes.cpp
   test_sampler.cpp
   test_scene_xml.cpp

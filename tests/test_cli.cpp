@@ -230,12 +230,38 @@ TEST_F(Cli, ReconstructFiltersAnExrAndRejectsBadInput) {
   EXPECT_EQ(readImage(out("fused.exr")).metadata.at("kiln:filter"), "auto");
 }
 
+TEST_F(Cli, CompareTabulatesMetricsAndChecksSizes) {
+  const std::string a = out("a.exr"), b = out("b.exr"), big = out("big.exr"), csv = out("t.csv");
+  ASSERT_EQ(kiln("render " + cornell + " -D resx=16 -D resy=16 --spp 4 -o " + a).code, 0);
+  ASSERT_EQ(kiln("render " + cornell + " -D resx=16 -D resy=16 --spp 16 -o " + b).code, 0);
+  ASSERT_EQ(kiln("render " + cornell + " -D resx=32 -D resy=32 --spp 16 -o " + big).code, 0);
+  const CliResult same = kiln("compare --ref " + a + " " + a + " --metric relmse,mae --csv " + csv);
+  ASSERT_EQ(same.code, 0) << same.output;
+  EXPECT_NE(same.output.find("relmse"), std::string::npos);
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, "image,seconds,spp,relmse,mae");
+  EXPECT_NE(row.find(",4,0,0"), std::string::npos) << row;  // spp 4, zero error
+  const CliResult down = kiln("compare --ref " + big + " " + b);
+  EXPECT_EQ(down.code, 0) << down.output;
+  EXPECT_NE(down.output.find("box-downsampled by 2"), std::string::npos) << down.output;
+  const CliResult bad = kiln("compare --ref " + b + " " + big);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("integer multiple"), std::string::npos) << bad.output;
+  const CliResult metric = kiln("compare --ref " + a + " " + b + " --metric flop");
+  EXPECT_NE(metric.code, 0);
+  EXPECT_NE(metric.output.find("unknown metric \"flop\""), std::string::npos) << metric.output;
+}
+
 TEST_F(Cli, HelpListsCommandsAndOptions) {
   const CliResult top = kiln("--help");
   EXPECT_EQ(top.code, 0);
   EXPECT_NE(top.output.find("render"), std::string::npos);
   EXPECT_NE(top.output.find("bench"), std::string::npos);
   EXPECT_NE(top.output.find("reconstruct"), std::string::npos);
+  EXPECT_NE(top.output.find("compare"), std::string::npos);
   const CliResult render = kiln("render --help");
   EXPECT_EQ(render.code, 0);
   for (const char* opt : {"--spp", "--integrator", "--threads", "--seed", "-D", "--rfilter",

@@ -6,6 +6,7 @@ add_executable(kiln
   bench_rays.cpp
   bench_samplers.cpp
   cmd_bench.cpp
+  cmd_compare.cpp
   cmd_reconstruct.cpp
   cmd_render.cpp
   defines.cpp
