@@ -169,7 +169,7 @@ TEST_F(Cli, InterruptedRenderKeepsWhatItHas) {
   argv.push_back(nullptr);
   pid_t pid;
   ASSERT_EQ(posix_spawn(&pid, bin.c_str(), nullptr, nullptr, argv.data(), environ), 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);

@@ -26,6 +26,8 @@ struct RenderArgs {
 };
 
 void runRender(const RenderArgs& a) {
+  // First, so that Ctrl-C during scene loading already means "stop and keep".
+  const std::atomic<bool>& interrupted = installInterruptHandler();
   // Fail on an unwritable output before spending time on the render.
   checkWritable(a.output);
   if (!a.png.empty()) checkWritable(a.png);
@@ -62,7 +64,7 @@ void runRender(const RenderArgs& a) {
   opt.threads = a.threads;
   opt.timeLimit = a.timeLimit;
   opt.progress = !a.quiet && Progress::stderrIsTerminal();
-  opt.cancel = &installInterruptHandler();
+  opt.cancel = &interrupted;
   const RenderStats st = renderFilm(*scene, *integrator, *sampler, film, opt);
 
   RenderMetadata meta;
