@@ -101,6 +101,7 @@ TEST_F(Cli, BadInputIsAClearError) {
   expectFailure("render " + cornell + " -D resx=0", {"cornell-box.xml", "resolution 0x256"});
   expectFailure("render " + cornell + " -D resx=100000", {"out of range"});
   expectFailure("render " + cornell + " --spp 0", {"--spp"});
+  expectFailure("render " + cornell + " -D resx=16384 -D resy=16384", {"the film needs", "GiB"});
   expectFailure("render " + cornell + " -D nosuch=1", {"nosuch", "not used"});
   expectFailure("render " + cornell + " --integrator photon", {"unknown integrator \"photon\""});
   expectFailure("render " + cornell + " --rfilter lanczos", {"lanczos"});

@@ -1,4 +1,6 @@
 // `kiln render`: scene in, multi-layer EXR of per-pixel statistics out.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -58,6 +60,20 @@ void runRender(const RenderArgs& a) {
   auto sampler =
       createSampler(a.sampler.empty() ? scene->samplerName() : a.sampler, seed, scene->spp());
 
+  // Refuse, before allocating, a film this machine cannot hold.
+  const double pixels = double(scene->width()) * scene->height();
+  const double bytes =
+      pixels * (sizeof(PixelStats) + sizeof(uint32_t)) +
+      (a.samples.empty() ? 0.0 : pixels * scene->spp() * sizeof(Film::StoredSample));
+  const double ram = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (ram > 0 && bytes > 0.8 * ram)
+    throw Error(a.scene, 0,
+                "the film needs " + std::to_string(int(bytes / (1 << 30))) + " GiB (" +
+                    std::to_string(int(sizeof(PixelStats) + sizeof(uint32_t))) +
+                    " bytes per pixel" + (a.samples.empty() ? "" : " plus the kept samples") +
+                    "), more than this machine's " + std::to_string(int(ram / (1 << 30))) +
+                    " GiB allows; lower the resolution (-D resx=... -D resy=...)" +
+                    (a.samples.empty() ? "" : " or drop --samples"));
   Film film(scene->width(), scene->height(), !a.samples.empty());
   RenderOptions opt;
   opt.spp = scene->spp();
