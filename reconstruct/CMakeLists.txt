@@ -8,6 +8,7 @@ add_library(kiln_reconstruct STATIC
   filter_nfor.cpp
   filter_nlmeans.cpp
   metrics.cpp
+  plane_ops.cpp
 )
 target_include_directories(kiln_reconstruct PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kiln_reconstruct PUBLIC kiln_render TBB::tbb)

@@ -13,6 +13,7 @@
 #include "filter_box.h"
 #include "filter_nfor.h"
 #include "filter_nlmeans.h"
+#include "plane_ops.h"
 
 namespace kiln {
 
@@ -77,6 +78,43 @@ void ReconstructionFilter::commit() {
   committed_ = true;
 }
 
+namespace {
+// The firefly bound of sanitise(), applied to one buffer (a half holds n/2
+// samples and its mean has variance 2 var). Returns how many values it clamped.
+size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, double k) {
+  Plane out = c;
+  size_t clamped = 0;
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) {
+      double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
+      if (half) n = std::max(1.0, n / 2);
+      for (int ch = 0; ch < 3; ++ch) {
+        // A pixel whose samples all agree is exact, never a firefly.
+        if (var.at(x, y, ch) <= 0) continue;
+        std::array<float, 8> vals, devs;
+        int m = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (!dx && !dy) continue;
+            const int u = std::clamp(x + dx, 0, c.width - 1),
+                      v = std::clamp(y + dy, 0, c.height - 1);
+            vals[size_t(m)] = c.at(u, v, ch);
+            devs[size_t(m++)] = std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch));
+          }
+        std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
+        std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
+        const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
+        if (c.at(x, y, ch) > bound) {
+          out.at(x, y, ch) = float(bound);
+          ++clamped;
+        }
+      }
+    }
+  c = std::move(out);
+  return clamped;
+}
+}  // namespace
+
 // Non-finite or negative radiance would poison every weighted sum: replaced by
 // 0 (negative) or by 0 with an infinite variance (non-finite, so variance-aware
 // weights ignore the pixel), and reported.
@@ -104,43 +142,12 @@ void ReconstructionFilter::sanitise() {
   // treatment is consistent; at low n it removes isolated outliers.
   const double k = param("fireflies");
   if (k > 0) {
-    const Plane& var = inputs_["variance"];
     const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;
     size_t clamped = 0;
-    // The colour and each half (a half holds n/2 samples, variance 2 var).
-    for (const char* name : {"color", "halfA", "halfB"}) {
-      if (!hasInput(name)) continue;
-      const bool half = std::string(name) != "color";
-      Plane& c = inputs_[name];
-      Plane out = c;
-      for (int y = 0; y < c.height; ++y)
-        for (int x = 0; x < c.width; ++x) {
-          double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
-          if (half) n = std::max(1.0, n / 2);
-          for (int ch = 0; ch < 3; ++ch) {
-            // A pixel whose samples all agree is exact, never a firefly.
-            if (var.at(x, y, ch) <= 0) continue;
-            std::array<float, 8> vals, devs;
-            int m = 0;
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dx = -1; dx <= 1; ++dx) {
-                if (!dx && !dy) continue;
-                const int u = std::clamp(x + dx, 0, c.width - 1),
-                          v = std::clamp(y + dy, 0, c.height - 1);
-                vals[size_t(m)] = c.at(u, v, ch);
-                devs[size_t(m++)] = std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch));
-              }
-            std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
-            std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
-            const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
-            if (c.at(x, y, ch) > bound) {
-              out.at(x, y, ch) = float(bound);
-              ++clamped;
-            }
-          }
-        }
-      c = std::move(out);
-    }
+    for (const char* name : {"color", "halfA", "halfB"})
+      if (hasInput(name))
+        clamped += clampFireflies(inputs_[name], inputs_["variance"], spp,
+                                  std::string(name) != "color", k);
     if (clamped) warnings_.push_back("fireflies: clamped " + std::to_string(clamped) + " values");
   }
 }
@@ -163,52 +170,23 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
   return !cancelled;
 }
 
-// Dual-buffer error estimate (Rousselle et al. 2012, Bitterli et al. 2016
-// sec. 5): each half is filtered on its own; since the halves are
-// independent, E[(F_A - c_B)^2] = MSE(F_A) + Var(c_B) and
-// E[(F_A - F_B)^2] = 2 Var(F_half). The full output's MSE is then estimated as
-// bias^2 + Var(F_half) / 2, smoothed over 5x5 pixels (each term is noisy).
-// Without half buffers the estimate is the input variance (box filter's MSE).
+// Each half is filtered on its own and the dual-buffer MSE estimate
+// (plane_ops.h) is averaged over 5x5 pixels, since each term is noisy. Without
+// half buffers the estimate is the input variance (the box filter's MSE).
 void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
   const Plane& color = input("color");
   const Plane& var = input("variance");
-  error_ = Plane(color.width, color.height, 3);
   if (!hasInput("halfA") || !hasInput("halfB")) {
     error_ = var;
     warnings_.push_back("no half buffers: the error estimate is the input variance");
     return;
   }
   const Plane &A = input("halfA"), &B = input("halfB");
-  Plane halfVar = var;
-  for (float& v : halfVar.data) v *= 2;  // a half holds half the samples
+  const Plane halfVar = halfVariance(var);
   Plane FA(color.width, color.height, 3), FB(color.width, color.height, 3);
   filter(A, halfVar, FA, [&](double f) { return !progress || progress(f * 0.5); });
   filter(B, halfVar, FB, [&](double f) { return !progress || progress(0.5 + f * 0.5); });
-  Plane raw(color.width, color.height, 3);
-  for (size_t i = 0; i < raw.data.size(); ++i) {
-    const double hv = halfVar.data[i];
-    const double mseA = double(FA.data[i] - B.data[i]) * (FA.data[i] - B.data[i]) - hv;
-    const double mseB = double(FB.data[i] - A.data[i]) * (FB.data[i] - A.data[i]) - hv;
-    const double varHalf = 0.5 * double(FA.data[i] - FB.data[i]) * (FA.data[i] - FB.data[i]);
-    const double bias2 = std::max(0.0, 0.5 * (mseA + mseB) - varHalf);
-    raw.data[i] = float(bias2 + 0.5 * varHalf);
-  }
-  const int r = 2;
-  tbb::parallel_for(0, color.height, [&](int y) {
-    for (int x = 0; x < color.width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        double s = 0;
-        int n = 0;
-        for (int dy = -r; dy <= r; ++dy)
-          for (int dx = -r; dx <= r; ++dx) {
-            const int u = x + dx, v = y + dy;
-            if (u < 0 || v < 0 || u >= color.width || v >= color.height) continue;
-            s += raw.at(u, v, c);
-            ++n;
-          }
-        error_.at(x, y, c) = float(s / n);
-      }
-  });
+  error_ = boxBlur(dualBufferMSE(FA, FB, A, B, halfVar), 2);
 }
 
 void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs, double sharp,

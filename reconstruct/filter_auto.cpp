@@ -4,8 +4,7 @@
 
 namespace kiln {
 
-void AutoFilter::filter(const Plane&, const Plane&, Plane& out,
-                        const ProgressCallback& progress) {
+void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCallback& progress) {
   const std::vector<std::string> candidates = {"box", "bilateral", "nlmeans", "atrous"};
   const double sharp = param("sharpness");
   std::vector<Plane> outs, errs;

@@ -22,8 +22,8 @@ class AutoFilter final : public ReconstructionFilter {
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
   bool ownErrorEstimate(Plane& error) override;
-  // Fireflies on by default (k = 3): measured on veach-bidir at 16 spp it takes
-  // relMSE from 0.76 to 0.025 (nfor) and costs < 10% on the Cornell box.
+  // Fireflies on by default (k = 3): on veach-bidir at 16 spp (256^2) it takes
+  // relMSE from 0.89 to 0.093, and costs 3% on the Cornell box (1.16e-3 -> 1.19e-3).
   double defaultFireflies() const override { return 3; }
 
  private:

@@ -73,7 +73,7 @@ FilterResult runFilter(const Image& img, const std::string& name,
                        const std::vector<std::string>& params, const std::string& nameForErrors,
                        const ProgressCallback& progress) {
   auto f = createFilter(name);
-  setFilterInputs(*f, img, nameForErrors);
+  const std::vector<std::string> missing = setFilterInputs(*f, img, nameForErrors);
   for (const std::string& kv : params) {
     const size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -96,6 +96,12 @@ FilterResult runFilter(const Image& img, const std::string& name,
   r.color = f->output();
   r.error = f->errorEstimate();
   r.warnings = f->warnings();
+  // Say which of the inputs a filter can use the image lacked.
+  std::string lacked;
+  for (const std::string& m : missing)
+    if (m == "halfA" || m == "halfB" || m == "albedo" || m == "normal" || m == "depth")
+      lacked += (lacked.empty() ? "" : ", ") + m;
+  if (!lacked.empty()) r.warnings.push_back("the input has no " + lacked + "; filtering without");
   return r;
 }
 

@@ -10,8 +10,8 @@
 
 namespace kiln {
 
-// Sets every input the image provides; says on stderr-free terms what it
-// lacked through the returned list (e.g. "halfA/halfB", "albedo").
+// Sets every input the image provides and returns the names of those it
+// lacked (e.g. "halfA", "albedo").
 std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
                                          const std::string& nameForErrors);
 

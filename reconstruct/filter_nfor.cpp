@@ -7,6 +7,7 @@
 
 #include "error.h"
 #include "filter_nlmeans.h"
+#include "plane_ops.h"
 
 namespace kiln {
 
@@ -169,26 +170,6 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf,
   return out;
 }
 
-Plane smoothBox(const Plane& p, int r) {
-  Plane o(p.width, p.height, p.channels);
-  tbb::parallel_for(0, p.height, [&](int y) {
-    for (int x = 0; x < p.width; ++x)
-      for (int c = 0; c < p.channels; ++c) {
-        double s = 0;
-        int n = 0;
-        for (int dy = -r; dy <= r; ++dy)
-          for (int dx = -r; dx <= r; ++dx) {
-            const int u = x + dx, v = y + dy;
-            if (u < 0 || v < 0 || u >= p.width || v >= p.height) continue;
-            s += p.at(u, v, c);
-            ++n;
-          }
-        o.at(x, y, c) = float(s / n);
-      }
-  });
-  return o;
-}
-
 }  // namespace
 
 void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
@@ -236,10 +217,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const bool full = &color == &input("color");
   const Plane& A = full ? input("halfA") : color;
   const Plane& B = full ? input("halfB") : color;
-  Plane halfVar = variance;
-  for (float& v : halfVar.data) v = std::max(v * (full ? 2.0f : 1.0f), 1e-8f);
+  Plane halfVar = full ? halfVariance(variance) : variance;
+  for (float& v : halfVar.data) v = std::max(v, 1e-8f);
   // Bandwidth candidates (sec. 4.3); the variance is smoothed as for nlmeans.
-  Plane sv = smoothBox(halfVar, 3);
+  Plane sv = boxBlur(halfVar, 3);
   const std::vector<float> ks = {0.5f, 1.0f};
   std::vector<Plane> outs, errs;
   for (size_t i = 0; i < ks.size(); ++i) {
@@ -247,17 +228,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     Plane FA = regress(A, feat, nf, wB, r, ridge);
     const auto wA = full ? windowWeights(A, sv, r, f, ks[i]) : wB;
     Plane FB = full ? regress(B, feat, nf, wA, r, ridge) : FA;
-    Plane F(w, h, 3), E(w, h, 3);
-    for (size_t j = 0; j < F.data.size(); ++j) {
-      F.data[j] = 0.5f * (FA.data[j] + FB.data[j]);
-      const double hv = halfVar.data[j];
-      const double ea = double(FA.data[j] - B.data[j]) * (FA.data[j] - B.data[j]) - hv;
-      const double eb = double(FB.data[j] - A.data[j]) * (FB.data[j] - A.data[j]) - hv;
-      const double vh = 0.5 * double(FA.data[j] - FB.data[j]) * (FA.data[j] - FB.data[j]);
-      E.data[j] = float(std::max(0.0, 0.5 * (ea + eb) - vh) + 0.5 * vh);
-    }
+    Plane F(w, h, 3);
+    for (size_t j = 0; j < F.data.size(); ++j) F.data[j] = 0.5f * (FA.data[j] + FB.data[j]);
     outs.push_back(std::move(F));
-    errs.push_back(smoothBox(E, 3));
+    errs.push_back(boxBlur(dualBufferMSE(FA, FB, A, B, halfVar), 3));
     if (progress && !progress(0.2 + 0.8 * double(i + 1) / ks.size())) return;
   }
   blendByError(outs, errs, 2.0, out, error_);

@@ -38,8 +38,8 @@ class NFORFilter final : public ReconstructionFilter {
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
   bool ownErrorEstimate(Plane& error) override;
-  // Fireflies on by default (k = 3): measured on veach-bidir at 16 spp it takes
-  // relMSE from 0.76 to 0.025 (nfor) and costs < 10% on the Cornell box.
+  // Fireflies on by default (k = 3): on veach-bidir at 16 spp (256^2) it takes
+  // relMSE from 1.03 to 0.026, and costs 7% on the Cornell box (5.8e-4 -> 6.3e-4).
   double defaultFireflies() const override { return 3; }
 
  private:

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "error.h"
+#include "plane_ops.h"
 
 namespace kiln {
 
@@ -83,26 +84,12 @@ void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Pla
     for (int c = 0; c < 3; ++c) out.data[i * 3 + c] = float(acc[i * 3 + c] / wsum[i]);
 }
 
-namespace {
-// A 16-spp sample variance is itself very noisy and, for the heavy-tailed
-// samples of a path tracer, usually too small; Rousselle et al. (sec. 4.2)
-// smooth it before use. A 7x7 box over each channel.
-Plane smoothedVariance(const Plane& v) {
-  Plane out = v;
-  const int w = v.width, h = v.height;
-  std::vector<float> ch(size_t(w) * h), tmp(ch.size());
-  for (int c = 0; c < 3; ++c) {
-    for (size_t i = 0; i < ch.size(); ++i) ch[i] = v.data[i * 3 + c];
-    boxSum(ch, tmp, w, h, 3);
-    for (size_t i = 0; i < ch.size(); ++i) out.data[i * 3 + c] = ch[i] / 49.0f;
-  }
-  return out;
-}
-}  // namespace
-
 void NLMeansFilter::filter(const Plane& color, const Plane& varianceIn, Plane& out,
                            const ProgressCallback& progress) {
-  const Plane variance = smoothedVariance(varianceIn);
+  // A 16-spp sample variance is itself very noisy and, for the heavy-tailed
+  // samples of a path tracer, usually too small; Rousselle et al. (sec. 4.2)
+  // smooth it before use: a 7x7 box.
+  const Plane variance = boxBlur(varianceIn, 3);
   const int r = int(param("radius")), f = int(param("patch"));
   const float k = float(param("k")), alpha = float(param("alpha"));
   if (r < 1 || r > 32 || f < 0 || f > 10)
@@ -115,8 +102,7 @@ void NLMeansFilter::filter(const Plane& color, const Plane& varianceIn, Plane& o
   }
   // Dual buffer: weights from one half, values from the other, then averaged.
   const Plane &A = input("halfA"), &B = input("halfB");
-  Plane halfVar = variance;
-  for (float& v : halfVar.data) v *= 2;
+  const Plane halfVar = halfVariance(variance);
   Plane outA, outB;
   nlmeansApply(B, halfVar, A, outA, r, f, k, alpha,
                [&](double p) { return !progress || progress(0.5 * p); });

@@ -28,6 +28,28 @@ RGBImage rgbOf(const Image& img, const std::string& name) {
   return layerOf(img, "", name);
 }
 
+RGBImage filmMean(const Film& film) {
+  RGBImage img;
+  img.width = film.width();
+  img.height = film.height();
+  img.rgb.resize(size_t(img.width) * img.height * 3);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        img.rgb[(size_t(y) * img.width + x) * 3 + c] = float(film.pixel(x, y).mean[c]);
+  return img;
+}
+
+RGBImage rgbOf(const Plane& p) {
+  if (p.channels != 3)
+    throw Error("an RGB image needs 3 channels, not " + std::to_string(p.channels));
+  RGBImage img;
+  img.width = p.width;
+  img.height = p.height;
+  img.rgb = p.data;
+  return img;
+}
+
 RGBImage boxDownsample(const RGBImage& img, int f) {
   if (f < 1 || img.width % f || img.height % f)
     throw Error("cannot box-downsample " + std::to_string(img.width) + "x" +
@@ -94,11 +116,6 @@ double meanOver(const RGBImage& x, const RGBImage& ref, const std::vector<unsign
   return n ? s / double(n) : 0.0;
 }
 
-double toneMap(double v) {
-  v = std::clamp(v, 0.0, 1.0);
-  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
-}
-
 }  // namespace
 
 double mse(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask) {
@@ -117,7 +134,7 @@ double smape(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned 
 
 double psnr(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask) {
   const double m = meanOver(x, ref, mask, "psnr", [](double v, double r) {
-    const double d = toneMap(v) - toneMap(r);
+    const double d = srgbEncode(v) - srgbEncode(r);
     return d * d;
   });
   return m > 0 ? 10 * std::log10(1 / m) : INFINITY;
@@ -132,7 +149,7 @@ double ssim(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned c
       double v[3];
       for (int c = 0; c < 3; ++c) {
         const double t = im.rgb[p * 3 + c];
-        v[c] = toneMap(std::isfinite(t) ? t : 0.0);
+        v[c] = srgbEncode(std::isfinite(t) ? t : 0.0);
       }
       l[p] = 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
     }

@@ -4,7 +4,9 @@
 
 #include <vector>
 
+#include "film.h"
 #include "image_io.h"
+#include "plane.h"
 
 namespace kiln {
 
@@ -19,6 +21,10 @@ struct RGBImage {
 RGBImage rgbOf(const Image& img, const std::string& nameForErrors);
 // Same, for a named layer ("variance" gives variance.R/G/B).
 RGBImage layerOf(const Image& img, const std::string& layer, const std::string& nameForErrors);
+
+// A Film's per-pixel mean, and a 3-channel plane, as RGB images.
+RGBImage filmMean(const Film& film);
+RGBImage rgbOf(const Plane& plane);
 
 // Box-downsamples by an integer factor (the sizes must divide exactly).
 RGBImage boxDownsample(const RGBImage& img, int factor);

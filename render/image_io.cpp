@@ -60,12 +60,32 @@ void writeAtomically(const std::string& path, const char* format, OIIO::ImageSpe
   }
 }
 
-float srgbEncode(float v) {
-  v = std::clamp(v, 0.0f, 1.0f);
-  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+}  // namespace
+
+double srgbEncode(double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
 }
 
-}  // namespace
+void writeTextFile(const std::string& path, const std::string& text) {
+  checkWritable(path);
+  const std::string tmp = tempNameFor(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out.flush()) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error(path, 0, "cannot write the file");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(path, 0, "cannot move the finished file into place: " + ec.message());
+  }
+}
 
 void checkWritable(const std::string& path) {
   if (path.empty()) throw Error("no output path given; pass -o FILE");
@@ -185,7 +205,7 @@ void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string&
   const float scale = std::exp2(exposure);
   std::vector<unsigned char> px(rgb.size());
   for (size_t i = 0; i < rgb.size(); ++i)
-    px[i] = (unsigned char)std::lround(srgbEncode(rgb[i] * scale) * 255.0f);
+    px[i] = (unsigned char)std::lround(srgbEncode(rgb[i] * scale) * 255.0);
   OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
   writeAtomically(path, "png", spec, [&](OIIO::ImageOutput& out) {
     return out.write_image(OIIO::TypeDesc::UINT8, px.data());

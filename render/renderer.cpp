@@ -1,7 +1,6 @@
 #include "renderer.h"
 
 #include <tbb/blocked_range2d.h>
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -92,6 +91,18 @@ RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const S
   stats.stoppedEarly = stats.stoppedEarly || done < opt.spp;
   stats.rejected = film.rejectedSamples() - rejectedBefore;
   return stats;
+}
+
+Film renderWith(const Scene& scene, const std::string& integrator, const std::string& sampler,
+                int spp, uint64_t seed, int threads) {
+  auto it = createIntegrator(integrator, scene.integratorNode());
+  auto smp = createSampler(sampler, seed, spp);
+  Film film(scene.width(), scene.height());
+  RenderOptions opt;
+  opt.spp = spp;
+  opt.threads = threads;
+  renderFilm(scene, *it, *smp, film, opt);
+  return film;
 }
 
 }  // namespace kiln

@@ -36,4 +36,9 @@ struct RenderStats {
 RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const Sampler& sampler,
                        Film& film, const RenderOptions& options);
 
+// The common case: `spp` samples per pixel with the named integrator (taking
+// the scene's integrator parameters) and sampler, no progress, no time limit.
+Film renderWith(const Scene& scene, const std::string& integrator, const std::string& sampler,
+                int spp, uint64_t seed, int threads = 0);
+
 }  // namespace kiln

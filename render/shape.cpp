@@ -300,7 +300,6 @@ std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string&
   std::vector<Vec3> pos, nrm;
   std::vector<Vec2> uv;
   std::vector<uint32_t> idx;
-  const Transform& M = T;
   bool hasN = !attrib.normals.empty() && !faceNormals;
   bool hasUV = !attrib.texcoords.empty();
   // Vertices are expanded per corner: OBJ indexes position, normal and uv
@@ -310,13 +309,13 @@ std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string&
       if (ix.vertex_index < 0 || size_t(ix.vertex_index) * 3 + 2 >= attrib.vertices.size())
         node.fail(*fp, path.string() + ": a face refers to a vertex that does not exist");
       const float* v = &attrib.vertices[size_t(ix.vertex_index) * 3];
-      pos.push_back(M.point(Vec3(v[0], v[1], v[2])));
+      pos.push_back(T.point(Vec3(v[0], v[1], v[2])));
       if (hasN) {
         if (ix.normal_index < 0) {
           hasN = false;
         } else {
           const float* n = &attrib.normals[size_t(ix.normal_index) * 3];
-          Vec3 wn = M.normal(Vec3(n[0], n[1], n[2]));
+          Vec3 wn = T.normal(Vec3(n[0], n[1], n[2]));
           const float l = length(wn);
           nrm.push_back(l > 0 ? wn / l : Vec3(0));
         }

@@ -2,8 +2,6 @@
 
 #include <sstream>
 
-#include "sampler.h"
-
 namespace kiln::test {
 
 std::unique_ptr<Scene> sceneFromString(const std::string& xml, const SceneOverrides& ov) {
@@ -12,14 +10,7 @@ std::unique_ptr<Scene> sceneFromString(const std::string& xml, const SceneOverri
 
 Film renderScene(const Scene& scene, const std::string& integrator, int spp, int threads,
                  uint64_t seed, const std::string& samplerName) {
-  auto it = createIntegrator(integrator, scene.integratorNode());
-  auto sampler = createSampler(samplerName, seed, spp);
-  Film film(scene.width(), scene.height());
-  RenderOptions opt;
-  opt.spp = spp;
-  opt.threads = threads;
-  renderFilm(scene, *it, *sampler, film, opt);
-  return film;
+  return renderWith(scene, integrator, samplerName, spp, seed, threads);
 }
 
 std::string furnaceScene(double albedo, double emit, int maxDepth,
@@ -43,6 +34,40 @@ std::string furnaceScene(double albedo, double emit, int maxDepth,
   </shape>
 </scene>)";
   return s.str();
+}
+
+double referenceBlockVariance(const RGBImage& full, int f, int x, int y, int c) {
+  double d2 = 0;
+  int nd = 0;
+  for (int j = 0; j < f; ++j)
+    for (int i = 0; i + 1 < f; ++i) {
+      const double d = full.at(x * f + i + 1, y * f + j, c) - full.at(x * f + i, y * f + j, c);
+      d2 += d * d;
+      ++nd;
+    }
+  return 0.5 * d2 / nd / (f * f);
+}
+
+bool brightPixel(const RGBImage& full, int x, int y, double threshold) {
+  return 0.2126 * full.at(x, y, 0) + 0.7152 * full.at(x, y, 1) + 0.0722 * full.at(x, y, 2) >
+         threshold;
+}
+
+std::vector<unsigned char> maskBlocksNear(const RGBImage& full, int f, int ring,
+                                          const std::function<bool(int, int, int, int)>& hit) {
+  const int w = full.width / f;
+  std::vector<unsigned char> mask(size_t(w) * size_t(full.height / f), 1);
+  for (int y = 0; y < full.height; ++y)
+    for (int x = 0; x < full.width; ++x) {
+      bool found = false;
+      for (int dy = -ring; dy <= ring && !found; ++dy)
+        for (int dx = -ring; dx <= ring && !found; ++dx) {
+          const int u = x + dx, v = y + dy;
+          found = u >= 0 && v >= 0 && u < full.width && v < full.height && hit(x, y, u, v);
+        }
+      if (found) mask[size_t(y / f) * w + size_t(x / f)] = 0;
+    }
+  return mask;
 }
 
 std::string integratorParamName(const testing::TestParamInfo<std::string>& info) {

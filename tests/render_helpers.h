@@ -3,11 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "film.h"
 #include "integrator.h"
+#include "metrics.h"
 #include "renderer.h"
 #include "scene.h"
 
@@ -22,6 +24,18 @@ Film renderScene(const Scene& scene, const std::string& integrator, int spp, int
 std::string furnaceScene(double albedo, double emit, int maxDepth,
                          const std::string& integratorExtra = "");
 std::string sharedPath(const std::string& rel);  // under ../shared
+
+// For comparisons against a full-resolution reference box-downsampled by f:
+// the variance of the f x f block mean at block (x, y), channel c, estimated
+// from squared differences of horizontally adjacent reference pixels (an
+// overestimate where the image has gradients, so conservative).
+double referenceBlockVariance(const RGBImage& full, int f, int x, int y, int c);
+// Rec. 709 luminance of a reference pixel above `threshold`.
+bool brightPixel(const RGBImage& full, int x, int y, double threshold);
+// One flag per block (1 = compared): 0 where any full-resolution pixel (x, y)
+// of the block has a pixel (u, v) within `ring` for which hit(x, y, u, v).
+std::vector<unsigned char> maskBlocksNear(const RGBImage& full, int f, int ring,
+                                          const std::function<bool(int, int, int, int)>& hit);
 
 // A GoogleTest name for an integrator parameter ("emit-reflect" -> "emit_reflect").
 std::string integratorParamName(const testing::TestParamInfo<std::string>& info);

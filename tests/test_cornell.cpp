@@ -37,46 +37,23 @@ TEST(CornellBox, MatchesTheTungstenReference) {
   const RGBImage ref = boxDownsample(full, f);
 
   // Light pixels at full resolution, and the ring within 2 pixels of its edge.
-  auto isLight = [&](int x, int y) {
-    return 0.2126 * full.at(x, y, 0) + 0.7152 * full.at(x, y, 1) + 0.0722 * full.at(x, y, 2) > 5;
-  };
-  std::vector<unsigned char> mask(64 * 64, 1);
-  for (int y = 0; y < 1024; ++y)
-    for (int x = 0; x < 1024; ++x) {
-      const bool l = isLight(x, y);
-      bool edge = false;
-      for (int dy = -2; dy <= 2 && !edge; ++dy)
-        for (int dx = -2; dx <= 2 && !edge; ++dx) {
-          const int u = x + dx, v = y + dy;
-          if (u >= 0 && v >= 0 && u < 1024 && v < 1024 && isLight(u, v) != l) edge = true;
-        }
-      if (edge) mask[size_t(y / f) * 64 + size_t(x / f)] = 0;
-    }
+  const std::vector<unsigned char> mask =
+      maskBlocksNear(full, f, 2, [&](int x, int y, int u, int v) {
+        return brightPixel(full, x, y, 5) != brightPixel(full, u, v, 5);
+      });
   size_t unmasked = 0;
   for (auto m : mask) unmasked += m;
   ASSERT_GT(unmasked, 4000u);
 
-  RGBImage mine;
-  mine.width = mine.height = 64;
-  mine.rgb.resize(64 * 64 * 3);
+  const RGBImage mine = filmMean(film);
   const double zCrit = normalCritical(sidak(1e-3, unmasked * 3));
   int failures = 0;
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x)
       for (int c = 0; c < 3; ++c) {
         const PixelStats& p = film.pixel(x, y);
-        mine.rgb[(size_t(y) * 64 + x) * 3 + c] = float(p.mean[c]);
         if (!mask[size_t(y) * 64 + x]) continue;
-        double d2 = 0;
-        int nd = 0;
-        for (int j = 0; j < f; ++j)
-          for (int i = 0; i + 1 < f; ++i) {
-            const double d =
-                full.at(x * f + i + 1, y * f + j, c) - full.at(x * f + i, y * f + j, c);
-            d2 += d * d;
-            ++nd;
-          }
-        const double refVar = 0.5 * d2 / nd / (f * f);
+        const double refVar = referenceBlockVariance(full, f, x, y, c);
         const double z = (p.mean[c] - ref.at(x, y, c)) / std::sqrt(p.varianceOfMean(c) + refVar);
         if (std::abs(z) >= zCrit && failures++ < 10)
           ADD_FAILURE() << "pixel " << x << "," << y << " channel " << c << ": " << p.mean[c]

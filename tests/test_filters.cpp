@@ -172,8 +172,8 @@ INSTANTIATE_TEST_SUITE_P(Filters, Smoothing,
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 1.8e-3 (7.0x), nfor 1.6e-3 (8.2x),
-// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.74 for nfor.
+// (6.8x), atrous 2.9e-3 (4.5x), auto 2.0e-3 (6.5x), nfor 1.3e-3 (9.6x),
+// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.78 for auto, 0.67 for nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
 TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
@@ -185,16 +185,13 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
   const Film noisy = renderScene(*scene, "path", 16, 0, 1);
   const Film refFilm = renderScene(*scene, "path", 1024, 0, 2);
   const Image img = filmToImage(noisy, {});
-  const RGBImage ref = rgbOf(filmToImage(refFilm, {}), "reference");
+  const RGBImage ref = filmMean(refFilm);
   const double input = relMSE(rgbOf(img, "noisy"), ref);
   const std::map<std::string, double> factor = {{"bilateral", 3},  {"nlmeans", 4}, {"atrous", 3},
                                                 {"gaussian", 1.2}, {"auto", 4},    {"nfor", 4}};
   for (const auto& [name, minFactor] : factor) {
     const FilterResult r = runFilter(img, name, {}, "noisy");
-    RGBImage out;
-    out.width = r.color.width;
-    out.height = r.color.height;
-    out.rgb = r.color.data;
+    const RGBImage out = rgbOf(r.color);
     const double rel = relMSE(out, ref);
     // Pearson correlation of estimated and true squared error (5x5 means).
     const int w = out.width, h = out.height;
@@ -241,8 +238,8 @@ namespace {
 // must reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
 // rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.7e-3, nfor
-// 2.6e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 2.4e-2 (nfor gains nothing
-// there, and is not required to); veach-bidir 256^2: nfor 0.025.
+// 2.1e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.8e-2; veach-bidir 256^2:
+// 43 -> auto 0.093, nfor 0.026.
 TEST(SharedScenesFilters, AutoNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
@@ -264,11 +261,7 @@ TEST(SharedScenesFilters, AutoNeverWorseAndNforMatchesNforOnBidir) {
     std::map<std::string, double> rel;
     for (const char* f : {"auto", "nfor"}) {
       const FilterResult r = runFilter(img, f, {}, "input");
-      RGBImage out;
-      out.width = r.color.width;
-      out.height = r.color.height;
-      out.rgb = r.color.data;
-      rel[f] = relMSE(out, ref);
+      rel[f] = relMSE(rgbOf(r.color), ref);
     }
     std::printf("%-12s 16spp: input %.4g, auto %.4g, nfor %.4g\n", c.scene.c_str(), input,
                 rel["auto"], rel["nfor"]);

@@ -43,36 +43,15 @@ Comparison compare(const std::string& scene, int w, int h, int depth, int spp) {
   EXPECT_EQ(full.height / h, f);
   c.ref = boxDownsample(full, f);
   c.mine = c.mineVar = c.refVar = c.ref;
-  c.mask.assign(size_t(w) * h, 1);
-  auto bright = [&](int x, int y) {
-    return 0.2126 * full.at(x, y, 0) + 0.7152 * full.at(x, y, 1) + 0.0722 * full.at(x, y, 2) > 5;
-  };
-  for (int y = 0; y < full.height; ++y)
-    for (int x = 0; x < full.width; ++x) {
-      bool near = false;
-      for (int dy = -2; dy <= 2 && !near; ++dy)
-        for (int dx = -2; dx <= 2 && !near; ++dx) {
-          const int u = x + dx, v = y + dy;
-          near = u >= 0 && v >= 0 && u < full.width && v < full.height && bright(u, v);
-        }
-      if (near) c.mask[size_t(y / f) * w + size_t(x / f)] = 0;
-    }
+  c.mask = maskBlocksNear(full, f, 2,
+                          [&](int, int, int u, int v) { return brightPixel(full, u, v, 5); });
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int ch = 0; ch < 3; ++ch) {
         const size_t i = (size_t(y) * w + x) * 3 + ch;
         c.mine.rgb[i] = float(film.pixel(x, y).mean[ch]);
         c.mineVar.rgb[i] = float(film.pixel(x, y).varianceOfMean(ch));
-        double d2 = 0;
-        int nd = 0;
-        for (int j = 0; j < f; ++j)
-          for (int k = 0; k + 1 < f; ++k) {
-            const double d =
-                full.at(x * f + k + 1, y * f + j, ch) - full.at(x * f + k, y * f + j, ch);
-            d2 += d * d;
-            ++nd;
-          }
-        c.refVar.rgb[i] = float(0.5 * d2 / nd / (f * f));
+        c.refVar.rgb[i] = float(referenceBlockVariance(full, f, x, y, ch));
       }
   return c;
 }

@@ -15,14 +15,8 @@ namespace kiln::cli {
 
 namespace {
 Image renderImage(const Scene& scene, int spp, uint64_t seed, int threads) {
-  auto integrator = createIntegrator(scene.integratorType(), scene.integratorNode());
-  auto sampler = createSampler("independent", seed, spp);
-  Film film(scene.width(), scene.height());
-  RenderOptions opt;
-  opt.spp = spp;
-  opt.threads = threads;
-  renderFilm(scene, *integrator, *sampler, film, opt);
-  return filmToImage(film, {});
+  return filmToImage(renderWith(scene, scene.integratorType(), "independent", spp, seed, threads),
+                     {});
 }
 }  // namespace
 
@@ -50,12 +44,8 @@ void runBenchFilters(const BenchFiltersArgs& a) {
   for (const std::string& f : filterNames()) {
     if (f == "box") continue;
     const FilterResult r = runFilter(noisy, f, {}, "input");
-    RGBImage out;
-    out.width = r.color.width;
-    out.height = r.color.height;
-    out.rgb = r.color.data;
-    std::printf("%-10s %12.4g %10.3f %12.3f\n", f.c_str(), relMSE(out, refRGB), r.seconds,
-                r.seconds / mpix);
+    std::printf("%-10s %12.4g %10.3f %12.3f\n", f.c_str(), relMSE(rgbOf(r.color), refRGB),
+                r.seconds, r.seconds / mpix);
   }
 }
 

@@ -21,7 +21,6 @@ double embreeRaysPerSecond(const Scene& scene, int64_t count, int threads) {
   const Bounds b = scene.bounds();
   const Vec3 ext = b.hi - b.lo;
   const int64_t chunk = 4096;
-  std::vector<RTCRayHit> batch;
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   // Ray generation sits outside the timed region: rays are made per chunk
   // first, then traced.

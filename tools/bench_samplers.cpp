@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "bench.h"
@@ -20,22 +19,7 @@ namespace {
 
 RGBImage renderRGB(const Scene& scene, const std::string& sampler, int spp, uint64_t seed,
                    int threads) {
-  auto integrator = createIntegrator(scene.integratorType(), scene.integratorNode());
-  auto smp = createSampler(sampler, seed, spp);
-  Film film(scene.width(), scene.height());
-  RenderOptions opt;
-  opt.spp = spp;
-  opt.threads = threads;
-  renderFilm(scene, *integrator, *smp, film, opt);
-  RGBImage img;
-  img.width = film.width();
-  img.height = film.height();
-  img.rgb.resize(size_t(img.width) * img.height * 3);
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x)
-      for (int c = 0; c < 3; ++c)
-        img.rgb[(size_t(y) * img.width + x) * 3 + c] = float(film.pixel(x, y).mean[c]);
-  return img;
+  return filmMean(renderWith(scene, scene.integratorType(), sampler, spp, seed, threads));
 }
 
 // Least-squares slope of log(y) against log(x).
@@ -117,14 +101,7 @@ void writePlot(const std::vector<std::string>& names, const std::vector<double>&
       << colors[k % 5] << "\">" << names[k] << "</text>\n";
   }
   s << "</svg>\n";
-  checkWritable(path);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << s.str();
-    if (!out) throw Error(path, 0, "cannot write the plot");
-  }
-  std::rename(tmp.c_str(), path.c_str());
+  writeTextFile(path, s.str());
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 // (with each image's seconds and spp from its metadata), CSV or JSON.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <sstream>
 
@@ -27,17 +26,6 @@ double metaNumber(const Image& img, const std::string& key) {
   } catch (const std::exception&) {
     return NAN;
   }
-}
-
-void writeText(const std::string& path, const std::string& text) {
-  checkWritable(path);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw Error(path, 0, "cannot write");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw Error(path, 0, "cannot move into place");
 }
 
 void runCompare(const CompareArgs& a) {
@@ -117,7 +105,7 @@ void runCompare(const CompareArgs& a) {
       for (double v : r.values) o << "," << v;
       o << "\n";
     }
-    writeText(a.csv, o.str());
+    writeTextFile(a.csv, o.str());
   }
   if (!a.json.empty()) {
     auto num = [](double v) {
@@ -139,7 +127,7 @@ void runCompare(const CompareArgs& a) {
       o << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
     }
     o << "]}\n";
-    writeText(a.json, o.str());
+    writeTextFile(a.json, o.str());
   }
 }
 
