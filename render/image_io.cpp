@@ -155,7 +155,7 @@ const std::vector<FilmChannel>& filmChannels() {
 }
 
 // Integers are stored in float channels: exact up to 2^24.
-constexpr double kMaxExactCount = double(1 << 24);
+constexpr double kMaxExactCount = double(kMaxPixelSamples);
 
 }  // namespace
 
@@ -263,7 +263,7 @@ Film filmFromImage(const Image& img, const std::string& path) {
             p.mean[ch.k] = v;
             break;
           case Stat::Var:
-            // Welford's M2 back from the variance of the mean.
+            // M2 back from the variance of the mean.
             p.m2[ch.k] = p.n >= 2 ? v * double(p.n) * double(p.n - 1) : 0.0;
             break;
           case Stat::HalfA:
@@ -276,7 +276,7 @@ Film filmFromImage(const Image& img, const std::string& path) {
             break;
         }
       }
-      film.setPixel(x, y, p, rejected);
+      film.setPixel(x, y, sumsFrom(p), rejected);
     }
   return film;
 }
@@ -285,7 +285,7 @@ void checkSampleCounts(const Film& film, uint64_t moreSamplesPerPixelAtMost,
                        const std::string& path) {
   uint64_t most = 0;
   for (int y = 0; y < film.height(); ++y)
-    for (int x = 0; x < film.width(); ++x) most = std::max(most, film.taken(x, y));
+    for (int x = 0; x < film.width(); ++x) most = std::max(most, film.taken(x, y) - film.first(x, y));
   if (double(most + moreSamplesPerPixelAtMost) > kMaxExactCount)
     throw Error(path, 0,
                 "a pixel would hold more than 2^24 samples, which its EXR cannot count exactly; "

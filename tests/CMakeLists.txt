@@ -21,6 +21,7 @@ add_executable(kiln_tests
   test_report.cpp
   test_sampler.cpp
   test_scene_xml.cpp
+  test_shards.cpp
   test_warp.cpp
   stats.cpp
   cli_helpers.cpp

@@ -61,6 +61,7 @@ void Cli::expectFailure(const std::string& args, std::initializer_list<std::stri
   for (const std::string& p : parts)
     EXPECT_NE(r.output.find(p), std::string::npos) << "output lacks \"" << p << "\":\n" << r.output;
   EXPECT_FALSE(fs::exists(o)) << "output left behind for: " << args;
+  EXPECT_FALSE(fs::exists(o + ".kfilm")) << "state left behind for: " << args;
   for (auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }

@@ -25,7 +25,9 @@ TEST(Checkpoint, RoundTripsTheFilmExactly) {
   auto scene = sceneFromString(furnaceScene(0.5, 1.0, 3));
   const Film film = renderScene(*scene, "path", 5);
   const std::string path = (fs::path(testing::TempDir()) / "film.ckpt").string();
-  CheckpointInfo info{42, 16, 16, 7, "sobol", "path", "/some/scene.xml"};
+  Film shard = renderScene(*scene, "path", 3);
+  shard.setFirst(1, 2, 77);  // a shard's range
+  CheckpointInfo info{42, 16, 16, 7, "sobol", "path", "/some/scene.xml", 0xabcdef12345ULL, "2/4"};
   writeCheckpoint(film, info, path);
   const Checkpoint c = readCheckpoint(path);
   EXPECT_EQ(c.info.seed, 42u);
@@ -33,24 +35,28 @@ TEST(Checkpoint, RoundTripsTheFilmExactly) {
   EXPECT_EQ(c.info.maxDepth, 7);
   EXPECT_EQ(c.info.sampler, "sobol");
   EXPECT_EQ(c.info.scene, "/some/scene.xml");
+  EXPECT_EQ(c.info.sceneIdentity, 0xabcdef12345ULL);
+  EXPECT_EQ(c.info.part, "2/4");
   ASSERT_EQ(c.film.width(), film.width());
   for (int y = 0; y < film.height(); ++y)
     for (int x = 0; x < film.width(); ++x) {
-      const PixelStats &a = film.pixel(x, y), &b = c.film.pixel(x, y);
-      EXPECT_EQ(a.n, b.n);
-      EXPECT_EQ(a.nA, b.nA);
-      EXPECT_EQ(a.mean, b.mean);
-      EXPECT_EQ(a.m2, b.m2);
-      EXPECT_EQ(a.meanB, b.meanB);
+      EXPECT_TRUE(film.sums(x, y) == c.film.sums(x, y));
+      EXPECT_EQ(film.rejected(x, y), c.film.rejected(x, y));
     }
+  const std::string shardPath = (fs::path(testing::TempDir()) / "shard.ckpt").string();
+  writeCheckpoint(shard, info, shardPath);
+  const Checkpoint s = readCheckpoint(shardPath);
+  EXPECT_EQ(s.film.first(1, 2), 77u);
+  EXPECT_EQ(s.film.taken(1, 2), shard.taken(1, 2));
+  EXPECT_EQ(s.film.first(0, 0), 0u);
 }
 
 TEST(Checkpoint, DamagedFilesAreClearErrors) {
   auto scene = sceneFromString(furnaceScene(0.5, 1.0, 3));
   const std::string dir = testing::TempDir();
   const std::string path = (fs::path(dir) / "good.ckpt").string();
-  writeCheckpoint(renderScene(*scene, "path", 2), {1, 2, 2, 3, "independent", "path", "s.xml"},
-                  path);
+  writeCheckpoint(renderScene(*scene, "path", 2),
+                  {1, 2, 2, 3, "independent", "path", "s.xml", 0, ""}, path);
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto expectError = [&](const std::string& name, const std::string& content,

@@ -1,5 +1,6 @@
-// The Film's statistics: Welford against a two-pass computation, Chan's merge
-// against a single pass, half buffers by sample index, NaN/Inf rejection.
+// The Film's statistics: exact sums against a two-pass computation, merges
+// bitwise equal to a single pass (and refusing overlaps and gaps), half buffers by sample index,
+// NaN/Inf rejection.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,23 +39,81 @@ TEST(Film, WelfordMatchesTwoPass) {
   EXPECT_NEAR(p.varianceOfMean(0), ss / (n - 1) / n, 1e-12);
 }
 
-TEST(Film, MergeEqualsOnePass) {
-  Film all(1, 1), a(1, 1), b(1, 1);
+TEST(Film, MergeIsBitwiseOnePassInAnyOrder) {
+  Film all(1, 1), a(1, 1), b(1, 1), c(1, 1);
+  b.setFirst(0, 0, 173);
+  c.setFirst(0, 0, 301);
   for (uint64_t i = 0; i < 500; ++i) {
     all.add(0, 0, i, sampleValue(i));
-    (i < 173 ? a : b).add(0, 0, i, sampleValue(i));
+    (i < 173 ? a : i < 301 ? b : c).add(0, 0, i, sampleValue(i));
   }
-  a.merge(b);
-  const PixelStats &p = all.pixel(0, 0), &q = a.pixel(0, 0);
-  EXPECT_EQ(p.n, q.n);
+  const Film m = mergeFilms({&c, &a, &b}, {"c", "a", "b"});
+  EXPECT_TRUE(m.sums(0, 0) == all.sums(0, 0));
+  EXPECT_EQ(m.first(0, 0), 0u);
+  EXPECT_EQ(m.taken(0, 0), 500u);
+  const PixelStats p = all.pixel(0, 0), q = m.pixel(0, 0);
   EXPECT_EQ(p.nA, q.nA);
   for (int k = 0; k < kSampleValues; ++k) {
-    EXPECT_NEAR(p.mean[k], q.mean[k], 1e-9 * std::abs(p.mean[k]) + 1e-12);
-    EXPECT_NEAR(p.m2[k], q.m2[k], 1e-8 * std::abs(p.m2[k]) + 1e-12);
-    EXPECT_NEAR(p.meanA[k], q.meanA[k], 1e-9 * std::abs(p.meanA[k]) + 1e-12);
-    EXPECT_NEAR(p.meanB[k], q.meanB[k], 1e-9 * std::abs(p.meanB[k]) + 1e-12);
+    EXPECT_EQ(p.mean[k], q.mean[k]);
+    EXPECT_EQ(p.m2[k], q.m2[k]);
+    EXPECT_EQ(p.meanA[k], q.meanA[k]);
+    EXPECT_EQ(p.meanB[k], q.meanB[k]);
   }
+  a.merge(b);
+  EXPECT_EQ(a.taken(0, 0), 301u);
   EXPECT_THROW(a.merge(Film(2, 1)), std::exception);
+}
+
+TEST(Film, MergeRefusesOverlapsAndGaps) {
+  Film a(2, 1), b(2, 1), c(2, 1);
+  for (uint64_t i = 0; i < 8; ++i) a.add(1, 0, i, sampleValue(i));
+  b.setFirst(1, 0, 6);  // overlaps a's [0, 8)
+  for (uint64_t i = 6; i < 10; ++i) b.add(1, 0, i, sampleValue(i));
+  c.setFirst(1, 0, 9);  // leaves [8, 9) to nobody
+  for (uint64_t i = 9; i < 12; ++i) c.add(1, 0, i, sampleValue(i));
+  auto message = [](const Film& x, const Film& y) {
+    try {
+      mergeFilms({&x, &y}, {"x.exr", "y.exr"});
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string overlap = message(a, b), gap = message(a, c);
+  EXPECT_NE(overlap.find("pixel (1, 0): y.exr holds samples [6, 10), which overlap x.exr's [0, 8)"),
+            std::string::npos)
+      << overlap;
+  EXPECT_NE(gap.find("no film holds samples [8, 9)"), std::string::npos) << gap;
+  EXPECT_NE(gap.find("a shard is missing"), std::string::npos) << gap;
+}
+
+TEST(Film, SumsGiveTwoPassStatisticsForNegativeAndLargeValues) {
+  Film film(1, 1);
+  std::vector<double> v;
+  for (uint64_t i = 0; i < 301; ++i) {
+    PathSample s = sampleValue(i);
+    s.normal = Vec3(-0.5f - float(i % 7) * 0.01f, float(i % 3) - 1.0f, 0.25f);
+    s.L.z = i % 50 == 0 ? 5e8f : 1e-6f;  // fireflies below the 2^30 limit
+    film.add(0, 0, i, s);
+    v.push_back(double(s.L.z));
+  }
+  double mean = 0, ss = 0;
+  for (double x : v) mean += x / double(v.size());
+  for (double x : v) ss += (x - mean) * (x - mean);
+  const PixelStats p = film.pixel(0, 0);
+  EXPECT_NEAR(p.mean[2], mean, 1e-12 * mean);
+  EXPECT_NEAR(p.m2[2], ss, 1e-12 * ss);
+  EXPECT_NEAR(p.mean[6], -0.53, 1e-3);
+  // The statistics back to sums and again change nothing but rounding.
+  const PixelStats q = statsOf(sumsFrom(p));
+  for (int k = 0; k < kSampleValues; ++k) {
+    EXPECT_NEAR(q.mean[k], p.mean[k], 1e-9 * std::abs(p.mean[k]) + 1e-9);
+    EXPECT_NEAR(q.m2[k], p.m2[k], 1e-9 * std::abs(p.m2[k]) + 1e-9);
+  }
+  PathSample huge = sampleValue(0);
+  huge.L.x = 2e9f;  // beyond the fixed point's range: dropped and counted
+  EXPECT_FALSE(film.add(0, 0, 301, huge));
+  EXPECT_EQ(film.rejected(0, 0), 1u);
 }
 
 TEST(Film, HalvesSplitEveryAlignedBlockEvenly) {

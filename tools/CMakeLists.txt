@@ -18,7 +18,9 @@ add_executable(kiln
   cmd_bench.cpp
   cmd_compare.cpp
   cmd_reconstruct.cpp
+  cmd_merge.cpp
   cmd_render.cpp
+  film_state.cpp
   defines.cpp
   interrupt.cpp
 )

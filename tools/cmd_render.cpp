@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "debug_aovs.h"
 #include "error.h"
+#include "film_state.h"
 #include "filter_io.h"
 #include "image_io.h"
 #include "progress.h"
@@ -41,6 +42,9 @@ struct RenderArgs {
   // Checkpoints.
   std::string resume;
   double checkpointEvery = 0;
+  // Scale-out: one disjoint part of the samples.
+  std::string shard;  // "I/N"
+  int64_t samplesFrom = -1, samplesTo = -1;
   // Irradiance cache.
   bool irradianceCache = false;
   std::string cacheFile;
@@ -64,7 +68,63 @@ void checkArguments(const RenderArgs& a) {
     throw Error("--samples keeps samples in memory only; it does not combine with checkpoints");
   if (a.adaptive && !a.samples.empty())
     throw Error("--samples keeps every sample of a uniform render; drop it with --adaptive");
+  const bool range = a.samplesFrom >= 0 || a.samplesTo >= 0;
+  if (!a.shard.empty() && range)
+    throw Error("--shard and --samples-from/--samples-to both choose the samples; use one");
+  if ((!a.shard.empty() || range) && a.adaptive)
+    throw Error(
+        "--adaptive renders every pass in one process; a farm adapts between rounds with kiln "
+        "adapt and --sample-map ... --shard I/N (or kiln farm submit --rounds)");
+  if (range && !a.sampleMap.empty())
+    throw Error(
+        "--samples-from/--samples-to are for uniform renders; with --sample-map use --shard");
+  if (range && !a.accumulate.empty())
+    throw Error("--samples-from/--samples-to start where you say; drop --accumulate");
+  if ((!a.shard.empty() || range) && !a.resume.empty())
+    throw Error("--resume continues the shard its checkpoint holds; drop --shard/--samples-from");
   checkErrorEstimator(a.adapt.settings.estimator);
+}
+
+struct ShardSpec {
+  bool active = false;
+  int index = 0, count = 1;
+  uint64_t from = 0, to = 0;  // a uniform range
+  std::string label;          // "I/N" or "A-B", the film's part
+};
+
+ShardSpec shardSpec(const RenderArgs& a, int spp) {
+  ShardSpec s;
+  if (!a.shard.empty()) {
+    const size_t slash = a.shard.find('/');
+    try {
+      size_t used = 0;
+      if (slash == std::string::npos) throw std::invalid_argument("no slash");
+      s.index = std::stoi(a.shard.substr(0, slash), &used);
+      if (used != slash) throw std::invalid_argument("index");
+      const std::string n = a.shard.substr(slash + 1);
+      s.count = std::stoi(n, &used);
+      if (used != n.size()) throw std::invalid_argument("count");
+    } catch (const std::logic_error&) {
+      throw Error("--shard " + a.shard + ": expected I/N, e.g. --shard 0/4 (shards 0 to N-1)");
+    }
+    if (s.count < 1 || s.index < 0 || s.index >= s.count)
+      throw Error("--shard " + a.shard + ": I must be 0 to N-1 and N at least 1");
+    s.active = true;
+    s.from = uint64_t(spp) * uint64_t(s.index) / uint64_t(s.count);
+    s.to = uint64_t(spp) * uint64_t(s.index + 1) / uint64_t(s.count);
+    s.label = a.shard;
+  } else if (a.samplesFrom >= 0 || a.samplesTo >= 0) {
+    s.active = true;
+    s.from = a.samplesFrom >= 0 ? uint64_t(a.samplesFrom) : 0;
+    s.to = a.samplesTo >= 0 ? uint64_t(a.samplesTo) : uint64_t(spp);
+    if (s.to <= s.from)
+      throw Error("--samples-from " + std::to_string(s.from) + " --samples-to " +
+                  std::to_string(s.to) + ": the range is empty; the end must exceed the start");
+    if (s.to - s.from > kMaxPixelSamples)
+      throw Error("a sample range holds at most 2^24 samples per pixel");
+    s.label = std::to_string(s.from) + "-" + std::to_string(s.to);
+  }
+  return s;
 }
 
 // What a film continued with --accumulate was rendered with; each must match.
@@ -183,8 +243,11 @@ void runRender(const RenderArgs& a) {
     patternSpp = o.samplerSpp;
   };
   std::vector<uint32_t> remaining;  // per pixel, when resuming
+  std::string resumedPart;          // the shard a checkpoint holds
+  bool accumulatedExact = false;    // --accumulate read the film's exact state
   if (!a.resume.empty()) {
     Checkpoint c = readCheckpoint(a.resume);
+    resumedPart = c.info.part;
     sizeError(a.resume, c.film.width(), c.film.height());
     continueFrom(a.resume, {c.info.sampler, c.info.integrator, c.info.seed, c.info.patternSpp,
                             double(c.info.maxDepth)});
@@ -200,19 +263,21 @@ void runRender(const RenderArgs& a) {
     const Image prior = readImage(a.accumulate);
     sizeError(a.accumulate, prior.width, prior.height);
     continueFrom(a.accumulate, originOf(prior, a.accumulate));
-    film = filmFromImage(prior, a.accumulate);
+    LoadedFilm loaded = loadFilm(prior, a.accumulate, false);
+    film = std::move(loaded.film);
+    accumulatedExact = loaded.exact;
   } else {
     // Refuse, before allocating, a film this machine cannot hold.
     const double pixels = double(w) * h;
     const double bytes =
-        pixels * (sizeof(PixelStats) + sizeof(uint32_t)) +
+        pixels * double(Film::kBytesPerPixel) +
         (a.samples.empty() ? 0.0 : pixels * scene->spp() * sizeof(Film::StoredSample));
     const double ram = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
     if (ram > 0 && bytes > 0.8 * ram)
       throw Error(a.scene, 0,
                   "the film needs " + std::to_string(int(bytes / (1 << 30))) + " GiB (" +
-                      std::to_string(int(sizeof(PixelStats) + sizeof(uint32_t))) +
-                      " bytes per pixel" + (a.samples.empty() ? "" : " plus the kept samples") +
+                      std::to_string(Film::kBytesPerPixel) + " bytes per pixel" +
+                      (a.samples.empty() ? "" : " plus the kept samples") +
                       "), more than this machine's " + std::to_string(int(ram / (1 << 30))) +
                       " GiB allows; lower the resolution (-D resx=... -D resy=...)" +
                       (a.samples.empty() ? "" : " or drop --samples"));
@@ -233,6 +298,31 @@ void runRender(const RenderArgs& a) {
   } else if (!a.accumulate.empty()) {
     checkSampleCounts(film, uint64_t(scene->spp()), a.accumulate);
   }
+  // A shard holds only its own samples: uniformly [from, to) of every pixel,
+  // or its I-th of N share of each pixel's count in the sample map, after the
+  // samples of the film it continues.
+  const ShardSpec shard = shardSpec(a, targetSpp);
+  std::vector<uint32_t> shardCounts;
+  if (shard.active && !a.sampleMap.empty()) {
+    Film part(w, h);
+    shardCounts.resize(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const size_t i = size_t(y) * w + x;
+        const uint64_t c = map.samples[i];
+        const uint64_t lo = c * shard.index / shard.count, hi = c * (shard.index + 1) / shard.count;
+        part.setFirst(x, y, film.taken(x, y) + lo);
+        shardCounts[i] = uint32_t(hi - lo);
+      }
+    film = std::move(part);
+  } else if (shard.active) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) film.setFirst(x, y, shard.from);
+  }
+  const std::string part = shard.active ? shard.label : resumedPart;
+  // The exact state goes beside the EXR for every part of a render, and for a
+  // film continued from one, so that kiln merge and the next round stay exact.
+  const bool writeState = !part.empty() || accumulatedExact;
   auto sampler = createSampler(samplerName, seed, patternSpp);
 
   PreparedCache cache;
@@ -262,17 +352,26 @@ void runRender(const RenderArgs& a) {
     meta.strings["filter"] = "none";
     meta.strings["version"] = KILN_VERSION;
     meta.strings["scene"] = std::filesystem::absolute(a.scene).string();
+    if (!part.empty()) meta.strings["part"] = part;
+    if (shard.active && a.sampleMap.empty()) {
+      meta.numbers["samplesFrom"] = double(shard.from);
+      meta.numbers["samplesTo"] = double(shard.to);
+    }
     return meta;
   };
   // A checkpoint is the EXR so far plus OUT.ckpt with the exact state.
   const std::string checkpointPath = a.output + ".ckpt";
-  const CheckpointInfo checkpointInfo{seed,
-                                      targetSpp,
-                                      patternSpp,
-                                      integrator->maxDepth,
-                                      sampler->name(),
-                                      integrator->name(),
-                                      std::filesystem::absolute(a.scene).string()};
+  // A uniform shard's checkpoint resumes up to the end of its range.
+  const CheckpointInfo checkpointInfo{
+      seed,
+      shard.active && a.sampleMap.empty() ? int(shard.to) : targetSpp,
+      patternSpp,
+      integrator->maxDepth,
+      sampler->name(),
+      integrator->name(),
+      std::filesystem::absolute(a.scene).string(),
+      sceneIdentity(a.scene, ov.defines, w, h, integrator->maxDepth),
+      accumulatedExact && part.empty() ? "accumulated" : part};
   const auto renderStart = std::chrono::steady_clock::now();
   auto saveCheckpoint = [&](const Film& f) {
     const double secs =
@@ -282,13 +381,14 @@ void runRender(const RenderArgs& a) {
   };
 
   RenderOptions opt;
-  opt.spp = targetSpp;
+  opt.spp = shard.active && a.sampleMap.empty() ? int(shard.to - shard.from) : targetSpp;
   opt.threads = a.threads;
   opt.timeLimit = a.timeLimit;
   opt.progress = !a.quiet && Progress::stderrIsTerminal();
   opt.cancel = &interrupted;
   if (!a.sampleMap.empty()) opt.samplesPerPixel = &map.samples;
   if (!a.resume.empty()) opt.samplesPerPixel = &remaining;
+  if (!shardCounts.empty()) opt.samplesPerPixel = &shardCounts;
   if (a.checkpointEvery > 0) {
     opt.checkpointEvery = a.checkpointEvery;
     opt.checkpoint = saveCheckpoint;
@@ -305,6 +405,10 @@ void runRender(const RenderArgs& a) {
   }
 
   RenderMetadata meta = metadataOf(film, st.seconds);
+  if (writeState)
+    writeFilmState(film, checkpointInfo, a.output, meta);
+  else
+    removeFilmState(a.output);
   const double averageSpp = meta.numbers["spp"];
   CacheAovs cacheAovs;
   if (ic) {
@@ -464,6 +568,16 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--resume", args->resume,
                   "Continue an interrupted uniform render from its OUT.ckpt, bitwise as if it "
                   "had not stopped");
+  cmd->add_option("--shard", args->shard,
+                  "Render only the I-th of N disjoint parts of the samples (I = 0..N-1): samples "
+                  "[I*spp/N, (I+1)*spp/N) of every pixel, or with --sample-map its I-th share of "
+                  "each pixel's count; also writes OUT.kfilm, the exact state kiln merge reads");
+  cmd->add_option("--samples-from", args->samplesFrom,
+                  "Render only sample indices from this one (with --samples-to; default 0)")
+      ->check(CLI::Range(int64_t(0), int64_t(1) << 40));
+  cmd->add_option("--samples-to", args->samplesTo,
+                  "... up to, not including, this one (default: --spp or the scene's)")
+      ->check(CLI::Range(int64_t(1), int64_t(1) << 40));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
   cmd->callback([args] { runRender(*args); });
 }

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   kiln::cli::addRenderCommand(app);
   kiln::cli::addAdaptCommand(app);
+  kiln::cli::addMergeCommand(app);
   kiln::cli::addCacheCommand(app);
   kiln::cli::addReconstructCommand(app);
   kiln::cli::addCompareCommand(app);

@@ -1,0 +1,157 @@
+// `kiln merge`: combines the films of a render's shards (kiln render --shard,
+// --samples-from, or earlier merges) into the film of one render with all
+// their samples. Each part's exact state (PART.exr.kfilm) is read, so the sums
+// add as integers and the result is bitwise the single render's.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "error.h"
+#include "film_state.h"
+#include "filter_io.h"
+#include "image_io.h"
+#include "version.h"
+
+namespace kiln::cli {
+
+namespace {
+
+struct MergeArgs {
+  std::vector<std::string> parts;
+  std::string output, png;
+  double exposure = 0;
+};
+
+// Every part must come from the same render: the same scene, parameters,
+// sampler, seed, sample pattern, integrator and depth.
+void checkSameRender(const CheckpointInfo& a, const CheckpointInfo& b, const std::string& pa,
+                     const std::string& pb) {
+  auto differ = [&](const std::string& what, const std::string& va, const std::string& vb) {
+    if (va != vb)
+      throw Error(pb, 0,
+                  "was rendered with " + what + " " + vb + " but " + pa + " with " + va +
+                      "; merge only shards of one render (the same scene, -D parameters, "
+                      "--spp, --seed, --sampler and --integrator)");
+  };
+  differ("seed", std::to_string(a.seed), std::to_string(b.seed));
+  differ("sampler", a.sampler, b.sampler);
+  differ("a sample pattern of spp", std::to_string(a.patternSpp), std::to_string(b.patternSpp));
+  differ("integrator", a.integrator, b.integrator);
+  differ("max_depth", std::to_string(a.maxDepth), std::to_string(b.maxDepth));
+  if (a.sceneIdentity != b.sceneIdentity)
+    throw Error(pb, 0,
+                "was rendered from another scene file, other -D parameters or another "
+                "resolution than " +
+                    pa + " (the scene identity differs); merge only shards of one render");
+}
+
+double number(const Image& img, const std::string& key, double fallback) {
+  auto it = img.metadata.find("kiln:" + key);
+  if (it == img.metadata.end()) return fallback;
+  try {
+    return std::stod(it->second);
+  } catch (const std::logic_error&) {
+    return fallback;
+  }
+}
+
+void runMerge(const MergeArgs& a) {
+  checkWritable(a.output);
+  if (!a.png.empty()) checkWritable(a.png);
+  for (size_t i = 0; i < a.parts.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (a.parts[i] == a.parts[j])
+        throw Error(a.parts[i] + " is given twice; merge each shard once");
+  std::vector<Image> images;
+  std::vector<LoadedFilm> films;
+  for (const std::string& p : a.parts) {
+    images.push_back(readImage(p));
+    films.push_back(loadFilm(images.back(), p, true));
+    checkSameRender(films[0].info, films.back().info, a.parts[0], p);
+  }
+  std::vector<const Film*> parts;
+  for (const LoadedFilm& f : films) parts.push_back(&f.film);
+  const Film merged = mergeFilms(parts, a.parts);
+
+  // Metadata: the first part's, with the counts and times of the whole.
+  RenderMetadata meta;
+  for (const auto& [k, v] : images[0].metadata)
+    if (k.rfind("kiln:", 0) == 0) meta.strings[k] = v;
+  for (const char* k :
+       {"kiln:spp", "kiln:seconds", "kiln:rejectedSamples", "kiln:part", "kiln:samplesFrom",
+        "kiln:samplesTo", "kiln:state", "kiln:samplerSpp", "kiln:maxDepth"})
+    meta.strings.erase(k);
+  double seconds = 0, from = 1e300, to = 0;
+  bool uniform = true;
+  for (const Image& img : images) {
+    seconds += number(img, "seconds", 0);
+    const double f = number(img, "samplesFrom", -1), t = number(img, "samplesTo", -1);
+    uniform = uniform && f >= 0 && t >= 0;
+    from = std::min(from, f);
+    to = std::max(to, t);
+  }
+  const CheckpointInfo& first = films[0].info;
+  meta.numbers["spp"] = double(merged.takenSamples()) / (double(merged.width()) * merged.height());
+  meta.numbers["seconds"] = seconds;  // summed over the parts: the farm's render time
+  meta.numbers["rejectedSamples"] = double(merged.rejectedSamples());
+  meta.numbers["samplerSpp"] = first.patternSpp;
+  meta.numbers["maxDepth"] = first.maxDepth;
+  meta.numbers["mergedParts"] = double(a.parts.size());
+  meta.strings["version"] = KILN_VERSION;
+  if (uniform) {
+    meta.numbers["samplesFrom"] = from;
+    meta.numbers["samplesTo"] = to;
+  }
+  CheckpointInfo info = first;
+  info.part = "merged";
+  for (const LoadedFilm& f : films) info.targetSpp = std::max(info.targetSpp, f.info.targetSpp);
+  writeFilmState(merged, info, a.output, meta);
+
+  Image out = filmToImage(merged, meta);
+  // Channels that are not statistics (the cache's debug AOVs) come from a
+  // deterministic pass every shard repeats; they are kept when all agree.
+  for (size_t c = 0; c < images[0].channels.size(); ++c) {
+    const std::string& name = images[0].channels[c];
+    if (out.channel(name) >= 0) continue;
+    Plane p(out.width, out.height, 1);
+    bool same = true;
+    for (int y = 0; y < out.height && same; ++y)
+      for (int x = 0; x < out.width && same; ++x) {
+        p.at(x, y, 0) = images[0].at(x, y, int(c));
+        for (size_t k = 1; k < images.size() && same; ++k) {
+          const int ck = images[k].channel(name);
+          same = ck >= 0 && images[k].at(x, y, ck) == p.at(x, y, 0);
+        }
+      }
+    if (same)
+      setChannels(out, {name}, p);
+    else
+      std::fprintf(stderr, "kiln: warning: channel %s differs between the parts; left out\n",
+                   name.c_str());
+  }
+  writeImageEXR(out.data, out.width, out.height, out.channels, a.output, meta);
+  if (!a.png.empty()) writeFilmPNG(merged, a.png, float(a.exposure));
+  std::printf("kiln merge: %zu parts, %dx%d, %.4g spp, %llu NaN/Inf samples dropped -> %s\n",
+              a.parts.size(), merged.width(), merged.height(), meta.numbers["spp"],
+              (unsigned long long)merged.rejectedSamples(), a.output.c_str());
+}
+
+}  // namespace
+
+void addMergeCommand(CLI::App& app) {
+  auto args = std::make_shared<MergeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "merge",
+      "Combine the films of a render's shards (kiln render --shard I/N or --samples-from A "
+      "--samples-to B, or earlier merges) into the film of one render with all their samples: "
+      "bitwise the same image. Each PART.exr needs its PART.exr.kfilm beside it; the output "
+      "gets one too, so merges can be merged and continued.");
+  cmd->add_option("parts", args->parts, "The shards' EXRs, in any order")->required();
+  cmd->add_option("-o,--output", args->output, "Merged EXR path")->required();
+  cmd->add_option("--png", args->png, "Also write a tone-mapped sRGB PNG here");
+  cmd->add_option("--exposure", args->exposure, "Exposure in stops for --png (default 0)");
+  cmd->callback([args] { runMerge(*args); });
+}
+
+}  // namespace kiln::cli
