@@ -35,3 +35,10 @@ target_compile_definitions(kiln_tests PRIVATE
   KILN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 add_dependencies(kiln_tests kiln)
 gtest_discover_tests(kiln_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# The farm on a real single-node Slurm cluster (tools/setup installs Slurm and
+# munge); it starts and stops its own daemons.
+add_test(NAME Farm.SlurmClusterShardsMergeBitwiseAndFailCleanly
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm-test $<TARGET_FILE:kiln>
+                 ${CMAKE_CURRENT_BINARY_DIR}/farm-test)
+set_tests_properties(Farm.SlurmClusterShardsMergeBitwiseAndFailCleanly PROPERTIES TIMEOUT 900)

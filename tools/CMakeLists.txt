@@ -17,6 +17,7 @@ add_executable(kiln
   cmd_cache.cpp
   cmd_bench.cpp
   cmd_compare.cpp
+  cmd_farm.cpp
   cmd_reconstruct.cpp
   cmd_merge.cpp
   cmd_render.cpp
@@ -25,5 +26,7 @@ add_executable(kiln
   interrupt.cpp
 )
 target_include_directories(kiln PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(kiln PRIVATE kiln_render kiln_reconstruct kiln_cache CLI11::CLI11)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(kiln PRIVATE kiln_render kiln_reconstruct kiln_cache CLI11::CLI11
+                                   nlohmann_json::nlohmann_json)
 target_compile_definitions(kiln PRIVATE KILN_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -20,6 +20,7 @@ void addCompareCommand(CLI::App& app);
 void addAdaptCommand(CLI::App& app);
 void addCacheCommand(CLI::App& app);
 void addMergeCommand(CLI::App& app);
+void addFarmCommand(CLI::App& app);
 
 // Parses repeated "-D name=value" arguments; throws kiln::Error on a bad one.
 std::map<std::string, std::string> parseDefines(const std::vector<std::string>& defs);

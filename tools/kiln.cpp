@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   kiln::cli::addRenderCommand(app);
   kiln::cli::addAdaptCommand(app);
   kiln::cli::addMergeCommand(app);
+  kiln::cli::addFarmCommand(app);
   kiln::cli::addCacheCommand(app);
   kiln::cli::addReconstructCommand(app);
   kiln::cli::addCompareCommand(app);
