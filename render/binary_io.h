@@ -32,6 +32,7 @@ class BinaryWriter {
     buf_.append(s);
   }
   std::string& bytes() { return buf_; }
+  void reserve(size_t n) { buf_.reserve(n); }
 
  private:
   std::string buf_;
@@ -77,9 +78,14 @@ class BinaryReader {
 // The whole file; throws kiln::Error naming it when it cannot be opened
 // ("cannot open the <kind>").
 inline std::string readBinaryFile(const std::string& path, const std::string& kind) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path, 0, "cannot open the " + kind + "; check the path");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::streamoff size = in.tellg();
+  std::string bytes(size > 0 ? size_t(size) : 0, '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), std::streamsize(bytes.size())))
+    throw Error(path, 0, "cannot read the " + kind);
+  return bytes;
 }
 
 // A file that starts with an 8-byte magic and ends with the FNV-1a checksum of
@@ -95,14 +101,15 @@ struct ChecksummedFile {
 // truncated rather than damaged.
 inline ChecksummedFile readChecksummedFile(const std::string& path, const char (&magic)[8],
                                            const std::string& kind, const std::string& notOurs) {
-  const std::string bytes = readBinaryFile(path, kind);
+  std::string bytes = readBinaryFile(path, kind);
   if (bytes.size() < sizeof(magic) || std::memcmp(bytes.data(), magic, sizeof(magic)) != 0)
     throw Error(path, 0, notOurs);
   if (bytes.size() < sizeof(magic) + 8)
     throw Error(path, 0, "ends early; the " + kind + " is truncated");
   ChecksummedFile f;
   std::memcpy(&f.checksum, bytes.data() + bytes.size() - 8, 8);
-  f.body = bytes.substr(0, bytes.size() - 8);
+  f.body = std::move(bytes);
+  f.body.resize(f.body.size() - 8);
   return f;
 }
 

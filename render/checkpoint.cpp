@@ -9,11 +9,16 @@ namespace kiln {
 namespace {
 
 constexpr char kMagic[8] = {'K', 'I', 'L', 'N', 'C', 'K', 'P', 'T'};
+// first index; n, nA, nB, rejected; per value sum, half-A sum (2 words each)
+// and sum of squares (3 words).
+constexpr size_t kBytesPerPixel =
+    sizeof(uint64_t) + 4 * sizeof(uint32_t) + kSampleValues * 7 * sizeof(uint64_t);
 
 }  // namespace
 
 uint64_t writeCheckpoint(const Film& film, const CheckpointInfo& info, const std::string& path) {
   BinaryWriter w;
+  w.reserve(256 + info.scene.size() + size_t(film.width()) * film.height() * kBytesPerPixel);
   w.bytes().append(kMagic, sizeof(kMagic));
   w.put(kCheckpointVersion);
   w.put(uint32_t(film.width()));
@@ -71,8 +76,7 @@ Checkpoint readCheckpoint(const std::string& path) {
   c.info.scene = r.getString();
   c.info.part = r.getString();
   c.checksum = file.checksum;
-  const size_t perPixel =
-      sizeof(uint64_t) + 4 * sizeof(uint32_t) + kSampleValues * 7 * sizeof(uint64_t);
+  const size_t perPixel = kBytesPerPixel;
   if (w == 0 || h == 0 || w > uint32_t(kMaxImageSide) || h > uint32_t(kMaxImageSide) ||
       r.remaining() != size_t(w) * h * perPixel)
     throw Error(path, 0,

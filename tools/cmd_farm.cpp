@@ -132,8 +132,12 @@ std::string scriptOf(const FarmConfig& c, const Step& s) {
   std::vector<std::string> common = {c.scene};
   common.insert(common.end(), c.renderArgs.begin(), c.renderArgs.end());
   if (s.kind == "cache") {
-    std::vector<std::string> a = {"cache", "build"};
-    a.insert(a.end(), common.begin(), common.end());
+    // The cache build takes the scene, -D and --seed, not the render's
+    // sampler or integrator.
+    std::vector<std::string> a = {"cache", "build", c.scene};
+    for (size_t i = 0; i + 1 < c.renderArgs.size(); i += 2)
+      if (c.renderArgs[i] == "-D" || c.renderArgs[i] == "--seed")
+        a.insert(a.end(), {c.renderArgs[i], c.renderArgs[i + 1]});
     for (const std::string& x :
          {std::string("--spp"), std::to_string(c.spp), std::string("--threads"),
           std::to_string(c.threads), std::string("-o"), cacheFile(c)})
