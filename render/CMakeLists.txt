@@ -15,6 +15,8 @@ add_library(kiln_render STATIC
   integrator_naive.cpp
   integrator_nee.cpp
   integrator_path.cpp
+  integrator_bdpt.cpp
+  integrator_pssmlt.cpp
   microfacet.cpp
   progress.cpp
   renderer.cpp

@@ -30,6 +30,14 @@ class BSDF {
   virtual bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv = {}) const = 0;
   // Directional-hemispherical reflectance estimate for the albedo AOV.
   virtual Color albedo(const Vec3& wo, Vec2 uv = {}) const = 0;
+  // The factor turning eval's (or a sample's weight's) radiance transport
+  // into importance transport for wo -> wi: refraction scales radiance by
+  // eta^2, importance not (Veach 1997, sec. 5.2). 1 for reflection.
+  virtual float adjointScale(const Vec3& wo, const Vec3& wi) const {
+    (void)wo;
+    (void)wi;
+    return 1;
+  }
   // True when every lobe is a Dirac delta: feature AOVs look past such hits.
   virtual bool isDelta() const { return false; }
   // True when reflection is Lambertian (albedo / pi) on each side that

@@ -67,4 +67,10 @@ std::shared_ptr<BSDF> createDielectric(const PluginNode& node) {
   return std::make_shared<DielectricBSDF>(in / ext, r, t);
 }
 
+float DielectricBSDF::adjointScale(const Vec3& wo, const Vec3& wi) const {
+  if (wo.z * wi.z >= 0) return 1;
+  const DielectricFresnel f = fresnelDielectric(wo.z, eta_);
+  return 1 / (f.etaTI * f.etaTI);
+}
+
 }  // namespace kiln

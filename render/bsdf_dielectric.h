@@ -15,6 +15,7 @@ class DielectricBSDF final : public BSDF {
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3&, Vec2) const override { return Color(1); }
   bool isDelta() const override { return true; }
+  float adjointScale(const Vec3& wo, const Vec3& wi) const override;
   float eta() const { return eta_; }
 
  private:

@@ -26,6 +26,11 @@ class PerspectiveCamera {
   // The angle one pixel spans at the image centre: a pinhole's ray
   // differential, so a hit at distance t sees a pixel about t times this wide.
   float pixelAngle() const { return 2 * tanY_ / float(height_); }
+  // The unit view axis and the area of the image plane at unit distance
+  // along it: a pinhole's importance is 1 / (area cos^4) per unit film area
+  // (light tracing, bidirectional connections).
+  Vec3 viewAxis() const { return normalize(axisZ_); }
+  float filmPlaneArea() const { return 4 * tanX_ * tanY_; }
 
  private:
   Vec3 axisX_, axisY_, axisZ_;  // to_world's linear part in float, per column

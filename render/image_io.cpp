@@ -285,7 +285,8 @@ void checkSampleCounts(const Film& film, uint64_t moreSamplesPerPixelAtMost,
                        const std::string& path) {
   uint64_t most = 0;
   for (int y = 0; y < film.height(); ++y)
-    for (int x = 0; x < film.width(); ++x) most = std::max(most, film.taken(x, y) - film.first(x, y));
+    for (int x = 0; x < film.width(); ++x)
+      most = std::max(most, film.taken(x, y) - film.first(x, y));
   if (double(most + moreSamplesPerPixelAtMost) > kMaxExactCount)
     throw Error(path, 0,
                 "a pixel would hold more than 2^24 samples, which its EXR cannot count exactly; "

@@ -1,11 +1,13 @@
 #include "integrator.h"
 
 #include "error.h"
+#include "integrator_bdpt.h"
 #include "integrator_bsdf.h"
 #include "integrator_emit_reflect.h"
 #include "integrator_naive.h"
 #include "integrator_nee.h"
 #include "integrator_path.h"
+#include "integrator_pssmlt.h"
 #include "scene_xml.h"
 #include "shape.h"
 
@@ -27,7 +29,7 @@ bool RussianRoulette::survive(Color& beta, int bounces, float u) const {
 }
 
 std::vector<std::string> integratorNames() {
-  return {"naive", "emit-reflect", "bsdf", "nee", "path"};
+  return {"naive", "emit-reflect", "bsdf", "nee", "path", "bdpt", "pssmlt"};
 }
 
 std::unique_ptr<Integrator> createIntegrator(const std::string& type, const PluginNode& node) {
@@ -46,6 +48,20 @@ std::unique_ptr<Integrator> createIntegrator(const std::string& type, const Plug
     it = std::make_unique<NEEIntegrator>();
   } else if (type == "path") {
     it = std::make_unique<PathIntegrator>();
+  } else if (type == "bdpt") {
+    it = std::make_unique<BidirectionalIntegrator>();
+  } else if (type == "pssmlt") {
+    auto m = std::make_unique<PssmltIntegrator>();
+    m->bootstrapSamples = node.getInt("bootstrap", 0);
+    m->chains = node.getInt("chains", 64);
+    m->largeStep = node.getFloat("large_step", 0.3f);
+    m->sigma = node.getFloat("sigma", 0.01f);
+    if (m->bootstrapSamples < 0 || m->chains < 2 || m->chains % 2 || !(m->largeStep >= 0) ||
+        !(m->largeStep <= 1) || !(m->sigma > 0))
+      throw Error(node.file, node.line,
+                  "pssmlt needs bootstrap >= 0, an even chains >= 2, large_step in [0, 1] and "
+                  "sigma > 0");
+    it = std::move(m);
   } else {
     std::string known;
     for (auto& n : integratorNames()) known += (known.empty() ? "" : ", ") + n;

@@ -67,6 +67,28 @@ Vec2 PixelFilter::sample(Vec2 u) const {
   return {0, 0};
 }
 
+float PixelFilter::density(Vec2 o) const {
+  switch (kind) {
+    case Kind::Box:
+      return std::abs(o.x) <= radius && std::abs(o.y) <= radius ? 1 / (4 * radius * radius) : 0;
+    case Kind::Tent: {
+      const float ax = std::max(0.0f, radius - std::abs(o.x)),
+                  ay = std::max(0.0f, radius - std::abs(o.y));
+      return ax * ay / (radius * radius * radius * radius);
+    }
+    case Kind::Gaussian: {
+      if (std::abs(o.x) > 4 * stddev || std::abs(o.y) > 4 * stddev) return 0;
+      const float s2 = stddev * stddev;
+      return std::exp(-(o.x * o.x + o.y * o.y) / (2 * s2)) / (2 * kPi * s2);
+    }
+  }
+  return 0;
+}
+
+float PixelFilter::supportRadius() const {
+  return kind == Kind::Gaussian ? 4 * stddev : radius;
+}
+
 PixelFilter pixelFilterByName(const std::string& name) {
   PixelFilter f;
   if (name == "box") {

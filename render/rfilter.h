@@ -19,6 +19,11 @@ struct PixelFilter {
   std::string name() const;
   // Offset from the pixel centre, in pixels, distributed as the filter.
   Vec2 sample(Vec2 u) const;
+  // The density `sample` draws `offset` with (per square pixel), for light
+  // tracing's splats; the gaussian's is the untruncated normal's.
+  float density(Vec2 offset) const;
+  // Offsets beyond this (per axis) have density 0.
+  float supportRadius() const;
 };
 
 PixelFilter createPixelFilter(const PluginNode& node);

@@ -7,6 +7,7 @@
 
 #include "error.h"
 #include "sampler.h"
+#include "warp.h"
 
 namespace kiln {
 
@@ -305,6 +306,31 @@ bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
   out.Le = dot(ss.n, wo) > 0 ? light->radiance : Color(0);
   out.pdf = ss.pdf * light->lightPmf;
   return out.pdf > 0;
+}
+
+bool Scene::sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir,
+                           EmissionSample& out) const {
+  if (lights_.empty()) return false;
+  // Among the area lights only, by the same power weights.
+  const float areaTotal = lightCdf_[lights_.size() - 1];
+  const float target = uLight * areaTotal;
+  size_t i = std::upper_bound(lightCdf_.begin(), lightCdf_.begin() + long(lights_.size()), target) -
+             lightCdf_.begin();
+  i = std::min(i, lights_.size() - 1);
+  const Shape* light = lights_[i];
+  ShapeSample ss;
+  if (!light->sampleArea(uSelect, uPos, ss)) return false;
+  const float pick = (lightCdf_[i] - (i == 0 ? 0 : lightCdf_[i - 1])) / areaTotal;
+  const Vec3 local = squareToCosineHemisphere(uDir);
+  out.p = ss.p;
+  out.n = ss.n;
+  out.pError = ss.pError;
+  out.dir = Frame(ss.n).toWorld(local);
+  out.Le = light->radiance;
+  out.pdfPos = double(pick) * double(ss.pdf);
+  out.pdfDir = double(local.z) * kInvPi;
+  out.light = light;
+  return out.pdfPos > 0 && out.pdfDir > 0;
 }
 
 float Scene::lightPdf(const Vec3& ref, const Hit& onLight) const {

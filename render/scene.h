@@ -27,6 +27,16 @@ struct LightSample {
   const Shape* light = nullptr;
 };
 
+// A point and direction that light leaves by: the start of a light subpath.
+struct EmissionSample {
+  Vec3 p, n, pError;
+  Vec3 dir;           // cosine-weighted about n
+  Color Le;           // radiance along dir
+  double pdfPos = 0;  // area density of p, light choice included
+  double pdfDir = 0;  // solid-angle density of dir
+  const Shape* light = nullptr;
+};
+
 // What the command line may override in the scene's own settings.
 struct SceneOverrides {
   std::map<std::string, std::string> defines;  // -D name=value
@@ -52,6 +62,9 @@ class Scene {
 
   // Chooses a light by power and a point on it as seen from `ref`.
   bool sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u, LightSample& out) const;
+  // An area light chosen by power, a point on it by area, a direction by
+  // cosine. False without area lights (the environment is not sampled).
+  bool sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& out) const;
   // Density (solid angle, choice included) that sampleLight picks `onLight`.
   float lightPdf(const Vec3& ref, const Hit& onLight) const;
   // Emitted radiance leaving a hit on an emitter toward wo (front side only).

@@ -92,8 +92,9 @@ void TriangleMesh::markParallelograms() {
         indices_[3 * t] == indices_[3 * t + 3] && indices_[3 * t + 2] == indices_[3 * t + 4];
 }
 
-bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
+bool TriangleMesh::sampleArea(float uSelect, Vec2 u, ShapeSample& out) const {
   if (areaCdf_.empty()) return false;
+  out.pdf = 1 / totalArea_;
   if (parallelograms_) {
     // Choose a parallelogram by area (its two triangles' running sum), then
     // place u on it: a + (b - a) u.x + (d - a) u.y.
@@ -107,12 +108,7 @@ bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSam
     out.pError = barycentricError(a, b, d, 1 - u.x - u.y, u.x, u.y);
     Vec3 n = normalize(cross(b - a, d - a));
     out.n = flip_ ? -n : n;
-    const Vec3 dv = out.p - ref;
-    const float dist2 = lengthSquared(dv);
-    const float cosL = std::abs(dot(out.n, dv)) / std::sqrt(dist2);
-    if (!(cosL > 0) || !(dist2 > 0)) return false;
-    out.pdf = dist2 / (cosL * totalArea_);
-    return std::isfinite(out.pdf);
+    return true;
   }
   const float target = uSelect * totalArea_;
   size_t t = std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin();
@@ -131,9 +127,14 @@ bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSam
     n = -n;
   }
   out.n = n;
+  return true;
+}
+
+bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
+  if (!sampleArea(uSelect, u, out)) return false;
   const Vec3 d = out.p - ref;
   const float dist2 = lengthSquared(d);
-  const float cosL = std::abs(dot(n, d)) / std::sqrt(dist2);
+  const float cosL = std::abs(dot(out.n, d)) / std::sqrt(dist2);
   if (!(cosL > 0) || !(dist2 > 0)) return false;
   out.pdf = dist2 / (cosL * totalArea_);
   return std::isfinite(out.pdf);
@@ -185,6 +186,15 @@ Bounds Sphere::bounds() const {
   b.extend(c_ - Vec3(r_));
   b.extend(c_ + Vec3(r_));
   return b;
+}
+
+bool Sphere::sampleArea(float, Vec2 u, ShapeSample& out) const {
+  const Vec3 n = squareToUniformSphere(u);
+  out.p = c_ + n * r_;
+  out.pError = sphereError(out.p);
+  out.n = flip_ ? -n : n;
+  out.pdf = 1 / area();
+  return true;
 }
 
 bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) const {

@@ -60,6 +60,8 @@ class Shape {
   virtual float area() const = 0;
   virtual Bounds bounds() const = 0;
   virtual bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const = 0;
+  // A point uniformly by area: pdf is 1 / area (light subpaths start here).
+  virtual bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const = 0;
   // Solid-angle density of sampleToward(ref) producing the point `onShape`.
   virtual float pdfToward(const Vec3& ref, const Hit& onShape) const = 0;
 
@@ -80,6 +82,7 @@ class TriangleMesh final : public Shape {
   float area() const override { return totalArea_; }
   Bounds bounds() const override { return bounds_; }
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
+  bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
   size_t triangleCount() const { return indices_.size() / 3; }
   size_t skipped = 0;
@@ -109,6 +112,7 @@ class Sphere final : public Shape {
   float area() const override { return 4 * kPi * r_ * r_; }
   Bounds bounds() const override;
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
+  bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
 
  private:

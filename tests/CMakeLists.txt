@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(kiln_tests
   test_adaptive.cpp
+  test_bdpt.cpp
   test_bsdf.cpp
   test_checkpoint.cpp
   test_cli.cpp

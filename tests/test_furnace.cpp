@@ -103,7 +103,8 @@ INSTANTIATE_TEST_SUITE_P(
         FurnaceCase{"bsdf", 0.5, 3, 1024}, FurnaceCase{"path", 0.5, 3, 1024},
         // The lecture's roulette: below weight 0.1, continue with probability w/0.1.
         FurnaceCase{"bsdf", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"},
-        FurnaceCase{"path", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"}),
+        FurnaceCase{"path", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"},
+        FurnaceCase{"bdpt", 0.5, -1, 4096}, FurnaceCase{"bdpt", 0.5, 3, 1024}),
     caseName);
 
 // Rays leave surfaces robustly far from the origin too: the same furnace,
@@ -151,6 +152,7 @@ TEST(FurnaceFarAway, NoLeaksOrAcne) {
 struct SphereCase {
   std::string integrator;
   double albedo, emit;
+  int spp = 32768;
 };
 
 void PrintTo(const SphereCase& c, std::ostream* os) {
@@ -166,8 +168,9 @@ TEST_P(InsideSphere, SeesTheGeometricSeries) {
   // a = 0.5 only 1 in 32 paths survives, and the survivors carry the rest of
   // the mean. The z-test needs many survivors per pixel for its normal
   // approximation and for the sample variance to be trustworthy (at 1024 spp,
-  // ~32 survivors, it was not), so each pixel gets 32768 samples.
-  const int spp = 32768;
+  // ~32 survivors, it was not), so each pixel gets 32768 samples; bdpt, whose
+  // light subpaths and connections make its passes far less skewed, 8192.
+  const int spp = sc.spp;
   const double expected = sc.emit / (1 - sc.albedo);
   Film film = renderScene(*scene, sc.integrator, spp);
   const double zCrit = normalCritical(sidak(1e-3, 64));
@@ -185,7 +188,8 @@ TEST_P(InsideSphere, SeesTheGeometricSeries) {
 INSTANTIATE_TEST_SUITE_P(Integrators, InsideSphere,
                          testing::Values(SphereCase{"bsdf", 0.5, 0.5}, SphereCase{"nee", 0.5, 0.5},
                                          SphereCase{"path", 0.5, 0.5}, SphereCase{"nee", 0.8, 1.0},
-                                         SphereCase{"path", 0.8, 1.0}),
+                                         SphereCase{"path", 0.8, 1.0},
+                                         SphereCase{"bdpt", 0.5, 0.5, 8192}),
                          [](const testing::TestParamInfo<SphereCase>& i) {
                            return i.param.integrator + "_a" +
                                   std::to_string(int(i.param.albedo * 100));

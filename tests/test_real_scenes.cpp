@@ -27,16 +27,23 @@ struct Comparison {
   std::vector<unsigned char> mask;  // 1 where compared
 };
 
-Comparison compare(const std::string& scene, int w, int h, int depth, int spp) {
+Comparison compareFilm(const std::string& scene, const Film& film);
+
+Comparison compare(const std::string& scene, int w, int h, int depth, int spp,
+                   const std::string& integrator = "path") {
   const std::string scenePath = sharedPath("scenes/" + scene + "/scene.xml");
-  const std::string refPath = sharedPath("scenes/" + scene + "/TungstenRender.exr");
   SceneOverrides ov;
   ov.defines = {{"resx", std::to_string(w)},
                 {"resy", std::to_string(h)},
                 {"max_depth", std::to_string(depth)}};
   ov.rfilter = "box";
   auto s = Scene::load(scenePath, ov);
-  Film film = renderScene(*s, "path", spp);
+  return compareFilm(scene, renderScene(*s, integrator, spp));
+}
+
+Comparison compareFilm(const std::string& scene, const Film& film) {
+  const std::string refPath = sharedPath("scenes/" + scene + "/TungstenRender.exr");
+  const int w = film.width(), h = film.height();
   Comparison c;
   const RGBImage full = rgbOf(readImage(refPath), refPath);
   const int f = full.width / w;
@@ -98,19 +105,11 @@ void expectRegionMatches(const Comparison& c, const std::vector<unsigned char>& 
   EXPECT_LT(std::abs(ratio - 1), 0.01 + normalCritical(1e-3) * sdRatio) << name;
 }
 
-TEST(VeachMis, MatchesTheReferenceAtDepth2) {
-  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
-  const int w = 128, h = 72;
-  const Comparison c = compare("veach-mis", w, h, 2, 1024);
-  const double rel = relMSE(c.mine, c.ref, c.mask), noise = noiseRelMSE(c);
-  std::printf("veach-mis 128x72 depth 2, 1024 spp: relMSE %.3g, noise alone %.3g\n", rel, noise);
-  // Noise plus the 2.6e-4 Tungsten measured between two of its own depth-2
-  // renders and the reference (the references' systematic floor).
-  EXPECT_LT(rel, 2 * noise + 2.6e-4);
-
-  // Each plate and the floor, found by which shape each pixel's centre ray hits.
+// Each plate and the floor of veach-mis at w x h, found by which shape each
+// pixel's centre ray hits.
+std::map<std::string, std::vector<unsigned char>> veachMisRegions(int w, int h) {
   SceneOverrides ov;
-  ov.defines = {{"resx", "128"}, {"resy", "72"}};
+  ov.defines = {{"resx", std::to_string(w)}, {"resy", std::to_string(h)}};
   auto s = Scene::load(sharedPath("scenes/veach-mis/scene.xml"), ov);
   std::map<std::string, std::vector<unsigned char>> regions;
   for (int y = 0; y < h; ++y)
@@ -121,10 +120,38 @@ TEST(VeachMis, MatchesTheReferenceAtDepth2) {
       r.resize(size_t(w) * h, 0);
       r[size_t(y) * w + x] = 1;
     }
+  return regions;
+}
+
+// relMSE against the reference within noise plus the 2.6e-4 Tungsten measured
+// between two of its own depth-2 renders and the reference (the references'
+// systematic floor), and each plate within 1% + noise.
+void expectVeachMisMatches(const std::string& integrator, int spp) {
+  const int w = 128, h = 72;
+  const Comparison c = compare("veach-mis", w, h, 2, spp, integrator);
+  const double rel = relMSE(c.mine, c.ref, c.mask), noise = noiseRelMSE(c);
+  std::printf("veach-mis 128x72 depth 2, %s %d spp: relMSE %.3g, noise alone %.3g\n",
+              integrator.c_str(), spp, rel, noise);
+  EXPECT_LT(rel, 2 * noise + 2.6e-4);
+  auto regions = veachMisRegions(w, h);
   for (const char* plate : {"Smooth", "Glossy", "Rough", "SuperRough"}) {
     ASSERT_TRUE(regions.count(plate)) << plate;
     expectRegionMatches(c, regions[plate], plate);
   }
+}
+
+// bdpt is unbiased with several lights (Tungsten's converges 4.8% dark here):
+// it matches the reference as path does. Its pixels of one pass share light
+// subpaths, so the per-pixel noise sums slightly understate a region's noise;
+// the 1% allowance covers that.
+TEST(VeachMis, BdptMatchesTheReferenceAtDepth2) {
+  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  expectVeachMisMatches("bdpt", 256);
+}
+
+TEST(VeachMis, MatchesTheReferenceAtDepth2) {
+  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  expectVeachMisMatches("path", 1024);
 }
 
 TEST(VeachBidir, MatchesTheReferenceAtDepth6) {
@@ -197,6 +224,37 @@ TEST(RealScenes, Depth65IsNeverDarker) {
   if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
   expectDeeperIsBrighter("veach-mis", 64, 36, 2);
   expectDeeperIsBrighter("veach-bidir", 48, 48, 6);
+}
+
+// The scene bdpt is for: light reaches the lamps' surroundings through a
+// lamp shade and a glossy reflector, which camera paths rarely find. At equal
+// wall time (8 s each, 2 threads) bdpt must beat path by at least 4x in
+// relMSE against the reference (a chosen margin; measured here: 0.0061 vs
+// 0.39 at 10 s, 65x).
+TEST(VeachBidir, BdptBeatsPathAtEqualTime) {
+  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  SceneOverrides ov;
+  ov.defines = {{"resx", "128"}, {"resy", "128"}, {"max_depth", "6"}};
+  ov.rfilter = "box";
+  auto s = Scene::load(sharedPath("scenes/veach-bidir/scene.xml"), ov);
+  double rel[2];
+  int spp[2];
+  const char* names[2] = {"path", "bdpt"};
+  for (int i = 0; i < 2; ++i) {
+    auto integrator = createIntegrator(names[i], s->integratorNode());
+    auto sampler = createSampler("independent", 0, 1 << 20);
+    Film film(s->width(), s->height());
+    RenderOptions opt;
+    opt.spp = 1 << 20;
+    opt.timeLimit = 8;
+    const RenderStats st = renderFilm(*s, *integrator, *sampler, film, opt);
+    const Comparison c = compareFilm("veach-bidir", film);
+    rel[i] = relMSE(c.mine, c.ref, c.mask);
+    spp[i] = st.completedSpp;
+    std::printf("veach-bidir 128x128 depth 6, %s: %d spp in %.1f s, relMSE %.4g\n", names[i],
+                spp[i], st.seconds, rel[i]);
+  }
+  EXPECT_LT(rel[1], rel[0] / 4);
 }
 
 }  // namespace

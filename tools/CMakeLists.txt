@@ -7,6 +7,7 @@ add_executable(kiln
   bench_adaptive.cpp
   bench_cache.cpp
   bench_filters.cpp
+  bench_integrators.cpp
   bench_matrix.cpp
   bench_reference.cpp
   bench_rays.cpp

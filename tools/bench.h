@@ -73,4 +73,12 @@ struct BenchCacheArgs {
 };
 void runBenchCache(const BenchCacheArgs& a);
 
+struct BenchIntegratorsArgs {
+  std::vector<std::string> scenes, defines, integrators = {"path", "bdpt"};
+  std::vector<double> seconds = {2, 8, 32};
+  std::string filter = "auto", svgPrefix = "out/integrators";
+  int referenceSpp = 4096, threads = 0;
+};
+void runBenchIntegrators(const BenchIntegratorsArgs& a);
+
 }  // namespace kiln::cli

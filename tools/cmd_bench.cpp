@@ -104,6 +104,35 @@ void addBenchCommand(CLI::App& app) {
       ->check(CLI::Range(0, 1024));
   cch->callback([cargs] { runBenchCache(*cargs); });
 
+  auto iargs = std::make_shared<BenchIntegratorsArgs>();
+  CLI::App* itg = bench->add_subcommand(
+      "integrators",
+      "path and bdpt at equal wall time (--seconds, each run given that time limit) on each "
+      "scene against its reference, alone and through --filter; a relMSE-against-seconds SVG "
+      "per scene");
+  itg->add_option("scenes", iargs->scenes, "Scene files (default: the three shared scenes)");
+  itg->add_option("-D", iargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  itg->add_option("--integrators", iargs->integrators, "Integrators (default path,bdpt)")
+      ->delimiter(',');
+  itg->add_option("--seconds", iargs->seconds, "Time limits (default 2,8,32)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  itg->add_option("--filter", iargs->filter, "Filter applied after each render (default auto)");
+  itg->add_option("--svg-prefix", iargs->svgPrefix,
+                  "Write PREFIX-SCENE.svg plots (default out/integrators)");
+  itg->add_option("--reference-spp", iargs->referenceSpp,
+                  "Reference spp when the scene has no TungstenRender.exr (default 4096)")
+      ->check(CLI::Range(64, 1 << 24));
+  itg->add_option("--threads", iargs->threads, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024));
+  itg->callback([iargs] {
+    if (iargs->scenes.empty())
+      for (const char* s : {"cornell-box", "veach-mis", "veach-bidir"})
+        iargs->scenes.push_back(std::string(KILN_DATA_DIR) + "/../../shared/scenes/" + s +
+                                "/scene.xml");
+    runBenchIntegrators(*iargs);
+  });
+
   auto margs = std::make_shared<BenchMatrixArgs>();
   CLI::App* mat = bench->add_subcommand(
       "matrix",

@@ -1,0 +1,86 @@
+// Veach's bidirectional path tracer (Veach 1997, ch. 10; Veach & Guibas 1995):
+// per pixel sample one camera subpath and one light subpath, every connection
+// strategy (s, t) between them -- the camera path hitting a light (s = 0), next
+// event estimation (s = 1), inner connections, and light tracing onto the film
+// (t = 1) -- each weighted by the power heuristic over all strategies that
+// could have made the same path. The weights are computed from ratios of the
+// vertices' forward and reverse densities in double (pbrt-v3 sec. 16.3.4's
+// scheme), so long paths do not overflow, and delta lobes are skipped as
+// connection points.
+//
+// Light tracing adds radiance to pixels other than the one sampled, so a
+// sample is a whole-image pass: the renderer gives every pixel one camera
+// subpath per pass and adds each pass's splats to the pixels they land on
+// before the Film sees the pass (see renderFilm). The Film's statistics are
+// then over passes: the variance of the mean is that of the pass estimates.
+//
+// Area lights (meshes and spheres) only: an environment emitter is refused.
+#pragma once
+
+#include <vector>
+
+#include "integrator.h"
+#include "rfilter.h"
+
+namespace kiln {
+
+class BSDF;
+class PerspectiveCamera;
+class Shape;
+struct Hit;
+
+// Radiance one sample adds to a pixel other than its own (light tracing).
+struct PixelSplat {
+  uint32_t pixel;  // row-major index
+  Color L;
+};
+
+// Where on the film a camera sample lies, for the camera's density.
+struct FilmSample {
+  int x = 0, y = 0;      // its pixel
+  float fx = 0, fy = 0;  // film position in pixels from the top-left corner
+};
+
+// An integrator whose samples are whole-image passes.
+class PassIntegrator : public Integrator {
+ public:
+  // Throws: such an integrator renders through renderFilm's pass loop.
+  PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
+                    uint64_t& rays) const override;
+  // The sample's own radiance and features; radiance for other pixels goes to
+  // `splats` (already weighted by the pixel filter).
+  virtual PathSample samplePass(const Scene& scene, const Ray& cameraRay, const FilmSample& film,
+                                Sampler& sampler, std::vector<PixelSplat>& splats,
+                                uint64_t& rays) const = 0;
+};
+
+class BidirectionalIntegrator final : public PassIntegrator {
+ public:
+  std::string name() const override { return "bdpt"; }
+  PathSample samplePass(const Scene& scene, const Ray& cameraRay, const FilmSample& film,
+                        Sampler& sampler, std::vector<PixelSplat>& splats,
+                        uint64_t& rays) const override;
+  // The same with the pixel filter given: pssmlt places samples on the film
+  // uniformly, as a box filter does, whatever the scene's filter.
+  PathSample sampleWithFilter(const Scene& scene, const Ray& cameraRay, const FilmSample& film,
+                              const PixelFilter& filter, Sampler& sampler,
+                              std::vector<PixelSplat>& splats, uint64_t& rays) const;
+};
+
+// For the test of the MIS weights: the power-heuristic weight of every
+// strategy s = 0 .. n-1 (t = n - s) for one full path x_0 (on a light) ..
+// x_{n-1} (the camera), computed from the path's geometry alone.
+struct PathVertexInput {
+  Vec3 p, ng, ns;
+  const BSDF* bsdf = nullptr;    // null for the light and camera vertices
+  const Shape* light = nullptr;  // the emitter x_0 lies on
+  bool delta = false;            // the path scatters through a delta lobe here
+};
+std::vector<double> misWeightsOfPath(const Scene& scene, const std::vector<PathVertexInput>& path,
+                                     const FilmSample& film);
+// The weight BidirectionalIntegrator gives strategy s of the same path, from
+// subpaths built as its random walks build them.
+double misWeightAsIntegrated(const Scene& scene, const std::vector<PathVertexInput>& path, int s,
+                             const FilmSample& film);
+
+}  // namespace kiln

@@ -1,0 +1,279 @@
+// The bidirectional path tracer: its MIS weights over every strategy sum to 1
+// on random paths (and equal the weights computed from the path's geometry
+// alone), and its images agree with path tracing's pixel by pixel on the
+// Cornell box and a mixed scene with glass and a tent filter (veach-mis, four
+// lights, is against its reference in test_real_scenes.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "error.h"
+#include "film.h"
+#include "hash.h"
+#include "integrator_bdpt.h"
+#include "integrator_pssmlt.h"
+#include "render_helpers.h"
+#include "renderer.h"
+#include "sampler.h"
+#include "scene.h"
+#include "shading.h"
+#include "stats.h"
+
+namespace kiln::test {
+namespace {
+
+// A box with a diffuse floor, a rough metal wall, a glass sphere (delta
+// lobes) and a rectangular light.
+const char* kMixedScene = R"(<scene version="3.0.0">
+  <sensor type="perspective">
+    <float name="fov" value="60"/>
+    <transform name="to_world"><lookat origin="0, -3, 1" target="0, 0, 0.8" up="0, 0, 1"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="12"/></film>
+  </sensor>
+  <shape type="rectangle">
+    <transform name="to_world"><scale x="3" y="3"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world"><scale x="3" y="2"/><rotate x="1" angle="90"/><translate y="2" z="1"/></transform>
+    <bsdf type="roughconductor"><float name="alpha" value="0.2"/></bsdf>
+  </shape>
+  <shape type="sphere">
+    <point name="center" x="0.5" y="0.5" z="0.5"/><float name="radius" value="0.4"/>
+    <bsdf type="dielectric"/>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world"><scale x="0.5" y="0.5"/><rotate x="1" angle="180"/><translate z="2.5"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>
+</scene>)";
+
+TEST(Bdpt, MisWeightsOfEveryStrategySumToOne) {
+  auto scene = sceneFromString(kMixedScene);
+  auto sampler = createSampler("independent", 7, 1);
+  const PerspectiveCamera& cam = scene->camera();
+  int checked = 0, withDelta = 0;
+  double worst = 0, worstVsDefinition = 0;
+  for (uint32_t trial = 0; trial < 20000; ++trial) {
+    sampler->startSample(trial, 0);
+    const Vec2 u = sampler->get2D();
+    const float fx = u.x * float(scene->width()), fy = u.y * float(scene->height());
+    const FilmSample film{int(fx), int(fy), fx, fy};
+    Ray ray = cam.generateRay(fx, fy);
+    // A camera walk of 1 to 5 hits, by BSDF sampling.
+    std::vector<PathVertexInput> hits;
+    const int want = 1 + int(trial % 5);
+    while (int(hits.size()) < want) {
+      Hit hit;
+      if (!scene->intersect(ray, hit)) break;
+      const ShadingPoint sp(hit, ray.d);
+      PathVertexInput v{hit.p, hit.ng, hit.ns, sp.bsdf, nullptr, false};
+      BSDFSample bs;
+      const float uLobe = sampler->get1D();
+      if (int(hits.size()) + 1 < want) {
+        if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler->get2D(), bs, hit.uv)) break;
+        v.delta = bs.delta;
+      }
+      hits.push_back(v);
+      if (int(hits.size()) == want) break;
+      ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
+    }
+    if (int(hits.size()) < want || hits.back().bsdf->isDelta()) continue;
+    // Close it on the light.
+    EmissionSample es;
+    const float a = sampler->get1D(), b = sampler->get1D();
+    const Vec2 c = sampler->get2D(), d = sampler->get2D();
+    ASSERT_TRUE(scene->sampleEmission(a, b, c, d, es));
+    std::vector<PathVertexInput> path{{es.p, es.n, es.n, nullptr, es.light, false}};
+    for (auto it = hits.rbegin(); it != hits.rend(); ++it) path.push_back(*it);
+    path.push_back({cam.position(), cam.viewAxis(), cam.viewAxis(), nullptr, nullptr, false});
+    const int n = int(path.size());
+    // Only paths that carry light: a density that is zero because the light
+    // faces away or a BSDF does not scatter that way comes with zero
+    // throughput, and the integrator (like pbrt) does not tell such zeros
+    // from delta lobes'.
+    bool carries = dot(es.n, path[1].p - es.p) > 0;
+    for (int i = 1; i + 1 < n && carries; ++i) {
+      if (path[i].delta) continue;
+      const Frame f(path[i].ns);
+      const Vec3 wo = f.toLocal(normalize(path[i + 1].p - path[i].p));
+      const Vec3 wi = f.toLocal(normalize(path[i - 1].p - path[i].p));
+      carries = !isBlack(path[i].bsdf->eval(wo, wi)) && path[i].bsdf->pdf(wo, wi) > 0 &&
+                path[i].bsdf->pdf(wi, wo) > 0;
+    }
+    if (!carries) continue;
+    const std::vector<double> reference = misWeightsOfPath(*scene, path, film);
+    double sum = 0;
+    for (int s = 0; s < n; ++s) {
+      const bool valid =
+          s == 0 || ((s - 1 == 0 || !path[s - 1].delta) && (s == n - 1 || !path[s].delta));
+      if (!valid) continue;
+      const double w = misWeightAsIntegrated(*scene, path, s, film);
+      EXPECT_TRUE(std::isfinite(w));
+      sum += w;
+      worstVsDefinition = std::max(worstVsDefinition, std::abs(w - reference[s]));
+    }
+    worst = std::max(worst, std::abs(sum - 1));
+    ++checked;
+    for (const auto& v : path) withDelta += v.delta;
+  }
+  std::printf(
+      "MIS weights: %d paths (%d delta vertices), worst |sum - 1| %.3g, worst weight vs "
+      "definition %.3g\n",
+      checked, withDelta, worst, worstVsDefinition);
+  EXPECT_GT(checked, 2000);
+  EXPECT_GT(withDelta, 100);
+  // Double-precision ratios: well below any effect on an image.
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worstVsDefinition, 1e-6);
+}
+
+// Per pixel and channel, bdpt's mean and path's mean differ by no more than
+// their noise: z-tests at alpha = 1e-3, Sidak-corrected over pixels and
+// channels (each pass is an independent sample of every pixel).
+void expectAgreesWithPath(const Scene& scene, int bdptSpp, int pathSpp) {
+  const Film b = renderScene(scene, "bdpt", bdptSpp, 0, 1);
+  const Film p = renderScene(scene, "path", pathSpp, 0, 2);
+  const size_t P = size_t(b.width()) * b.height();
+  const double zCrit = normalCritical(sidak(1e-3, P * 3));
+  double sumB = 0, sumP = 0;
+  int failures = 0;
+  for (int y = 0; y < b.height(); ++y)
+    for (int x = 0; x < b.width(); ++x)
+      for (int c = 0; c < 3; ++c) {
+        const PixelStats pb = b.pixel(x, y), pp = p.pixel(x, y);
+        const double v = pb.varianceOfMean(c) + pp.varianceOfMean(c);
+        sumB += pb.mean[c];
+        sumP += pp.mean[c];
+        if (v == 0) {
+          EXPECT_NEAR(pb.mean[c], pp.mean[c], 1e-6) << x << "," << y;
+          continue;
+        }
+        const double z = (pb.mean[c] - pp.mean[c]) / std::sqrt(v);
+        if (std::abs(z) >= zCrit && ++failures <= 5)
+          ADD_FAILURE() << "pixel " << x << "," << y << " channel " << c << ": bdpt " << pb.mean[c]
+                        << " path " << pp.mean[c] << " z " << z;
+      }
+  std::printf("image mean: bdpt %.5f, path %.5f (ratio %.4f)\n", sumB / double(P * 3),
+              sumP / double(P * 3), sumB / sumP);
+  EXPECT_EQ(failures, 0);
+}
+
+TEST(Bdpt, AgreesWithPathOnTheMixedSceneWithATentFilter) {
+  SceneOverrides ov;
+  ov.rfilter = "tent";
+  auto scene = sceneFromString(kMixedScene, ov);
+  expectAgreesWithPath(*scene, 1024, 8192);
+}
+
+TEST(Bdpt, AgreesWithPathOnTheCornellBox) {
+  SceneOverrides ov;
+  ov.defines = {{"resx", "24"}, {"resy", "24"}};
+  ov.rfilter = "box";
+  auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml", ov);
+  expectAgreesWithPath(*scene, 512, 4096);
+}
+
+TEST(Bdpt, RefusesAnEnvironmentAndSampleMaps) {
+  auto scene = sceneFromString(R"(<scene version="3.0.0">
+  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
+    <integer name="height" value="4"/></film></sensor>
+  <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+</scene>)");
+  EXPECT_THROW(renderScene(*scene, "bdpt", 1), Error);
+  auto box = sceneFromString(kMixedScene);
+  auto integrator = createIntegrator("bdpt", box->integratorNode());
+  auto sampler = createSampler("independent", 0, 4);
+  Film film(box->width(), box->height());
+  std::vector<uint32_t> counts(size_t(box->width()) * box->height(), 2);
+  counts[3] = 5;
+  RenderOptions opt;
+  opt.samplesPerPixel = &counts;
+  EXPECT_THROW(renderFilm(*box, *integrator, *sampler, film, opt), Error);
+}
+
+// pssmlt's image mean is its bootstrap normalisation b by construction (each
+// mutation splats weights of total luminance 1); b must match path's image
+// mean within their noise (z-test, alpha = 1e-3), and every 8x8 block within
+// 10% of path's (a chosen bound: the chains' start-up and correlation, not a
+// significance level).
+TEST(Pssmlt, ImageMeanMatchesPathAndBlocksFollowIt) {
+  SceneOverrides ov;
+  ov.defines = {{"resx", "32"}, {"resy", "32"}};
+  ov.rfilter = "box";
+  auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml", ov);
+  auto integrator = createIntegrator("pssmlt", scene->integratorNode());
+  const auto& mlt = dynamic_cast<const PssmltIntegrator&>(*integrator);
+  double seB = 0;
+  const double b = mlt.bootstrap(*scene, 3, 200000, &seB);
+  const Film p = renderScene(*scene, "path", 2048, 0, 2);
+  double meanP = 0, varP = 0;
+  const double P = 32.0 * 32.0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const PixelStats s = p.pixel(x, y);
+      const Color m(float(s.mean[0]), float(s.mean[1]), float(s.mean[2]));
+      meanP += double(luminance(m)) / P;
+      // Var of the luminance of the mean, channels treated as independent
+      // (an upper bound: they are positively correlated).
+      const double lr = 0.2126, lg = 0.7152, lb = 0.0722;
+      varP += (lr * lr * s.varianceOfMean(0) + lg * lg * s.varianceOfMean(1) +
+               lb * lb * s.varianceOfMean(2)) /
+              (P * P);
+    }
+  const double z = (b - meanP) / std::sqrt(seB * seB + varP);
+  std::printf("pssmlt bootstrap b %.5f +- %.5f, path image luminance %.5f +- %.5f, z %.2f\n", b,
+              seB, meanP, std::sqrt(varP), z);
+  EXPECT_LT(std::abs(z), normalCritical(1e-3));
+
+  auto sampler = createSampler("independent", 3, 1);
+  Film m(32, 32);
+  RenderOptions opt;
+  opt.spp = 512;
+  renderFilm(*scene, *integrator, *sampler, m, opt);
+  double meanM = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const PixelStats s = m.pixel(x, y);
+      meanM += double(luminance(Color(float(s.mean[0]), float(s.mean[1]), float(s.mean[2])))) / P;
+      EXPECT_EQ(s.n, 512u);
+      EXPECT_EQ(s.nA, 256u);
+    }
+  // Not exactly b: the luminance of the means is not the mean of the
+  // luminances' splats in float, and the first bootstrap used 200000 samples.
+  std::printf("pssmlt image luminance %.5f\n", meanM);
+  EXPECT_NEAR(meanM / meanP, 1.0, 0.03);
+  for (int by = 0; by < 32; by += 8)
+    for (int bx = 0; bx < 32; bx += 8) {
+      double sm = 0, sp = 0;
+      for (int y = by; y < by + 8; ++y)
+        for (int x = bx; x < bx + 8; ++x)
+          for (int c = 0; c < 3; ++c) {
+            sm += m.pixel(x, y).mean[c];
+            sp += p.pixel(x, y).mean[c];
+          }
+      EXPECT_NEAR(sm / sp, 1.0, 0.10) << "block " << bx << "," << by;
+    }
+}
+
+TEST(Pssmlt, IsBitwiseTheSameOnOneAndTwoThreads) {
+  SceneOverrides ov;
+  ov.defines = {{"resx", "16"}, {"resy", "16"}};
+  auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml", ov);
+  auto integrator = createIntegrator("pssmlt", scene->integratorNode());
+  auto sampler = createSampler("independent", 5, 1);
+  Film a(16, 16), b(16, 16);
+  RenderOptions opt;
+  opt.spp = 8;
+  opt.threads = 1;
+  renderFilm(*scene, *integrator, *sampler, a, opt);
+  opt.threads = 2;
+  renderFilm(*scene, *integrator, *sampler, b, opt);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) EXPECT_TRUE(a.sums(x, y) == b.sums(x, y)) << x << "," << y;
+}
+
+}  // namespace
+}  // namespace kiln::test
