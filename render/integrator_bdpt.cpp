@@ -30,6 +30,10 @@ struct Vertex {
   Color beta{1};
   Color Le{0};  // a light vertex's radiance
   bool delta = false;
+  // At infinity: the environment as a light, or where a camera subpath
+  // escaped; envDir points toward it, and its densities are per solid angle.
+  bool infinite = false;
+  Vec3 envDir;
   // Area densities: of sampling this vertex by its own subpath, and by the
   // other direction (filled in when its successor is sampled).
   double pdfFwd = 0, pdfRev = 0;
@@ -56,8 +60,24 @@ double cameraPdfDir(const Context& c, const Vec3& d) {
   return double(f) / (double(c.cam.filmPlaneArea()) * cosT * cosT * cosT);
 }
 
-// A solid-angle density at `from` toward `to` as an area density at `to`.
+// The unit direction from a to b (one of them may lie at infinity).
+Vec3 dirTo(const Vertex& a, const Vertex& b) {
+  if (b.infinite) return b.envDir;
+  if (a.infinite) return -a.envDir;
+  return normalize(b.p - a.p);
+}
+
+// The density of the point where a ray from the environment's disk first hits
+// `next`, per unit area there.
+double diskPdfAt(const Context& c, const Vertex& light, const Vertex& next) {
+  const double R = c.scene.boundingRadius();
+  return std::abs(double(dot(next.ng, light.envDir))) / (double(kPi) * R * R);
+}
+
+// A solid-angle density at `from` toward `to` as an area density at `to`
+// (unchanged toward a vertex at infinity).
 double toArea(double pdfDir, const Vec3& from, const Vertex& to) {
+  if (to.infinite) return pdfDir;
   const Vec3 d = to.p - from;
   const double dist2 = lengthSquared(d);
   if (!(dist2 > 0)) return 0;
@@ -68,21 +88,27 @@ double toArea(double pdfDir, const Vec3& from, const Vertex& to) {
 // Density that `cur`, reached from `prev` (null at a subpath's start), samples
 // `next`, as an area density at `next`.
 double pdfArea(const Context& c, const Vertex& cur, const Vertex* prev, const Vertex& next) {
-  const Vec3 w = normalize(next.p - cur.p);
+  const Vec3 w = dirTo(cur, next);
   double pdfDir = 0;
   if (cur.kind == Vertex::Kind::Camera) {
     pdfDir = cameraPdfDir(c, w);
+  } else if (cur.kind == Vertex::Kind::Light && cur.infinite) {
+    return next.infinite ? 0.0 : diskPdfAt(c, cur, next);
   } else if (cur.kind == Vertex::Kind::Light) {
+    if (next.infinite) return 0;
     pdfDir = std::max(0.0f, dot(cur.ng, w)) * kInvPi;  // cosine-weighted emission
-  } else if (prev) {
-    const Vec3 wo = cur.frame.toLocal(normalize(prev->p - cur.p));
+  } else if (prev && cur.bsdf) {
+    const Vec3 wo = cur.frame.toLocal(dirTo(cur, *prev));
     pdfDir = cur.bsdf->pdf(wo, cur.frame.toLocal(w), cur.hit.uv);
   }
   return toArea(pdfDir, cur.p, next);
 }
 
-double lightOriginPdf(const Shape* light) {
-  return light ? double(light->lightPmf) / double(light->area()) : 0.0;
+// The density of choosing light vertex v as a light subpath's start: its
+// light's choice over its area, or the environment's density of its direction.
+double lightOriginPdf(const Context& c, const Vertex& v) {
+  if (v.infinite) return c.scene.environmentPdf(v.envDir);
+  return v.light ? double(v.light->lightPmf) / double(v.light->area()) : 0.0;
 }
 
 // Veach's correction for shading normals when importance is transported
@@ -129,10 +155,24 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
   while (path.size() < maxVertices) {
     Hit hit;
     ++rays;
-    if (!c.scene.intersect(ray, hit)) return;
+    if (!c.scene.intersect(ray, hit)) {
+      // A camera subpath that escapes ends on the environment (s = 0).
+      if (!importance && c.scene.hasEnvironment()) {
+        Vertex e;
+        e.infinite = true;
+        e.envDir = ray.d;
+        e.wo = -ray.d;
+        e.beta = beta;
+        e.Le = c.scene.environmentLe(ray.d);
+        e.pdfFwd = pdfDir;
+        path.push_back(e);
+      }
+      return;
+    }
     travelled += hit.t;
     Vertex v = surfaceVertex(hit, ray.d, beta);
-    v.pdfFwd = toArea(pdfDir, path.back().p, v);
+    v.pdfFwd =
+        path.back().infinite ? diskPdfAt(c, path.back(), v) : toArea(pdfDir, path.back().p, v);
     path.push_back(v);
     Vertex& cur = path.back();
     if (!featuresDone && !cur.bsdf->isDelta()) {
@@ -192,7 +232,7 @@ double misWeight(const Context& c, const std::vector<Vertex>& light,
   }
   if (s == 0) {
     // The camera subpath hit the light: x_0 as a light subpath would start.
-    pL[0] = lightOriginPdf(X(0).light);
+    pL[0] = lightOriginPdf(c, X(0));
     Vertex x0 = X(0);
     x0.kind = Vertex::Kind::Light;
     if (n > 1) pL[1] = pdfArea(c, x0, nullptr, X(1));
@@ -208,7 +248,13 @@ double misWeight(const Context& c, const std::vector<Vertex>& light,
   }
   delta[0] = false;      // the light's position
   delta[n - 1] = false;  // the pinhole
-  auto valid = [&](int k) { return k == 0 || (!delta[k - 1] && !delta[k]); };
+  // Strategy k joins x_{k-1} and x_k; the pinhole never connects straight to
+  // the environment (the camera subpath's escape is that path's strategy).
+  auto valid = [&](int k) {
+    if (k == 0) return true;
+    if (k == 1 && n == 2 && X(0).infinite) return false;
+    return !delta[k - 1] && !delta[k];
+  };
   double sum = 0, r = 1;
   for (int k = s + 1; k <= n - 1; ++k) {
     r *= remap0(pL[k - 1]) / remap0(pC[k - 1]);
@@ -224,6 +270,7 @@ double misWeight(const Context& c, const std::vector<Vertex>& light,
 
 bool visible(const Scene& scene, const Vertex& a, const Vertex& b, uint64_t& rays) {
   ++rays;
+  if (b.infinite) return !scene.occludedToward(a.p, a.ng, a.pError, b.envDir);
   const Vec3 an = a.kind == Vertex::Kind::Camera ? Vec3(0, 0, 1) : a.ng;
   const Vec3 bn = b.kind == Vertex::Kind::Camera ? Vec3(0, 0, 1) : b.ng;
   return !scene.occluded(a.p, an, a.pError, b.p, bn, b.pError);
@@ -283,13 +330,22 @@ PathSample BidirectionalIntegrator::sampleWithFilter(const Scene& scene, const R
     EmissionSample es;
     if (maxLight > 0 && scene.sampleEmission(uSel, uShape, uPos, uDir, es)) {
       Vertex y0 = lightVertex(es.p, es.n, es.pError, es.light, es.Le);
-      y0.pdfFwd = es.pdfPos;
-      y0.beta = Color(float(1 / es.pdfPos));
-      light.push_back(y0);
-      const float cosE = dot(es.n, es.dir);
-      const Color beta = es.Le * float(cosE / (es.pdfPos * es.pdfDir));
       Ray ray;
-      ray.o = offsetRayOrigin(es.p, es.pError, es.n);
+      Color beta;
+      if (es.infinite) {
+        // At infinity: its "position" is the direction, density pdfDir.
+        y0.infinite = true;
+        y0.envDir = -es.dir;
+        y0.pdfFwd = es.pdfDir;
+        beta = es.Le * float(1 / (es.pdfPos * es.pdfDir));
+        ray.o = es.p;
+      } else {
+        y0.pdfFwd = es.pdfPos;
+        y0.beta = Color(float(1 / es.pdfPos));
+        beta = es.Le * float(dot(es.n, es.dir) / (es.pdfPos * es.pdfDir));
+        ray.o = offsetRayOrigin(es.p, es.pError, es.n);
+      }
+      light.push_back(y0);
       ray.d = es.dir;
       randomWalk(ctx, rr, ray, beta, es.pdfDir, sampler, light, maxLight, true, nullptr, rays);
     }
@@ -304,7 +360,7 @@ PathSample BidirectionalIntegrator::sampleWithFilter(const Scene& scene, const R
       if (t == 1) {
         // Light tracing: the light subpath's vertex seen through the pinhole.
         const Vertex& y = light[size_t(s - 1)];
-        if (s >= 2 && y.bsdf->isDelta()) continue;
+        if (y.infinite || (s >= 2 && y.bsdf->isDelta())) continue;
         float fx, fy;
         if (!cam.project(y.p, fx, fy)) continue;
         const Vec3 toCam = cam.position() - y.p;
@@ -343,6 +399,12 @@ PathSample BidirectionalIntegrator::sampleWithFilter(const Scene& scene, const R
         continue;
       }
       const Vertex& z = camera[size_t(t - 1)];
+      if (z.infinite) {
+        // The camera subpath escaped to the environment: only s = 0 sees it.
+        if (s == 0 && !isBlack(z.Le))
+          out.L += z.beta * z.Le * float(misWeight(ctx, light, camera, 0, t, nullptr));
+        continue;
+      }
       if (s == 0) {
         // The camera subpath hit a light.
         if (!z.light) continue;
@@ -357,11 +419,12 @@ PathSample BidirectionalIntegrator::sampleWithFilter(const Scene& scene, const R
         const float uLight = sampler.get1D(), uSelect = sampler.get1D();
         const Vec2 u = sampler.get2D();
         LightSample ls;
-        if (!scene.sampleLight(z.p, uLight, uSelect, u, ls) || ls.infinite || isBlack(ls.Le))
-          continue;
+        if (!scene.sampleLight(z.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) continue;
         Vertex y0 = lightVertex(ls.p, ls.n, ls.pError, ls.light, ls.Le);
-        y0.pdfFwd = lightOriginPdf(ls.light);
-        const Vec3 wi = normalize(ls.p - z.p);
+        y0.infinite = ls.infinite;
+        y0.envDir = ls.dir;
+        y0.pdfFwd = lightOriginPdf(ctx, y0);
+        const Vec3 wi = dirTo(z, y0);
         const Color c = z.beta * evalAt(z, wi, false) * ls.Le / ls.pdf;
         if (isBlack(c) || !visible(scene, z, y0, rays)) continue;
         out.L += c * float(misWeight(ctx, light, camera, 1, t, &y0));
@@ -415,7 +478,7 @@ SplitPath splitPath(const Context& c, const std::vector<PathVertexInput>& path, 
   // Forward densities along each subpath, reverse ones from each successor.
   auto densities = [&](std::vector<Vertex>& sub, bool fromLight) {
     if (sub.empty()) return;
-    sub[0].pdfFwd = fromLight ? lightOriginPdf(sub[0].light) : 1.0;
+    sub[0].pdfFwd = fromLight ? lightOriginPdf(c, sub[0]) : 1.0;
     for (size_t k = 1; k < sub.size(); ++k) {
       sub[k].pdfFwd = pdfArea(c, sub[k - 1], k >= 2 ? &sub[k - 2] : nullptr, sub[k]);
       sub[k - 1].pdfRev =
@@ -460,8 +523,8 @@ std::vector<double> misWeightsOfPath(const Scene& scene, const std::vector<PathV
     v[i].kind = i == n - 1 ? Vertex::Kind::Camera : Vertex::Kind::Surface;
   }
   std::vector<double> pL(static_cast<size_t>(n)), pC(static_cast<size_t>(n));
-  pL[0] = lightOriginPdf(path[0].light);
   Vertex x0 = v[0];
+  pL[0] = lightOriginPdf(c, x0);
   x0.kind = Vertex::Kind::Light;
   if (n > 1) pL[1] = pdfArea(c, x0, nullptr, v[1]);
   for (int i = 2; i < n; ++i) pL[i] = pdfArea(c, v[i - 1], &v[i - 2], v[i]);

@@ -14,7 +14,11 @@
 // before the Film sees the pass (see renderFilm). The Film's statistics are
 // then over passes: the variance of the mean is that of the pass estimates.
 //
-// Area lights (meshes and spheres) only: an environment emitter is refused.
+// Lights: area lights (meshes, spheres) and the environment, whose light
+// subpaths start on a disk of the scene's bounding sphere facing a direction
+// drawn from its importance sampling (pbrt-v3 sec. 16.1.5); the pinhole
+// never connects straight to it (t = 1, s = 1), the camera subpath's escape
+// (s = 0) and next event estimation (s = 1) do.
 #pragma once
 
 #include <vector>

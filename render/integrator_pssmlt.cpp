@@ -193,10 +193,6 @@ RenderStats PssmltIntegrator::render(const Scene& scene, uint64_t seed, Film& fi
   const auto start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
   const int w = film.width(), h = film.height();
-  if (scene.hasEnvironment())
-    throw Error(scene.file(), 0,
-                "pssmlt does not sample environment emitters; render this scene with "
-                "--integrator path");
   if (opt.samplesPerPixel)
     throw Error(
         "pssmlt renders whole-image passes; it cannot follow a sample map (adaptive "

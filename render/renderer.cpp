@@ -39,11 +39,6 @@ RenderStats renderPasses(const Scene& scene, const PassIntegrator& integrator,
   const auto start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
   const int w = film.width(), h = film.height();
-  if (scene.hasEnvironment())
-    throw Error(scene.file(), 0,
-                integrator.name() +
-                    " does not sample environment emitters; render this scene with "
-                    "--integrator path");
   const uint64_t first = film.taken(0, 0);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)

@@ -308,28 +308,47 @@ bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
   return out.pdf > 0;
 }
 
+float Scene::boundingRadius() const {
+  return bounds_.valid() ? std::max(1e-3f, 0.5f * length(bounds_.hi - bounds_.lo)) : 1.0f;
+}
+
 bool Scene::sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir,
                            EmissionSample& out) const {
-  if (lights_.empty()) return false;
-  // Among the area lights only, by the same power weights.
-  const float areaTotal = lightCdf_[lights_.size() - 1];
-  const float target = uLight * areaTotal;
-  size_t i = std::upper_bound(lightCdf_.begin(), lightCdf_.begin() + long(lights_.size()), target) -
-             lightCdf_.begin();
-  i = std::min(i, lights_.size() - 1);
+  if (lightCdf_.empty()) return false;
+  const float target = uLight * lightCdf_.back();
+  size_t i = std::upper_bound(lightCdf_.begin(), lightCdf_.end(), target) - lightCdf_.begin();
+  i = std::min(i, lightCdf_.size() - 1);
+  if (i == lights_.size()) {  // the environment
+    Vec3 w;
+    float pdf;
+    if (!env_->sample(uDir, w, pdf) || !(pdf > 0)) return false;
+    const float R = boundingRadius();
+    const Vec3 centre = bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0);
+    const Vec2 d = squareToUniformDiskConcentric(uPos);
+    out.p = centre + w * R + Frame(w).toWorld(Vec3(d.x * R, d.y * R, 0));
+    out.n = -w;
+    out.pError = Vec3(0);
+    out.dir = -w;
+    out.Le = env_->Le(w);
+    out.pdfPos = 1 / (double(kPi) * R * R);
+    out.pdfDir = double(pdf) * envPmf_;
+    out.light = nullptr;
+    out.infinite = true;
+    return out.pdfDir > 0;
+  }
   const Shape* light = lights_[i];
   ShapeSample ss;
   if (!light->sampleArea(uSelect, uPos, ss)) return false;
-  const float pick = (lightCdf_[i] - (i == 0 ? 0 : lightCdf_[i - 1])) / areaTotal;
   const Vec3 local = squareToCosineHemisphere(uDir);
   out.p = ss.p;
   out.n = ss.n;
   out.pError = ss.pError;
   out.dir = Frame(ss.n).toWorld(local);
   out.Le = light->radiance;
-  out.pdfPos = double(pick) * double(ss.pdf);
+  out.pdfPos = double(light->lightPmf) * double(ss.pdf);
   out.pdfDir = double(local.z) * kInvPi;
   out.light = light;
+  out.infinite = false;
   return out.pdfPos > 0 && out.pdfDir > 0;
 }
 

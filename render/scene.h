@@ -28,13 +28,17 @@ struct LightSample {
 };
 
 // A point and direction that light leaves by: the start of a light subpath.
+// For an area light: p on it by area (pdfPos, light choice included), dir
+// cosine-weighted about n (pdfDir). For the environment (infinite): dir = -w
+// for a direction w toward it (pdfDir: its density, choice included) and p on
+// the disk of the scene's bounding sphere facing w (pdfPos = 1 / (pi R^2)).
 struct EmissionSample {
   Vec3 p, n, pError;
-  Vec3 dir;           // cosine-weighted about n
-  Color Le;           // radiance along dir
-  double pdfPos = 0;  // area density of p, light choice included
-  double pdfDir = 0;  // solid-angle density of dir
+  Vec3 dir;
+  Color Le;  // radiance along dir
+  double pdfPos = 0, pdfDir = 0;
   const Shape* light = nullptr;
+  bool infinite = false;
 };
 
 // What the command line may override in the scene's own settings.
@@ -62,8 +66,8 @@ class Scene {
 
   // Chooses a light by power and a point on it as seen from `ref`.
   bool sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u, LightSample& out) const;
-  // An area light chosen by power, a point on it by area, a direction by
-  // cosine. False without area lights (the environment is not sampled).
+  // A light chosen by power (the environment included), then a point and a
+  // direction as EmissionSample says.
   bool sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& out) const;
   // Density (solid angle, choice included) that sampleLight picks `onLight`.
   float lightPdf(const Vec3& ref, const Hit& onLight) const;
@@ -74,6 +78,9 @@ class Scene {
   Color environmentLe(const Vec3& dir) const { return env_ ? env_->Le(dir) : Color(0); }
   float environmentPdf(const Vec3& dir) const { return env_ ? envPmf_ * env_->pdf(dir) : 0; }
   bool hasEnvironment() const { return env_ != nullptr; }
+  // The bounding sphere's radius (at least 1e-3): light from the environment
+  // enters the scene through its disks.
+  float boundingRadius() const;
   // True when something blocks the ray from a surface point toward infinity.
   bool occludedToward(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
                       const Vec3& dir) const;

@@ -131,4 +131,26 @@ std::string sharedPath(const std::string& rel) {
   return std::string(KILN_SHARED_DIR) + "/" + rel;
 }
 
+std::string polygonLightScene(const std::string& head) {
+  return R"(<scene version="3.0.0">
+)" + head +
+         R"(
+  <shape type="rectangle">
+    <transform name="to_world"><scale x="10" y="10"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world">
+      <scale x="0.8" y="0.5"/><rotate x="1" angle="180"/><translate x="0.3" z="1"/>
+    </transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter>
+  </shape>
+</scene>)";
+}
+
+std::vector<D3> polygonLightCorners() {
+  return {{-0.5, -0.5, 1}, {1.1, -0.5, 1}, {1.1, 0.5, 1}, {-0.5, 0.5, 1}};
+}
+
 }  // namespace kiln::test

@@ -52,6 +52,11 @@ D3 unit(D3 a);
 // convex polygon `verts` wholly above x's horizon, E = 1/2 |sum_i theta_i (n .
 // unit(v_i x v_(i+1)))| (pi times the form factor).
 double lambertIrradiance(D3 x, D3 n, const std::vector<D3>& verts);
+// A diffuse plane z = 0 (rho 0.6, 20 x 20) under a rectangular light facing
+// down at height 1 (radiance 1, 2, 3), after `head` (sensor, integrator);
+// the light's corners for lambertIrradiance.
+std::string polygonLightScene(const std::string& head);
+std::vector<D3> polygonLightCorners();
 
 // A GoogleTest name for an integrator parameter ("emit-reflect" -> "emit_reflect").
 std::string integratorParamName(const testing::TestParamInfo<std::string>& info);

@@ -1,8 +1,9 @@
 // The bidirectional path tracer: its MIS weights over every strategy sum to 1
 // on random paths (and equal the weights computed from the path's geometry
 // alone), and its images agree with path tracing's pixel by pixel on the
-// Cornell box and a mixed scene with glass and a tent filter (veach-mis, four
-// lights, is against its reference in test_real_scenes.cpp).
+// Cornell box and a mixed scene with glass and a tent filter, and a polygon
+// light matches Lambert's formula (veach-mis, four lights, is against its
+// reference in test_real_scenes.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -176,13 +177,50 @@ TEST(Bdpt, AgreesWithPathOnTheCornellBox) {
   expectAgreesWithPath(*scene, 512, 4096);
 }
 
-TEST(Bdpt, RefusesAnEnvironmentAndSampleMaps) {
-  auto scene = sceneFromString(R"(<scene version="3.0.0">
-  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
-    <integer name="height" value="4"/></film></sensor>
-  <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
-</scene>)");
-  EXPECT_THROW(renderScene(*scene, "bdpt", 1), Error);
+// A rectangular light over a diffuse plane seen from between them: each
+// pixel's expected value is rho / pi times Lambert's irradiance averaged over
+// the pixel's footprint (a 16 x 16 quadrature; box filter). Light tracing
+// (t = 1) carries much of it here. z-tests at alpha = 1e-3, Sidak-corrected
+// over pixels and channels.
+TEST(Bdpt, PolygonLightMatchesLambertsFormula) {
+  auto scene = sceneFromString(polygonLightScene(R"(
+  <integrator type="bdpt"><integer name="max_depth" value="2"/></integrator>
+  <sensor type="perspective">
+    <float name="fov" value="60"/>
+    <transform name="to_world"><lookat origin="0.3, 0, 0.6" target="0.3, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+      <rfilter type="box"/></film>
+  </sensor>)"));
+  const std::vector<D3> corners = polygonLightCorners();
+  const Film film = renderScene(*scene, "bdpt", 4096, 0, 4);
+  const double zCrit = normalCritical(sidak(1e-3, 64 * 3));
+  double worstZ = 0, worstRel = 0;
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      double E = 0;
+      for (int j = 0; j < 16; ++j)
+        for (int i = 0; i < 16; ++i) {
+          const Ray r = scene->camera().generateRay(float(x) + (float(i) + 0.5f) / 16,
+                                                    float(y) + (float(j) + 0.5f) / 16);
+          const double t = -double(r.o.z) / double(r.d.z);
+          E += lambertIrradiance({r.o.x + t * r.d.x, r.o.y + t * r.d.y, 0}, {0, 0, 1}, corners) /
+               256;
+        }
+      const PixelStats p = film.pixel(x, y);
+      for (int c = 0; c < 3; ++c) {
+        const double expected = 0.6 / M_PI * E * (c + 1);
+        const double z = (p.mean[c] - expected) / std::sqrt(p.varianceOfMean(c));
+        worstZ = std::max(worstZ, std::abs(z));
+        worstRel = std::max(worstRel, std::abs(p.mean[c] / expected - 1));
+        EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " channel " << c << ": "
+                                      << p.mean[c] << " vs " << expected;
+      }
+    }
+  std::printf("polygon light: worst |z| %.2f (critical %.2f), worst relative error %.4f\n", worstZ,
+              zCrit, worstRel);
+}
+
+TEST(Bdpt, RefusesSampleMaps) {
   auto box = sceneFromString(kMixedScene);
   auto integrator = createIntegrator("bdpt", box->integratorNode());
   auto sampler = createSampler("independent", 0, 4);

@@ -121,7 +121,7 @@ TEST_P(UniformSky, ConvexDiffuseObjectReflectsAlbedoTimesSky) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, UniformSky,
-                         testing::Values("naive", "emit-reflect", "bsdf", "nee", "path"),
+                         testing::Values("naive", "emit-reflect", "bsdf", "nee", "path", "bdpt"),
                          integratorParamName);
 
 TEST(EnvironmentMap, BadInputIsAClearError) {

@@ -26,25 +26,10 @@ void PrintTo(const LambertCase& c, std::ostream* os) {
 class PolygonLight : public testing::TestWithParam<LambertCase> {};
 
 TEST_P(PolygonLight, MatchesLambertsFormula) {
-  // The light: rectangle scaled (0.8, 0.5), rotated to face down (normal -z),
-  // at height 1, shifted in x by 0.3. The plane: z = 0, normal +z, rho = 0.6.
-  const std::string xml = R"(<scene version="3.0.0">
-  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
-    <integer name="height" value="4"/></film></sensor>
-  <shape type="rectangle">
-    <transform name="to_world"><scale x="10" y="10"/></transform>
-    <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf>
-  </shape>
-  <shape type="rectangle">
-    <transform name="to_world">
-      <scale x="0.8" y="0.5"/><rotate x="1" angle="180"/><translate x="0.3" z="1"/>
-    </transform>
-    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
-    <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter>
-  </shape>
-</scene>)";
-  auto scene = sceneFromString(xml);
-  const std::vector<D3> corners = {{-0.5, -0.5, 1}, {1.1, -0.5, 1}, {1.1, 0.5, 1}, {-0.5, 0.5, 1}};
+  auto scene = sceneFromString(polygonLightScene(
+      R"(<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
+    <integer name="height" value="4"/></film></sensor>)"));
+  const std::vector<D3> corners = polygonLightCorners();
   const std::string name = GetParam().integrator;
   auto integrator = createIntegrator(name, scene->integratorNode());
   const double zCrit = normalCritical(sidak(1e-3, 16 * 3));

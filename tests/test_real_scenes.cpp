@@ -228,16 +228,16 @@ TEST(RealScenes, Depth65IsNeverDarker) {
 
 // The scene bdpt is for: light reaches the lamps' surroundings through a
 // lamp shade and a glossy reflector, which camera paths rarely find. At equal
-// wall time (8 s each, 2 threads) bdpt must beat path by at least 4x in
-// relMSE against the reference (a chosen margin; measured here: 0.0061 vs
-// 0.39 at 10 s, 65x).
+// wall time (an 8 s limit each, 2 threads) bdpt must beat path by at least 4x
+// in relMSE against the reference (a chosen margin; measured here: 0.0039 vs
+// path's 0.21 at equal time, 54x).
 TEST(VeachBidir, BdptBeatsPathAtEqualTime) {
   if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
   SceneOverrides ov;
   ov.defines = {{"resx", "128"}, {"resy", "128"}, {"max_depth", "6"}};
   ov.rfilter = "box";
   auto s = Scene::load(sharedPath("scenes/veach-bidir/scene.xml"), ov);
-  double rel[2];
+  double rel[2], secs[2];
   int spp[2];
   const char* names[2] = {"path", "bdpt"};
   for (int i = 0; i < 2; ++i) {
@@ -251,10 +251,17 @@ TEST(VeachBidir, BdptBeatsPathAtEqualTime) {
     const Comparison c = compareFilm("veach-bidir", film);
     rel[i] = relMSE(c.mine, c.ref, c.mask);
     spp[i] = st.completedSpp;
+    secs[i] = st.seconds;
     std::printf("veach-bidir 128x128 depth 6, %s: %d spp in %.1f s, relMSE %.4g\n", names[i],
                 spp[i], st.seconds, rel[i]);
   }
-  EXPECT_LT(rel[1], rel[0] / 4);
+  // Path stops at a wave boundary, often well before the limit: its relMSE
+  // at bdpt's time is its own times (its seconds / bdpt's), as relMSE of an
+  // unbiased estimator falls as 1 / time.
+  const double pathAtEqualTime = rel[0] * secs[0] / secs[1];
+  std::printf("path at bdpt's %.1f s: %.4g, %.1fx bdpt's\n", secs[1], pathAtEqualTime,
+              pathAtEqualTime / rel[1]);
+  EXPECT_LT(rel[1], pathAtEqualTime / 4);
 }
 
 }  // namespace
