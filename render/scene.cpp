@@ -279,12 +279,21 @@ bool Scene::occludedToward(const Vec3& from, const Vec3& fromNormal, const Vec3&
   return r.tfar < 0;
 }
 
+namespace {
+
+// The index u picks from a running sum of weights (area lights, then the
+// environment): the choice by power of light sampling and of light subpaths.
+size_t chooseByCdf(const std::vector<float>& cdf, float u) {
+  const size_t i = std::upper_bound(cdf.begin(), cdf.end(), u * cdf.back()) - cdf.begin();
+  return std::min(i, cdf.size() - 1);
+}
+
+}  // namespace
+
 bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
                         LightSample& out) const {
   if (lightCdf_.empty()) return false;
-  const float target = uLight * lightCdf_.back();
-  size_t i = std::upper_bound(lightCdf_.begin(), lightCdf_.end(), target) - lightCdf_.begin();
-  i = std::min(i, lightCdf_.size() - 1);
+  const size_t i = chooseByCdf(lightCdf_, uLight);
   if (i == lights_.size()) {  // the environment
     float pdf;
     if (!env_->sample(u, out.dir, pdf)) return false;
@@ -315,9 +324,7 @@ float Scene::boundingRadius() const {
 bool Scene::sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir,
                            EmissionSample& out) const {
   if (lightCdf_.empty()) return false;
-  const float target = uLight * lightCdf_.back();
-  size_t i = std::upper_bound(lightCdf_.begin(), lightCdf_.end(), target) - lightCdf_.begin();
-  i = std::min(i, lightCdf_.size() - 1);
+  const size_t i = chooseByCdf(lightCdf_, uLight);
   if (i == lights_.size()) {  // the environment
     Vec3 w;
     float pdf;

@@ -233,10 +233,10 @@ TEST(Bdpt, RefusesSampleMaps) {
 }
 
 // pssmlt's image mean is its bootstrap normalisation b by construction (each
-// mutation splats weights of total luminance 1); b must match path's image
-// mean within their noise (z-test, alpha = 1e-3), and every 8x8 block within
-// 10% of path's (a chosen bound: the chains' start-up and correlation, not a
-// significance level).
+// mutation splats weights of total luminance 1); b (here from 200000
+// samples) must match path's image mean within their noise (z-test, alpha =
+// 1e-3), and every 8x8 block within 10% of path's (a chosen bound: the
+// chains' start-up and correlation, not a significance level).
 TEST(Pssmlt, ImageMeanMatchesPathAndBlocksFollowIt) {
   SceneOverrides ov;
   ov.defines = {{"resx", "32"}, {"resy", "32"}};
@@ -279,10 +279,12 @@ TEST(Pssmlt, ImageMeanMatchesPathAndBlocksFollowIt) {
       EXPECT_EQ(s.n, 512u);
       EXPECT_EQ(s.nA, 256u);
     }
-  // Not exactly b: the luminance of the means is not the mean of the
-  // luminances' splats in float, and the first bootstrap used 200000 samples.
-  std::printf("pssmlt image luminance %.5f\n", meanM);
-  EXPECT_NEAR(meanM / meanP, 1.0, 0.03);
+  // The render's own normalisation: its bootstrap of one sample per pixel.
+  // Each mutation splats weights of luminance exactly 1, so the image's mean
+  // luminance is that b up to float rounding of the splats.
+  const double bRender = mlt.bootstrap(*scene, 3, 32 * 32);
+  std::printf("pssmlt image luminance %.5f, its bootstrap b %.5f\n", meanM, bRender);
+  EXPECT_NEAR(meanM, bRender, 1e-4 * bRender);
   for (int by = 0; by < 32; by += 8)
     for (int bx = 0; bx < 32; bx += 8) {
       double sm = 0, sp = 0;
