@@ -208,6 +208,23 @@ double remap0(double p) {
   return p != 0 ? p : 1.0;
 }
 
+// Next event estimation picks a light point as seen from the vertex it
+// connects to (a visible cone for a sphere), not as a light subpath starts:
+// its area density of light vertex x0 from x1, or `origin` where the two
+// sample alike (the environment; x1 the pinhole, light tracing's (1, 1)).
+// Weights built on the origin density alone stay a partition of unity but
+// undervalue NEE wherever it samples better than uniform over the area
+// (veach-mis's spheres: bdpt's relMSE at 64 spp 8.6e-3 -> 4.9e-3).
+double neeAreaPdf(const Context& c, const Vertex& x0, const Vertex& x1, double origin) {
+  if (x0.infinite || !x0.light || x1.kind == Vertex::Kind::Camera) return origin;
+  Hit h;
+  h.p = x0.p;
+  h.ng = x0.ng;
+  h.shape = x0.light;
+  const double nee = toArea(double(c.scene.lightPdf(x1.p, h)), x1.p, x0);
+  return nee > 0 ? nee : origin;
+}
+
 // The power-heuristic weight of strategy s for the path light[0..s-1] +
 // reversed camera[0..t-1] (light[0] replaced by *sampledLight when s = 1).
 // pL[i], pC[i]: densities of x_i when generated from the light side and from
@@ -254,17 +271,20 @@ double misWeight(const Context& c, const std::vector<Vertex>& light,
     if (k == 1 && n == 2 && X(0).infinite) return false;
     return !delta[k - 1] && !delta[k];
   };
+  // r runs over the densities with x0 always from the origin density; the
+  // NEE strategy (k = 1) is then rescaled by its own density of x0.
+  const double nee = n >= 3 ? neeAreaPdf(c, X(0), X(1), pL[0]) / remap0(pL[0]) : 1;
   double sum = 0, r = 1;
   for (int k = s + 1; k <= n - 1; ++k) {
     r *= remap0(pL[k - 1]) / remap0(pC[k - 1]);
-    if (valid(k)) sum += r * r;
+    if (valid(k)) sum += k == 1 ? r * r * nee * nee : r * r;
   }
   r = 1;
   for (int k = s - 1; k >= 0; --k) {
     r *= remap0(pC[k]) / remap0(pL[k]);
-    if (valid(k)) sum += r * r;
+    if (valid(k)) sum += k == 1 ? r * r * nee * nee : r * r;
   }
-  return 1 / (1 + sum);
+  return s == 1 ? 1 / (1 + sum / (nee * nee)) : 1 / (1 + sum);
 }
 
 bool visible(const Scene& scene, const Vertex& a, const Vertex& b, uint64_t& rays) {
@@ -581,6 +601,7 @@ std::vector<double> misWeightsOfPath(const Scene& scene, const std::vector<PathV
   x0.kind = Vertex::Kind::Light;
   if (n > 1) pL[1] = pdfArea(c, x0, nullptr, v[1]);
   for (int i = 2; i < n; ++i) pL[i] = pdfArea(c, v[i - 1], &v[i - 2], v[i]);
+  const double pNee = n >= 3 ? neeAreaPdf(c, x0, v[1], pL[0]) : pL[0];
   pC[n - 1] = 1;
   if (n > 1) pC[n - 2] = pdfArea(c, v[n - 1], nullptr, v[n - 2]);
   for (int i = n - 3; i >= 0; --i) pC[i] = pdfArea(c, v[i + 1], &v[i + 2], v[i]);
@@ -598,7 +619,9 @@ std::vector<double> misWeightsOfPath(const Scene& scene, const std::vector<PathV
     for (int i = 0; i < n; ++i) {
       // A density through a delta lobe is a Dirac factor every valid
       // strategy shares: it cancels, so it counts as 1.
-      const double p = i < k ? (i >= 1 && isDelta(i - 1) ? 1.0 : pL[i])
+      const double p = i < k ? (i == 0 && k == 1           ? pNee
+                                : i >= 1 && isDelta(i - 1) ? 1.0
+                                                           : pL[i])
                              : (i + 1 < n && isDelta(i + 1) ? 1.0 : pC[i]);
       lp += std::log(p);
     }

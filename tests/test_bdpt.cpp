@@ -25,7 +25,8 @@ namespace kiln::test {
 namespace {
 
 // A box with a diffuse floor, a rough metal wall, a glass sphere (delta
-// lobes) and a rectangular light.
+// lobes), a rectangular light and a spherical one (whose NEE samples a
+// visible cone, not its area).
 const char* kMixedScene = R"(<scene version="3.0.0">
   <sensor type="perspective">
     <float name="fov" value="60"/>
@@ -48,6 +49,10 @@ const char* kMixedScene = R"(<scene version="3.0.0">
     <transform name="to_world"><scale x="0.5" y="0.5"/><rotate x="1" angle="180"/><translate z="2.5"/></transform>
     <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
     <emitter type="area"><rgb name="radiance" value="10"/></emitter>
+  </shape>
+  <shape type="sphere">
+    <point name="center" x="-0.9" y="0.6" z="1.3"/><float name="radius" value="0.2"/>
+    <emitter type="area"><rgb name="radiance" value="20"/></emitter>
   </shape>
 </scene>)";
 
