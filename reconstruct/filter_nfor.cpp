@@ -83,8 +83,11 @@ const std::vector<float>& windowWeights(const Plane& guide, const Plane& var, in
 // ample precision for the small system, which is then solved in double.
 // Windows are centred on every `stride`-th pixel in x and y: each pixel
 // still collects the predictions of about (2r + 1)^2 / stride^2 windows.
+// With `symmetric`, a window's prediction is accumulated into each pixel with
+// the smaller of the two directions' weights (the fit keeps the centre's).
 Plane regress(const Plane& y, const std::vector<float>& feat, int nf,
-              const std::vector<float>& weights, int r, float ridge, int stride, bool spatial) {
+              const std::vector<float>& weights, int r, float ridge, int stride, bool spatial,
+              bool symmetric) {
   // With `spatial` off the offset columns stay zero (the ridge keeps the
   // system definite): an 8-wide row without them measured no faster.
   constexpr int M = 1 + kSpatial + kMaxFeatures;
@@ -132,7 +135,16 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf,
                   for (int a = 0; a < M; ++a) B[c][a] += wy * xq[size_t(a)];
                 }
                 Q[size_t(rows)] = q;
-                W[size_t(rows)] = wt;
+                // The window's prediction lands in q only as far as q, from
+                // its own side, takes p as alike: variance cancellation is
+                // one-sided, so a noisy p would otherwise claim clean,
+                // darker neighbours (a highlight's black surround).
+                W[size_t(rows)] =
+                    symmetric
+                        ? std::min(
+                              wt,
+                              weights[size_t(q) * side * side + size_t((r - dy) * side + (r - dx))])
+                        : wt;
                 ++rows;
                 wsum += wt;
               }
@@ -208,6 +220,36 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf,
   return out;
 }
 
+// The variance smoothed over a (2r + 1)^2 box, each neighbour weighted by
+// exp(-|feature difference|^2 / s2) (features at unit spread), so the
+// variance does not cross the edges the features see. A plain box carries a
+// light's edge variance (coverage noise at radiance 17) onto the 2-pixel
+// unlit gap beside the Cornell box's light, whose NL-means distances then
+// vanish and whose windows take in the lit ceiling.
+Plane featureGuidedBlur(const Plane& v, const std::vector<float>& feat, int nf, int r, float s2) {
+  const int w = v.width, h = v.height;
+  Plane out(w, h, v.channels);
+  tbb::parallel_for(0, h, [&](int y) {
+    std::vector<double> acc(size_t(v.channels));
+    for (int x = 0; x < w; ++x) {
+      const float* fp = &feat[(size_t(y) * w + x) * nf];
+      std::fill(acc.begin(), acc.end(), 0.0);
+      double ws = 0;
+      for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
+        for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+          const float* fq = &feat[(size_t(qy) * w + qx) * nf];
+          float d2 = 0;
+          for (int j = 0; j < nf; ++j) d2 += (fq[j] - fp[j]) * (fq[j] - fp[j]);
+          const double wt = std::exp(-d2 / s2);
+          ws += wt;
+          for (int c = 0; c < v.channels; ++c) acc[size_t(c)] += wt * v.at(qx, qy, c);
+        }
+      for (int c = 0; c < v.channels; ++c) out.at(x, y, c) = float(acc[size_t(c)] / ws);
+    }
+  });
+  return out;
+}
+
 }  // namespace
 
 void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
@@ -220,13 +262,16 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const int selectBlur = int(param("select_blur"));
   const double sharpness = param("sharpness");
   const float kLow = float(param("k_low")), kHigh = float(param("k_high"));
+  const bool symmetric = param("symmetric") != 0;
+  const int varRadius = int(param("var_radius"));
+  const float varFeature = float(param("var_feature"));
   if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || stride < 1 ||
       stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 || selectBlur > 16 ||
-      !(sharpness > 0))
+      !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
-        "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16 and "
-        "sharpness > 0");
+        "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
+        "sharpness > 0, 0 <= var_radius <= 16 and var_feature >= 0");
   const int w = color.width, h = color.height;
   // Features, prefiltered where their halves are given (sec. 4.1).
   struct Feat {
@@ -268,8 +313,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const Plane& B = full ? input("halfB") : color;
   Plane halfVar = full ? halfVariance(variance) : variance;
   for (float& v : halfVar.data) v = std::max(v, 1e-8f);
-  // Bandwidth candidates (sec. 4.3); the variance is smoothed as for nlmeans.
-  Plane sv = boxBlur(halfVar, 3);
+  // Bandwidth candidates (sec. 4.3); the variance is smoothed as for
+  // nlmeans, but within the features' edges.
+  const Plane sv = varFeature > 0 ? featureGuidedBlur(halfVar, feat, nf, varRadius, varFeature)
+                                  : boxBlur(halfVar, varRadius);
   const std::vector<float> ks = {kLow, kHigh};
   const bool secondPass = param("second_pass") != 0;
   const double steps = double(ks.size()) + (secondPass ? 1 : 0);
@@ -283,9 +330,9 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   auto dual = [&](const Plane& yA, const Plane& yB, const Plane& guideVar, int patch, float k) {
     Dual d;
     d.FA = regress(yA, feat, nf, windowWeights(yB, guideVar, r, patch, k, weights), r, ridge,
-                   stride, spatial);
+                   stride, spatial, symmetric);
     d.FB = full ? regress(yB, feat, nf, windowWeights(yA, guideVar, r, patch, k, weights), r, ridge,
-                          stride, spatial)
+                          stride, spatial, symmetric)
                 : d.FA;
     d.F = Plane(w, h, 3);
     for (size_t j = 0; j < d.F.data.size(); ++j) d.F.data[j] = 0.5f * (d.FA.data[j] + d.FB.data[j]);

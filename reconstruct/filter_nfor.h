@@ -7,7 +7,15 @@
 //      squares fit of the colour against the prefiltered features over a
 //      window, weights from NL-means on the *other* half's colour, and every
 //      pixel of the window accumulates the window's prediction (ridge
-//      regularisation keeps constant or collinear features harmless). The
+//      regularisation keeps constant or collinear features harmless). A
+//      window's prediction reaches each pixel with the smaller of the two
+//      directions' NL-means weights (`symmetric`): variance cancellation
+//      is one-sided, and a noisy pixel's window would otherwise take in its
+//      dim, clean neighbours (veach-mis's highlights: 1.30e-2 -> 0.74e-2 at
+//      16 spp; 1.70e-2 -> 1.01e-2 with another seed). The variance in the
+//      weights is smoothed over 7 x 7 only among pixels with like features
+//      (`var_feature`), so a light's edge does not lend its variance to the
+//      unlit gap beside it (the Cornell box: 5.77e-4 -> 4.68e-4). The
 //      windows are centred on every second pixel in x and y (`stride`), plus
 //      every pixel those windows weigh below its own window's 1: at 16 spp
 //      this costs 1% on the Cornell box (5.73e-4 -> 5.77e-4), 7% on
@@ -50,7 +58,14 @@ class NFORFilter final : public ReconstructionFilter {
             {"sharpness", 8, "candidates blended by their estimated MSE to this power"},
             {"k_low", 0.5, "the more selective NL-means sensitivity of the two candidates"},
             {"k_high", 1.0, "the less selective one"},
-            {"second_pass", 1, "1: the second filtering pass (sec. 5.4); 0: the first only"}};
+            {"second_pass", 1, "1: the second filtering pass (sec. 5.4); 0: the first only"},
+            {"symmetric", 1,
+             "1: a window's prediction reaches a pixel with the smaller of the two "
+             "directions' NL-means weights; 0: with the centre's"},
+            {"var_radius", 3, "radius of the variance smoothing for the NL-means weights"},
+            {"var_feature", 0.03,
+             "the variance smoothing weighs neighbours by exp(-d^2 / var_feature), d their "
+             "feature distance at unit spread; 0: a plain box"}};
   }
   std::vector<std::string> requiredInputs() const override {
     return {"color", "variance", "halfA", "halfB"};

@@ -207,6 +207,105 @@ INSTANTIATE_TEST_SUITE_P(Filters, Smoothing,
                          testing::Values("gaussian", "bilateral", "nlmeans", "atrous", "auto"),
                          integratorParamName);
 
+// Per-pixel means and variances of the mean: halves drawn around the mean
+// with twice the variance, clamped at 0 as a renderer's samples are.
+void setNoise(Synthetic& s, const std::function<float(int, int)>& mean,
+              const std::function<float(int, int)>& var) {
+  for (int y = 0; y < s.color.height; ++y)
+    for (int x = 0; x < s.color.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float m = mean(x, y), v = var(x, y);
+        const float a = std::max(0.0f, m + std::sqrt(2 * v) * gauss(uint64_t(x), uint64_t(y), c)),
+                    b = std::max(0.0f, m + std::sqrt(2 * v) * gauss(uint64_t(x) + 99, y, c));
+        s.halfA.at(x, y, c) = a;
+        s.halfB.at(x, y, c) = b;
+        s.color.at(x, y, c) = 0.5f * (a + b);
+        s.variance.at(x, y, c) = v;
+      }
+}
+
+// A glossy highlight on black, as veach-mis's plates show its lights: a
+// Gaussian lobe (peak 300, sigma 2 pixels) whose variance of the mean follows
+// its value (v = m / 2, as for 16 spp of a light's reflection), so the tail's
+// pixels are dim and nearly noise-free. NL-means' variance cancellation is
+// one-sided: from a brighter, noisier pixel a dim neighbour looks alike
+// within its noise, and a regression window centred there spreads its
+// prediction over the tail unless each pixel's own side of the weight counts
+// too (`symmetric`). Measured over the tail (m < 3, relMSE with its 0.01):
+// input 0.090, one-sided 0.176 (twice the input's), symmetric 0.095. The tail
+// is not improved: the variance's 7 x 7 smoothing lifts it there (without
+// it, 0.012), and the shared scenes need that smoothing. The bound, 1.25x the
+// input, is chosen between the two.
+TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
+  const int n = 40, c0 = 20;
+  auto lobe = [&](int x, int y) {
+    return 300.0f * std::exp(-float((x - c0) * (x - c0) + (y - c0) * (y - c0)) / 8.0f);
+  };
+  Synthetic s = makeSynthetic(n, n, 0.0f, lobe, [](int, int) { return 0.5f; });
+  setNoise(
+      s, [&](int x, int y) { return lobe(x, y); }, [&](int x, int y) { return 0.5f * lobe(x, y); });
+  auto tail = [&](const Plane& p) {
+    double e = 0;
+    int k = 0;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        if (lobe(x, y) < 3)
+          for (int c = 0; c < 3; ++c, ++k) {
+            const double r = s.clean.at(x, y, c), d = p.at(x, y, c) - r;
+            e += d * d / (r * r + 0.01);
+          }
+    return e / k;
+  };
+  const double input = tail(s.color);
+  for (double symmetric : {0.0, 1.0}) {
+    auto f = make("nfor", s);
+    f->setParameter("symmetric", symmetric);
+    f->commit();
+    f->execute();
+    const double e = tail(f->output());
+    std::printf("highlight tail relMSE: input %.3g, nfor symmetric=%g %.3g\n", input, symmetric, e);
+    if (symmetric != 0) {
+      EXPECT_LT(e, 1.25 * input);
+    }
+  }
+}
+
+// The Cornell box's light sits just below the ceiling, with a 2-pixel unlit
+// gap between them at 256^2: gap and ceiling share every feature, and only
+// the light (albedo 0) differs. Columns here: lit ceiling (0.1, variance of
+// the mean 2e-3), the gap (0, noise-free), one column of the light's edge
+// (half covered: 8.5, variance 4) and the light (17, noise-free). A plain box
+// smoothing of the variance carries the edge's variance onto the gap, whose
+// NL-means distances then vanish, and the gap takes in the ceiling; smoothed
+// within the features' edges (`var_feature`) far less comes in. Measured:
+// the gap's mean output 0.045 with the box, 0.021 with the default
+// var_feature (the ceiling is 0.1); the bound 0.03 is chosen between them.
+TEST(Nfor, AnUnlitGapBesideALightStaysDark) {
+  const int w = 32, h = 24;
+  auto region = [](int x) { return x < 14 ? 0 : x < 16 ? 1 : x == 16 ? 2 : 3; };
+  const float mean[4] = {0.1f, 0.0f, 8.5f, 17.0f}, var[4] = {2e-3f, 0.0f, 4.0f, 0.0f},
+              alb[4] = {0.7f, 0.7f, 0.35f, 0.0f};
+  Synthetic s = makeSynthetic(
+      w, h, 0.0f, [&](int x, int) { return mean[region(x)]; },
+      [&](int x, int) { return alb[region(x)]; });
+  setNoise(
+      s, [&](int x, int) { return mean[region(x)]; }, [&](int x, int) { return var[region(x)]; });
+  for (double vf : {0.0, 0.03}) {
+    auto f = make("nfor", s);
+    f->setParameter("var_feature", vf);
+    f->commit();
+    f->execute();
+    double gap = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 14; x < 16; ++x)
+        for (int c = 0; c < 3; ++c) gap += f->output().at(x, y, c) / (2.0 * h * 3);
+    std::printf("unlit gap, var_feature=%g: mean %.3g\n", vf, gap);
+    if (vf > 0) {
+      EXPECT_LT(gap, 0.03);
+    }
+  }
+}
+
 // The shared Cornell box at 128x128, 16 spp, against our own 1024-spp render:
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
@@ -281,13 +380,14 @@ namespace {
 
 // The shared scenes at 16 spp through `auto` and `nfor`, against the Tungsten
 // references box-downsampled (veach-mis at depth 2, veach-bidir at depth 6):
-// `auto` must never be worse than the unfiltered input, on any scene; `nfor`
-// must reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
+// neither `auto` nor `nfor` may be worse than the unfiltered input, on any
+// scene (Bitterli's NFOR takes veach-mis from 0.033 to 8.2); `nfor` must
+// reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
 // rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.7e-3, nfor
-// 2.0e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.7e-2; veach-bidir 256^2:
-// 43 -> auto 0.093, nfor 0.027.
-TEST(SharedScenesFilters, AutoNeverWorseAndNforMatchesNforOnBidir) {
+// 2.0e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.2e-2 (1.7e-2 before the
+// symmetric accumulation); veach-bidir 256^2: 43 -> auto 0.093, nfor 0.026.
+TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
     int w, h, depth;
@@ -313,6 +413,7 @@ TEST(SharedScenesFilters, AutoNeverWorseAndNforMatchesNforOnBidir) {
     std::printf("%-12s 16spp: input %.4g, auto %.4g, nfor %.4g\n", c.scene.c_str(), input,
                 rel["auto"], rel["nfor"]);
     EXPECT_LT(rel["auto"], input) << c.scene;
+    EXPECT_LT(rel["nfor"], input) << c.scene;
     if (c.scene == "veach-bidir") {
       EXPECT_LT(rel["nfor"], 0.029);
     }
