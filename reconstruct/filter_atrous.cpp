@@ -2,25 +2,27 @@
 
 #include <tbb/parallel_for.h>
 
+#include <bit>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "error.h"
 
 namespace kiln {
 
 namespace {
-inline float lum(const float* c) {
-  return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
-}
-
-// d^e; for SVGF's usual exponent 128 by repeated squaring, several times
-// cheaper than pow in the inner loop.
-inline float normalPow(float d, float e) {
-  if (e == 128) {
-    for (int i = 0; i < 7; ++i) d *= d;
-    return d;
-  }
-  return std::pow(d, e);
+// exp(x) for the edge-stopping exponents (x <= 0), to about 3e-5 relative:
+// plain arithmetic, which the compiler vectorises along a row, where a libm
+// call per tap was most of the filter's time.
+inline float expNonPositive(float x) {
+  const float t = std::max(x * 1.44269504f, -125.0f);  // x log2(e), kept normal
+  const int n = int(t);                                // toward zero: t - n lies in (-1, 0]
+  const float g = (t - float(n)) * 0.69314718f;
+  const float p =
+      1 + g * (1 + g * (0.5f + g * (1 / 6.0f + g * (1 / 24.0f + g * (1 / 120.0f + g / 720.0f)))));
+  return p * std::bit_cast<float>(int32_t(n + 127) << 23);
 }
 }  // namespace
 
@@ -31,30 +33,53 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const float sl = float(param("sigma_l")), sn = float(param("sigma_n")),
               sz = float(param("sigma_z")), sa = float(param("sigma_a"));
   const int w = color.width, h = color.height;
-  const Plane* N = hasInput("normal") ? &input("normal") : nullptr;
-  const Plane* Z = hasInput("depth") ? &input("depth") : nullptr;
-  const Plane* Al = hasInput("albedo") ? &input("albedo") : nullptr;
+  const size_t n = size_t(w) * h;
+  // Everything per channel in its own plane, so that the row loops below
+  // run over contiguous floats; absent features become constants that stop
+  // nothing (one normal, zero depth and albedo).
+  auto planar = [&](const Plane* p, int ch, float fill) {
+    std::vector<float> o(n, fill);
+    if (p)
+      for (size_t i = 0; i < n; ++i) o[i] = p->data[i * size_t(p->channels) + size_t(ch)];
+    return o;
+  };
+  const Plane* Np = hasInput("normal") ? &input("normal") : nullptr;
+  const Plane* Ap = hasInput("albedo") ? &input("albedo") : nullptr;
+  const Plane* Zp = hasInput("depth") ? &input("depth") : nullptr;
+  const std::vector<float> Z = planar(Zp, 0, 0.0f);
+  const std::vector<float> N[3] = {planar(Np, 0, 0.0f), planar(Np, 1, 0.0f), planar(Np, 2, 1.0f)};
+  const std::vector<float> A[3] = {planar(Ap, 0, 0.0f), planar(Ap, 1, 0.0f), planar(Ap, 2, 0.0f)};
+  std::vector<float> C[3] = {planar(&color, 0, 0), planar(&color, 1, 0), planar(&color, 2, 0)};
+  std::vector<float> V[3] = {planar(&variance, 0, 0), planar(&variance, 1, 0),
+                             planar(&variance, 2, 0)};
+  std::vector<float> C2[3] = {C[0], C[1], C[2]}, V2[3] = {V[0], V[1], V[2]};
   // Depth gradient magnitude per pixel (central differences).
-  Plane grad(w, h, 1);
-  if (Z)
+  std::vector<float> grad(n, 0.0f);
+  if (Zp)
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        const float gx = Z->at(std::min(x + 1, w - 1), y, 0) - Z->at(std::max(x - 1, 0), y, 0);
-        const float gy = Z->at(x, std::min(y + 1, h - 1), 0) - Z->at(x, std::max(y - 1, 0), 0);
-        grad.at(x, y, 0) = 0.5f * (std::abs(gx) + std::abs(gy));
+        const size_t r = size_t(y) * w;
+        const float gx = Z[r + size_t(std::min(x + 1, w - 1))] - Z[r + size_t(std::max(x - 1, 0))];
+        const float gy = Z[size_t(std::min(y + 1, h - 1)) * w + size_t(x)] -
+                         Z[size_t(std::max(y - 1, 0)) * w + size_t(x)];
+        grad[r + size_t(x)] = 0.5f * (std::abs(gx) + std::abs(gy));
       }
-  Plane c = color, v = variance, c2(w, h, 3), v2(w, h, 3);
-  // Per level, each pixel's luminance and the inverse of its luminance scale
-  // (from the 3x3-blurred variance, SVGF) are computed once, not per tap.
-  std::vector<float> L(size_t(w) * h), VL(size_t(w) * h), invLum(size_t(w) * h);
+  // Per level, each pixel's luminance, the inverse of its luminance scale
+  // (from the 3x3-blurred variance, SVGF) and its depth scales for the two
+  // rings of taps are computed once, not per tap.
+  std::vector<float> L(n), VL(n), invLum(n), invZ1(n), invZ2(n);
   const float b3[5] = {1 / 16.0f, 1 / 4.0f, 3 / 8.0f, 1 / 4.0f, 1 / 16.0f};
   const float invAlbedo = 1 / (sa * sa);
   for (int level = 0; level < levels; ++level) {
     const int step = 1 << level;
     tbb::parallel_for(0, h, [&](int y) {
-      for (int x = 0; x < w; ++x) {
-        L[size_t(y) * w + x] = lum(c.px(x, y));
-        VL[size_t(y) * w + x] = lum(v.px(x, y));
+      for (size_t p = size_t(y) * w; p < size_t(y + 1) * w; ++p) {
+        L[p] = 0.2126f * C[0][p] + 0.7152f * C[1][p] + 0.0722f * C[2][p];
+        VL[p] = 0.2126f * V[0][p] + 0.7152f * V[1][p] + 0.0722f * V[2][p];
+        // The depth scale grows with the tap's distance (SVGF's gradient term).
+        const float zBase = sz * grad[p] * float(step), zFloor = sz * 1e-3f * Z[p] + 1e-6f;
+        invZ1[p] = Zp ? 1 / (zBase + zFloor) : 0;
+        invZ2[p] = Zp ? 1 / (2 * zBase + zFloor) : 0;
       }
     });
     tbb::parallel_for(0, h, [&](int y) {
@@ -64,72 +89,90 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
           for (int dx = -1; dx <= 1; ++dx) {
             const int u = std::clamp(x + dx, 0, w - 1), q = std::clamp(y + dy, 0, h - 1);
             const float k = (dx ? 0.5f : 1.0f) * (dy ? 0.5f : 1.0f);
-            vl += k * VL[size_t(q) * w + u];
+            vl += k * VL[size_t(q) * w + size_t(u)];
             vw += k;
           }
-        invLum[size_t(y) * w + x] = 1 / (sl * std::sqrt(std::max(0.0f, vl / vw)) + 1e-6f);
+        invLum[size_t(y) * w + size_t(x)] = 1 / (sl * std::sqrt(std::max(0.0f, vl / vw)) + 1e-6f);
       }
     });
+    // Tap by tap along each row: every loop below runs branch-free over
+    // contiguous pixels, which the compiler vectorises.
     tbb::parallel_for(0, h, [&](int y) {
-      for (int x = 0; x < w; ++x) {
-        const size_t p = size_t(y) * w + x;
-        const float lp = L[p], il = invLum[p];
-        const float zp = Z ? Z->at(x, y, 0) : 0;
-        // The depth scale grows with the tap's distance (SVGF's gradient term).
-        const float zBase = Z ? sz * grad.at(x, y, 0) * float(step) : 0;
-        const float zFloor = sz * 1e-3f * zp + 1e-6f;
-        const float invZ[3] = {0, 1 / (zBase + zFloor), 1 / (2 * zBase + zFloor)};
-        const float* np = N ? N->px(x, y) : nullptr;
-        const float* ap = Al ? Al->px(x, y) : nullptr;
-        float sum[3] = {0, 0, 0}, vsum[3] = {0, 0, 0}, ws = 0;
-        for (int j = -2; j <= 2; ++j) {
-          const int q = y + j * step;
-          if (q < 0 || q >= h) continue;
-          for (int i = -2; i <= 2; ++i) {
-            const int u = x + i * step;
-            if (u < 0 || u >= w) continue;
-            const size_t pq = size_t(q) * w + u;
-            float wgt = b3[i + 2] * b3[j + 2];
-            if (i || j) {
-              // The edge-stopping terms multiply, so their exponents add up
-              // and one exp serves them all.
-              float e = -std::abs(lp - L[pq]) * il;
-              if (np) {
-                const float* nq = N->px(u, q);
-                const float d = np[0] * nq[0] + np[1] * nq[1] + np[2] * nq[2];
-                wgt *= normalPow(std::max(0.0f, d), sn);
-              }
-              if (Z) {
-                const float dz = std::abs(zp - Z->at(u, q, 0));
-                e -= dz * invZ[std::max(std::abs(i), std::abs(j))];
-              }
-              if (ap) {
-                const float* aq = Al->px(u, q);
-                const float d0 = ap[0] - aq[0], d1 = ap[1] - aq[1], d2 = ap[2] - aq[2];
-                e -= (d0 * d0 + d1 * d1 + d2 * d2) * invAlbedo;
-              }
-              wgt *= std::exp(e);
+      std::vector<float> acc(size_t(w) * 7, 0.0f), wt(static_cast<size_t>(w));
+      float* W = acc.data();
+      float* S[3] = {W + w, W + 2 * w, W + 3 * w};
+      float* Q[3] = {W + 4 * w, W + 5 * w, W + 6 * w};
+      const size_t row = size_t(y) * w;
+      for (int j = -2; j <= 2; ++j) {
+        const int q = y + j * step;
+        if (q < 0 || q >= h) continue;
+        for (int i = -2; i <= 2; ++i) {
+          const int off = i * step;
+          const int xa = std::max(0, -off), xb = std::min(w, w - off);
+          if (xa >= xb) continue;
+          // Pixels xa..xb-1 of the row, their taps from index Qs on.
+          const int cnt = xb - xa;
+          const size_t P = row + size_t(xa), Qs = size_t(ptrdiff_t(q) * w + off + xa);
+          const float k = b3[i + 2] * b3[j + 2];
+          float* wp = wt.data() + xa;
+          if (i == 0 && j == 0) {
+            for (int x = 0; x < cnt; ++x) wp[x] = k;
+          } else {
+            // The edge-stopping terms multiply, so their exponents add up
+            // and one exp serves them all.
+            const float* iz = std::max(std::abs(i), std::abs(j)) == 1 ? invZ1.data() : invZ2.data();
+            const float *Lp = L.data() + P, *Lq = L.data() + Qs, *il = invLum.data() + P;
+            const float *zp = Z.data() + P, *zq = Z.data() + Qs, *izp = iz + P;
+            const float *a0 = A[0].data() + P, *a1 = A[1].data() + P, *a2 = A[2].data() + P;
+            const float *b0 = A[0].data() + Qs, *b1 = A[1].data() + Qs, *b2 = A[2].data() + Qs;
+            for (int x = 0; x < cnt; ++x) {
+              const float d0 = a0[x] - b0[x], d1 = a1[x] - b1[x], d2 = a2[x] - b2[x];
+              wp[x] = -std::abs(Lp[x] - Lq[x]) * il[x] - std::abs(zp[x] - zq[x]) * izp[x] -
+                      (d0 * d0 + d1 * d1 + d2 * d2) * invAlbedo;
             }
-            const float* cq = c.px(u, q);
-            const float* vq = v.px(u, q);
-            ws += wgt;
-            for (int ch = 0; ch < 3; ++ch) {
-              sum[ch] += wgt * cq[ch];
-              vsum[ch] += wgt * wgt * vq[ch];
+            for (int x = 0; x < cnt; ++x) wp[x] = k * expNonPositive(wp[x]);
+            const float *n0 = N[0].data() + P, *n1 = N[1].data() + P, *n2 = N[2].data() + P;
+            const float *m0 = N[0].data() + Qs, *m1 = N[1].data() + Qs, *m2 = N[2].data() + Qs;
+            if (sn == 128) {
+              for (int x = 0; x < cnt; ++x) {
+                // max(0, n.n')^128, SVGF's usual exponent.
+                float d = std::max(0.0f, n0[x] * m0[x] + n1[x] * m1[x] + n2[x] * m2[x]);
+                d *= d, d *= d, d *= d, d *= d, d *= d, d *= d, d *= d;
+                wp[x] *= d;
+              }
+            } else {
+              for (int x = 0; x < cnt; ++x)
+                wp[x] *=
+                    std::pow(std::max(0.0f, n0[x] * m0[x] + n1[x] * m1[x] + n2[x] * m2[x]), sn);
+            }
+          }
+          float* ws = W + xa;
+          for (int x = 0; x < cnt; ++x) ws[x] += wp[x];
+          for (int ch = 0; ch < 3; ++ch) {
+            const float *cq = C[ch].data() + Qs, *vq = V[ch].data() + Qs;
+            float *s = S[ch] + xa, *qv = Q[ch] + xa;
+            for (int x = 0; x < cnt; ++x) {
+              s[x] += wp[x] * cq[x];
+              qv[x] += wp[x] * wp[x] * vq[x];
             }
           }
         }
-        for (int ch = 0; ch < 3; ++ch) {
-          c2.at(x, y, ch) = sum[ch] / ws;
-          v2.at(x, y, ch) = vsum[ch] / (ws * ws);
-        }
       }
+      for (int ch = 0; ch < 3; ++ch)
+        for (int x = 0; x < w; ++x) {
+          C2[ch][row + size_t(x)] = S[ch][x] / W[x];
+          V2[ch][row + size_t(x)] = Q[ch][x] / (W[x] * W[x]);
+        }
     });
-    std::swap(c, c2);
-    std::swap(v, v2);
+    for (int ch = 0; ch < 3; ++ch) {
+      std::swap(C[ch], C2[ch]);
+      std::swap(V[ch], V2[ch]);
+    }
     if (progress && !progress(double(level + 1) / levels)) break;
   }
-  out = std::move(c);
+  out = Plane(w, h, 3);
+  for (size_t i = 0; i < n; ++i)
+    for (int ch = 0; ch < 3; ++ch) out.data[i * 3 + size_t(ch)] = C[ch][i];
 }
 
 }  // namespace kiln
