@@ -16,6 +16,7 @@ add_library(kiln_reconstruct STATIC
 )
 target_include_directories(kiln_reconstruct PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kiln_reconstruct PUBLIC kiln_render TBB::tbb PRIVATE opencv_core opencv_imgproc)
-# Floating-point compares (max, clamps) in atrous's row loops may then be
-# if-converted and vectorised; nothing here relies on FP exceptions.
-set_source_files_properties(filter_atrous.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# Floating-point compares (max, clamps) in the row loops of these filters may
+# then be if-converted and vectorised; nothing here relies on FP exceptions.
+set_source_files_properties(filter_atrous.cpp filter_bilateral.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)

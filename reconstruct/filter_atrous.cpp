@@ -2,29 +2,14 @@
 
 #include <tbb/parallel_for.h>
 
-#include <bit>
 #include <cmath>
 #include <cstddef>
-#include <cstdint>
 #include <vector>
 
 #include "error.h"
+#include "plane_ops.h"
 
 namespace kiln {
-
-namespace {
-// exp(x) for the edge-stopping exponents (x <= 0), to about 3e-5 relative:
-// plain arithmetic, which the compiler vectorises along a row, where a libm
-// call per tap was most of the filter's time.
-inline float expNonPositive(float x) {
-  const float t = std::max(x * 1.44269504f, -125.0f);  // x log2(e), kept normal
-  const int n = int(t);                                // toward zero: t - n lies in (-1, 0]
-  const float g = (t - float(n)) * 0.69314718f;
-  const float p =
-      1 + g * (1 + g * (0.5f + g * (1 / 6.0f + g * (1 / 24.0f + g * (1 / 120.0f + g / 720.0f)))));
-  return p * std::bit_cast<float>(int32_t(n + 127) << 23);
-}
-}  // namespace
 
 void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
                           const ProgressCallback& progress) {
@@ -37,12 +22,7 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // Everything per channel in its own plane, so that the row loops below
   // run over contiguous floats; absent features become constants that stop
   // nothing (one normal, zero depth and albedo).
-  auto planar = [&](const Plane* p, int ch, float fill) {
-    std::vector<float> o(n, fill);
-    if (p)
-      for (size_t i = 0; i < n; ++i) o[i] = p->data[i * size_t(p->channels) + size_t(ch)];
-    return o;
-  };
+  auto planar = [&](const Plane* p, int ch, float fill) { return channelOf(p, ch, fill, n); };
   const Plane* Np = hasInput("normal") ? &input("normal") : nullptr;
   const Plane* Ap = hasInput("albedo") ? &input("albedo") : nullptr;
   const Plane* Zp = hasInput("depth") ? &input("depth") : nullptr;

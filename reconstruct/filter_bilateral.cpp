@@ -4,9 +4,11 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "error.h"
+#include "plane_ops.h"
 
 namespace kiln {
 
@@ -17,66 +19,76 @@ void BilateralFilter::filter(const Plane& color, const Plane& variance, Plane& o
   if (!(ss > 0 && ss <= 16) || !(sa > 0) || !(sn > 0) || !(sz > 0) || !(k > 0))
     throw Error("bilateral: sigma_s in (0, 16] and positive sigma_a, sigma_n, sigma_z, k");
   const int r = int(std::ceil(2 * ss)), w = color.width, h = color.height;
-  const Plane* N = hasInput("normal") ? &input("normal") : nullptr;
-  const Plane* Z = hasInput("depth") ? &input("depth") : nullptr;
-  const Plane* Al = hasInput("albedo") ? &input("albedo") : nullptr;
+  const Plane* Np = hasInput("normal") ? &input("normal") : nullptr;
+  const Plane* Zp = hasInput("depth") ? &input("depth") : nullptr;
+  const Plane* Ap = hasInput("albedo") ? &input("albedo") : nullptr;
+  const size_t n = size_t(w) * h;
+  // Per-channel planes, so that the row loops below run over contiguous
+  // floats; an absent feature becomes a constant that stops nothing.
+  const std::vector<float> Z = channelOf(Zp, 0, 0.0f, n);
+  const std::vector<float> Nm[3] = {channelOf(Np, 0, 0.0f, n), channelOf(Np, 1, 0.0f, n),
+                                    channelOf(Np, 2, 1.0f, n)};
+  const std::vector<float> A[3] = {channelOf(Ap, 0, 0.0f, n), channelOf(Ap, 1, 0.0f, n),
+                                   channelOf(Ap, 2, 0.0f, n)};
+  const std::vector<float> C[3] = {channelOf(&color, 0, 0, n), channelOf(&color, 1, 0, n),
+                                   channelOf(&color, 2, 0, n)};
+  // The centre pixel's own variance: a noisy centre (a firefly) is averaged
+  // freely, while a very noisy neighbour (a sub-pixel light) cannot spread
+  // into a clean pixel.
+  std::vector<float> invVar[3], invZ(n);
+  for (int c = 0; c < 3; ++c) {
+    invVar[c] = channelOf(&variance, c, 0, n);
+    for (float& v : invVar[c]) v = 1 / (3 * (k * k * 2 * v + 1e-12f));
+  }
+  for (size_t i = 0; i < n; ++i) invZ[i] = Zp ? 1 / (sz * Z[i] + 1e-6f) : 0;
+  const float invAlbedo = 1 / (2 * sa * sa), invNormal = 1 / sn;
   out = Plane(w, h, 3);
   std::atomic<int> rows{0};
   std::atomic<bool> stop{false};
-  // The spatial term of each tap, once.
-  const int side = 2 * r + 1;
-  std::vector<float> spatial(size_t(side) * side);
-  for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx)
-      spatial[size_t(dy + r) * side + (dx + r)] = -(dx * dx + dy * dy) / (2 * ss * ss);
-  const float invAlbedo = 1 / (2 * sa * sa), invNormal = 1 / sn;
+  // Tap by tap along each row: the loops run branch-free over contiguous
+  // pixels, which the compiler vectorises.
   tbb::parallel_for(0, h, [&](int y) {
     if (stop) return;
-    for (int x = 0; x < w; ++x) {
-      // The centre pixel's own variance: a noisy centre (a firefly) is
-      // averaged freely, while a very noisy neighbour (a sub-pixel light)
-      // cannot spread into a clean pixel.
-      float invVar[3];
-      for (int c = 0; c < 3; ++c) invVar[c] = 1 / (3 * (k * k * 2 * variance.at(x, y, c) + 1e-12f));
-      const float* cp = color.px(x, y);
-      const float* ap = Al ? Al->px(x, y) : nullptr;
-      const float* np = N ? N->px(x, y) : nullptr;
-      const float zp = Z ? Z->at(x, y, 0) : 0, invZ = 1 / (sz * zp + 1e-6f);
-      double sum[3] = {0, 0, 0}, ws = 0;
-      for (int dy = -r; dy <= r; ++dy) {
-        const int v = y + dy;
-        if (v < 0 || v >= h) continue;
-        for (int dx = -r; dx <= r; ++dx) {
-          const int u = x + dx;
-          if (u < 0 || u >= w) continue;
-          const float* cq = color.px(u, v);
-          float e = spatial[size_t(dy + r) * side + (dx + r)];
+    std::vector<float> acc(size_t(w) * 4, 0.0f), wt(static_cast<size_t>(w));
+    float* W = acc.data();
+    float* S[3] = {W + w, W + 2 * w, W + 3 * w};
+    const size_t row = size_t(y) * w;
+    for (int dy = -r; dy <= r; ++dy) {
+      const int v = y + dy;
+      if (v < 0 || v >= h) continue;
+      for (int dx = -r; dx <= r; ++dx) {
+        const int xa = std::max(0, -dx), xb = std::min(w, w - dx);
+        if (xa >= xb) continue;
+        // Pixels xa..xb-1 of the row, their taps from index Qs on.
+        const int cnt = xb - xa;
+        const size_t P = row + size_t(xa), Qs = size_t(ptrdiff_t(v) * w + dx + xa);
+        const float spatial = -float(dx * dx + dy * dy) / (2 * ss * ss);
+        float* wp = wt.data() + xa;
+        for (int x = 0; x < cnt; ++x) {
+          float e = spatial;
           for (int c = 0; c < 3; ++c) {
-            const float d = cp[c] - cq[c];
-            e -= d * d * invVar[c];
+            const float d = C[c][P + size_t(x)] - C[c][Qs + size_t(x)];
+            const float a = A[c][P + size_t(x)] - A[c][Qs + size_t(x)];
+            e -= d * d * invVar[c][P + size_t(x)] + a * a * invAlbedo;
           }
-          if (ap) {
-            const float* aq = Al->px(u, v);
-            for (int c = 0; c < 3; ++c) {
-              const float d = ap[c] - aq[c];
-              e -= d * d * invAlbedo;
-            }
-          }
-          if (np) {
-            const float* nq = N->px(u, v);
-            e -= (1 - (np[0] * nq[0] + np[1] * nq[1] + np[2] * nq[2])) * invNormal;
-          }
-          if (Z) {
-            const float d = (zp - Z->at(u, v, 0)) * invZ;
-            e -= 0.5f * d * d;
-          }
-          const float wt = std::exp(e);
-          ws += wt;
-          for (int c = 0; c < 3; ++c) sum[c] += wt * cq[c];
+          const float nd = Nm[0][P + size_t(x)] * Nm[0][Qs + size_t(x)] +
+                           Nm[1][P + size_t(x)] * Nm[1][Qs + size_t(x)] +
+                           Nm[2][P + size_t(x)] * Nm[2][Qs + size_t(x)];
+          const float zd = (Z[P + size_t(x)] - Z[Qs + size_t(x)]) * invZ[P + size_t(x)];
+          wp[x] = e - (1 - nd) * invNormal - 0.5f * zd * zd;
+        }
+        for (int x = 0; x < cnt; ++x) wp[x] = expNonPositive(wp[x]);
+        float* ws = W + xa;
+        for (int x = 0; x < cnt; ++x) ws[x] += wp[x];
+        for (int c = 0; c < 3; ++c) {
+          const float* cq = C[c].data() + Qs;
+          float* sc = S[c] + xa;
+          for (int x = 0; x < cnt; ++x) sc[x] += wp[x] * cq[x];
         }
       }
-      for (int c = 0; c < 3; ++c) out.at(x, y, c) = float(sum[c] / ws);
     }
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = S[c][x] / W[x];
     const int done = ++rows;
     if (progress && done % 16 == 0 && !progress(double(done) / h)) stop = true;
   });

@@ -51,4 +51,11 @@ Plane dualBufferMSE(const Plane& FA, const Plane& FB, const Plane& A, const Plan
   return e;
 }
 
+std::vector<float> channelOf(const Plane* p, int ch, float fill, size_t pixels) {
+  std::vector<float> o(pixels, fill);
+  if (p)
+    for (size_t i = 0; i < pixels; ++i) o[i] = p->data[i * size_t(p->channels) + size_t(ch)];
+  return o;
+}
+
 }  // namespace kiln

@@ -1,6 +1,11 @@
 // Operations on planes that several filters share.
 #pragma once
 
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <vector>
+
 #include "plane.h"
 
 namespace kiln {
@@ -21,5 +26,22 @@ Plane halfVariance(const Plane& variance);
 // Var(F_half) / 2.
 Plane dualBufferMSE(const Plane& FA, const Plane& FB, const Plane& A, const Plane& B,
                     const Plane& halfVar);
+
+// exp(x) for edge-stopping exponents (x <= 0), to about 3e-5 relative: plain
+// arithmetic that the compiler vectorises along a row (with
+// -fno-trapping-math, so the clamp if-converts), where a libm call per tap
+// was most of a filter's time.
+inline float expNonPositive(float x) {
+  const float t = std::max(x * 1.44269504f, -125.0f);  // x log2(e), kept normal
+  const int n = int(t);                                // toward zero: t - n lies in (-1, 0]
+  const float g = (t - float(n)) * 0.69314718f;
+  const float p =
+      1 + g * (1 + g * (0.5f + g * (1 / 6.0f + g * (1 / 24.0f + g * (1 / 120.0f + g / 720.0f)))));
+  return p * std::bit_cast<float>(int32_t(n + 127) << 23);
+}
+
+// Channel `ch` of p (or `fill` everywhere without p) as its own plane of
+// width * height floats, for row loops over contiguous pixels.
+std::vector<float> channelOf(const Plane* p, int ch, float fill, size_t pixels);
 
 }  // namespace kiln
