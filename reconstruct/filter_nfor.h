@@ -75,9 +75,11 @@ class NFORFilter final : public ReconstructionFilter {
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
   bool ownErrorEstimate(Plane& error) override;
-  // Fireflies on by default (k = 3): on veach-bidir at 16 spp (256^2) it takes
-  // relMSE from 1.03 to 0.026, and costs 7% on the Cornell box (5.8e-4 -> 6.3e-4).
-  double defaultFireflies() const override { return 3; }
+  // Fireflies on by default, k = 5: at 16 spp (256 px wide; fireflies=0, 3,
+  // 5) veach-bidir 1.13, 0.0256, 0.0211; the Cornell box 4.86e-4, 4.68e-4,
+  // 4.43e-4 (k = 3 also clamped the light's single samples in the row below
+  // it); veach-mis 0.105, 7.24e-3, 7.29e-3.
+  double defaultFireflies() const override { return 5; }
 
  private:
   Plane error_;

@@ -310,8 +310,8 @@ TEST(Nfor, AnUnlitGapBesideALightStaysDark) {
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 2.0e-3 (6.5x), nfor 1.2e-3 (10.9x),
-// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.78 for auto, 0.80 for nfor.
+// (6.8x), atrous 2.9e-3 (4.5x), auto 2.0e-3 (6.5x), nfor 1.1e-3 (11.3x),
+// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.78 for auto, 0.81 for nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
 TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
@@ -363,8 +363,8 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
     EXPECT_GT(corr, 0.5) << name;
   }
   // nfor's regression windows on every second pixel (the default) lose
-  // little against windows on every pixel: measured 1.179e-3 against
-  // 1.185e-3 here; the bound, within 5%, is chosen.
+  // little against windows on every pixel: measured 1.145e-3 against
+  // 1.153e-3 here; the bound, within 5%, is chosen.
   const double strided = relMSE(rgbOf(runFilter(img, "nfor", {}, "noisy").color), ref);
   const double every = relMSE(rgbOf(runFilter(img, "nfor", {"stride=1"}, "noisy").color), ref);
   std::printf("cornell 128^2 16spp nfor stride 2 %.4g, stride 1 %.4g\n", strided, every);
@@ -385,8 +385,8 @@ namespace {
 // reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
 // rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.7e-3, nfor
-// 2.0e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.2e-2 (1.7e-2 before the
-// symmetric accumulation); veach-bidir 256^2: 43 -> auto 0.093, nfor 0.026.
+// 1.9e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.2e-2 (1.7e-2 before the
+// symmetric accumulation); veach-bidir 256^2: 43 -> auto 0.093, nfor 0.021.
 TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
