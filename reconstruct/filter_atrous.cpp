@@ -11,6 +11,27 @@
 
 namespace kiln {
 
+namespace {
+// One tap's rows: the centre pixels' luminance, inverse luminance scale,
+// depth and depth scale, and the tapped pixels' luminance and depth; albedo
+// for both.
+struct TapRows {
+  const float *Lp, *Lq, *il, *zp, *zq, *iz, *ap[3], *aq[3];
+};
+
+// The edge-stopping exponents of `cnt` pixels along a row. `out` is
+// restrict: without it the compiler gives up checking the twelve input rows
+// against it at run time and leaves the loop scalar.
+void edgeExponents(float* __restrict out, const TapRows& t, float invAlbedo, int cnt) {
+  for (int x = 0; x < cnt; ++x) {
+    const float d0 = t.ap[0][x] - t.aq[0][x], d1 = t.ap[1][x] - t.aq[1][x],
+                d2 = t.ap[2][x] - t.aq[2][x];
+    out[x] = -std::abs(t.Lp[x] - t.Lq[x]) * t.il[x] - std::abs(t.zp[x] - t.zq[x]) * t.iz[x] -
+             (d0 * d0 + d1 * d1 + d2 * d2) * invAlbedo;
+  }
+}
+}  // namespace
+
 void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
                           const ProgressCallback& progress) {
   const int levels = int(param("levels"));
@@ -22,17 +43,13 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // Everything per channel in its own plane, so that the row loops below
   // run over contiguous floats; absent features become constants that stop
   // nothing (one normal, zero depth and albedo).
-  auto planar = [&](const Plane* p, int ch, float fill) { return channelOf(p, ch, fill, n); };
   const Plane* Np = hasInput("normal") ? &input("normal") : nullptr;
   const Plane* Ap = hasInput("albedo") ? &input("albedo") : nullptr;
   const Plane* Zp = hasInput("depth") ? &input("depth") : nullptr;
-  const std::vector<float> Z = planar(Zp, 0, 0.0f);
-  const std::vector<float> N[3] = {planar(Np, 0, 0.0f), planar(Np, 1, 0.0f), planar(Np, 2, 1.0f)};
-  const std::vector<float> A[3] = {planar(Ap, 0, 0.0f), planar(Ap, 1, 0.0f), planar(Ap, 2, 0.0f)};
-  std::vector<float> C[3] = {planar(&color, 0, 0), planar(&color, 1, 0), planar(&color, 2, 0)};
-  std::vector<float> V[3] = {planar(&variance, 0, 0), planar(&variance, 1, 0),
-                             planar(&variance, 2, 0)};
-  std::vector<float> C2[3] = {C[0], C[1], C[2]}, V2[3] = {V[0], V[1], V[2]};
+  const std::vector<float> Z = channelOf(Zp, 0, 0.0f, n);
+  const auto N = channelsOf(Np, {0, 0, 1}, n), A = channelsOf(Ap, {0, 0, 0}, n);
+  auto C = channelsOf(&color, {0, 0, 0}, n), V = channelsOf(&variance, {0, 0, 0}, n);
+  auto C2 = C, V2 = V;
   // Depth gradient magnitude per pixel (central differences).
   std::vector<float> grad(n, 0.0f);
   if (Zp)
@@ -101,15 +118,15 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
             // The edge-stopping terms multiply, so their exponents add up
             // and one exp serves them all.
             const float* iz = std::max(std::abs(i), std::abs(j)) == 1 ? invZ1.data() : invZ2.data();
-            const float *Lp = L.data() + P, *Lq = L.data() + Qs, *il = invLum.data() + P;
-            const float *zp = Z.data() + P, *zq = Z.data() + Qs, *izp = iz + P;
-            const float *a0 = A[0].data() + P, *a1 = A[1].data() + P, *a2 = A[2].data() + P;
-            const float *b0 = A[0].data() + Qs, *b1 = A[1].data() + Qs, *b2 = A[2].data() + Qs;
-            for (int x = 0; x < cnt; ++x) {
-              const float d0 = a0[x] - b0[x], d1 = a1[x] - b1[x], d2 = a2[x] - b2[x];
-              wp[x] = -std::abs(Lp[x] - Lq[x]) * il[x] - std::abs(zp[x] - zq[x]) * izp[x] -
-                      (d0 * d0 + d1 * d1 + d2 * d2) * invAlbedo;
-            }
+            const TapRows t{L.data() + P,
+                            L.data() + Qs,
+                            invLum.data() + P,
+                            Z.data() + P,
+                            Z.data() + Qs,
+                            iz + P,
+                            {A[0].data() + P, A[1].data() + P, A[2].data() + P},
+                            {A[0].data() + Qs, A[1].data() + Qs, A[2].data() + Qs}};
+            edgeExponents(wp, t, invAlbedo, cnt);
             for (int x = 0; x < cnt; ++x) wp[x] = k * expNonPositive(wp[x]);
             const float *n0 = N[0].data() + P, *n1 = N[1].data() + P, *n2 = N[2].data() + P;
             const float *m0 = N[0].data() + Qs, *m1 = N[1].data() + Qs, *m2 = N[2].data() + Qs;
@@ -144,10 +161,8 @@ void AtrousFilter::filter(const Plane& color, const Plane& variance, Plane& out,
           V2[ch][row + size_t(x)] = Q[ch][x] / (W[x] * W[x]);
         }
     });
-    for (int ch = 0; ch < 3; ++ch) {
-      std::swap(C[ch], C2[ch]);
-      std::swap(V[ch], V2[ch]);
-    }
+    std::swap(C, C2);
+    std::swap(V, V2);
     if (progress && !progress(double(level + 1) / levels)) break;
   }
   out = Plane(w, h, 3);

@@ -12,6 +12,32 @@
 
 namespace kiln {
 
+namespace {
+// One tap's rows, for the centre pixels (p) and the tapped ones (q): colour,
+// albedo and normal per channel, depth; the centre's inverse colour
+// variances and depth scale.
+struct TapRows {
+  const float *cp[3], *cq[3], *ap[3], *aq[3], *np[3], *nq[3], *iv[3], *zp, *zq, *iz;
+};
+
+// The range exponents of `cnt` pixels along a row, plus the tap's spatial
+// one. `out` is restrict: without it the compiler gives up checking the
+// input rows against it at run time and leaves the loop scalar.
+void rangeExponents(float* __restrict out, const TapRows& t, float spatial, float invAlbedo,
+                    float invNormal, int cnt) {
+  for (int x = 0; x < cnt; ++x) {
+    float e = spatial;
+    for (int c = 0; c < 3; ++c) {
+      const float d = t.cp[c][x] - t.cq[c][x], a = t.ap[c][x] - t.aq[c][x];
+      e -= d * d * t.iv[c][x] + a * a * invAlbedo;
+    }
+    const float nd = t.np[0][x] * t.nq[0][x] + t.np[1][x] * t.nq[1][x] + t.np[2][x] * t.nq[2][x];
+    const float zd = (t.zp[x] - t.zq[x]) * t.iz[x];
+    out[x] = e - (1 - nd) * invNormal - 0.5f * zd * zd;
+  }
+}
+}  // namespace
+
 void BilateralFilter::filter(const Plane& color, const Plane& variance, Plane& out,
                              const ProgressCallback& progress) {
   const float ss = float(param("sigma_s")), sa = float(param("sigma_a")),
@@ -26,20 +52,15 @@ void BilateralFilter::filter(const Plane& color, const Plane& variance, Plane& o
   // Per-channel planes, so that the row loops below run over contiguous
   // floats; an absent feature becomes a constant that stops nothing.
   const std::vector<float> Z = channelOf(Zp, 0, 0.0f, n);
-  const std::vector<float> Nm[3] = {channelOf(Np, 0, 0.0f, n), channelOf(Np, 1, 0.0f, n),
-                                    channelOf(Np, 2, 1.0f, n)};
-  const std::vector<float> A[3] = {channelOf(Ap, 0, 0.0f, n), channelOf(Ap, 1, 0.0f, n),
-                                   channelOf(Ap, 2, 0.0f, n)};
-  const std::vector<float> C[3] = {channelOf(&color, 0, 0, n), channelOf(&color, 1, 0, n),
-                                   channelOf(&color, 2, 0, n)};
+  const auto Nm = channelsOf(Np, {0, 0, 1}, n), A = channelsOf(Ap, {0, 0, 0}, n),
+             C = channelsOf(&color, {0, 0, 0}, n);
   // The centre pixel's own variance: a noisy centre (a firefly) is averaged
   // freely, while a very noisy neighbour (a sub-pixel light) cannot spread
   // into a clean pixel.
-  std::vector<float> invVar[3], invZ(n);
-  for (int c = 0; c < 3; ++c) {
-    invVar[c] = channelOf(&variance, c, 0, n);
-    for (float& v : invVar[c]) v = 1 / (3 * (k * k * 2 * v + 1e-12f));
-  }
+  auto invVar = channelsOf(&variance, {0, 0, 0}, n);
+  for (auto& plane : invVar)
+    for (float& v : plane) v = 1 / (3 * (k * k * 2 * v + 1e-12f));
+  std::vector<float> invZ(n);
   for (size_t i = 0; i < n; ++i) invZ[i] = Zp ? 1 / (sz * Z[i] + 1e-6f) : 0;
   const float invAlbedo = 1 / (2 * sa * sa), invNormal = 1 / sn;
   out = Plane(w, h, 3);
@@ -64,19 +85,15 @@ void BilateralFilter::filter(const Plane& color, const Plane& variance, Plane& o
         const size_t P = row + size_t(xa), Qs = size_t(ptrdiff_t(v) * w + dx + xa);
         const float spatial = -float(dx * dx + dy * dy) / (2 * ss * ss);
         float* wp = wt.data() + xa;
-        for (int x = 0; x < cnt; ++x) {
-          float e = spatial;
-          for (int c = 0; c < 3; ++c) {
-            const float d = C[c][P + size_t(x)] - C[c][Qs + size_t(x)];
-            const float a = A[c][P + size_t(x)] - A[c][Qs + size_t(x)];
-            e -= d * d * invVar[c][P + size_t(x)] + a * a * invAlbedo;
-          }
-          const float nd = Nm[0][P + size_t(x)] * Nm[0][Qs + size_t(x)] +
-                           Nm[1][P + size_t(x)] * Nm[1][Qs + size_t(x)] +
-                           Nm[2][P + size_t(x)] * Nm[2][Qs + size_t(x)];
-          const float zd = (Z[P + size_t(x)] - Z[Qs + size_t(x)]) * invZ[P + size_t(x)];
-          wp[x] = e - (1 - nd) * invNormal - 0.5f * zd * zd;
+        TapRows t{};
+        for (int c = 0; c < 3; ++c) {
+          t.cp[c] = C[c].data() + P, t.cq[c] = C[c].data() + Qs;
+          t.ap[c] = A[c].data() + P, t.aq[c] = A[c].data() + Qs;
+          t.np[c] = Nm[c].data() + P, t.nq[c] = Nm[c].data() + Qs;
+          t.iv[c] = invVar[c].data() + P;
         }
+        t.zp = Z.data() + P, t.zq = Z.data() + Qs, t.iz = invZ.data() + P;
+        rangeExponents(wp, t, spatial, invAlbedo, invNormal, cnt);
         for (int x = 0; x < cnt; ++x) wp[x] = expNonPositive(wp[x]);
         float* ws = W + xa;
         for (int x = 0; x < cnt; ++x) ws[x] += wp[x];

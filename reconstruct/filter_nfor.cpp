@@ -240,7 +240,7 @@ Plane featureGuidedBlur(const Plane& v, const std::vector<float>& feat, int nf, 
           const float* fq = &feat[(size_t(qy) * w + qx) * nf];
           float d2 = 0;
           for (int j = 0; j < nf; ++j) d2 += (fq[j] - fp[j]) * (fq[j] - fp[j]);
-          const double wt = std::exp(-d2 / s2);
+          const double wt = expNonPositive(-d2 / s2);
           ws += wt;
           for (int c = 0; c < v.channels; ++c) acc[size_t(c)] += wt * v.at(qx, qy, c);
         }

@@ -58,4 +58,10 @@ std::vector<float> channelOf(const Plane* p, int ch, float fill, size_t pixels) 
   return o;
 }
 
+std::array<std::vector<float>, 3> channelsOf(const Plane* p, std::array<float, 3> fill,
+                                             size_t pixels) {
+  return {channelOf(p, 0, fill[0], pixels), channelOf(p, 1, fill[1], pixels),
+          channelOf(p, 2, fill[2], pixels)};
+}
+
 }  // namespace kiln

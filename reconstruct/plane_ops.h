@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <vector>
@@ -43,5 +44,8 @@ inline float expNonPositive(float x) {
 // Channel `ch` of p (or `fill` everywhere without p) as its own plane of
 // width * height floats, for row loops over contiguous pixels.
 std::vector<float> channelOf(const Plane* p, int ch, float fill, size_t pixels);
+// The three channels of p that way (without p, each its own fill).
+std::array<std::vector<float>, 3> channelsOf(const Plane* p, std::array<float, 3> fill,
+                                             size_t pixels);
 
 }  // namespace kiln

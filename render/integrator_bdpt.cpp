@@ -272,8 +272,9 @@ double misWeight(const Context& c, const std::vector<Vertex>& light,
     return !delta[k - 1] && !delta[k];
   };
   // r runs over the densities with x0 always from the origin density; the
-  // NEE strategy (k = 1) is then rescaled by its own density of x0.
-  const double nee = n >= 3 ? neeAreaPdf(c, X(0), X(1), pL[0]) / remap0(pL[0]) : 1;
+  // NEE strategy (k = 1) is then rescaled by its own density of x0, where it
+  // can make the path at all.
+  const double nee = n >= 3 && valid(1) ? neeAreaPdf(c, X(0), X(1), pL[0]) / remap0(pL[0]) : 1;
   double sum = 0, r = 1;
   for (int k = s + 1; k <= n - 1; ++k) {
     r *= remap0(pL[k - 1]) / remap0(pC[k - 1]);

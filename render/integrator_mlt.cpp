@@ -221,6 +221,11 @@ struct Tallies {
   std::vector<double> sum, sum2, count;
   explicit Tallies(int lengths)
       : sum(size_t(lengths), 0.0), sum2(size_t(lengths), 0.0), count(size_t(lengths), 0.0) {}
+  // The bootstrap's samples, sample i of length i % lengths.
+  Tallies(const std::vector<double>& lum, int lengths) : Tallies(lengths) {
+    for (size_t i = 0; i < lum.size(); ++i)
+      add(int(i % size_t(lengths)), lum[i], lum[i] * lum[i], 1);
+  }
   void add(int k, double lum, double lum2, double n) {
     sum[size_t(k)] += lum;
     sum2[size_t(k)] += lum2;
@@ -293,8 +298,7 @@ double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int co
   const int m = perLengthOf(est, count);
   const std::vector<double> lum = bootstrapLuminance(est, seed, m, largeStep, sigma, arena, rays);
   const int K = est.lengths();
-  Tallies tally(K);
-  for (size_t i = 0; i < lum.size(); ++i) tally.add(int(i % size_t(K)), lum[i], lum[i] * lum[i], 1);
+  const Tallies tally(lum, K);
   if (stdError) *stdError = tally.stdError();
   return tally.b();
 }
@@ -347,8 +351,7 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
   // large step's proposal (an independent uniform sample too, Kelemen et al.
   // 2002 sec. 5), so b_k keeps improving and its bias vanishes as the render
   // goes on. Pass p is scaled by the b_k known before it.
-  Tallies tally(K);
-  for (size_t i = 0; i < lum.size(); ++i) tally.add(int(i % size_t(K)), lum[i], lum[i] * lum[i], 1);
+  Tallies tally(lum, K);
   // The bootstrap's b_k set the allocation below, which stays fixed.
   std::vector<double> bk(static_cast<size_t>(K));
   for (int k = 0; k < K; ++k) bk[size_t(k)] = tally.mean(k);
