@@ -385,8 +385,8 @@ namespace {
 // reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
 // rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.7e-3, nfor
-// 1.9e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.2e-2 (1.7e-2 before the
-// symmetric accumulation); veach-bidir 256^2: 43 -> auto 0.093, nfor 0.021.
+// 1.9e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.2e-2; veach-bidir 256^2:
+// 43 -> auto 0.093, nfor 0.021.
 TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
