@@ -95,17 +95,28 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
         if (var.at(x, y, ch) <= 0) continue;
         std::array<float, 8> vals, devs;
         int m = 0;
+        float exact = -1;  // the brightest exact neighbour, if any
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             if (!dx && !dy) continue;
             const int u = std::clamp(x + dx, 0, c.width - 1),
                       v = std::clamp(y + dy, 0, c.height - 1);
             vals[size_t(m)] = c.at(u, v, ch);
+            if (var.at(u, v, ch) <= 0) exact = std::max(exact, c.at(u, v, ch));
             devs[size_t(m++)] = std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch));
           }
         std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
         std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
         const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
+        // A pixel between its neighbourhood's median and an exact neighbour's
+        // value, and at least a quarter of the way to it, is a surface edge
+        // partly covered (a light's corner pixel), not an outlier. A light's
+        // rare single samples in the row beside it stay clamped. Nfor on the
+        // Cornell box at 16 spp (with the relative MSE smoothing): 4.41e-4
+        // (4.54e-4 with another seed) without this, 4.06e-4 (4.30e-4) with it,
+        // 4.08e-4 (4.46e-4) at a half.
+        if (c.at(x, y, ch) <= exact && c.at(x, y, ch) - vals[4] > 0.25 * (exact - vals[4]))
+          continue;
         if (c.at(x, y, ch) > bound) {
           out.at(x, y, ch) = float(bound);
           ++clamped;
@@ -220,6 +231,12 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
 
 void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs, double sharp,
                   Plane& out, Plane& error, std::vector<Plane>* weights) {
+  blendByError(outs, errs, errs, sharp, out, error, weights);
+}
+
+void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& sel,
+                  const std::vector<Plane>& errs, double sharp, Plane& out, Plane& error,
+                  std::vector<Plane>* weights) {
   out = Plane(outs[0].width, outs[0].height, 3);
   error = out;
   if (weights) weights->assign(outs.size(), out);
@@ -227,11 +244,11 @@ void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs
   for (size_t i = 0; i < out.data.size(); ++i) {
     // Relative to the smallest estimate, so the weights stay finite.
     double best = INFINITY;
-    for (const Plane& e : errs) best = std::min(best, double(e.data[i]));
+    for (const Plane& e : sel) best = std::min(best, double(e.data[i]));
     const double floor = std::max(best, 1e-12);
     double ws = 0, v = 0, ev = 0;
     for (size_t k = 0; k < outs.size(); ++k) {
-      wk[k] = std::pow(floor / std::max(double(errs[k].data[i]), floor), sharp);
+      wk[k] = std::pow(floor / std::max(double(sel[k].data[i]), floor), sharp);
       ws += wk[k];
       v += wk[k] * outs[k].data[i];
       ev += wk[k] * errs[k].data[i];

@@ -88,6 +88,11 @@ class ReconstructionFilter {
 void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& errors,
                   double sharpness, Plane& out, Plane& error,
                   std::vector<Plane>* weights = nullptr);
+// The same, the candidates weighed by `selection` (estimates smoothed for
+// choosing) while `error` blends `errors` (those smoothed for reporting).
+void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& selection,
+                  const std::vector<Plane>& errors, double sharpness, Plane& out, Plane& error,
+                  std::vector<Plane>* weights = nullptr);
 
 std::vector<std::string> filterNames();
 // Throws kiln::Error for an unknown name, listing the known ones.

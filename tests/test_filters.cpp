@@ -306,6 +306,45 @@ TEST(Nfor, AnUnlitGapBesideALightStaysDark) {
   }
 }
 
+// The firefly clamp at 16 spp beside a light (17, every sample on it, so exact)
+// on a dim wall (0.1): the light's corner pixel, half covered (8.5), is
+// coverage and must survive; a pixel beside the light with two samples on it
+// (2.2) and an isolated outlier on the wall (6) are clamped. Deterministic;
+// before the exact-neighbour rule the corner was clamped to 1.9.
+TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
+  const int w = 32, h = 24;
+  auto light = [](int x, int y) { return x >= 16 && y >= 12; };
+  Synthetic s = makeSynthetic(
+      w, h, 0.0f, [&](int x, int y) { return light(x, y) ? 17.0f : 0.1f; },
+      [&](int x, int y) { return light(x, y) ? 0.0f : 0.7f; });
+  setNoise(
+      s, [&](int x, int y) { return light(x, y) ? 17.0f : 0.1f; },
+      [&](int x, int y) { return light(x, y) ? 0.0f : 2e-3f; });
+  auto put = [&](int x, int y, float m, float v) {
+    for (int c = 0; c < 3; ++c) {
+      s.color.at(x, y, c) = s.halfA.at(x, y, c) = s.halfB.at(x, y, c) = m;
+      s.variance.at(x, y, c) = v;
+    }
+  };
+  put(15, 11, 8.5f, 4.0f);   // the corner, half covered
+  put(20, 11, 2.2f, 1.97f);  // two of 16 samples on the light
+  put(5, 5, 6.0f, 2.0f);     // an outlier on the wall
+  auto f = make("box", s);
+  f->setInput("spp", Plane(w, h, 1, 16.0f));
+  f->setParameter("fireflies", 5);
+  f->commit();
+  f->execute();
+  const Plane& o = f->output();
+  std::printf("corner %.3g, two samples %.3g, outlier %.3g\n", o.at(15, 11, 0), o.at(20, 11, 0),
+              o.at(5, 5, 0));
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(o.at(15, 11, c), 8.5f);
+    EXPECT_LT(o.at(20, 11, c), 2.1f);
+    EXPECT_LT(o.at(5, 5, c), 3.0f);
+    EXPECT_EQ(o.at(16, 12, c), 17.0f);
+  }
+}
+
 // The shared Cornell box at 128x128, 16 spp, against our own 1024-spp render:
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
