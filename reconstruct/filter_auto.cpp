@@ -5,7 +5,7 @@
 namespace kiln {
 
 void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCallback& progress) {
-  const std::vector<std::string> candidates = {"box", "bilateral", "nlmeans", "atrous"};
+  const std::vector<std::string> candidates = {"box", "bilateral", "nlmeans", "atrous", "nfor"};
   const double sharp = param("sharpness");
   std::vector<Plane> outs, errs;
   for (size_t k = 0; k < candidates.size(); ++k) {
