@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
+#include <string>
 
 #include "error.h"
 #include "hash.h"
@@ -35,13 +37,23 @@ double unitDouble(uint64_t h) {
 class PrimarySamples {
  public:
   static constexpr int kStreams = 3;
-  PrimarySamples(uint64_t seed, uint64_t stream, float largeStep, float sigma)
-      : seed_(seed), stream_(stream), pLarge_(largeStep), sigma_(sigma) {}
+  // `initial`, if given, supplies the first evaluation's numbers in the order
+  // they are asked for (the bootstrap's sampler, at this sample's index), so a
+  // chain starting here replays that bootstrap sample; later numbers are the
+  // chain's own.
+  PrimarySamples(uint64_t seed, uint64_t stream, float largeStep, float sigma,
+                 std::shared_ptr<Sampler> initial = nullptr)
+      : seed_(seed),
+        stream_(stream),
+        pLarge_(largeStep),
+        sigma_(sigma),
+        initial_(std::move(initial)) {}
   PrimarySamples(const PrimarySamples& o)
       : seed_(o.seed_),
         stream_(o.stream_),
         pLarge_(o.pLarge_),
         sigma_(o.sigma_),
+        initial_(o.initial_),
         x_(o.x_),
         iteration_(o.iteration_),
         lastLarge_(o.lastLarge_),
@@ -79,6 +91,7 @@ class PrimarySamples {
   }
 
   void startIteration() {
+    initial_.reset();
     ++iteration_;
     large_ = uniform() < pLarge_;
   }
@@ -115,7 +128,7 @@ class PrimarySamples {
     x.backup = x.value;
     x.backupModified = x.modified;
     if (large_) {
-      x.value = uniform();
+      x.value = initial_ ? double(initial_->get1D()) : uniform();
     } else {
       // The small steps this number missed, folded into one normal step.
       const double steps = double(iteration_ - x.modified);
@@ -128,6 +141,7 @@ class PrimarySamples {
   }
   uint64_t seed_, stream_;
   float pLarge_, sigma_;
+  std::shared_ptr<Sampler> initial_;
   std::vector<Value> x_;
   uint64_t iteration_ = 0, lastLarge_ = 0, counter_ = 0;
   bool large_ = true;  // the first evaluation draws every number afresh
@@ -247,12 +261,23 @@ struct Tallies {
   }
 };
 
+// The bootstrap's sampler at sample i (null for `independent`, whose numbers
+// the chains' own generator already gives): its samples are those of one
+// "pixel" spanning the film, so a stratified or low-discrepancy pattern
+// spreads them over the film and the first bounces.
+std::shared_ptr<Sampler> bootstrapSampler(const Sampler* pattern, uint64_t i) {
+  if (!pattern) return nullptr;
+  std::shared_ptr<Sampler> s = pattern->clone();
+  s->startSample(0, i);
+  return s;
+}
+
 // The luminance of `perLength` independent samples of every path length
 // (pssmlt: of whole bdpt samples) on the film, sample i from the primary-
 // sample stream i (which a chain starting there replays).
 std::vector<double> bootstrapLuminance(const Estimator& est, uint64_t seed, int perLength,
-                                       float largeStep, float sigma, tbb::task_arena& arena,
-                                       std::atomic<uint64_t>& rays) {
+                                       float largeStep, float sigma, const Sampler* pattern,
+                                       tbb::task_arena& arena, std::atomic<uint64_t>& rays) {
   const int count = perLength * est.lengths();
   std::vector<double> lum(static_cast<size_t>(count));
   arena.execute([&] {
@@ -260,13 +285,21 @@ std::vector<double> bootstrapLuminance(const Estimator& est, uint64_t seed, int 
         tbb::blocked_range<int>(0, count, 256), [&](const tbb::blocked_range<int>& r) {
           uint64_t localRays = 0;
           for (int i = r.begin(); i != r.end(); ++i) {
-            PrimarySamples x(seed, uint64_t(i), largeStep, sigma);
+            PrimarySamples x(seed, uint64_t(i), largeStep, sigma,
+                             bootstrapSampler(pattern, uint64_t(i)));
             lum[size_t(i)] = est.evaluate(x, est.depthOf(uint64_t(i)), localRays).luminance;
           }
           rays += localRays;
         });
   });
   return lum;
+}
+
+// The pattern the bootstrap draws from: `sampler`'s kind and seed, built for
+// the bootstrap's whole count; null for the independent sampler.
+std::unique_ptr<Sampler> bootstrapPattern(const std::string& sampler, uint64_t seed, int count) {
+  if (sampler == "independent") return nullptr;
+  return createSampler(sampler, seed, count);
 }
 
 // Samples per path length for a bootstrap of about `count` in all.
@@ -290,13 +323,16 @@ void checkDepth(const MetropolisIntegrator& mlt) {
 }  // namespace
 
 double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int count,
-                                       double* stdError, int threads) const {
+                                       double* stdError, int threads,
+                                       const std::string& sampler) const {
   checkDepth(*this);
   const Estimator est(scene, *this);
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   std::atomic<uint64_t> rays{0};
   const int m = perLengthOf(est, count);
-  const std::vector<double> lum = bootstrapLuminance(est, seed, m, largeStep, sigma, arena, rays);
+  const auto pattern = bootstrapPattern(sampler, seed, m * est.lengths());
+  const std::vector<double> lum =
+      bootstrapLuminance(est, seed, m, largeStep, sigma, pattern.get(), arena, rays);
   const int K = est.lengths();
   const Tallies tally(lum, K);
   if (stdError) *stdError = tally.stdError();
@@ -304,7 +340,8 @@ double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int co
 }
 
 RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film& film,
-                                         const RenderOptions& opt) const {
+                                         const RenderOptions& opt,
+                                         const std::string& sampler) const {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
@@ -344,8 +381,9 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
   // chain's start chosen by luminance among its length's samples.
   const uint64_t rejectedBefore = film.rejectedSamples();
   const int perLength = perLengthOf(est, nBoot);
+  const auto pattern = bootstrapPattern(sampler, seed, perLength * est.lengths());
   const std::vector<double> lum =
-      bootstrapLuminance(est, seed, perLength, largeStep, sigma, arena, rays);
+      bootstrapLuminance(est, seed, perLength, largeStep, sigma, pattern.get(), arena, rays);
   const int K = est.lengths();
   // Each length's luminance sums and counts: the bootstrap's, then every
   // large step's proposal (an independent uniform sample too, Kelemen et al.
@@ -410,7 +448,12 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
           pick = std::min(pick, cdf.size() - 1);
         }
         const uint64_t idx = uint64_t(k) + uint64_t(pick) * uint64_t(K);
-        chain.push_back({PrimarySamples(seed, idx, largeStep, sigma), k, 0.0, State{}, {}});
+        chain.push_back(
+            {PrimarySamples(seed, idx, largeStep, sigma, bootstrapSampler(pattern.get(), idx)),
+             k,
+             0.0,
+             State{},
+             {}});
       }
     }
   arena.execute([&] {

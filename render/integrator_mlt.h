@@ -45,13 +45,16 @@ class MetropolisIntegrator final : public Integrator {
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
   // Adds passes (two film samples each) to `film`; opt.spp film samples per
-  // pixel, rounded up to even.
-  RenderStats render(const Scene& scene, uint64_t seed, Film& film, const RenderOptions& opt) const;
+  // pixel, rounded up to even. `sampler` (a samplerNames() kind) draws the
+  // bootstrap's samples, where the chains start; the mutations are the
+  // chains' own random walk whatever it is.
+  RenderStats render(const Scene& scene, uint64_t seed, Film& film, const RenderOptions& opt,
+                     const std::string& sampler = "independent") const;
   // The normalisation: the mean luminance of `count` independent samples
   // placed uniformly on the film (for mmlt, count / max_depth per path
   // length, summed over lengths), and its standard error.
   double bootstrap(const Scene& scene, uint64_t seed, int count, double* stdError = nullptr,
-                   int threads = 0) const;
+                   int threads = 0, const std::string& sampler = "independent") const;
 
   Kind kind;
   int bootstrapSamples = 0;  // 0: one per pixel

@@ -143,7 +143,7 @@ RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const S
   if (const auto* passes = dynamic_cast<const PassIntegrator*>(&integrator))
     return renderPasses(scene, *passes, sampler, film, opt);
   if (const auto* mlt = dynamic_cast<const MetropolisIntegrator*>(&integrator))
-    return mlt->render(scene, sampler.seed(), film, opt);
+    return mlt->render(scene, sampler.seed(), film, opt, sampler.name());
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const int w = film.width(), h = film.height();
