@@ -58,12 +58,13 @@ std::unique_ptr<Integrator> createIntegrator(const std::string& type, const Plug
     m->chains = node.getInt("chains", 64);
     m->largeStep = node.getFloat("large_step", 0.3f);
     m->sigma = node.getFloat("sigma", 0.01f);
+    m->pilotSpp = node.getInt("pilot", 16);
     if (m->bootstrapSamples < 0 || m->chains < 2 || m->chains % 2 || !(m->largeStep >= 0) ||
-        !(m->largeStep <= 1) || !(m->sigma > 0))
+        !(m->largeStep <= 1) || !(m->sigma > 0) || m->pilotSpp < 0 || m->pilotSpp > 4096)
       throw Error(node.file, node.line,
                   type +
-                      " needs bootstrap >= 0, an even chains >= 2, large_step in [0, 1] and "
-                      "sigma > 0");
+                      " needs bootstrap >= 0, an even chains >= 2, large_step in [0, 1], "
+                      "sigma > 0 and pilot in [0, 4096]");
     it = std::move(m);
   } else {
     std::string known;

@@ -161,6 +161,8 @@ struct Estimator {
   PixelFilter box;
   MetropolisIntegrator::Kind kind;
   int maxDepth;  // mmlt: path lengths 1 .. maxDepth segments
+  // Per pixel, the weight of a splat's luminance in the target (empty: 1).
+  std::vector<float> importance;
 
   Estimator(const Scene& sc, const MetropolisIntegrator& mlt)
       : scene(sc), kind(mlt.kind), maxDepth(mlt.maxDepth) {
@@ -196,7 +198,9 @@ struct Estimator {
       own = bdpt.sampleWithFilter(scene, ray, film, box, streams, st.contributions, rays).L;
     }
     st.contributions.push_back({uint32_t(py) * uint32_t(w) + uint32_t(px), own});
-    for (const PixelSplat& c : st.contributions) st.luminance += double(luminance(c.L));
+    for (const PixelSplat& c : st.contributions)
+      st.luminance +=
+          double(luminance(c.L)) * (importance.empty() ? 1.0 : double(importance[c.pixel]));
     return st;
   }
 
@@ -226,6 +230,59 @@ PathSample features(const Scene& scene, int x, int y, Sampler& sampler, uint64_t
     if (!scatterByBSDF(never, hit, *sp, sampler, depth, beta, ray, bs)) break;
   }
   return out;
+}
+
+// The relative-error importance of each pixel from a bdpt pilot render
+// (MetropolisIntegrator::pilotSpp, drawn with the render's sampler): w = 1 /
+// sqrt(I^2 + 0.01), I the pilot's luminance over 5 x 5 pixels (one pilot
+// pixel is noisy). With target L w a pixel of brightness I gets samples in
+// proportion to I w, each splatting b / (N w), so its variance is about
+// I b / (N w) and its relMSE term I b / (N w (I^2 + 0.01)); minimising their
+// sum at fixed b = sum I w gives w proportional to 1 / sqrt(I^2 + 0.01)
+// (Cauchy-Schwarz). Bright pixels get w ~ 1 / I, dark ones at most 10: a
+// pixel the pilot missed is still sampled. Within a time limit the pilot
+// gets a fifth of it; below 4 spp it is too noisy (a 4-spp pilot once left a
+// chain stuck on a streak) and the target stays L (an empty result).
+std::vector<float> pilotImportance(const Scene& scene, const MetropolisIntegrator& mlt,
+                                   uint64_t seed, const std::string& samplerName,
+                                   const RenderOptions& parent, std::atomic<uint64_t>& rays,
+                                   int* usedSpp = nullptr) {
+  constexpr int kMinSpp = 4;
+  BidirectionalIntegrator pilot;
+  pilot.maxDepth = mlt.maxDepth;
+  pilot.rr = mlt.rr;
+  auto sampler = createSampler(samplerName, seed ^ 0x70696c6f74ULL, mlt.pilotSpp);
+  const int w = scene.width(), h = scene.height();
+  Film film(w, h);
+  RenderOptions opt;
+  opt.spp = mlt.pilotSpp;
+  opt.threads = parent.threads;
+  opt.cancel = parent.cancel;
+  opt.timeLimit = parent.timeLimit / 5;
+  opt.progress = parent.progress;
+  const RenderStats st = renderFilm(scene, pilot, *sampler, film, opt);
+  rays += st.rays;
+  if (st.completedSpp < std::min(kMinSpp, mlt.pilotSpp)) return {};
+  if (usedSpp) *usedSpp = st.completedSpp;
+  std::vector<double> lum(size_t(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const PixelStats s = film.pixel(x, y);
+      lum[size_t(y) * w + x] =
+          double(luminance(Color(float(s.mean[0]), float(s.mean[1]), float(s.mean[2]))));
+    }
+  std::vector<float> imp(lum.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double sum = 0;
+      int n = 0;
+      for (int v = std::max(0, y - 2); v <= std::min(h - 1, y + 2); ++v)
+        for (int u = std::max(0, x - 2); u <= std::min(w - 1, x + 2); ++u, ++n)
+          sum += lum[size_t(v) * w + u];
+      const double I = sum / n;
+      imp[size_t(y) * w + x] = float(1 / std::sqrt(I * I + 0.01));
+    }
+  return imp;
 }
 
 // Per path length (pssmlt: one), the luminance of independent uniform
@@ -326,9 +383,14 @@ double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int co
                                        double* stdError, int threads,
                                        const std::string& sampler) const {
   checkDepth(*this);
-  const Estimator est(scene, *this);
+  Estimator est(scene, *this);
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   std::atomic<uint64_t> rays{0};
+  if (pilotSpp > 0) {
+    RenderOptions opt;
+    opt.threads = threads;
+    est.importance = pilotImportance(scene, *this, seed, sampler, opt, rays);
+  }
   const int m = perLengthOf(est, count);
   const auto pattern = bootstrapPattern(sampler, seed, m * est.lengths());
   const std::vector<double> lum =
@@ -361,7 +423,7 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
     throw Error(name() +
                 " adds two samples per pass (one per half of its chains); the film holds "
                 "an odd count");
-  const Estimator est(scene, *this);
+  Estimator est(scene, *this);
   const int passes = (std::max(opt.spp, 1) + 1) / 2;
   const uint64_t pixels = uint64_t(w) * h;
   const int nBoot =
@@ -380,6 +442,8 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
   // The bootstrap: b_k per path length k (pssmlt: one b for all), and each
   // chain's start chosen by luminance among its length's samples.
   const uint64_t rejectedBefore = film.rejectedSamples();
+  if (pilotSpp > 0)
+    est.importance = pilotImportance(scene, *this, seed, sampler, opt, rays, &stats.mltPilotSpp);
   const int perLength = perLengthOf(est, nBoot);
   const auto pattern = bootstrapPattern(sampler, seed, perLength * est.lengths());
   const std::vector<double> lum =

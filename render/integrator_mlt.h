@@ -56,6 +56,14 @@ class MetropolisIntegrator final : public Integrator {
   double bootstrap(const Scene& scene, uint64_t seed, int count, double* stdError = nullptr,
                    int threads = 0, const std::string& sampler = "independent") const;
 
+  // With pilot > 0 (by default 16), the chains' target is not a path's
+  // luminance L but L w(pixel), w = 1 / sqrt(I^2 + 0.01) from a bdpt pilot of
+  // `pilot` spp (I its luminance over 5 x 5 pixels): samples go where they
+  // lower relMSE (whose terms are (x - r)^2 / (r^2 + 0.01)), not where the
+  // image is bright; splats carry L b / (L w), so the image is unchanged in
+  // expectation (Hoberock and Hart 2010). b is then E[L w], not the image's
+  // mean luminance.
+  int pilotSpp = 16;
   Kind kind;
   int bootstrapSamples = 0;  // 0: one per pixel
   int chains = 64;

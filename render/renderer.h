@@ -46,6 +46,8 @@ struct RenderStats {
   // scaled the passes, averaged over them, and its final estimate from the
   // bootstrap and every large step, with that estimate's standard error.
   double mltPassNormalisation = 0, mltNormalisation = 0, mltNormalisationError = 0;
+  // The relative-error pilot's spp (0: none ran, or it was too short to use).
+  int mltPilotSpp = 0;
 };
 
 RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const Sampler& sampler,

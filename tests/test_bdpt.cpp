@@ -247,13 +247,16 @@ TEST(Bdpt, RefusesSampleMaps) {
 // 1e-3 each), and every 8x8 block lie within 10% of path's (a chosen bound:
 // the chains' start-up and correlation, not a significance level). Depth 8
 // for all three: mmlt needs a finite max_depth.
-void checkMetropolisAgainstPath(const std::string& name, int spp) {
+// With a pilot (relative-error importance) b is E[L w], not the image's
+// mean, so only the block check applies.
+void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0) {
   SceneOverrides ov;
   ov.defines = {{"resx", "32"}, {"resy", "32"}, {"max_depth", "8"}};
   ov.rfilter = "box";
   auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml", ov);
   auto integrator = createIntegrator(name, scene->integratorNode());
-  const auto& mlt = dynamic_cast<const MetropolisIntegrator&>(*integrator);
+  auto& mlt = dynamic_cast<MetropolisIntegrator&>(*integrator);
+  mlt.pilotSpp = pilot;
   double seB = 0;
   const double b = mlt.bootstrap(*scene, 3, 200000, &seB);
   const Film p = renderScene(*scene, "path", 2048, 0, 2);
@@ -274,7 +277,9 @@ void checkMetropolisAgainstPath(const std::string& name, int spp) {
   const double z = (b - meanP) / std::sqrt(seB * seB + varP);
   std::printf("%s bootstrap b %.5f +- %.5f, path image luminance %.5f +- %.5f, z %.2f\n",
               name.c_str(), b, seB, meanP, std::sqrt(varP), z);
-  EXPECT_LT(std::abs(z), normalCritical(1e-3));
+  if (pilot == 0) {
+    EXPECT_LT(std::abs(z), normalCritical(1e-3));
+  }
 
   auto sampler = createSampler("independent", 3, 1);
   Film m(32, 32);
@@ -292,11 +297,16 @@ void checkMetropolisAgainstPath(const std::string& name, int spp) {
   // Up to float rounding of the splats.
   std::printf("%s image luminance %.5f, its passes' b %.5f, final b %.5f +- %.5f\n", name.c_str(),
               meanM, st.mltPassNormalisation, st.mltNormalisation, st.mltNormalisationError);
-  EXPECT_NEAR(meanM, st.mltPassNormalisation, 1e-4 * st.mltPassNormalisation);
-  const double zR = (st.mltNormalisation - meanP) /
-                    std::sqrt(st.mltNormalisationError * st.mltNormalisationError + varP);
-  std::printf("%s final b against path: z %.2f\n", name.c_str(), zR);
-  EXPECT_LT(std::abs(zR), normalCritical(1e-3));
+  if (pilot == 0) {
+    EXPECT_NEAR(meanM, st.mltPassNormalisation, 1e-4 * st.mltPassNormalisation);
+    const double zR = (st.mltNormalisation - meanP) /
+                      std::sqrt(st.mltNormalisationError * st.mltNormalisationError + varP);
+    std::printf("%s final b against path: z %.2f\n", name.c_str(), zR);
+    EXPECT_LT(std::abs(zR), normalCritical(1e-3));
+  } else {
+    std::printf("%s (pilot %d spp) image luminance %.5f, path's %.5f\n", name.c_str(), pilot, meanM,
+                meanP);
+  }
   double worst = 0;
   for (int by = 0; by < 32; by += 8)
     for (int bx = 0; bx < 32; bx += 8) {
@@ -317,6 +327,16 @@ TEST(Pssmlt, ImageMeanMatchesPathAndBlocksFollowIt) {
   checkMetropolisAgainstPath("pssmlt", 512);
 }
 
+// The relative-error target (the default 16-spp pilot) changes where the
+// chains go, not the image.
+TEST(Pssmlt, WithAPilotBlocksStillFollowPath) {
+  checkMetropolisAgainstPath("pssmlt", 512, 16);
+}
+
+TEST(Mmlt, WithAPilotBlocksStillFollowPath) {
+  checkMetropolisAgainstPath("mmlt", 2048, 16);
+}
+
 TEST(Mmlt, ImageMeanMatchesPathAndBlocksFollowIt) {
   checkMetropolisAgainstPath("mmlt", 2048);
 }
@@ -332,7 +352,8 @@ TEST(Pssmlt, SamplerDrivesTheBootstrapWithoutBias) {
   ov.defines = {{"resx", "32"}, {"resy", "32"}, {"max_depth", "8"}};
   auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml", ov);
   auto integrator = createIntegrator("pssmlt", scene->integratorNode());
-  const auto& mlt = dynamic_cast<const MetropolisIntegrator&>(*integrator);
+  auto& mlt = dynamic_cast<MetropolisIntegrator&>(*integrator);
+  mlt.pilotSpp = 0;  // the pilot follows the sampler too, and would change b's meaning
   std::map<std::string, Welford> b;
   for (const std::string& smp : samplerNames())
     for (uint64_t seed = 11; seed < 11 + 24; ++seed)

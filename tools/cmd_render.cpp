@@ -472,12 +472,16 @@ void runRender(const RenderArgs& a) {
       film.width(), film.height(), averageSpp, st.stoppedEarly ? " (stopped early)" : "",
       integrator->name().c_str(), st.seconds, double(st.samples) / secs, double(st.rays) / secs,
       (unsigned long long)st.rejected, a.output.c_str());
-  if (st.mltNormalisation > 0)
+  if (st.mltNormalisation > 0) {
+    const std::string what = st.mltPilotSpp > 0 ? "the mean of L w, w from a " +
+                                                      std::to_string(st.mltPilotSpp) + "-spp pilot"
+                                                : "mean image luminance";
     std::printf(
-        "kiln render: %s normalisation b (mean image luminance) %.6g +- %.2g from the bootstrap "
-        "and large steps; the passes were scaled by %.6g on average\n",
-        integrator->name().c_str(), st.mltNormalisation, st.mltNormalisationError,
+        "kiln render: %s normalisation b (%s) %.6g +- %.2g from the bootstrap and large steps; "
+        "the passes were scaled by %.6g on average\n",
+        integrator->name().c_str(), what.c_str(), st.mltNormalisation, st.mltNormalisationError,
         st.mltPassNormalisation);
+  }
   if (ic)
     std::printf(
         "kiln render: irradiance cache: %zu records (%s), kappa %.3g, fallback to path tracing "
