@@ -332,7 +332,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // smoothed as it is, which tracks the true error better): a
   // bright pixel's estimate (a light's edge pixel, its halves noisy) would
   // swamp its dim neighbours' and hide a candidate's leak into them. At 16
-  // spp (seeds 1 and 2), absolute -> relative: Cornell 4.68e-4 -> 4.06e-4 and
+  // spp (seeds 1 and 2; the Cornell box against our own 4096-spp render),
+  // absolute -> relative: Cornell 4.68e-4 -> 4.06e-4 and
   // 4.58e-4 -> 4.30e-4, veach-mis 7.28e-3 -> 6.55e-3 and 9.45e-3 -> 8.51e-3,
   // veach-bidir 0.0211 -> 0.0201 and 0.0219 -> 0.0200.
   Plane scale(w, h, 3);

@@ -13,7 +13,7 @@
 //      is one-sided, and a noisy pixel's window would otherwise take in its
 //      dim, clean neighbours (veach-mis's highlights: 1.30e-2 -> 0.74e-2 at
 //      16 spp; 1.70e-2 -> 1.01e-2 with another seed). The variance in the
-//      weights is smoothed over 7 x 7 only among pixels with like features
+//      weights is smoothed over 5 x 5 only among pixels with like features
 //      (`var_feature`), so a light's edge does not lend its variance to the
 //      unlit gap beside it (the Cornell box: 5.77e-4 -> 4.68e-4). The
 //      windows are centred on every second pixel in x and y (`stride`), plus
@@ -38,6 +38,13 @@
 // vice versa; the output is their mean. As the variance falls the NL-means weights of any real
 // difference vanish, the window shrinks to the pixel and the output tends to
 // the input: consistent.
+// Defaults retuned once the candidates were chosen on relative estimates
+// (16 spp, 256 px wide, two seeds; the Cornell box against our own 16384-spp
+// render): ridge 1e-2 -> 3e-3, var_radius 3 -> 2, var_feature 0.03 -> 0.01
+// took the Cornell box from 3.72e-4 and 3.94e-4 to 3.49e-4 and 3.78e-4,
+// veach-mis from 6.55e-3 and 8.51e-3 to 4.76e-3 and 5.84e-3, veach-bidir
+// from 0.0201 and 0.0200 to 0.0197 and 0.0200. Each alone helped less; patch 2
+// helps the Cornell box alone and costs veach-bidir.
 #pragma once
 
 #include "filter.h"
@@ -51,7 +58,7 @@ class NFORFilter final : public ReconstructionFilter {
     return {{"radius", 4, "regression window radius"},
             {"patch", 1, "NL-means patch radius for the regression weights"},
             {"second_patch", 2, "the same for the second pass"},
-            {"ridge", 1e-2, "ridge regularisation, relative to the window's weight"},
+            {"ridge", 3e-3, "ridge regularisation, relative to the window's weight"},
             {"spatial", 0, "1: the screen-space offsets are regressors too; 0: the features only"},
             {"stride", 2, "windows centred on every stride-th pixel (and on pixels they miss)"},
             {"select_blur", 1, "radius of the box blur on the candidates' MSE estimates"},
@@ -62,8 +69,8 @@ class NFORFilter final : public ReconstructionFilter {
             {"symmetric", 1,
              "1: a window's prediction reaches a pixel with the smaller of the two "
              "directions' NL-means weights; 0: with the centre's"},
-            {"var_radius", 3, "radius of the variance smoothing for the NL-means weights"},
-            {"var_feature", 0.03,
+            {"var_radius", 2, "radius of the variance smoothing for the NL-means weights"},
+            {"var_feature", 0.01,
              "the variance smoothing weighs neighbours by exp(-d^2 / var_feature), d their "
              "feature distance at unit spread; 0: a plain box"}};
   }

@@ -232,10 +232,9 @@ void setNoise(Synthetic& s, const std::function<float(int, int)>& mean,
 // within its noise, and a regression window centred there spreads its
 // prediction over the tail unless each pixel's own side of the weight counts
 // too (`symmetric`). Measured over the tail (m < 3, relMSE with its 0.01):
-// input 0.090, one-sided 0.176 (twice the input's), symmetric 0.095. The tail
-// is not improved: the variance's 7 x 7 smoothing lifts it there (without
-// it, 0.012), and the shared scenes need that smoothing. The bound, 1.25x the
-// input, is chosen between the two.
+// input 0.090; one-sided with the earlier 7 x 7 variance smoothing 0.157
+// (1.7x the input's); the default (symmetric, 5 x 5) 0.035. The bound, 1.25x
+// the input, is chosen between the two.
 TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
   const int n = 40, c0 = 20;
   auto lobe = [&](int x, int y) {
@@ -257,14 +256,19 @@ TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
     return e / k;
   };
   const double input = tail(s.color);
-  for (double symmetric : {0.0, 1.0}) {
+  for (bool old : {true, false}) {
     auto f = make("nfor", s);
-    f->setParameter("symmetric", symmetric);
+    if (old) {  // one-sided, with the earlier 7 x 7 variance smoothing
+      f->setParameter("symmetric", 0);
+      f->setParameter("var_radius", 3);
+      f->setParameter("var_feature", 0.03);
+    }
     f->commit();
     f->execute();
     const double e = tail(f->output());
-    std::printf("highlight tail relMSE: input %.3g, nfor symmetric=%g %.3g\n", input, symmetric, e);
-    if (symmetric != 0) {
+    std::printf("highlight tail relMSE: input %.3g, nfor %s %.3g\n", input,
+                old ? "one-sided, 7 x 7 variance" : "default", e);
+    if (!old) {
       EXPECT_LT(e, 1.25 * input);
     }
   }
@@ -278,7 +282,7 @@ TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
 // smoothing of the variance carries the edge's variance onto the gap, whose
 // NL-means distances then vanish, and the gap takes in the ceiling; smoothed
 // within the features' edges (`var_feature`) far less comes in. Measured:
-// the gap's mean output 0.045 with the box, 0.021 with the default
+// the gap's mean output 0.045 with the box, 0.0094 with the default
 // var_feature (the ceiling is 0.1); the bound 0.03 is chosen between them.
 TEST(Nfor, AnUnlitGapBesideALightStaysDark) {
   const int w = 32, h = 24;
@@ -290,9 +294,12 @@ TEST(Nfor, AnUnlitGapBesideALightStaysDark) {
       [&](int x, int) { return alb[region(x)]; });
   setNoise(
       s, [&](int x, int) { return mean[region(x)]; }, [&](int x, int) { return var[region(x)]; });
-  for (double vf : {0.0, 0.03}) {
+  for (bool box : {true, false}) {
     auto f = make("nfor", s);
-    f->setParameter("var_feature", vf);
+    double vf = 0;
+    for (const auto& p : f->parameters())
+      if (!box && p.name == "var_feature") vf = p.defaultValue;
+    if (box) f->setParameter("var_feature", 0);
     f->commit();
     f->execute();
     double gap = 0;
@@ -349,8 +356,8 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 2.0e-3 (6.5x), nfor 1.1e-3 (11.3x),
-// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.78 for auto, 0.81 for nfor.
+// (6.8x), atrous 2.9e-3 (4.5x), auto 1.5e-3 (8.6x), nfor 1.0e-3 (12.6x),
+// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.89 for auto and nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
 TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
@@ -423,9 +430,9 @@ namespace {
 // scene (Bitterli's NFOR takes veach-mis from 0.033 to 8.2); `nfor` must
 // reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
-// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.7e-3, nfor
-// 1.9e-3; veach-mis 2.4e-2 -> auto 1.6e-2, nfor 1.2e-2; veach-bidir 256^2:
-// 43 -> auto 0.093, nfor 0.021.
+// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.2e-3, nfor
+// 1.8e-3; veach-mis 2.4e-2 -> auto 1.25e-2, nfor 1.18e-2; veach-bidir 256^2:
+// 43 -> auto 0.083, nfor 0.020.
 TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
