@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "filter.h"
+#include "plane_ops.h"
 
 namespace kiln {
 
@@ -37,10 +38,11 @@ class NLMeansFilter final : public ReconstructionFilter {
 void patchDistances(const Plane& guide, const Plane& variance, int dx, int dy, int f, float k,
                     float alpha, std::vector<float>& d, std::vector<float>& tmp);
 
-// The weight of a patch distance: exp(-max(0, d)), and exactly 0 where that
-// would underflow (libm's underflow path is many times slower than exp).
+// The weight of a patch distance: exp(-max(0, d)) by the shared polynomial
+// exp (3e-5 relative; libm's call cost nfor 7% of its time), and exactly 0
+// where that would underflow.
 inline float nlmeansWeight(float d) {
-  return d < 87.0f ? std::exp(-std::max(0.0f, d)) : 0.0f;
+  return d < 87.0f ? expNonPositive(-std::max(0.0f, d)) : 0.0f;
 }
 
 // Weights from `guide` (with its variance) applied to `values`: the NL-means
