@@ -113,8 +113,9 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
         // partly covered (a light's corner pixel), not an outlier. A light's
         // rare single samples in the row beside it stay clamped. Nfor on the
         // Cornell box at 16 spp (with the relative MSE smoothing): 4.41e-4
-        // (4.54e-4 with another seed) without this, 4.06e-4 (4.30e-4) with it,
-        // 4.08e-4 (4.46e-4) at a half.
+        // (4.76e-4 with another seed) without this, 4.06e-4 (4.30e-4) with it,
+        // 4.08e-4 (4.46e-4) at a half; veach-mis 8.40e-3 -> 8.51e-3 on the
+        // second seed, unchanged on the first.
         if (c.at(x, y, ch) <= exact && c.at(x, y, ch) - vals[4] > 0.25 * (exact - vals[4]))
           continue;
         if (c.at(x, y, ch) > bound) {

@@ -54,11 +54,12 @@ std::unique_ptr<Integrator> createIntegrator(const std::string& type, const Plug
     auto m = std::make_unique<MetropolisIntegrator>(type == "pssmlt"
                                                         ? MetropolisIntegrator::Kind::PrimarySample
                                                         : MetropolisIntegrator::Kind::Multiplexed);
-    m->bootstrapSamples = node.getInt("bootstrap", 0);
-    m->chains = node.getInt("chains", 64);
-    m->largeStep = node.getFloat("large_step", 0.3f);
-    m->sigma = node.getFloat("sigma", 0.01f);
-    m->pilotSpp = node.getInt("pilot", 16);
+    // The defaults are the members' own.
+    m->bootstrapSamples = node.getInt("bootstrap", m->bootstrapSamples);
+    m->chains = node.getInt("chains", m->chains);
+    m->largeStep = node.getFloat("large_step", m->largeStep);
+    m->sigma = node.getFloat("sigma", m->sigma);
+    m->pilotSpp = node.getInt("pilot", m->pilotSpp);
     if (m->bootstrapSamples < 0 || m->chains < 2 || m->chains % 2 || !(m->largeStep >= 0) ||
         !(m->largeStep <= 1) || !(m->sigma > 0) || m->pilotSpp < 0 || m->pilotSpp > 4096)
       throw Error(node.file, node.line,

@@ -439,11 +439,12 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
   };
   tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
 
-  // The bootstrap: b_k per path length k (pssmlt: one b for all), and each
-  // chain's start chosen by luminance among its length's samples.
   const uint64_t rejectedBefore = film.rejectedSamples();
+  // The pilot's importance first: the bootstrap's b and starts are of L w.
   if (pilotSpp > 0)
     est.importance = pilotImportance(scene, *this, seed, sampler, opt, rays, &stats.mltPilotSpp);
+  // The bootstrap: b_k per path length k (pssmlt: one b for all), and each
+  // chain's start chosen by luminance among its length's samples.
   const int perLength = perLengthOf(est, nBoot);
   const auto pattern = bootstrapPattern(sampler, seed, perLength * est.lengths());
   const std::vector<double> lum =

@@ -248,7 +248,7 @@ TEST(Bdpt, RefusesSampleMaps) {
 // the chains' start-up and correlation, not a significance level). Depth 8
 // for all three: mmlt needs a finite max_depth.
 // With a pilot (relative-error importance) b is E[L w], not the image's
-// mean, so only the block check applies.
+// mean, so only the block check applies and no bootstrap is drawn for it.
 void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0) {
   SceneOverrides ov;
   ov.defines = {{"resx", "32"}, {"resy", "32"}, {"max_depth", "8"}};
@@ -257,8 +257,6 @@ void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0)
   auto integrator = createIntegrator(name, scene->integratorNode());
   auto& mlt = dynamic_cast<MetropolisIntegrator&>(*integrator);
   mlt.pilotSpp = pilot;
-  double seB = 0;
-  const double b = mlt.bootstrap(*scene, 3, 200000, &seB);
   const Film p = renderScene(*scene, "path", 2048, 0, 2);
   double meanP = 0, varP = 0;
   const double P = 32.0 * 32.0;
@@ -274,10 +272,12 @@ void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0)
                lb * lb * s.varianceOfMean(2)) /
               (P * P);
     }
-  const double z = (b - meanP) / std::sqrt(seB * seB + varP);
-  std::printf("%s bootstrap b %.5f +- %.5f, path image luminance %.5f +- %.5f, z %.2f\n",
-              name.c_str(), b, seB, meanP, std::sqrt(varP), z);
   if (pilot == 0) {
+    double seB = 0;
+    const double b = mlt.bootstrap(*scene, 3, 200000, &seB);
+    const double z = (b - meanP) / std::sqrt(seB * seB + varP);
+    std::printf("%s bootstrap b %.5f +- %.5f, path image luminance %.5f +- %.5f, z %.2f\n",
+                name.c_str(), b, seB, meanP, std::sqrt(varP), z);
     EXPECT_LT(std::abs(z), normalCritical(1e-3));
   }
 
