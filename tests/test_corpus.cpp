@@ -57,7 +57,11 @@ class Corpus : public testing::TestWithParam<Case> {};
 
 TEST_P(Corpus, GivesItsMessageAndExitCode) {
   const Case& c = GetParam();
-  const fs::path dir = fs::path(testing::TempDir()) / "kiln_corpus";
+  // One folder per case: ctest runs cases in parallel, and a case that succeeds
+  // writes out.exr, which a failing case's "nothing left behind" check would see.
+  std::string folder = "kiln_corpus_";
+  for (char ch : c.name) folder += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+  const fs::path dir = fs::path(testing::TempDir()) / folder;
   fs::create_directories(dir);
   const std::string o = (dir / "out.exr").string();
   fs::remove(o);
@@ -74,7 +78,7 @@ TEST_P(Corpus, GivesItsMessageAndExitCode) {
   }
   for (auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
-  fs::remove(o);
+  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(BadInput, Corpus, testing::ValuesIn(loadCases()),
