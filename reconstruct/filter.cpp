@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 
 #include "error.h"
@@ -85,11 +86,13 @@ namespace {
 // samples and its mean has variance 2 var). Returns how many values it clamped.
 size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, double k) {
   Plane out = c;
-  size_t clamped = 0;
-  for (int y = 0; y < c.height; ++y)
+  std::atomic<size_t> clamped{0};
+  tbb::parallel_for(0, c.height, [&](int y) {
+    size_t rowClamped = 0;
     for (int x = 0; x < c.width; ++x) {
       double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
       if (half) n = std::max(1.0, n / 2);
+      const double growth = std::pow(n, 0.25);
       for (int ch = 0; ch < 3; ++ch) {
         // A pixel whose samples all agree is exact, never a firefly.
         if (var.at(x, y, ch) <= 0) continue;
@@ -107,7 +110,7 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
           }
         std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
         std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
-        const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * std::pow(n, 0.25);
+        const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * growth;
         // A pixel between its neighbourhood's median and an exact neighbour's
         // value, and at least a quarter of the way to it, is a surface edge
         // partly covered (a light's corner pixel), not an outlier. A light's
@@ -120,10 +123,12 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
           continue;
         if (c.at(x, y, ch) > bound) {
           out.at(x, y, ch) = float(bound);
-          ++clamped;
+          ++rowClamped;
         }
       }
     }
+    clamped += rowClamped;
+  });
   c = std::move(out);
   return clamped;
 }
@@ -241,24 +246,26 @@ void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& sel,
   out = Plane(outs[0].width, outs[0].height, 3);
   error = out;
   if (weights) weights->assign(outs.size(), out);
-  std::vector<double> wk(outs.size());
-  for (size_t i = 0; i < out.data.size(); ++i) {
-    // Relative to the smallest estimate, so the weights stay finite.
-    double best = INFINITY;
-    for (const Plane& e : sel) best = std::min(best, double(e.data[i]));
-    const double floor = std::max(best, 1e-12);
-    double ws = 0, v = 0, ev = 0;
-    for (size_t k = 0; k < outs.size(); ++k) {
-      wk[k] = std::pow(floor / std::max(double(sel[k].data[i]), floor), sharp);
-      ws += wk[k];
-      v += wk[k] * outs[k].data[i];
-      ev += wk[k] * errs[k].data[i];
+  tbb::parallel_for(size_t(0), out.data.size(), size_t(4096), [&](size_t i0) {
+    std::vector<double> wk(outs.size());
+    for (size_t i = i0; i < std::min(out.data.size(), i0 + 4096); ++i) {
+      // Relative to the smallest estimate, so the weights stay finite.
+      double best = INFINITY;
+      for (const Plane& e : sel) best = std::min(best, double(e.data[i]));
+      const double floor = std::max(best, 1e-12);
+      double ws = 0, v = 0, ev = 0;
+      for (size_t k = 0; k < outs.size(); ++k) {
+        wk[k] = std::pow(floor / std::max(double(sel[k].data[i]), floor), sharp);
+        ws += wk[k];
+        v += wk[k] * outs[k].data[i];
+        ev += wk[k] * errs[k].data[i];
+      }
+      out.data[i] = float(v / ws);
+      error.data[i] = float(ev / ws);
+      if (weights)
+        for (size_t k = 0; k < outs.size(); ++k) (*weights)[k].data[i] = float(wk[k] / ws);
     }
-    out.data[i] = float(v / ws);
-    error.data[i] = float(ev / ws);
-    if (weights)
-      for (size_t k = 0; k < outs.size(); ++k) (*weights)[k].data[i] = float(wk[k] / ws);
-  }
+  });
 }
 
 std::vector<std::string> filterNames() {

@@ -7,39 +7,28 @@
 
 #include "error.h"
 #include "filter_nlmeans.h"
+#include "huge_page_allocator.h"
 #include "plane_ops.h"
 
 namespace kiln {
 
 namespace {
 
-// A 1-channel plane as 3 identical channels, so NL-means can filter it.
-Plane widen(const Plane& p) {
-  if (p.channels == 3) return p;
-  Plane o(p.width, p.height, 3);
-  for (size_t i = 0; i < p.data.size(); ++i)
-    o.data[i * 3] = o.data[i * 3 + 1] = o.data[i * 3 + 2] = p.data[i];
-  return o;
-}
-
 // Sec. 4.1: cross-filter a feature's halves and average them.
 Plane prefilterFeature(const Plane& a, const Plane& b, const Plane* variance) {
-  const Plane wa = widen(a), wb = widen(b);
-  Plane var(wa.width, wa.height, 3, 1e-4f);
-  if (variance) {
-    const Plane wv = widen(*variance);
-    for (size_t i = 0; i < var.data.size(); ++i) var.data[i] = std::max(2 * wv.data[i], 1e-6f);
-  }
+  Plane var(a.width, a.height, a.channels, 1e-4f);
+  if (variance)
+    for (size_t i = 0; i < var.data.size(); ++i)
+      var.data[i] = std::max(2 * variance->data[i], 1e-6f);
   Plane fa, fb;
-  nlmeansApply(wb, var, wa, fa, 3, 3, 1.0f, 1.0f, {});
-  nlmeansApply(wa, var, wb, fb, 3, 3, 1.0f, 1.0f, {});
+  nlmeansApply(b, var, a, fa, 3, 3, 1.0f, 1.0f, {});
+  nlmeansApply(a, var, b, fb, 3, 3, 1.0f, 1.0f, {});
   Plane out(a.width, a.height, a.channels);
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      for (int c = 0; c < a.channels; ++c)
-        out.at(x, y, c) = 0.5f * (fa.at(x, y, c) + fb.at(x, y, c));
+  for (size_t i = 0; i < out.data.size(); ++i) out.data[i] = 0.5f * (fa.data[i] + fb.data[i]);
   return out;
 }
+
+using WeightBuffer = std::vector<float, HugePageAllocator<float>>;
 
 constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
 // The design row: the constant, optionally the offset from the window's
@@ -55,8 +44,8 @@ constexpr int kSpatial = 2;
 // weights[p * n + o], zero where p + o falls outside the image. Every entry
 // is written, so a buffer reused from an earlier call needs no clearing (and
 // its pages no faulting in again).
-const std::vector<float>& windowWeights(const Plane& guide, const Plane& var, int r, int f, float k,
-                                        std::vector<float>& weights) {
+const WeightBuffer& windowWeights(const Plane& guide, const Plane& var, int r, int f, float k,
+                                  WeightBuffer& weights) {
   const int w = guide.width, h = guide.height, side = 2 * r + 1;
   weights.resize(size_t(w) * h * side * side);
   std::vector<float> d(size_t(w) * h), t(size_t(w) * h);
@@ -85,9 +74,8 @@ const std::vector<float>& windowWeights(const Plane& guide, const Plane& var, in
 // still collects the predictions of about (2r + 1)^2 / stride^2 windows.
 // With `symmetric`, a window's prediction is accumulated into each pixel with
 // the smaller of the two directions' weights (the fit keeps the centre's).
-Plane regress(const Plane& y, const std::vector<float>& feat, int nf,
-              const std::vector<float>& weights, int r, float ridge, int stride, bool spatial,
-              bool symmetric) {
+Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const WeightBuffer& weights,
+              int r, float ridge, int stride, bool spatial, bool symmetric) {
   // With `spatial` off the offset columns stay zero (the ridge keeps the
   // system definite): an 8-wide row without them measured no faster.
   constexpr int M = 1 + kSpatial + kMaxFeatures;
@@ -320,7 +308,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const std::vector<float> ks = {kLow, kHigh};
   const bool secondPass = param("second_pass") != 0;
   const double steps = double(ks.size()) + (secondPass ? 1 : 0);
-  std::vector<float> weights;  // one buffer for every regression's window weights
+  WeightBuffer weights;  // one buffer for every regression's window weights
   // Regresses each half with NL-means weights from the other (yB guides yA,
   // yA guides yB; with only one buffer it guides itself); F is their mean,
   // E its dual-buffer MSE estimate against the input halves.

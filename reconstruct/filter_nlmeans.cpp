@@ -43,32 +43,68 @@ void boxSum(std::vector<float>& img, std::vector<float>& tmp, int w, int h, int 
 }
 }  // namespace
 
+namespace {
+// One row's per-pixel distance terms for pixels whose partner lies in the
+// same row segment: `n` pixels of C channels, the partners at gq/vq. The
+// pointers are __restrict so that GCC vectorises the loop.
+template <int C>
+void distanceTerms(const float* __restrict gp, const float* __restrict gq,
+                   const float* __restrict vp, const float* __restrict vq, int n, float k2,
+                   float alpha, float norm, float* __restrict d) {
+  for (int x = 0; x < n; ++x) {
+    float s = 0;
+    for (int c = 0; c < C; ++c) {
+      const float a = vp[x * C + c], b = vq[x * C + c];
+      const float diff = gp[x * C + c] - gq[x * C + c];
+      s += (diff * diff - alpha * (a + std::min(a, b))) / (1e-10f + k2 * (a + b));
+    }
+    d[x] = s * norm;
+  }
+}
+
+template <int C>
+void rowDistances(const Plane& guide, const Plane& var, int y, int dx, int dy, float k2,
+                  float alpha, float norm, float* d) {
+  const int w = guide.width, h = guide.height;
+  const int qy = std::clamp(y + dy, 0, h - 1);
+  const float* g = &guide.data[size_t(y) * w * C];
+  const float* gq = &guide.data[size_t(qy) * w * C];
+  const float* v = &var.data[size_t(y) * w * C];
+  const float* vq = &var.data[size_t(qy) * w * C];
+  // Pixels whose partner x + dx is inside the row, then those clamped to
+  // its ends, one at a time.
+  const int x0 = std::clamp(-dx, 0, w), x1 = std::clamp(w - dx, x0, w);
+  distanceTerms<C>(g + x0 * C, gq + (x0 + dx) * C, v + x0 * C, vq + (x0 + dx) * C, x1 - x0, k2,
+                   alpha, norm, d + x0);
+  for (int x = 0; x < w; ++x) {
+    if (x == x0) x = x1;
+    if (x >= w) break;
+    const int qx = std::clamp(x + dx, 0, w - 1);
+    distanceTerms<C>(g + x * C, gq + qx * C, v + x * C, vq + qx * C, 1, k2, alpha, norm, d + x);
+  }
+}
+}  // namespace
+
 void patchDistances(const Plane& guide, const Plane& var, int dx, int dy, int f, float k,
                     float alpha, std::vector<float>& d, std::vector<float>& tmp) {
-  const int w = guide.width, h = guide.height;
-  const float norm = 1.0f / (3.0f * float((2 * f + 1) * (2 * f + 1)));
+  const int w = guide.width, h = guide.height, C = guide.channels;
+  if (C != 1 && C != 3) throw Error("nlmeans: guides have 1 or 3 channels");
+  const float norm = 1.0f / (float(C) * float((2 * f + 1) * (2 * f + 1)));
   tbb::parallel_for(0, h, [&](int y) {
-    const int qy = std::clamp(y + dy, 0, h - 1);
-    for (int x = 0; x < w; ++x) {
-      const int qx = std::clamp(x + dx, 0, w - 1);
-      float s = 0;
-      for (int c = 0; c < 3; ++c) {
-        const float vp = var.at(x, y, c), vq = var.at(qx, qy, c);
-        const float diff = guide.at(x, y, c) - guide.at(qx, qy, c);
-        s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10f + k * k * (vp + vq));
-      }
-      d[size_t(y) * w + x] = s;
-    }
+    float* row = &d[size_t(y) * w];
+    if (C == 3)
+      rowDistances<3>(guide, var, y, dx, dy, k * k, alpha, norm, row);
+    else
+      rowDistances<1>(guide, var, y, dx, dy, k * k, alpha, norm, row);
   });
   boxSum(d, tmp, w, h, f);
-  for (float& v : d) v *= norm;
 }
 
 void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Plane& out, int r,
                   int f, float k, float alpha, const ProgressCallback& progress) {
-  const int w = guide.width, h = guide.height;
+  const int w = guide.width, h = guide.height, C = values.channels;
   const size_t n = size_t(w) * h;
-  std::vector<double> acc(n * 3, 0), wsum(n, 0);
+  std::vector<double> acc(n * size_t(C), 0), wsum(n, 0);
   std::vector<float> d(n), tmp(n);
   int done = 0;
   for (int dy = -r; dy <= r; ++dy) {
@@ -81,16 +117,16 @@ void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Pla
           const size_t i = size_t(y) * w + x;
           const float wt = nlmeansWeight(d[i]);
           wsum[i] += wt;
-          for (int c = 0; c < 3; ++c) acc[i * 3 + c] += wt * values.at(qx, qy, c);
+          for (int c = 0; c < C; ++c) acc[i * C + c] += wt * values.at(qx, qy, c);
         }
       });
       ++done;
     }
     if (progress && !progress(double(done) / ((2 * r + 1) * (2 * r + 1)))) return;
   }
-  out = Plane(w, h, 3);
+  out = Plane(w, h, C);
   for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) out.data[i * 3 + c] = float(acc[i * 3 + c] / wsum[i]);
+    for (int c = 0; c < C; ++c) out.data[i * C + c] = float(acc[i * C + c] / wsum[i]);
 }
 
 void NLMeansFilter::filter(const Plane& color, const Plane& varianceIn, Plane& out,

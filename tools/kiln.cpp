@@ -1,3 +1,4 @@
+#include <malloc.h>
 // The `kiln` command-line tool: one subcommand per pipeline stage.
 #include <cstdio>
 
@@ -6,6 +7,13 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
+  // The filters allocate and free many image-sized buffers (0.8 MB each at
+  // 256^2). glibc would map each afresh and trim freed heap back to the
+  // kernel, and every page is then faulted in again: nfor at 256^2 spent
+  // about a tenth of its time in page faults on this project's VM. Keeping
+  // freed memory in the heap took it from 0.85 s to 0.75 s.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{
       "Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"
       "Render a Mitsuba 3 scene into a multi-layer EXR of per-pixel statistics and AOVs.",

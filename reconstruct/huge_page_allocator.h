@@ -1,0 +1,49 @@
+// An allocator for the filters' largest scratch buffers (nfor's window
+// weights: 81 floats per pixel, 21 MB at 256^2) that asks the kernel for
+// transparent huge pages. Where THP is in "madvise" mode (Debian's default),
+// first touching 21 MB otherwise costs some 5000 page faults, which on this
+// project's 2-core VM measured 0.06 s of nfor's 0.8 s at 256^2. Small
+// requests, and kernels without THP, get ordinary memory.
+#pragma once
+
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <new>
+
+namespace kiln {
+
+template <class T>
+struct HugePageAllocator {
+  using value_type = T;
+  static constexpr size_t kHugePage = size_t(2) << 20;
+
+  HugePageAllocator() = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) {}
+
+  T* allocate(size_t n) {
+    const size_t bytes = n * sizeof(T);
+    if (bytes < 2 * kHugePage) {
+      if (void* p = std::malloc(bytes)) return static_cast<T*>(p);
+      throw std::bad_alloc();
+    }
+    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p) throw std::bad_alloc();
+    madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure leaves small pages
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, size_t) { std::free(p); }
+
+  template <class U>
+  bool operator==(const HugePageAllocator<U>&) const {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const HugePageAllocator<U>&) const {
+    return false;
+  }
+};
+
+}  // namespace kiln
