@@ -250,16 +250,20 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const int selectBlur = int(param("select_blur"));
   const double sharpness = param("sharpness");
   const float kLow = float(param("k_low")), kHigh = float(param("k_high"));
+  const float kWide = float(param("k_wide"));
+  const float secondScale = float(param("second_scale"));
   const bool symmetric = param("symmetric") != 0;
   const int varRadius = int(param("var_radius"));
   const float varFeature = float(param("var_feature"));
   if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || stride < 1 ||
       stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 || selectBlur > 16 ||
-      !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0))
+      !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0) || !(kWide >= 0) ||
+      !(secondScale > 0))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
-        "sharpness > 0, 0 <= var_radius <= 16 and var_feature >= 0");
+        "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0 and "
+        "second_scale > 0");
   const int w = color.width, h = color.height;
   // Features, prefiltered where their halves are given (sec. 4.1).
   struct Feat {
@@ -305,7 +309,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // nlmeans, but within the features' edges.
   const Plane sv = varFeature > 0 ? featureGuidedBlur(halfVar, feat, nf, varRadius, varFeature)
                                   : boxBlur(halfVar, varRadius);
-  const std::vector<float> ks = {kLow, kHigh};
+  std::vector<float> ks = {kLow, kHigh};
+  if (kWide > 0) ks.push_back(kWide);
   const bool secondPass = param("second_pass") != 0;
   const double steps = double(ks.size()) + (secondPass ? 1 : 0);
   WeightBuffer weights;  // one buffer for every regression's window weights
@@ -377,8 +382,19 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   outsA.clear();
   outsB.clear();
   const Dual pass2 = dual(SA, SB, boxBlur(sVar, 3), f2, 1.0f);
-  // The two passes blended per pixel by their estimated errors.
-  std::vector<Plane> finals = {out, pass2.F}, finalSels = {selError, pass2.S},
+  // The two passes blended per pixel by their estimated errors, the second
+  // pass's scaled by `second_scale`. That scale is measured, not derived: at
+  // 16 spp (seeds 1 and 2, 256 px wide) 1 -> 0.5 took the Cornell box from
+  // 3.49e-4 and 3.78e-4 to 3.42e-4 and 3.71e-4, veach-mis from 4.76e-3 and
+  // 5.84e-3 to 4.70e-3 and 5.79e-3, veach-bidir from 0.0197 and 0.0200 to
+  // 0.0189 and 0.0192 (0.25 and 0.1 gave the same; 1.5 was worse on all
+  // three). Both passes' estimates are some 20 times the true error in the
+  // Cornell box's dark regions, the max(0, .) of a noisy bias term; with the
+  // bias term left signed until after the smoothing, the selection got worse
+  // (Cornell 3.56e-4 and 3.85e-4).
+  Plane pass2Sel = pass2.S;
+  for (float& v : pass2Sel.data) v *= secondScale;
+  std::vector<Plane> finals = {out, pass2.F}, finalSels = {selError, pass2Sel},
                      finalErrs = {error_, pass2.E};
   blendByError(finals, finalSels, finalErrs, 2.0, out, error_);
   if (progress) progress(1.0);

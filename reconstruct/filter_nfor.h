@@ -65,7 +65,10 @@ class NFORFilter final : public ReconstructionFilter {
             {"sharpness", 8, "candidates blended by their estimated MSE to this power"},
             {"k_low", 0.5, "the more selective NL-means sensitivity of the two candidates"},
             {"k_high", 1.0, "the less selective one"},
+            {"k_wide", 2.0, "a third, still less selective candidate; 0: two candidates"},
             {"second_pass", 1, "1: the second filtering pass (sec. 5.4); 0: the first only"},
+            {"second_scale", 0.5,
+             "the second pass's error estimate is scaled by this where the passes are blended"},
             {"symmetric", 1,
              "1: a window's prediction reaches a pixel with the smaller of the two "
              "directions' NL-means weights; 0: with the centre's"},
