@@ -9,6 +9,7 @@
 #include "error.h"
 #include "filter.h"
 #include "filter_io.h"
+#include "filter_nlmeans.h"
 #include "hash.h"
 #include "metrics.h"
 #include "render_helpers.h"
@@ -235,6 +236,69 @@ void setNoise(Synthetic& s, const std::function<float(int, int)>& mean,
 // input 0.090; one-sided with the earlier 7 x 7 variance smoothing 0.157
 // (1.7x the input's); the default (symmetric, 5 x 5) 0.035. The bound, 1.25x
 // the input, is chosen between the two.
+// The vectorised patch distances (an inner run of pixels, then the clamped
+// ends one at a time) against the formula in filter_nlmeans.h written out
+// per pixel, with the border clamping of its box sums. Deterministic; the
+// 1e-5 relative bound is float rounding of sums of 9 to 49 terms.
+float distanceByDefinition(const Plane& g, const Plane& v, int x, int y, int dx, int dy, int f,
+                           float k, float alpha) {
+  auto clampX = [&](int i) { return std::clamp(i, 0, g.width - 1); };
+  auto clampY = [&](int i) { return std::clamp(i, 0, g.height - 1); };
+  double s = 0;
+  for (int oy = -f; oy <= f; ++oy)
+    for (int ox = -f; ox <= f; ++ox) {
+      const int px = clampX(x + ox), py = clampY(y + oy);
+      const int qx = clampX(px + dx), qy = clampY(py + dy);
+      for (int c = 0; c < g.channels; ++c) {
+        const double vp = v.at(px, py, c), vq = v.at(qx, qy, c);
+        const double diff = g.at(px, py, c) - g.at(qx, qy, c);
+        s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10 + k * k * (vp + vq));
+      }
+    }
+  return float(s / (g.channels * (2 * f + 1) * (2 * f + 1)));
+}
+
+TEST(NLMeans, PatchDistancesMatchTheirDefinitionUpToTheBorders) {
+  for (int channels : {1, 3}) {
+    Plane g(13, 9, channels), v(13, 9, channels);
+    for (int y = 0; y < 9; ++y)
+      for (int x = 0; x < 13; ++x)
+        for (int c = 0; c < channels; ++c) {
+          g.at(x, y, c) = toUnitFloat(hash4(uint64_t(x), uint64_t(y), uint64_t(c), 7));
+          v.at(x, y, c) =
+              0.01f + 0.1f * toUnitFloat(hash4(uint64_t(x), uint64_t(y), uint64_t(c), 8));
+        }
+    std::vector<float> d(13 * 9), t(13 * 9);
+    for (int f : {0, 1, 3})
+      for (auto [dx, dy] : {std::pair{0, 0}, {-3, 1}, {2, -2}, {12, 0}, {-14, 3}}) {
+        patchDistances(g, v, dx, dy, f, 0.7f, 1.0f, d, t);
+        for (int y = 0; y < 9; ++y)
+          for (int x = 0; x < 13; ++x) {
+            const float want = distanceByDefinition(g, v, x, y, dx, dy, f, 0.7f, 1.0f);
+            ASSERT_NEAR(d[size_t(y) * 13 + x], want, 1e-5f * (1 + std::abs(want)))
+                << channels << " channels, patch " << f << ", offset (" << dx << ", " << dy
+                << ") at (" << x << ", " << y << ")";
+          }
+      }
+  }
+}
+
+TEST(NLMeans, AOneChannelGuideFiltersAsItsThreeChannelCopy) {
+  Plane g1(20, 16, 1), v1(20, 16, 1, 0.02f), g3(20, 16, 3), v3(20, 16, 3, 0.02f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 20; ++x) {
+      g1.at(x, y, 0) = (x < 10 ? 0.2f : 0.8f) + 0.1f * gauss(uint64_t(x), uint64_t(y), 5);
+      for (int c = 0; c < 3; ++c) g3.at(x, y, c) = g1.at(x, y, 0);
+    }
+  Plane o1, o3;
+  nlmeansApply(g1, v1, g1, o1, 3, 2, 1.0f, 1.0f, {});
+  nlmeansApply(g3, v3, g3, o3, 3, 2, 1.0f, 1.0f, {});
+  ASSERT_EQ(o1.channels, 1);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 20; ++x)
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(o1.at(x, y, 0), o3.at(x, y, c), 1e-5f);
+}
+
 TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
   const int n = 40, c0 = 20;
   auto lobe = [&](int x, int y) {
