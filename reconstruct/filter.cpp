@@ -211,7 +211,7 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
   if (cancelled) return false;
   // Radiance is never negative; a regression's small overshoots are.
   for (float& v : output_.data) v = std::max(v, 0.f);
-  if (!ownErrorEstimate(error_)) estimateError(part(1.0 / 3));
+  if (!ownErrorEstimate(error_, selection_)) estimateError(part(1.0 / 3));
   if (progress) progress(1.0);
   return !cancelled;
 }
@@ -223,7 +223,7 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
   const Plane& color = input("color");
   const Plane& var = input("variance");
   if (!hasInput("halfA") || !hasInput("halfB")) {
-    error_ = var;
+    error_ = selection_ = var;
     warnings_.push_back("no half buffers: the error estimate is the input variance");
     return;
   }
@@ -233,6 +233,7 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
   filter(A, halfVar, FA, [&](double f) { return !progress || progress(f * 0.5); });
   filter(B, halfVar, FB, [&](double f) { return !progress || progress(0.5 + f * 0.5); });
   error_ = boxBlur(dualBufferMSE(FA, FB, A, B, halfVar), 2);
+  selection_ = dualBufferMSESmoothed(FA, FB, A, B, halfVar, 3);
 }
 
 void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs, double sharp,

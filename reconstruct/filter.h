@@ -38,6 +38,13 @@ class ReconstructionFilter {
   bool execute(const ProgressCallback& progress = {});
   const Plane& output() const { return output_; }
   const Plane& errorEstimate() const { return error_; }
+  // The estimate to choose between filters by (what `auto` blends on):
+  // the dual-buffer MSE over 7 x 7 pixels with the squared bias averaged
+  // before it is clamped (dualBufferMSESmoothed). The reported estimate
+  // above tracks the true error better pixel by pixel (on the Cornell box
+  // at 128^2, nfor's r = 0.89 against 0.72); this one is not inflated where
+  // the true error is small.
+  const Plane& selectionEstimate() const { return selection_; }
   // Seconds the last execute() spent on the output alone, without the error
   // estimate (which, for most filters, filters both halves again).
   double outputSeconds() const { return outputSeconds_; }
@@ -61,10 +68,12 @@ class ReconstructionFilter {
   virtual void filter(const Plane& color, const Plane& variance, Plane& out,
                       const ProgressCallback& progress) = 0;
   double param(const std::string& name) const;
-  // A filter that knows its error better (auto) fills `error` and returns true;
-  // otherwise the dual-buffer estimate below is used.
-  virtual bool ownErrorEstimate(Plane& error) {
+  // A filter that knows its error better (nfor, auto) fills `error` and
+  // `selection` and returns true; otherwise the dual-buffer estimates of
+  // its filtered halves are used.
+  virtual bool ownErrorEstimate(Plane& error, Plane& selection) {
     (void)error;
+    (void)selection;
     return false;
   }
   // The inputs as set (sanitised after commit), for filters that run others.
@@ -75,7 +84,7 @@ class ReconstructionFilter {
   void estimateError(const ProgressCallback& progress);
   std::map<std::string, Plane> inputs_;
   std::map<std::string, double> params_;
-  Plane output_, error_;
+  Plane output_, error_, selection_;
   std::vector<std::string> warnings_;
   bool committed_ = false;
   double outputSeconds_ = 0;

@@ -7,7 +7,7 @@ namespace kiln {
 void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCallback& progress) {
   const std::vector<std::string> candidates = {"box", "bilateral", "nlmeans", "atrous", "nfor"};
   const double sharp = param("sharpness");
-  std::vector<Plane> outs, errs;
+  std::vector<Plane> outs, errs, choices;
   for (size_t k = 0; k < candidates.size(); ++k) {
     auto f = createFilter(candidates[k]);
     for (const auto& [n, p] : allInputs()) f->setInput(n, p);
@@ -18,12 +18,19 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
       return;
     outs.push_back(f->output());
     errs.push_back(f->errorEstimate());
+    choices.push_back(f->selectionEstimate());
   }
-  blendByError(outs, errs, sharp, out, error_);
+  std::vector<Plane> weights;
+  blendByError(outs, choices, errs, sharp, out, error_, &weights);
+  choice_ = Plane(out.width, out.height, 3);
+  for (size_t k = 0; k < choices.size(); ++k)
+    for (size_t j = 0; j < choice_.data.size(); ++j)
+      choice_.data[j] += weights[k].data[j] * choices[k].data[j];
 }
 
-bool AutoFilter::ownErrorEstimate(Plane& error) {
+bool AutoFilter::ownErrorEstimate(Plane& error, Plane& selection) {
   error = error_;
+  selection = choice_;
   return true;
 }
 

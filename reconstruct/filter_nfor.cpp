@@ -318,7 +318,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // yA guides yB; with only one buffer it guides itself); F is their mean,
   // E its dual-buffer MSE estimate against the input halves.
   struct Dual {
-    Plane FA, FB, F, E, S;
+    Plane FA, FB, F, E, S, Q;  // Q: the estimate reported for choosing between filters
   };
   // The candidates are chosen on MSE estimates smoothed relative to each
   // pixel's colour squared (what is reported stays the absolute estimate,
@@ -350,20 +350,31 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     const Plane mse = dualBufferMSE(d.FA, d.FB, A, B, halfVar);
     d.E = boxBlur(mse, selectBlur);
     d.S = smoothRelative(mse);
+    d.Q = dualBufferMSESmoothed(d.FA, d.FB, A, B, halfVar, 3);
     return d;
   };
-  std::vector<Plane> outs, errs, sels, outsA, outsB;
+  std::vector<Plane> outs, errs, sels, outsA, outsB, choices;
   for (size_t i = 0; i < ks.size(); ++i) {
     Dual d = dual(A, B, sv, f, ks[i]);
     outs.push_back(std::move(d.F));
     errs.push_back(std::move(d.E));
     sels.push_back(std::move(d.S));
+    choices.push_back(std::move(d.Q));
     outsA.push_back(std::move(d.FA));
     outsB.push_back(std::move(d.FB));
     if (progress && !progress(0.2 + 0.8 * double(i + 1) / steps)) return;
   }
   std::vector<Plane> sel;
   blendByError(outs, sels, errs, sharpness, out, error_, &sel);
+  // Blends per-candidate planes by the weights a blend chose.
+  auto blendAlike = [](const std::vector<Plane>& planes, const std::vector<Plane>& weights) {
+    Plane o(planes[0].width, planes[0].height, planes[0].channels);
+    for (size_t k = 0; k < planes.size(); ++k)
+      for (size_t j = 0; j < o.data.size(); ++j)
+        o.data[j] += weights[k].data[j] * planes[k].data[j];
+    return o;
+  };
+  choice_ = blendAlike(choices, sel);
   if (!secondPass || !full) return;
   // Sec. 5.4, the second pass: the first pass's selected halves, now far
   // less noisy, guide a new regression. Their squared difference / 4 is the
@@ -396,17 +407,20 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   for (float& v : pass2Sel.data) v *= secondScale;
   std::vector<Plane> finals = {out, pass2.F}, finalSels = {selError, pass2Sel},
                      finalErrs = {error_, pass2.E};
-  blendByError(finals, finalSels, finalErrs, 2.0, out, error_);
+  std::vector<Plane> finalWeights;
+  blendByError(finals, finalSels, finalErrs, 2.0, out, error_, &finalWeights);
+  choice_ = blendAlike({choice_, pass2.Q}, finalWeights);
   if (progress) progress(1.0);
 }
 
-bool NFORFilter::ownErrorEstimate(Plane& error) {
+bool NFORFilter::ownErrorEstimate(Plane& error, Plane& selection) {
   // The candidates were chosen on finely resolved estimates (select_blur);
   // what is reported is smoothed over the 7 x 7 pixels the other filters'
   // estimates cover: on the Cornell box (128^2, 16 spp) its correlation with
   // the true error is 0.89 (0.81 when the candidates were chosen on absolute estimates).
   const int reportBlur = std::max(0, 3 - int(param("select_blur")));
   error = reportBlur > 0 ? boxBlur(error_, reportBlur) : error_;
+  selection = choice_;
   return true;
 }
 

@@ -84,7 +84,7 @@ class NFORFilter final : public ReconstructionFilter {
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
-  bool ownErrorEstimate(Plane& error) override;
+  bool ownErrorEstimate(Plane& error, Plane& selection) override;
   // Fireflies on by default, k = 5: at 16 spp (256 px wide; fireflies=0, 3,
   // 5) veach-bidir 1.13, 0.0256, 0.0211; the Cornell box 4.86e-4, 4.68e-4,
   // 4.43e-4 (k = 3 also clamped the light's single samples in the row below
@@ -92,7 +92,7 @@ class NFORFilter final : public ReconstructionFilter {
   double defaultFireflies() const override { return 5; }
 
  private:
-  Plane error_;
+  Plane error_, choice_;  // the reported estimate before its last smoothing; the selection one
 };
 
 }  // namespace kiln

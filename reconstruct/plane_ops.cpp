@@ -37,18 +37,43 @@ Plane halfVariance(const Plane& variance) {
   return h;
 }
 
+namespace {
+// The dual-buffer terms of one value: the squared bias, signed (its noise
+// is not yet averaged away), and the variance of the full output.
+struct DualTerms {
+  double bias2, variance;
+};
+DualTerms dualTerms(float fa, float fb, float a, float b, float halfVar) {
+  const double mseA = double(fa - b) * (fa - b) - halfVar;
+  const double mseB = double(fb - a) * (fb - a) - halfVar;
+  const double varHalf = 0.5 * double(fa - fb) * (fa - fb);
+  return {0.5 * (mseA + mseB) - varHalf, 0.5 * varHalf};
+}
+}  // namespace
+
 Plane dualBufferMSE(const Plane& FA, const Plane& FB, const Plane& A, const Plane& B,
                     const Plane& halfVar) {
   Plane e(FA.width, FA.height, FA.channels);
   for (size_t i = 0; i < e.data.size(); ++i) {
-    const double hv = halfVar.data[i];
-    const double mseA = double(FA.data[i] - B.data[i]) * (FA.data[i] - B.data[i]) - hv;
-    const double mseB = double(FB.data[i] - A.data[i]) * (FB.data[i] - A.data[i]) - hv;
-    const double varHalf = 0.5 * double(FA.data[i] - FB.data[i]) * (FA.data[i] - FB.data[i]);
-    const double bias2 = std::max(0.0, 0.5 * (mseA + mseB) - varHalf);
-    e.data[i] = float(bias2 + 0.5 * varHalf);
+    const DualTerms t = dualTerms(FA.data[i], FB.data[i], A.data[i], B.data[i], halfVar.data[i]);
+    e.data[i] = float(std::max(0.0, t.bias2) + t.variance);
   }
   return e;
+}
+
+Plane dualBufferMSESmoothed(const Plane& FA, const Plane& FB, const Plane& A, const Plane& B,
+                            const Plane& halfVar, int radius) {
+  Plane bias(FA.width, FA.height, FA.channels), variance = bias;
+  for (size_t i = 0; i < bias.data.size(); ++i) {
+    const DualTerms t = dualTerms(FA.data[i], FB.data[i], A.data[i], B.data[i], halfVar.data[i]);
+    bias.data[i] = float(t.bias2);
+    variance.data[i] = float(t.variance);
+  }
+  bias = boxBlur(bias, radius);
+  variance = boxBlur(variance, radius);
+  for (size_t i = 0; i < bias.data.size(); ++i)
+    bias.data[i] = std::max(0.0f, bias.data[i]) + variance.data[i];
+  return bias;
 }
 
 std::vector<float> channelOf(const Plane* p, int ch, float fill, size_t pixels) {

@@ -12,6 +12,7 @@
 #include "filter_nlmeans.h"
 #include "hash.h"
 #include "metrics.h"
+#include "plane_ops.h"
 #include "render_helpers.h"
 
 namespace kiln::test {
@@ -297,6 +298,45 @@ TEST(NLMeans, AOneChannelGuideFiltersAsItsThreeChannelCopy) {
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 20; ++x)
       for (int c = 0; c < 3; ++c) ASSERT_NEAR(o1.at(x, y, 0), o3.at(x, y, c), 1e-5f);
+}
+
+// The estimate `auto` chooses on averages the signed squared bias before
+// clamping it. For a perfect filter (its halves the clean image) the true
+// error is 0; per pixel, max(0, .) of the noisy bias term leaves E[max(0,
+// X/2 - 1)] = 1/e = 0.37 of the half variance for X ~ chi^2 with 2 degrees
+// of freedom, and averaging 49 signed terms first leaves about 0.06. With a
+// constant bias d (d^2 = the half variance) both should find d^2. 64 x 64
+// Gaussian noise from a fixed hash, so the test is deterministic. The
+// bounds are chosen, not significance levels: each leaves some 7 to 18
+// standard errors of its mean (about 0.007, 0.005 and 0.013 half variances,
+// the smoothed values counted as 250 independent 7 x 7 blocks) between the
+// expected value and failure; what matters is the gap between 0.37 and 0.06.
+TEST(SelectionEstimate, IsNotInflatedWhereTheErrorIsSmallAndFindsABias) {
+  const int n = 64;
+  const float hv = 0.04f;
+  Plane clean(n, n, 3, 0.5f), A(n, n, 3), B(n, n, 3), halfVar(n, n, 3, hv);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      for (int c = 0; c < 3; ++c) {
+        A.at(x, y, c) = 0.5f + std::sqrt(hv) * gauss(uint64_t(x), uint64_t(y), uint64_t(c) + 20);
+        B.at(x, y, c) = 0.5f + std::sqrt(hv) * gauss(uint64_t(x), uint64_t(y), uint64_t(c) + 40);
+      }
+  auto mean = [](const Plane& p) {
+    double s = 0;
+    for (float v : p.data) s += v;
+    return s / double(p.data.size());
+  };
+  const double perPixel = mean(dualBufferMSE(clean, clean, A, B, halfVar)) / hv;
+  const double smoothed = mean(dualBufferMSESmoothed(clean, clean, A, B, halfVar, 3)) / hv;
+  std::printf("perfect filter: per-pixel estimate %.3f, smoothed %.3f (half variances)\n", perPixel,
+              smoothed);
+  EXPECT_NEAR(perPixel, 1 / std::exp(1.0), 0.05);  // the inflation the smoothing removes
+  EXPECT_LT(smoothed, 0.15);
+  Plane biased = clean;
+  for (float& v : biased.data) v += std::sqrt(hv);
+  const double found = mean(dualBufferMSESmoothed(biased, biased, A, B, halfVar, 3)) / hv;
+  std::printf("bias^2 = 1 half variance: smoothed estimate %.3f\n", found);
+  EXPECT_NEAR(found, 1.0, 0.1);
 }
 
 TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
