@@ -96,6 +96,16 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
       for (int ch = 0; ch < 3; ++ch) {
         // A pixel whose samples all agree is exact, never a firefly.
         if (var.at(x, y, ch) <= 0) continue;
+        // Nor is one that half its neighbours reach: the bound is at least
+        // their median (the fifth smallest of eight), so this skips the
+        // sorting for most pixels and changes nothing.
+        int reach = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if (dx || dy)
+              reach += c.at(std::clamp(x + dx, 0, c.width - 1), std::clamp(y + dy, 0, c.height - 1),
+                            ch) >= c.at(x, y, ch);
+        if (reach >= 4) continue;
         std::array<float, 8> vals, devs;
         int m = 0;
         float exact = -1;  // the brightest exact neighbour, if any
