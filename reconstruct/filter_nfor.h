@@ -22,7 +22,9 @@
 //      veach-mis and 3% on veach-bidir, and takes the filter from 1.68 s to
 //      1.00 s at 256^2;
 //  4.3 bandwidth selection: the regression runs at NL-means sensitivities
-//      k = 0.5 and 1.0, and per pixel the candidates are blended by the inverse
+//      k = 0.5 and 1.0 (the paper's two) and 2.0 (`k_wide`: at 16 spp it
+//      takes the Cornell box 2-3% lower, for 0.15 s of nfor's 0.8 s), and
+//      per pixel the candidates are blended by the inverse
 //      of their dual-buffer MSE estimates (3 x 3 box, to the 8th power: near
 //      the paper's binary selection). Against a 7 x 7 box and the square, at
 //      16 spp: veach-mis 1.62e-2 -> 1.30e-2, veach-bidir 0.0268 -> 0.0257,
@@ -63,8 +65,8 @@ class NFORFilter final : public ReconstructionFilter {
             {"stride", 2, "windows centred on every stride-th pixel (and on pixels they miss)"},
             {"select_blur", 1, "radius of the box blur on the candidates' MSE estimates"},
             {"sharpness", 8, "candidates blended by their estimated MSE to this power"},
-            {"k_low", 0.5, "the more selective NL-means sensitivity of the two candidates"},
-            {"k_high", 1.0, "the less selective one"},
+            {"k_low", 0.5, "the most selective NL-means sensitivity of the candidates"},
+            {"k_high", 1.0, "a less selective one"},
             {"k_wide", 2.0, "a third, still less selective candidate; 0: two candidates"},
             {"second_pass", 1, "1: the second filtering pass (sec. 5.4); 0: the first only"},
             {"second_scale", 0.5,
