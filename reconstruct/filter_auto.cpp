@@ -5,7 +5,9 @@
 namespace kiln {
 
 void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCallback& progress) {
-  const std::vector<std::string> candidates = {"box", "bilateral", "nlmeans", "atrous", "nfor"};
+  std::vector<std::string> candidates = {"box", "nfor"};
+  for (const char* extra : {"bilateral", "nlmeans", "atrous"})
+    if (param(extra) != 0) candidates.push_back(extra);
   const double sharp = param("sharpness");
   std::vector<Plane> outs, errs, choices;
   for (size_t k = 0; k < candidates.size(); ++k) {
