@@ -279,6 +279,13 @@ void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& sel,
   });
 }
 
+Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>& weights) {
+  Plane o(planes[0].width, planes[0].height, planes[0].channels);
+  for (size_t k = 0; k < planes.size(); ++k)
+    for (size_t j = 0; j < o.data.size(); ++j) o.data[j] += weights[k].data[j] * planes[k].data[j];
+  return o;
+}
+
 std::vector<std::string> filterNames() {
   return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"};
 }

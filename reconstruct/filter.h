@@ -103,6 +103,10 @@ void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& s
                   const std::vector<Plane>& errors, double sharpness, Plane& out, Plane& error,
                   std::vector<Plane>* weights = nullptr);
 
+// Per pixel and channel, the sum of planes[k] * weights[k]: other planes
+// blended alike with the weights a blendByError chose.
+Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>& weights);
+
 std::vector<std::string> filterNames();
 // Throws kiln::Error for an unknown name, listing the known ones.
 std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name);

@@ -24,10 +24,7 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
   }
   std::vector<Plane> weights;
   blendByError(outs, choices, errs, sharp, out, error_, &weights);
-  choice_ = Plane(out.width, out.height, 3);
-  for (size_t k = 0; k < choices.size(); ++k)
-    for (size_t j = 0; j < choice_.data.size(); ++j)
-      choice_.data[j] += weights[k].data[j] * choices[k].data[j];
+  choice_ = blendByWeights(choices, weights);
 }
 
 bool AutoFilter::ownErrorEstimate(Plane& error, Plane& selection) {

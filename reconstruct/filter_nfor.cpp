@@ -366,27 +366,16 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   }
   std::vector<Plane> sel;
   blendByError(outs, sels, errs, sharpness, out, error_, &sel);
-  // Blends per-candidate planes by the weights a blend chose.
-  auto blendAlike = [](const std::vector<Plane>& planes, const std::vector<Plane>& weights) {
-    Plane o(planes[0].width, planes[0].height, planes[0].channels);
-    for (size_t k = 0; k < planes.size(); ++k)
-      for (size_t j = 0; j < o.data.size(); ++j)
-        o.data[j] += weights[k].data[j] * planes[k].data[j];
-    return o;
-  };
-  choice_ = blendAlike(choices, sel);
+  choice_ = blendByWeights(choices, sel);
   if (!secondPass || !full) return;
   // Sec. 5.4, the second pass: the first pass's selected halves, now far
   // less noisy, guide a new regression. Their squared difference / 4 is the
   // variance of their mean; each half is regressed with weights from the
   // other, so the dual-buffer MSE estimate still applies to the result.
-  Plane SA(w, h, 3), SB(w, h, 3), sVar(w, h, 3), selError(w, h, 3);
+  const Plane SA = blendByWeights(outsA, sel), SB = blendByWeights(outsB, sel),
+              selError = blendByWeights(sels, sel);
+  Plane sVar(w, h, 3);
   for (size_t j = 0; j < SA.data.size(); ++j) {
-    for (size_t k = 0; k < ks.size(); ++k) {
-      SA.data[j] += sel[k].data[j] * outsA[k].data[j];
-      SB.data[j] += sel[k].data[j] * outsB[k].data[j];
-      selError.data[j] += sel[k].data[j] * sels[k].data[j];
-    }
     const float d = SB.data[j] - SA.data[j];
     sVar.data[j] = std::max(0.25f * d * d, 1e-8f);
   }
@@ -409,7 +398,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
                      finalErrs = {error_, pass2.E};
   std::vector<Plane> finalWeights;
   blendByError(finals, finalSels, finalErrs, 2.0, out, error_, &finalWeights);
-  choice_ = blendAlike({choice_, pass2.Q}, finalWeights);
+  choice_ = blendByWeights({choice_, pass2.Q}, finalWeights);
   if (progress) progress(1.0);
 }
 

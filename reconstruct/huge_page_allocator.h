@@ -1,9 +1,10 @@
 // An allocator for the filters' largest scratch buffers (nfor's window
 // weights: 81 floats per pixel, 21 MB at 256^2) that asks the kernel for
 // transparent huge pages. Where THP is in "madvise" mode (Debian's default),
-// first touching 21 MB otherwise costs some 5000 page faults, which on this
-// project's 2-core VM measured 0.06 s of nfor's 0.8 s at 256^2. Small
-// requests, and kernels without THP, get ordinary memory.
+// first touching 21 MB otherwise costs some 5000 page faults: on this
+// project's 2-core VM nfor's first window-weight pass took 0.09 s against
+// 0.035 s for the later ones, which reuse the buffer, and 0.05-0.08 s with
+// huge pages. Small requests, and kernels without THP, get ordinary memory.
 #pragma once
 
 #include <sys/mman.h>
@@ -37,12 +38,8 @@ struct HugePageAllocator {
   void deallocate(T* p, size_t) { std::free(p); }
 
   template <class U>
-  bool operator==(const HugePageAllocator<U>&) const {
+  bool operator==(const HugePageAllocator<U>&) const {  // C++20 derives !=
     return true;
-  }
-  template <class U>
-  bool operator!=(const HugePageAllocator<U>&) const {
-    return false;
   }
 };
 

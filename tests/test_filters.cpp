@@ -226,17 +226,6 @@ void setNoise(Synthetic& s, const std::function<float(int, int)>& mean,
       }
 }
 
-// A glossy highlight on black, as veach-mis's plates show its lights: a
-// Gaussian lobe (peak 300, sigma 2 pixels) whose variance of the mean follows
-// its value (v = m / 2, as for 16 spp of a light's reflection), so the tail's
-// pixels are dim and nearly noise-free. NL-means' variance cancellation is
-// one-sided: from a brighter, noisier pixel a dim neighbour looks alike
-// within its noise, and a regression window centred there spreads its
-// prediction over the tail unless each pixel's own side of the weight counts
-// too (`symmetric`). Measured over the tail (m < 3, relMSE with its 0.01):
-// input 0.090; one-sided with the earlier 7 x 7 variance smoothing 0.157
-// (1.7x the input's); the default (symmetric, 5 x 5) 0.035. The bound, 1.25x
-// the input, is chosen between the two.
 // The vectorised patch distances (an inner run of pixels, then the clamped
 // ends one at a time) against the formula in filter_nlmeans.h written out
 // per pixel, with the border clamping of its box sums. Deterministic; the
@@ -307,8 +296,8 @@ TEST(NLMeans, AOneChannelGuideFiltersAsItsThreeChannelCopy) {
 // of freedom, and averaging 49 signed terms first leaves about 0.06. With a
 // constant bias d (d^2 = the half variance) both should find d^2. 64 x 64
 // Gaussian noise from a fixed hash, so the test is deterministic. The
-// bounds are chosen, not significance levels: each leaves some 7 to 18
-// standard errors of its mean (about 0.007, 0.005 and 0.013 half variances,
+// bounds are chosen, not significance levels: each leaves some 6 to 18
+// standard errors of its mean (about 0.007, 0.005 and 0.016 half variances,
 // the smoothed values counted as 250 independent 7 x 7 blocks) between the
 // expected value and failure; what matters is the gap between 0.37 and 0.06.
 TEST(SelectionEstimate, IsNotInflatedWhereTheErrorIsSmallAndFindsABias) {
@@ -339,6 +328,17 @@ TEST(SelectionEstimate, IsNotInflatedWhereTheErrorIsSmallAndFindsABias) {
   EXPECT_NEAR(found, 1.0, 0.1);
 }
 
+// A glossy highlight on black, as veach-mis's plates show its lights: a
+// Gaussian lobe (peak 300, sigma 2 pixels) whose variance of the mean follows
+// its value (v = m / 2, as for 16 spp of a light's reflection), so the tail's
+// pixels are dim and nearly noise-free. NL-means' variance cancellation is
+// one-sided: from a brighter, noisier pixel a dim neighbour looks alike
+// within its noise, and a regression window centred there spreads its
+// prediction over the tail unless each pixel's own side of the weight counts
+// too (`symmetric`). Measured over the tail (m < 3, relMSE with its 0.01):
+// input 0.090; one-sided with the earlier 7 x 7 variance smoothing 0.157
+// (1.7x the input's); the default (symmetric, 5 x 5) 0.035. The bound, 1.25x
+// the input, is chosen between the two.
 TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
   const int n = 40, c0 = 20;
   auto lobe = [&](int x, int y) {
@@ -460,8 +460,8 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 1.5e-3 (8.6x), nfor 1.0e-3 (12.6x),
-// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.89 for auto and nfor.
+// (6.8x), atrous 2.9e-3 (4.5x), auto 1.05e-3 (12.3x), nfor 1.0e-3 (12.9x),
+// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.92 for auto, 0.89 for nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
 TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
@@ -534,9 +534,9 @@ namespace {
 // scene (Bitterli's NFOR takes veach-mis from 0.033 to 8.2); `nfor` must
 // reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
-// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 2.2e-3, nfor
-// 1.8e-3; veach-mis 2.4e-2 -> auto 1.25e-2, nfor 1.18e-2; veach-bidir 256^2:
-// 43 -> auto 0.083, nfor 0.020.
+// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 1.8e-3, nfor
+// 1.8e-3; veach-mis 2.4e-2 -> auto 1.12e-2, nfor 1.19e-2; veach-bidir 256^2:
+// 43 -> auto 0.0191, nfor 0.0190.
 TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;

@@ -1,5 +1,6 @@
-#include <malloc.h>
 // The `kiln` command-line tool: one subcommand per pipeline stage.
+#include <malloc.h>
+
 #include <cstdio>
 
 #include "commands.h"
