@@ -14,15 +14,17 @@ namespace kiln {
 
 namespace {
 
-// Sec. 4.1: cross-filter a feature's halves and average them.
-Plane prefilterFeature(const Plane& a, const Plane& b, const Plane* variance) {
+// Sec. 4.1: cross-filter a feature's halves and average them (NL-means of
+// radius r, patch radius f, sensitivity k).
+Plane prefilterFeature(const Plane& a, const Plane& b, const Plane* variance, int r, int f,
+                       float k) {
   Plane var(a.width, a.height, a.channels, 1e-4f);
   if (variance)
     for (size_t i = 0; i < var.data.size(); ++i)
       var.data[i] = std::max(2 * variance->data[i], 1e-6f);
   Plane fa, fb;
-  nlmeansApply(b, var, a, fa, 3, 3, 1.0f, 1.0f, {});
-  nlmeansApply(a, var, b, fb, 3, 3, 1.0f, 1.0f, {});
+  nlmeansApply(b, var, a, fa, r, f, k, 1.0f, {});
+  nlmeansApply(a, var, b, fb, r, f, k, 1.0f, {});
   Plane out(a.width, a.height, a.channels);
   for (size_t i = 0; i < out.data.size(); ++i) out.data[i] = 0.5f * (fa.data[i] + fb.data[i]);
   return out;
@@ -255,15 +257,19 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const bool symmetric = param("symmetric") != 0;
   const int varRadius = int(param("var_radius"));
   const float varFeature = float(param("var_feature"));
+  const int featRadius = int(param("feature_radius")), featPatch = int(param("feature_patch"));
+  const float featK = float(param("feature_k"));
   if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || stride < 1 ||
       stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 || selectBlur > 16 ||
       !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0) || !(kWide >= 0) ||
-      !(secondScale > 0))
+      !(secondScale > 0) || featRadius < 0 || featRadius > 16 || featPatch < 0 || featPatch > 5 ||
+      !(featK > 0))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
-        "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0 and "
-        "second_scale > 0");
+        "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0, "
+        "second_scale > 0, 0 <= feature_radius <= 16, 0 <= feature_patch <= 5 and "
+        "feature_k > 0");
   const int w = color.width, h = color.height;
   // Features, prefiltered where their halves are given (sec. 4.1).
   struct Feat {
@@ -276,8 +282,9 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
                          Feat{"depth", "depthHalfA", "depthHalfB", "depthVariance"}}) {
     if (!hasInput(ft.mean)) continue;
     if (hasInput(ft.a) && hasInput(ft.b))
-      featStore.push_back(
-          prefilterFeature(input(ft.a), input(ft.b), hasInput(ft.var) ? &input(ft.var) : nullptr));
+      featStore.push_back(prefilterFeature(input(ft.a), input(ft.b),
+                                           hasInput(ft.var) ? &input(ft.var) : nullptr, featRadius,
+                                           featPatch, featK));
     else
       featStore.push_back(input(ft.mean));
   }

@@ -47,6 +47,15 @@
 // veach-mis from 6.55e-3 and 8.51e-3 to 4.76e-3 and 5.84e-3, veach-bidir
 // from 0.0201 and 0.0200 to 0.0197 and 0.0200. Each alone helped less; patch 2
 // helps the Cornell box alone and costs veach-bidir.
+// Retuned again on six seeds of the Cornell box and four of veach-mis and
+// veach-bidir (16 spp, 256 px wide), since seeds 3-6 measured 4.2e-4 to
+// 4.8e-4 where the two tuning seeds gave 3.35e-4 and 3.60e-4: the feature
+// prefilter's NL-means from radius 3, patch 3, k 1 to radius 5, patch 1,
+// k 0.5 (`feature_*`), and second_patch 2 -> 3. Means over the seeds:
+// Cornell 4.03e-4 -> 3.53e-4, veach-mis 5.50e-3 -> 4.56e-3, veach-bidir
+// 0.0187 -> 0.0187. With noise-free features (from a 4096-spp render) the
+// old filter gave 3.05e-4, 4.11e-4 and 4.02e-4 on seeds 1, 4 and 5; the new
+// filter gives 3.11e-4, 4.06e-4 and 3.68e-4 with real ones.
 #pragma once
 
 #include "filter.h"
@@ -59,7 +68,7 @@ class NFORFilter final : public ReconstructionFilter {
   std::vector<ParameterInfo> parameters() const override {
     return {{"radius", 4, "regression window radius"},
             {"patch", 1, "NL-means patch radius for the regression weights"},
-            {"second_patch", 2, "the same for the second pass"},
+            {"second_patch", 3, "the same for the second pass"},
             {"ridge", 3e-3, "ridge regularisation, relative to the window's weight"},
             {"spatial", 0, "1: the screen-space offsets are regressors too; 0: the features only"},
             {"stride", 2, "windows centred on every stride-th pixel (and on pixels they miss)"},
@@ -77,7 +86,10 @@ class NFORFilter final : public ReconstructionFilter {
             {"var_radius", 2, "radius of the variance smoothing for the NL-means weights"},
             {"var_feature", 0.01,
              "the variance smoothing weighs neighbours by exp(-d^2 / var_feature), d their "
-             "feature distance at unit spread; 0: a plain box"}};
+             "feature distance at unit spread; 0: a plain box"},
+            {"feature_radius", 5, "NL-means window radius of the feature prefilter (sec. 4.1)"},
+            {"feature_patch", 1, "its patch radius"},
+            {"feature_k", 0.5, "its sensitivity"}};
   }
   std::vector<std::string> requiredInputs() const override {
     return {"color", "variance", "halfA", "halfB"};

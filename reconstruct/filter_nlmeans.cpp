@@ -100,6 +100,21 @@ void patchDistances(const Plane& guide, const Plane& var, int dx, int dy, int f,
   boxSum(d, tmp, w, h, f);
 }
 
+namespace {
+// One row segment's weights from its patch distances `d`, accumulated with
+// the partners' values `vq` (n pixels of C channels); __restrict so that GCC
+// vectorises it.
+template <int C>
+void accumulateWeighted(const float* __restrict d, const float* __restrict vq, int n,
+                        double* __restrict wsum, double* __restrict acc) {
+  for (int x = 0; x < n; ++x) {
+    const float wt = nlmeansWeight(d[x]);
+    wsum[x] += wt;
+    for (int c = 0; c < C; ++c) acc[x * C + c] += wt * vq[x * C + c];
+  }
+}
+}  // namespace
+
 void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Plane& out, int r,
                   int f, float k, float alpha, const ProgressCallback& progress) {
   const int w = guide.width, h = guide.height, C = values.channels;
@@ -112,12 +127,29 @@ void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Pla
       patchDistances(guide, var, dx, dy, f, k, alpha, d, tmp);
       tbb::parallel_for(0, h, [&](int y) {
         const int qy = std::clamp(y + dy, 0, h - 1);
+        const size_t row = size_t(y) * w;
+        const float* vq = &values.data[size_t(qy) * w * C];
+        // Pixels whose partner x + dx is inside the row, then the clamped ends.
+        const int x0 = std::clamp(-dx, 0, w), x1 = std::clamp(w - dx, x0, w);
+        auto run = [&](int from, int n, int qx) {
+          if (C == 3)
+            accumulateWeighted<3>(&d[row + from], vq + size_t(qx) * 3, n, &wsum[row + from],
+                                  &acc[(row + from) * 3]);
+          else if (C == 1)
+            accumulateWeighted<1>(&d[row + from], vq + qx, n, &wsum[row + from], &acc[row + from]);
+          else
+            for (int x = from; x < from + n; ++x) {
+              const float wt = nlmeansWeight(d[row + x]);
+              wsum[row + x] += wt;
+              for (int c = 0; c < C; ++c)
+                acc[(row + x) * C + c] += wt * vq[size_t(qx + x - from) * C + c];
+            }
+        };
+        run(x0, x1 - x0, x0 + dx);
         for (int x = 0; x < w; ++x) {
-          const int qx = std::clamp(x + dx, 0, w - 1);
-          const size_t i = size_t(y) * w + x;
-          const float wt = nlmeansWeight(d[i]);
-          wsum[i] += wt;
-          for (int c = 0; c < C; ++c) acc[i * C + c] += wt * values.at(qx, qy, c);
+          if (x == x0) x = x1;
+          if (x >= w) break;
+          run(x, 1, std::clamp(x + dx, 0, w - 1));
         }
       });
       ++done;
