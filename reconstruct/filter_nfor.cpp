@@ -43,24 +43,32 @@ constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
 constexpr int kSpatial = 2;
 
 // NL-means weights of every window offset, from `guide`, into `weights`:
-// weights[p * n + o], zero where p + o falls outside the image. Every entry
-// is written, so a buffer reused from an earlier call needs no clearing (and
-// its pages no faulting in again).
+// weights[o * w * h + p], offset-major so that each offset's pass writes one
+// contiguous plane (pixel-major, each pass touched every cache line of the
+// buffer), and zero where p + o falls outside the image. Every entry is
+// written, so a buffer reused from an earlier call needs no clearing (and its
+// pages no faulting in again).
 const WeightBuffer& windowWeights(const Plane& guide, const Plane& var, int r, int f, float k,
                                   WeightBuffer& weights) {
   const int w = guide.width, h = guide.height, side = 2 * r + 1;
-  weights.resize(size_t(w) * h * side * side);
-  std::vector<float> d(size_t(w) * h), t(size_t(w) * h);
+  const size_t n = size_t(w) * h;
+  weights.resize(n * side * side);
+  std::vector<float> d(n), t(n);
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
-      const int o = (dy + r) * side + (dx + r);
+      float* plane = &weights[size_t((dy + r) * side + (dx + r)) * n];
       patchDistances(guide, var, dx, dy, f, k, 1.0f, d, t);
+      const int x0 = std::clamp(-dx, 0, w), x1 = std::clamp(w - dx, x0, w);
       tbb::parallel_for(0, h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-          const bool inside = x + dx >= 0 && x + dx < w && y + dy >= 0 && y + dy < h;
-          weights[(size_t(y) * w + x) * side * side + o] =
-              inside ? nlmeansWeight(d[size_t(y) * w + x]) : 0.0f;
+        float* o = plane + size_t(y) * w;
+        if (y + dy < 0 || y + dy >= h) {
+          std::fill(o, o + w, 0.0f);
+          return;
         }
+        const float* dr = &d[size_t(y) * w];
+        std::fill(o, o + x0, 0.0f);
+        for (int x = x0; x < x1; ++x) o[x] = nlmeansWeight(dr[x]);
+        std::fill(o + x1, o + w, 0.0f);
       });
     }
   return weights;
@@ -99,13 +107,13 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Weig
             if (!isCentre(px, py)) continue;
             alignas(32) float A[M][M] = {};
             alignas(32) float B[3][M] = {};
-            const float* wrow = &weights[(size_t(py) * w + px) * side * side];
+            const size_t n = size_t(w) * h, p = size_t(py) * w + px;
             const float* fp = &feat[(size_t(py) * w + px) * nf];
             int rows = 0;
             double wsum = 0;
             for (int dy = -r; dy <= r; ++dy)
               for (int dx = -r; dx <= r; ++dx) {
-                const float wt = wrow[(dy + r) * side + (dx + r)];
+                const float wt = weights[size_t((dy + r) * side + (dx + r)) * n + p];
                 if (wt < 1e-6f) continue;
                 const int q = (py + dy) * w + (px + dx);
                 std::array<float, M>& xq = X[size_t(rows)];
@@ -131,9 +139,7 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Weig
                 // darker neighbours (a highlight's black surround).
                 W[size_t(rows)] =
                     symmetric
-                        ? std::min(
-                              wt,
-                              weights[size_t(q) * side * side + size_t((r - dy) * side + (r - dx))])
+                        ? std::min(wt, weights[size_t((r - dy) * side + (r - dx)) * n + size_t(q)])
                         : wt;
                 ++rows;
                 wsum += wt;
@@ -247,6 +253,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const int r = int(param("radius")), f = int(param("patch"));
   const float ridge = float(param("ridge"));
   const int f2 = int(param("second_patch"));
+  const int r2 = int(param("second_radius")), stride2 = int(param("second_stride"));
   const int stride = int(param("stride"));
   const bool spatial = param("spatial") != 0;
   const int selectBlur = int(param("select_blur"));
@@ -262,13 +269,14 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || stride < 1 ||
       stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 || selectBlur > 16 ||
       !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0) || !(kWide >= 0) ||
-      !(secondScale > 0) || featRadius < 0 || featRadius > 16 || featPatch < 0 || featPatch > 5 ||
-      !(featK > 0))
+      !(secondScale > 0) || r2 < 1 || r2 > 16 || stride2 < 1 || stride2 > r2 || featRadius < 0 ||
+      featRadius > 16 || featPatch < 0 || featPatch > 5 || !(featK > 0))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
         "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0, "
-        "second_scale > 0, 0 <= feature_radius <= 16, 0 <= feature_patch <= 5 and "
+        "second_scale > 0, 1 <= second_radius <= 16, 1 <= second_stride <= second_radius, "
+        "0 <= feature_radius <= 16, 0 <= feature_patch <= 5 and "
         "feature_k > 0");
   const int w = color.width, h = color.height;
   // Features, prefiltered where their halves are given (sec. 4.1).
@@ -345,7 +353,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     for (size_t j = 0; j < E.data.size(); ++j) E.data[j] *= scale.data[j];
     return E;
   };
-  auto dual = [&](const Plane& yA, const Plane& yB, const Plane& guideVar, int patch, float k) {
+  auto dual = [&](const Plane& yA, const Plane& yB, const Plane& guideVar, int patch, float k,
+                  int r, int stride) {
     Dual d;
     d.FA = regress(yA, feat, nf, windowWeights(yB, guideVar, r, patch, k, weights), r, ridge,
                    stride, spatial, symmetric);
@@ -362,7 +371,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   };
   std::vector<Plane> outs, errs, sels, outsA, outsB, choices;
   for (size_t i = 0; i < ks.size(); ++i) {
-    Dual d = dual(A, B, sv, f, ks[i]);
+    Dual d = dual(A, B, sv, f, ks[i], r, stride);
     outs.push_back(std::move(d.F));
     errs.push_back(std::move(d.E));
     sels.push_back(std::move(d.S));
@@ -388,7 +397,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   }
   outsA.clear();
   outsB.clear();
-  const Dual pass2 = dual(SA, SB, boxBlur(sVar, 3), f2, 1.0f);
+  const Dual pass2 = dual(SA, SB, boxBlur(sVar, 3), f2, 1.0f, r2, stride2);
   // The two passes blended per pixel by their estimated errors, the second
   // pass's scaled by `second_scale`. That scale is measured, not derived: at
   // 16 spp (seeds 1 and 2, 256 px wide) 1 -> 0.5 took the Cornell box from

@@ -55,7 +55,13 @@
 // Cornell 4.03e-4 -> 3.53e-4, veach-mis 5.50e-3 -> 4.56e-3, veach-bidir
 // 0.0187 -> 0.0187. With noise-free features (from a 4096-spp render) the
 // old filter gave 3.05e-4, 4.11e-4 and 4.02e-4 on seeds 1, 4 and 5; the new
-// filter gives 3.11e-4, 4.06e-4 and 3.68e-4 with real ones.
+// filter gives 3.11e-4, 4.06e-4 and 3.68e-4 with real ones. Then the second
+// pass's window from radius 4, stride 2 to radius 6, stride 3
+// (`second_radius`, `second_stride`: as many windows per pixel, each with
+// twice the offsets): Cornell 3.53e-4 -> 3.45e-4 (fresh seeds 7-12: 4.30e-4
+// -> 4.24e-4), veach-mis 4.56e-3 -> 4.54e-3, veach-bidir 0.0187 -> 0.0181,
+// for some 0.07 s. Radius 8, stride 4 gave 3.41e-4, 4.22e-4, 4.51e-3 and
+// 0.0178 for 0.35 s.
 #pragma once
 
 #include "filter.h"
@@ -69,6 +75,8 @@ class NFORFilter final : public ReconstructionFilter {
     return {{"radius", 4, "regression window radius"},
             {"patch", 1, "NL-means patch radius for the regression weights"},
             {"second_patch", 3, "the same for the second pass"},
+            {"second_radius", 6, "the second pass's regression window radius"},
+            {"second_stride", 3, "the second pass's window stride"},
             {"ridge", 3e-3, "ridge regularisation, relative to the window's weight"},
             {"spatial", 0, "1: the screen-space offsets are regressors too; 0: the features only"},
             {"stride", 2, "windows centred on every stride-th pixel (and on pixels they miss)"},

@@ -8,6 +8,14 @@
 #include "version.h"
 
 int main(int argc, char** argv) {
+#ifdef KILN_RECONSTRUCT_AVX2
+  if (!__builtin_cpu_supports("avx2")) {
+    std::fprintf(stderr,
+                 "kiln: error: this build's filters need AVX2, which this CPU lacks; rebuild "
+                 "with `cmake -DKILN_AVX2=OFF`\n");
+    return 1;
+  }
+#endif
   // The filters allocate and free many image-sized buffers (0.8 MB each at
   // 256^2). glibc would map each afresh and trim freed heap back to the
   // kernel, and every page is then faulted in again: nfor at 256^2 spent
