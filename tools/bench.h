@@ -38,9 +38,9 @@ struct BenchSamplersArgs {
 void runBenchSamplers(const BenchSamplersArgs& a);
 
 struct BenchFiltersArgs {
-  std::string scene, reference;
+  std::string scene, reference, sampler = "independent";
   std::vector<std::string> defines;
-  int spp = 16, referenceSpp = 4096, threads = 0;
+  int spp = 16, referenceSpp = 4096, threads = 0, seeds = 4;
 };
 void runBenchFilters(const BenchFiltersArgs& a);
 

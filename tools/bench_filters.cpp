@@ -1,23 +1,33 @@
-// `kiln bench filters`: every filter on a scene's 16-spp render against a
-// reference (benchReference's choice): relMSE and seconds (with the error estimate,
-// and for the output alone), plus seconds per megapixel. Printed, never
-// asserted.
+// `kiln bench filters`: every filter on a scene's 16-spp renders (seeds 1..N)
+// against a reference (benchReference's choice): relMSE as the mean, min and
+// max over the seeds, seconds (with the error estimate, and for the output
+// alone) and seconds per megapixel as means. Printed, never asserted. One
+// seed misleads: on the Cornell box at 256^2, nfor's relMSE ranged over
+// 3.0e-4 to 6.6e-4 across twelve seeds, most of it from the few light
+// samples that land in the light's partly covered edge pixels.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 
 #include "bench.h"
 #include "error.h"
 #include "filter_io.h"
 #include "metrics.h"
+#include "progress.h"
 #include "renderer.h"
 
 namespace kiln::cli {
 
 namespace {
-Image renderImage(const Scene& scene, int spp, uint64_t seed, int threads) {
-  return filmToImage(renderWith(scene, scene.integratorType(), "independent", spp, seed, threads),
-                     {});
-}
+struct Tally {
+  double sum = 0, min = 1e300, max = 0, seconds = 0, outputSeconds = 0;
+  void add(double e) {
+    sum += e;
+    min = std::min(min, e);
+    max = std::max(max, e);
+  }
+};
 }  // namespace
 
 void runBenchFilters(const BenchFiltersArgs& a) {
@@ -26,18 +36,41 @@ void runBenchFilters(const BenchFiltersArgs& a) {
   ov.rfilter = "box";
   auto scene = Scene::load(a.scene, ov);
   const RGBImage refRGB = benchReference(a.scene, a.reference, a.referenceSpp, *scene, a.threads);
-  const Image noisy = renderImage(*scene, a.spp, 1, a.threads);
-  std::printf("scene %s, %dx%d, %d spp input\n", a.scene.c_str(), scene->width(), scene->height(),
-              a.spp);
-  std::printf("%-10s %12s %10s %10s %12s\n", "filter", "relMSE", "seconds", "output s", "s/Mpixel");
-  std::printf("%-10s %12.4g %10s %10s %12s\n", "input", relMSE(rgbOf(noisy, "input"), refRGB), "-",
-              "-", "-");
-  const double mpix = double(scene->width()) * scene->height() / 1e6;
-  for (const std::string& f : filterNames()) {
-    if (f == "box") continue;
-    const FilterResult r = runFilter(noisy, f, {}, "input");
-    std::printf("%-10s %12.4g %10.3f %10.3f %12.3f\n", f.c_str(), relMSE(rgbOf(r.color), refRGB),
-                r.seconds, r.outputSeconds, r.seconds / mpix);
+  std::vector<std::string> names = {"input"};
+  for (const std::string& f : filterNames())
+    if (f != "box") names.push_back(f);
+  std::map<std::string, Tally> tally;
+  Progress progress("bench filters", uint64_t(a.seeds) * names.size(),
+                    Progress::stderrIsTerminal());
+  for (int seed = 1; seed <= a.seeds; ++seed) {
+    const Image noisy = filmToImage(
+        renderWith(*scene, scene->integratorType(), a.sampler, a.spp, uint64_t(seed), a.threads),
+        {});
+    tally["input"].add(relMSE(rgbOf(noisy, "input"), refRGB));
+    progress.advance(1);
+    for (size_t i = 1; i < names.size(); ++i) {
+      const FilterResult r = runFilter(noisy, names[i], {}, "input");
+      Tally& t = tally[names[i]];
+      t.add(relMSE(rgbOf(r.color), refRGB));
+      t.seconds += r.seconds;
+      t.outputSeconds += r.outputSeconds;
+      progress.advance(1);
+    }
+  }
+  progress.finish();
+  std::printf("scene %s, %dx%d, %d spp input (%s), seeds 1-%d\n", a.scene.c_str(), scene->width(),
+              scene->height(), a.spp, a.sampler.c_str(), a.seeds);
+  std::printf("%-10s %12s %10s %10s %10s %10s %12s\n", "filter", "relMSE mean", "min", "max",
+              "seconds", "output s", "s/Mpixel");
+  const double mpix = double(scene->width()) * scene->height() / 1e6, n = a.seeds;
+  for (const std::string& f : names) {
+    const Tally& t = tally[f];
+    if (f == "input")
+      std::printf("%-10s %12.4g %10.4g %10.4g %10s %10s %12s\n", f.c_str(), t.sum / n, t.min, t.max,
+                  "-", "-", "-");
+    else
+      std::printf("%-10s %12.4g %10.4g %10.4g %10.3f %10.3f %12.3f\n", f.c_str(), t.sum / n, t.min,
+                  t.max, t.seconds / n, t.outputSeconds / n, t.seconds / n / mpix);
   }
 }
 

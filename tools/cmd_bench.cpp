@@ -55,6 +55,14 @@ void addBenchCommand(CLI::App& app) {
                   "beside the scene, else rendered at --reference-spp and written here)");
   flt->add_option("--threads", fargs->threads, "Worker threads (0 = all cores)")
       ->check(CLI::Range(0, 1024));
+  flt->add_option("--seeds", fargs->seeds,
+                  "Inputs rendered with seeds 1..N; each filter's relMSE is given as their "
+                  "mean, min and max, its seconds as the mean (default 4)")
+      ->check(CLI::Range(1, 1000));
+  flt->add_option("--sampler", fargs->sampler,
+                  "Sample pattern of the inputs: independent, stratified, lhs, sobol (default "
+                  "independent)")
+      ->check(CLI::IsMember({"independent", "stratified", "lhs", "sobol"}));
   flt->callback([fargs] { runBenchFilters(*fargs); });
 
   auto aargs = std::make_shared<BenchAdaptiveArgs>();
