@@ -460,7 +460,7 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 1.05e-3 (12.3x), nfor 1.0e-3 (12.9x),
+// (6.8x), atrous 2.9e-3 (4.5x), auto 1.04e-3 (12.4x), nfor 9.9e-4 (13.1x),
 // gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.92 for auto, 0.89 for nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
@@ -513,8 +513,8 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
     EXPECT_GT(corr, 0.5) << name;
   }
   // nfor's regression windows on every second pixel (the default) lose
-  // little against windows on every pixel: measured 1.145e-3 against
-  // 1.153e-3 here; the bound, within 5%, is chosen.
+  // almost nothing against windows on every pixel: measured 9.88e-4 against
+  // 9.87e-4 here; the bound, within 5%, is chosen.
   const double strided = relMSE(rgbOf(runFilter(img, "nfor", {}, "noisy").color), ref);
   const double every = relMSE(rgbOf(runFilter(img, "nfor", {"stride=1"}, "noisy").color), ref);
   std::printf("cornell 128^2 16spp nfor stride 2 %.4g, stride 1 %.4g\n", strided, every);
@@ -535,8 +535,8 @@ namespace {
 // reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
 // rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 1.8e-3, nfor
-// 1.8e-3; veach-mis 2.4e-2 -> auto 1.12e-2, nfor 1.19e-2; veach-bidir 256^2:
-// 43 -> auto 0.0191, nfor 0.0190.
+// 1.8e-3; veach-mis 2.4e-2 -> auto 1.13e-2, nfor 1.19e-2; veach-bidir 256^2:
+// 43 -> auto 0.0184, nfor 0.0184.
 TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
