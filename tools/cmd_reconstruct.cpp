@@ -12,7 +12,7 @@ namespace kiln::cli {
 namespace {
 
 struct ReconstructArgs {
-  std::string input, output, filter = "nlmeans", errorMap, png;
+  std::string input, output, filter = "auto", errorMap, png;
   std::vector<std::string> params;
   bool quiet = false;
 };
@@ -58,7 +58,9 @@ void addReconstructCommand(CLI::App& app) {
       "estimate (error.R/G/B)");
   cmd->add_option("input", args->input, "Input EXR")->required();
   cmd->add_option("-o,--output", args->output, "Output EXR (input's AOVs kept)")->required();
-  cmd->add_option("--filter", args->filter, "Filter: " + names + " (default nlmeans)");
+  cmd->add_option("--filter", args->filter,
+                  "Filter: " + names +
+                      " (default auto: box and nfor blended per pixel by their estimated errors)");
   cmd->add_option("--param", args->params,
                   "Filter parameter key=value (repeatable); every filter takes fireflies=K "
                   "(clamp outliers, 0 = off); see README for each filter's parameters");
