@@ -42,40 +42,52 @@ constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
 // veach-mis then ends worse than its input.
 constexpr int kSpatial = 2;
 
-// NL-means weights of every window offset, from `guide`, into `weights`:
-// weights[o * w * h + p], offset-major so that each offset's pass writes one
-// contiguous plane (pixel-major, each pass touched every cache line of the
-// buffer), and zero where p + o falls outside the image. Every entry is
-// written, so a buffer reused from an earlier call needs no clearing (and its
-// pages no faulting in again).
-const WeightBuffer& windowWeights(const Plane& guide, const Plane& var, int r, int f, float k,
-                                  WeightBuffer& weights) {
+// NL-means weights of every window offset from `guide`, for the image rows
+// [r0, r1): weights.data[o * (r1 - r0) * w + (y - r0) * w + x], offset-major so
+// that each offset's pass writes one contiguous plane (pixel-major, each pass
+// touched every cache line of the buffer), and zero where the partner falls
+// outside the image. The patch distances are computed on the guide's rows
+// that these need (r + f beyond each end), so the values are the whole
+// image's. Every entry is written, so a buffer reused from an earlier call
+// needs no clearing (and its pages no faulting in again).
+struct WeightRows {
+  int r0 = 0, r1 = 0;
+  WeightBuffer data;
+};
+void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, int r0, int r1,
+                   WeightRows& out) {
   const int w = guide.width, h = guide.height, side = 2 * r + 1;
-  const size_t n = size_t(w) * h;
-  weights.resize(n * side * side);
-  std::vector<float> d(n), t(n);
+  const int c0 = std::max(0, r0 - r - f), c1 = std::min(h, r1 + r + f);
+  const bool whole = c0 == 0 && c1 == h;
+  const Plane gc = whole ? Plane() : guide.rows(c0, c1), vc = whole ? Plane() : var.rows(c0, c1);
+  const Plane &g = whole ? guide : gc, &v = whole ? var : vc;
+  const size_t n = size_t(w) * (r1 - r0), cn = size_t(w) * (c1 - c0);
+  out.r0 = r0;
+  out.r1 = r1;
+  out.data.resize(n * side * side);
+  std::vector<float> d(cn), t(cn);
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
-      float* plane = &weights[size_t((dy + r) * side + (dx + r)) * n];
-      patchDistances(guide, var, dx, dy, f, k, 1.0f, d, t);
+      float* plane = &out.data[size_t((dy + r) * side + (dx + r)) * n];
+      patchDistances(g, v, dx, dy, f, k, 1.0f, d, t);
       const int x0 = std::clamp(-dx, 0, w), x1 = std::clamp(w - dx, x0, w);
-      tbb::parallel_for(0, h, [&](int y) {
-        float* o = plane + size_t(y) * w;
+      tbb::parallel_for(r0, r1, [&](int y) {
+        float* o = plane + size_t(y - r0) * w;
         if (y + dy < 0 || y + dy >= h) {
           std::fill(o, o + w, 0.0f);
           return;
         }
-        const float* dr = &d[size_t(y) * w];
+        const float* dr = &d[size_t(y - c0) * w];
         std::fill(o, o + x0, 0.0f);
         for (int x = x0; x < x1; ++x) o[x] = nlmeansWeight(dr[x]);
         std::fill(o + x1, o + w, 0.0f);
       });
     }
-  return weights;
 }
 
 // Sec. 4.2: collaborative first-order regression of `y` on the features
-// (packed, scaled: nf values per pixel), weights from `weights` (radius r).
+// (packed, scaled: nf values per pixel), weights from NL-means on `guide`
+// (radius r, patch radius `patch`, sensitivity k).
 // The normal equations are accumulated in float over fixed 10-wide rows (the
 // constant, two screen offsets, up to 7 features, zero padding), which the
 // compiler vectorises; features are scaled to unit spread, so float keeps
@@ -84,30 +96,41 @@ const WeightBuffer& windowWeights(const Plane& guide, const Plane& var, int r, i
 // still collects the predictions of about (2r + 1)^2 / stride^2 windows.
 // With `symmetric`, a window's prediction is accumulated into each pixel with
 // the smaller of the two directions' weights (the fit keeps the centre's).
-Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const WeightBuffer& weights,
-              int r, float ridge, int stride, bool spatial, bool symmetric) {
+// The weights are computed in tiles of rows, two tiles held at a time, so
+// memory stays bounded on large frames: all rows are one tile while a tile's
+// weights fit in `tileBytes` (the default 128 MB holds 375 rows at 256 px
+// wide and radius 6). A tile's distances need r + f rows beyond its weight
+// rows at each end, which are computed again by its neighbour: at 1024^2, six
+// tiles for the second pass cost some 3% of nfor's time.
+Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Plane& guide,
+              const Plane& guideVar, int patch, float k, int r, float ridge, int stride,
+              bool spatial, bool symmetric, size_t tileBytes, std::array<WeightRows, 2>& tiles) {
   // With `spatial` off the offset columns stay zero (the ridge keeps the
   // system definite): an 8-wide row without them measured no faster.
   constexpr int M = 1 + kSpatial + kMaxFeatures;
   const int w = y.width, h = y.height, side = 2 * r + 1, m = 1 + kSpatial + nf;
   const float invR = spatial ? 1.0f / float(r) : 0.0f;
   std::vector<double> acc(size_t(w) * h * 3, 0), wacc(size_t(w) * h, 0);
-  // Windows overlap, so rows are processed in bands taller than a window, in
-  // two colours: no two bands in flight accumulate into the same pixels.
+  std::vector<double> wacc1(stride > 1 ? size_t(w) * h : 0, 0);  // the first sweep's alone
+  // Windows overlap, so a tile's rows are processed in bands taller than a
+  // window, in two colours: no two bands in flight accumulate into the same
+  // pixels.
   const int band = 2 * r + 1;
-  auto sweep = [&](const auto& isCentre) {
+  auto sweep = [&](const WeightRows& wr, int y0, int y1, const auto& isCentre, bool first) {
+    const size_t n = size_t(w) * (wr.r1 - wr.r0), base = size_t(wr.r0) * w;
+    const float* weights = wr.data.data();
     for (int parity = 0; parity < 2; ++parity) {
-      tbb::parallel_for(0, (h + band - 1) / band, [&](int b) {
+      tbb::parallel_for(0, (y1 - y0 + band - 1) / band, [&](int b) {
         if (b % 2 != parity) return;
         std::vector<std::array<float, M>> X(size_t(side * side));  // the window's design rows
         std::vector<int> Q(size_t(side * side));
         std::vector<float> W(size_t(side * side));
-        for (int py = b * band; py < std::min(h, (b + 1) * band); ++py)
+        for (int py = y0 + b * band; py < std::min(y1, y0 + (b + 1) * band); ++py)
           for (int px = 0; px < w; ++px) {
             if (!isCentre(px, py)) continue;
             alignas(32) float A[M][M] = {};
             alignas(32) float B[3][M] = {};
-            const size_t n = size_t(w) * h, p = size_t(py) * w + px;
+            const size_t p = size_t(py) * w + px - base;
             const float* fp = &feat[(size_t(py) * w + px) * nf];
             int rows = 0;
             double wsum = 0;
@@ -139,7 +162,9 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Weig
                 // darker neighbours (a highlight's black surround).
                 W[size_t(rows)] =
                     symmetric
-                        ? std::min(wt, weights[size_t((r - dy) * side + (r - dx)) * n + size_t(q)])
+                        ? std::min(
+                              wt,
+                              weights[size_t((r - dy) * side + (r - dx)) * n + size_t(q) - base])
                         : wt;
                 ++rows;
                 wsum += wt;
@@ -192,6 +217,7 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Weig
                 acc[q * 3 + c] += wt * pred;
               }
               wacc[q] += wt;
+              if (first && stride > 1) wacc1[q] += wt;
             }
           }
       });
@@ -199,15 +225,31 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Weig
   };
   // Windows centred on every stride-th pixel in x and y, then on every pixel
   // those windows left with less weight than its own window would give it
-  // (1): a pixel unlike all its neighbouring centres still gets its fit.
-  sweep([&](int px, int py) { return px % stride == 0 && py % stride == 0; });
-  if (stride > 1) {
-    std::vector<char> centre(size_t(w) * h, 0);
-    for (int py = 0; py < h; ++py)
-      for (int px = 0; px < w; ++px)
-        centre[size_t(py) * w + px] =
-            !(px % stride == 0 && py % stride == 0) && wacc[size_t(py) * w + px] < 1.0;
-    sweep([&](int px, int py) { return centre[size_t(py) * w + px] != 0; });
+  // (1): a pixel unlike all its neighbouring centres still gets its fit. A
+  // tile's second sweep waits for the next tile's first, the last that
+  // reaches its rows.
+  const int tileRows = std::clamp(
+      int(tileBytes / (sizeof(float) * size_t(w) * side * side)) - 2 * r, std::min(h, 64), h);
+  const int nt = (h + tileRows - 1) / tileRows;
+  std::vector<char> centre(stride > 1 ? size_t(w) * h : 0, 0);
+  for (int t = 0; t <= nt; ++t) {
+    if (t < nt) {
+      const int y0 = t * tileRows, y1 = std::min(h, y0 + tileRows);
+      WeightRows& wr = tiles[size_t(t % 2)];
+      windowWeights(guide, guideVar, r, patch, k, std::max(0, y0 - r), std::min(h, y1 + r), wr);
+      sweep(
+          wr, y0, y1, [&](int px, int py) { return px % stride == 0 && py % stride == 0; }, true);
+    }
+    if (t >= 1 && stride > 1) {
+      const int y0 = (t - 1) * tileRows, y1 = std::min(h, y0 + tileRows);
+      for (int py = y0; py < y1; ++py)
+        for (int px = 0; px < w; ++px)
+          centre[size_t(py) * w + px] =
+              !(px % stride == 0 && py % stride == 0) && wacc1[size_t(py) * w + px] < 1.0;
+      sweep(
+          tiles[size_t((t - 1) % 2)], y0, y1,
+          [&](int px, int py) { return centre[size_t(py) * w + px] != 0; }, false);
+    }
   }
   Plane out(w, h, 3);
   for (size_t i = 0; i < size_t(w) * h; ++i)
@@ -262,6 +304,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const float kWide = float(param("k_wide"));
   const float secondScale = float(param("second_scale"));
   const bool symmetric = param("symmetric") != 0;
+  const double tileMB = param("tile_mb");
+  const size_t tileBytes = size_t(std::max(1.0, tileMB) * double(1 << 20));
   const int varRadius = int(param("var_radius"));
   const float varFeature = float(param("var_feature"));
   const int featRadius = int(param("feature_radius")), featPatch = int(param("feature_patch"));
@@ -269,13 +313,14 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || stride < 1 ||
       stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 || selectBlur > 16 ||
       !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0) || !(kWide >= 0) ||
-      !(secondScale > 0) || r2 < 1 || r2 > 16 || stride2 < 1 || stride2 > r2 || featRadius < 0 ||
-      featRadius > 16 || featPatch < 0 || featPatch > 5 || !(featK > 0))
+      !(secondScale > 0) || !(tileMB >= 1) || r2 < 1 || r2 > 16 || stride2 < 1 || stride2 > r2 ||
+      featRadius < 0 || featRadius > 16 || featPatch < 0 || featPatch > 5 || !(featK > 0))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
         "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0, "
-        "second_scale > 0, 1 <= second_radius <= 16, 1 <= second_stride <= second_radius, "
+        "second_scale > 0, tile_mb >= 1, 1 <= second_radius <= 16, 1 <= second_stride <= "
+        "second_radius, "
         "0 <= feature_radius <= 16, 0 <= feature_patch <= 5 and "
         "feature_k > 0");
   const int w = color.width, h = color.height;
@@ -328,7 +373,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   if (kWide > 0) ks.push_back(kWide);
   const bool secondPass = param("second_pass") != 0;
   const double steps = double(ks.size()) + (secondPass ? 1 : 0);
-  WeightBuffer weights;  // one buffer for every regression's window weights
+  std::array<WeightRows, 2> weights;  // reused by every regression for its window weights
   // Regresses each half with NL-means weights from the other (yB guides yA,
   // yA guides yB; with only one buffer it guides itself); F is their mean,
   // E its dual-buffer MSE estimate against the input halves.
@@ -356,10 +401,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   auto dual = [&](const Plane& yA, const Plane& yB, const Plane& guideVar, int patch, float k,
                   int r, int stride) {
     Dual d;
-    d.FA = regress(yA, feat, nf, windowWeights(yB, guideVar, r, patch, k, weights), r, ridge,
-                   stride, spatial, symmetric);
-    d.FB = full ? regress(yB, feat, nf, windowWeights(yA, guideVar, r, patch, k, weights), r, ridge,
-                          stride, spatial, symmetric)
+    d.FA = regress(yA, feat, nf, yB, guideVar, patch, k, r, ridge, stride, spatial, symmetric,
+                   tileBytes, weights);
+    d.FB = full ? regress(yB, feat, nf, yA, guideVar, patch, k, r, ridge, stride, spatial,
+                          symmetric, tileBytes, weights)
                 : d.FA;
     d.F = Plane(w, h, 3);
     for (size_t j = 0; j < d.F.data.size(); ++j) d.F.data[j] = 0.5f * (d.FA.data[j] + d.FB.data[j]);

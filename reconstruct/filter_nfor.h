@@ -97,7 +97,10 @@ class NFORFilter final : public ReconstructionFilter {
              "feature distance at unit spread; 0: a plain box"},
             {"feature_radius", 5, "NL-means window radius of the feature prefilter (sec. 4.1)"},
             {"feature_patch", 1, "its patch radius"},
-            {"feature_k", 0.5, "its sensitivity"}};
+            {"feature_k", 0.5, "its sensitivity"},
+            {"tile_mb", 128,
+             "megabytes of window weights computed at a time (rows of the image; two such "
+             "tiles are held): bounds the memory on large frames, the output is the same"}};
   }
   std::vector<std::string> requiredInputs() const override {
     return {"color", "variance", "halfA", "halfB"};

@@ -2,6 +2,7 @@
 // the unit every filter reads and writes.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,16 @@ struct Plane {
   float* px(int x, int y) { return &data[(size_t(y) * width + x) * channels]; }
   const float* px(int x, int y) const { return &data[(size_t(y) * width + x) * channels]; }
   bool sameSize(const Plane& o) const { return width == o.width && height == o.height; }
+  // A copy of the rows [y0, y1).
+  Plane rows(int y0, int y1) const {
+    Plane p;
+    p.width = width;
+    p.height = y1 - y0;
+    p.channels = channels;
+    p.data.assign(data.begin() + ptrdiff_t(y0) * width * channels,
+                  data.begin() + ptrdiff_t(y1) * width * channels);
+    return p;
+  }
 };
 
 }  // namespace kiln

@@ -515,11 +515,27 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
   // nfor's regression windows on every second pixel (the default) lose
   // almost nothing against windows on every pixel: measured 9.88e-4 against
   // 9.87e-4 here; the bound, within 5%, is chosen.
-  const double strided = relMSE(rgbOf(runFilter(img, "nfor", {}, "noisy").color), ref);
+  const RGBImage nforOut = rgbOf(runFilter(img, "nfor", {}, "noisy").color);
+  const double strided = relMSE(nforOut, ref);
   const double every = relMSE(rgbOf(runFilter(img, "nfor", {"stride=1"}, "noisy").color), ref);
   std::printf("cornell 128^2 16spp nfor stride 2 %.4g, stride 1 %.4g\n", strided, every);
   EXPECT_LT(strided, 1.05 * every);
   EXPECT_THROW(runFilter(img, "nfor", {"stride=5"}, "noisy"), Error);  // above the radius 4
+  // Window weights in tiles of rows (tile_mb=1: two 64-row tiles here) give
+  // the one-tile output up to rounding: a tile's patch distances are summed
+  // from its own first row, and the selection's 8th power amplifies that.
+  // Measured 1.5e-9 apart (relMSE of one output against the other). The
+  // bounds (1e-6, 1/1000 of nfor's error here, and 1% on the error) are
+  // chosen: symmetric weights read one row off measured 3.1e-6 apart and
+  // fail; tiles whose distances lack their r + f rows of margin measured
+  // 2e-8 and pass, so this does not guard that margin. At 256^2 with 64-row
+  // tiles both outputs measured 3.03e-4.
+  const RGBImage tiledOut = rgbOf(runFilter(img, "nfor", {"tile_mb=1"}, "noisy").color);
+  const double apart = relMSE(tiledOut, nforOut), tiled = relMSE(tiledOut, ref);
+  std::printf("cornell 128^2 16spp nfor tiled %.4g, one tile %.4g, apart %.3g\n", tiled, strided,
+              apart);
+  EXPECT_LT(apart, 1e-6);
+  EXPECT_NEAR(tiled, strided, 0.01 * strided);
 }
 
 }  // namespace
