@@ -98,7 +98,7 @@ void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, 
 // the smaller of the two directions' weights (the fit keeps the centre's).
 // The weights are computed in tiles of rows, two tiles held at a time, so
 // memory stays bounded on large frames: all rows are one tile while a tile's
-// weights fit in `tileBytes` (the default 128 MB holds 375 rows at 256 px
+// weights fit in `tileBytes` (the default 128 MB holds 763 rows at 256 px
 // wide and radius 6). A tile's distances need r + f rows beyond its weight
 // rows at each end, which its neighbour computes again; even so, at 1024^2
 // nfor measured 14.1 s tiled against 16.9 s in one tile, and 1.40 GB at its
@@ -306,7 +306,6 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const float secondScale = float(param("second_scale"));
   const bool symmetric = param("symmetric") != 0;
   const double tileMB = param("tile_mb");
-  const size_t tileBytes = size_t(std::max(1.0, tileMB) * double(1 << 20));
   const int varRadius = int(param("var_radius"));
   const float varFeature = float(param("var_feature"));
   const int featRadius = int(param("feature_radius")), featPatch = int(param("feature_patch"));
@@ -323,6 +322,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
         "second_scale > 0, tile_mb >= 1, 1 <= second_radius <= 16, "
         "1 <= second_stride <= second_radius, 0 <= feature_radius <= 16, "
         "0 <= feature_patch <= 5 and feature_k > 0");
+  const size_t tileBytes = size_t(tileMB * double(1 << 20));
   const int w = color.width, h = color.height;
   // Features, prefiltered where their halves are given (sec. 4.1).
   struct Feat {

@@ -59,9 +59,10 @@
 // pass's window from radius 4, stride 2 to radius 6, stride 3
 // (`second_radius`, `second_stride`: as many windows per pixel, each with
 // twice the offsets): Cornell 3.53e-4 -> 3.45e-4 (fresh seeds 7-12: 4.30e-4
-// -> 4.24e-4), veach-mis 4.56e-3 -> 4.54e-3, veach-bidir 0.0187 -> 0.0181,
-// for some 0.07 s. Radius 8, stride 4 gave 3.41e-4, 4.22e-4, 4.51e-3 and
-// 0.0178 for 0.35 s.
+// -> 4.24e-4), veach-mis 4.56e-3 -> 4.54e-3, veach-bidir 0.0187 -> 0.0181;
+// its cost was within the machine's noise in interleaved runs (0.98-1.12 s
+// against 0.89-1.07 s). Radius 8, stride 4 gave 3.41e-4, 4.22e-4, 4.51e-3
+// and 0.0178 for some 0.3-0.4 s more.
 #pragma once
 
 #include "filter.h"
@@ -100,7 +101,8 @@ class NFORFilter final : public ReconstructionFilter {
             {"feature_k", 0.5, "its sensitivity"},
             {"tile_mb", 128,
              "megabytes of window weights computed at a time (rows of the image; two such "
-             "tiles are held): bounds the memory on large frames, the output is the same"}};
+             "tiles are held): bounds the memory on large frames; the output is the same up to "
+             "rounding"}};
   }
   std::vector<std::string> requiredInputs() const override {
     return {"color", "variance", "halfA", "halfB"};

@@ -118,6 +118,7 @@ void accumulateWeighted(const float* __restrict d, const float* __restrict vq, i
 void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Plane& out, int r,
                   int f, float k, float alpha, const ProgressCallback& progress) {
   const int w = guide.width, h = guide.height, C = values.channels;
+  if (C != 1 && C != 3) throw Error("nlmeans: filtered planes have 1 or 3 channels");
   const size_t n = size_t(w) * h;
   std::vector<double> acc(n * size_t(C), 0), wsum(n, 0);
   std::vector<float> d(n), tmp(n);
@@ -135,15 +136,8 @@ void nlmeansApply(const Plane& guide, const Plane& var, const Plane& values, Pla
           if (C == 3)
             accumulateWeighted<3>(&d[row + from], vq + size_t(qx) * 3, n, &wsum[row + from],
                                   &acc[(row + from) * 3]);
-          else if (C == 1)
-            accumulateWeighted<1>(&d[row + from], vq + qx, n, &wsum[row + from], &acc[row + from]);
           else
-            for (int x = from; x < from + n; ++x) {
-              const float wt = nlmeansWeight(d[row + x]);
-              wsum[row + x] += wt;
-              for (int c = 0; c < C; ++c)
-                acc[(row + x) * C + c] += wt * vq[size_t(qx + x - from) * C + c];
-            }
+            accumulateWeighted<1>(&d[row + from], vq + qx, n, &wsum[row + from], &acc[row + from]);
         };
         run(x0, x1 - x0, x0 + dx);
         for (int x = 0; x < w; ++x) {

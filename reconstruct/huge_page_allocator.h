@@ -1,5 +1,6 @@
 // An allocator for the filters' largest scratch buffers (nfor's window
-// weights: 81 floats per pixel, 21 MB at 256^2) that asks the kernel for
+// weights: 81 floats per pixel in the first pass, 21 MB at 256^2, and 169 in
+// the second, 44 MB) that asks the kernel for
 // transparent huge pages. Where THP is in "madvise" mode (Debian's default),
 // first touching 21 MB otherwise costs some 5000 page faults: on this
 // project's 2-core VM nfor's first window-weight pass took 0.09 s against

@@ -30,9 +30,9 @@ Plane dualBufferMSE(const Plane& FA, const Plane& FB, const Plane& A, const Plan
 // The same over (2 radius + 1)^2 pixels, the squared bias averaged while
 // still signed and only then clamped at 0. Per pixel its noise is of the
 // order of the half variance, so max(0, .) before the averaging leaves a
-// floor of 1/e of it (for an exact filter): where a filter's true error is small (nfor
-// in the Cornell box's dim regions) that floor made its estimate some 20
-// times too large, and `auto` handed those regions to worse filters.
+// floor of 1/e of it (for an exact filter): where a filter's true error is
+// small (nfor in the Cornell box's dim regions) that floor made its estimate
+// some 20 times too large, and `auto` handed those regions to worse filters.
 Plane dualBufferMSESmoothed(const Plane& FA, const Plane& FB, const Plane& A, const Plane& B,
                             const Plane& halfVar, int radius);
 

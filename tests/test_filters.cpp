@@ -522,8 +522,8 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
   EXPECT_LT(strided, 1.05 * every);
   EXPECT_THROW(runFilter(img, "nfor", {"stride=5"}, "noisy"), Error);  // above the radius 4
   // Window weights in tiles of rows (tile_mb=1: two 64-row tiles here) give
-  // the one-tile output up to rounding: a tile's patch distances are summed
-  // from its own first row, and the selection's 8th power amplifies that.
+  // the one-tile output up to rounding: a tile's patch distances are box-
+  // summed from its own first row, so they differ in the last bits.
   // Measured 1.5e-9 apart (relMSE of one output against the other). The
   // bounds (1e-6, 1/1000 of nfor's error here, and 1% on the error) are
   // chosen: symmetric weights read one row off measured 3.1e-6 apart and

@@ -3,20 +3,19 @@
 #include <chrono>
 #include <cstdio>
 
+#include "commands.h"
 #include "filter.h"
 #include "image_io.h"
 
 namespace kiln::cli {
 
 void addAdaptiveOptions(CLI::App* cmd, AdaptiveArgs& a, bool withFilter) {
-  std::string names;
-  for (auto& n : errorEstimatorNames()) names += (names.empty() ? "" : ", ") + n;
+  const std::string names = joinNames(errorEstimatorNames());
   cmd->add_option("--adaptive-error", a.settings.estimator,
                   "Per-pixel error that guides the samples: " + names +
                       " (default filtered: the reconstruction filter's own estimate)");
   if (withFilter) {
-    std::string fnames;
-    for (auto& n : filterNames()) fnames += (fnames.empty() ? "" : ", ") + n;
+    const std::string fnames = joinNames(filterNames());
     cmd->add_option("--filter", a.settings.filter,
                     "Filter whose error estimate 'filtered' reads (" + fnames + "; default auto)");
     cmd->add_option("--param", a.settings.filterParams,

@@ -6,12 +6,10 @@
 // 3.0e-4 to 6.6e-4 across twelve seeds, most of it from the few light
 // samples that land in the light's partly covered edge pixels.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <map>
 
 #include "bench.h"
-#include "error.h"
 #include "filter_io.h"
 #include "metrics.h"
 #include "progress.h"

@@ -2,6 +2,8 @@
 #include <memory>
 
 #include "bench.h"
+#include "commands.h"
+#include "sampler.h"
 
 namespace kiln::cli {
 
@@ -59,10 +61,10 @@ void addBenchCommand(CLI::App& app) {
                   "Inputs rendered with seeds 1..N; each filter's relMSE is given as their "
                   "mean, min and max, its seconds as the mean (default 4)")
       ->check(CLI::Range(1, 1000));
+  const std::string samplers = joinNames(samplerNames());
   flt->add_option("--sampler", fargs->sampler,
-                  "Sample pattern of the inputs: independent, stratified, lhs, sobol (default "
-                  "independent)")
-      ->check(CLI::IsMember({"independent", "stratified", "lhs", "sobol"}));
+                  "Sample pattern of the inputs: " + samplers + " (default independent)")
+      ->check(CLI::IsMember(samplerNames()));
   flt->callback([fargs] { runBenchFilters(*fargs); });
 
   auto aargs = std::make_shared<BenchAdaptiveArgs>();

@@ -166,8 +166,7 @@ void runCompare(const CompareArgs& a) {
 
 void addCompareCommand(CLI::App& app) {
   auto args = std::make_shared<CompareArgs>();
-  std::string names;
-  for (auto& n : metricNames()) names += (names.empty() ? "" : ", ") + n;
+  const std::string names = joinNames(metricNames());
   CLI::App* cmd = app.add_subcommand(
       "compare",
       "Error metrics of images against a reference: a table with each image's seconds and spp "

@@ -49,8 +49,7 @@ void runReconstruct(const ReconstructArgs& a) {
 
 void addReconstructCommand(CLI::App& app) {
   auto args = std::make_shared<ReconstructArgs>();
-  std::string names;
-  for (auto& n : filterNames()) names += (names.empty() ? "" : ", ") + n;
+  const std::string names = joinNames(filterNames());
   CLI::App* cmd = app.add_subcommand(
       "reconstruct",
       "Filter a noisy render (any EXR with R,G,B and variance.R/G/B; half buffers and "

@@ -518,8 +518,7 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "Output EXR path")->required();
   cmd->add_option("--spp", args->spp, "Samples per pixel (overrides the scene's sample_count)")
       ->check(CLI::Range(1, 1 << 24));
-  std::string names;
-  for (auto& n : integratorNames()) names += (names.empty() ? "" : ", ") + n;
+  const std::string names = joinNames(integratorNames());
   cmd->add_option("--integrator", args->integrator,
                   "Estimator: " + names +
                       ", ic (path tracing with the irradiance cache at the first diffuse bounce); "
@@ -529,8 +528,7 @@ void addRenderCommand(CLI::App& app) {
                   "Use this irradiance cache (from kiln cache build) instead of priming one; "
                   "implies --integrator ic");
   addCacheOptions(cmd, args->cache, true);
-  std::string snames;
-  for (auto& n : samplerNames()) snames += (snames.empty() ? "" : ", ") + n;
+  const std::string snames = joinNames(samplerNames());
   cmd->add_option("--sampler", args->sampler,
                   "Sample pattern: " + snames + " (overrides the scene's sampler)");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
@@ -550,8 +548,7 @@ void addRenderCommand(CLI::App& app) {
                   "The lecture's Russian roulette: when the path weight drops below this, "
                   "continue with probability weight/threshold")
       ->check(CLI::PositiveNumber);
-  std::string fnames;
-  for (auto& n : filterNames()) fnames += (fnames.empty() ? "" : ", ") + n;
+  const std::string fnames = joinNames(filterNames());
   cmd->add_option("--filter", args->filter,
                   "Reconstruct in the same process with this filter (" + fnames +
                       "); the EXR then holds the filtered R,G,B and error.R/G/B");

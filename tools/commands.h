@@ -22,6 +22,13 @@ void addCacheCommand(CLI::App& app);
 void addMergeCommand(CLI::App& app);
 void addFarmCommand(CLI::App& app);
 
+// "a, b, c": the known names a help text or an error lists.
+inline std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 // Parses repeated "-D name=value" arguments; throws kiln::Error on a bad one.
 std::map<std::string, std::string> parseDefines(const std::vector<std::string>& defs);
 
