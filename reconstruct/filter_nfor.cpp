@@ -452,7 +452,11 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // three). Both passes' estimates are some 20 times the true error in the
   // Cornell box's dark regions, the max(0, .) of a noisy bias term; with the
   // bias term left signed until after the smoothing, the selection got worse
-  // (Cornell 3.56e-4 and 3.85e-4).
+  // (Cornell 3.56e-4 and 3.85e-4). Once the second pass had grown (patch 3,
+  // radius 6), 0.5 -> 0.2 over more seeds (16 spp): the Cornell box's seeds
+  // 1-6 3.45e-4 -> 3.40e-4 and 7-12 4.24e-4 -> 4.19e-4, veach-bidir's 1-4
+  // 0.0181 -> 0.0177, veach-mis's 1-4 4.54e-3 -> 4.56e-3; 0.01 (the second
+  // pass nearly alone) gave 3.39e-4, 4.18e-4, 0.0176 but 4.73e-3.
   Plane pass2Sel = pass2.S;
   for (float& v : pass2Sel.data) v *= secondScale;
   std::vector<Plane> finals = {out, pass2.F}, finalSels = {selError, pass2Sel},

@@ -87,7 +87,7 @@ class NFORFilter final : public ReconstructionFilter {
             {"k_high", 1.0, "a less selective one"},
             {"k_wide", 2.0, "a third, still less selective candidate; 0: two candidates"},
             {"second_pass", 1, "1: the second filtering pass (sec. 5.4); 0: the first only"},
-            {"second_scale", 0.5,
+            {"second_scale", 0.2,
              "the second pass's error estimate is scaled by this where the passes are blended"},
             {"symmetric", 1,
              "1: a window's prediction reaches a pixel with the smaller of the two "
