@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "error.h"
+
 namespace kiln {
 
 void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCallback& progress) {
@@ -9,6 +11,8 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
   for (const char* extra : {"bilateral", "nlmeans", "atrous"})
     if (param(extra) != 0) candidates.push_back(extra);
   const double sharp = param("sharpness");
+  const float boxMargin = float(param("box_margin"));
+  if (!(sharp > 0) || !(boxMargin > 0)) throw Error("auto: need sharpness > 0 and box_margin > 0");
   std::vector<Plane> outs, errs, choices;
   for (size_t k = 0; k < candidates.size(); ++k) {
     auto f = createFilter(candidates[k]);
@@ -21,6 +25,8 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
     outs.push_back(f->output());
     errs.push_back(f->errorEstimate());
     choices.push_back(f->selectionEstimate());
+    if (candidates[k] == "box")
+      for (float& v : choices.back().data) v *= boxMargin;
   }
   std::vector<Plane> weights;
   blendByError(outs, choices, errs, sharp, out, error_, &weights);

@@ -21,6 +21,17 @@
 //    and 0.0193. The other filters' errors are several times nfor's, and a
 //    soft blend mixed them in; sharpness 2, 4 and 8 with box and nfor gave
 //    the Cornell box 3.95e-4, 3.67e-4 and 3.63e-4 (fireflies 3).
+//  - box's selection estimate counts `box_margin` (4) times. The estimates
+//    are not equally far off: on the Cornell box (16 spp, seeds 1-6, away
+//    from the light's rows 17-26) nfor's averages 12-36 times its true MSE
+//    (the clamped bias term's floor) and box's 1.7-2.1 times, so box took
+//    weight where nfor is far better (in the row below the light box's
+//    estimate is a tenth of its true error). Over seeds 1-6 of the Cornell
+//    box, 7-12 of it, and 1-4 of veach-mis and veach-bidir, margin 1 -> 4:
+//    3.70e-4 -> 3.40e-4, 4.51e-4 -> 4.19e-4 (nfor alone: 3.40e-4, 4.19e-4),
+//    4.12e-3 -> 4.25e-3 (nfor 4.56e-3), 0.0180 -> 0.0177 (nfor 0.0177);
+//    2, 3, 6 and 10 gave the Cornell box 3.44e-4, 3.41e-4, 3.40e-4, 3.40e-4
+//    and veach-mis 4.20e-3, 4.23e-3, 4.26e-3, 4.29e-3.
 #pragma once
 
 #include "filter.h"
@@ -34,7 +45,10 @@ class AutoFilter final : public ReconstructionFilter {
     return {{"sharpness", 4, "weights are error^-sharpness: larger picks the best harder"},
             {"bilateral", 0, "1: bilateral is a candidate too"},
             {"nlmeans", 0, "1: nlmeans is a candidate too"},
-            {"atrous", 0, "1: atrous is a candidate too"}};
+            {"atrous", 0, "1: atrous is a candidate too"},
+            {"box_margin", 4,
+             "box's selection estimate counts this many times: the filters' estimates "
+             "overstate their error far more than box's does"}};
   }
 
  protected:
