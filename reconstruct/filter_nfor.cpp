@@ -87,7 +87,11 @@ void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, 
 
 // Sec. 4.2: collaborative first-order regression of `y` on the features
 // (packed, scaled: nf values per pixel), weights from NL-means on `guide`
-// (radius r, patch radius `patch`, sensitivity k).
+// (radius r, patch radius `patch`, sensitivity k). Each feature coefficient
+// is regularised by the ridge plus its window's weighted feature variance
+// (`featVar`, packed alike, times `featNoise`): a noisy feature (the albedo
+// at a light's edge, whose coverage it samples as the colour does) is
+// trusted less, and an exact one (a wall's normal) is hardly shrunk.
 // The normal equations are accumulated in float over fixed 10-wide rows (the
 // constant, two screen offsets, up to 7 features, zero padding), which the
 // compiler vectorises; features are scaled to unit spread, so float keeps
@@ -103,9 +107,10 @@ void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, 
 // rows at each end, which its neighbour computes again; even so, at 1024^2
 // nfor measured 14.1 s tiled against 16.9 s in one tile, and 1.40 GB at its
 // peak against 1.96 GB.
-Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Plane& guide,
-              const Plane& guideVar, int patch, float k, int r, float ridge, int stride,
-              bool spatial, bool symmetric, size_t tileBytes, std::array<WeightRows, 2>& tiles) {
+Plane regress(const Plane& y, const std::vector<float>& feat, const std::vector<float>& featVar,
+              int nf, const Plane& guide, const Plane& guideVar, int patch, float k, int r,
+              float ridge, float featNoise, int stride, bool spatial, bool symmetric,
+              size_t tileBytes, std::array<WeightRows, 2>& tiles) {
   // With `spatial` off the offset columns stay zero (the ridge keeps the
   // system definite): an 8-wide row without them measured no faster.
   constexpr int M = 1 + kSpatial + kMaxFeatures;
@@ -135,6 +140,7 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Plan
             const float* fp = &feat[(size_t(py) * w + px) * nf];
             int rows = 0;
             double wsum = 0;
+            alignas(32) float noise[M] = {};  // the window's weighted feature variances
             for (int dy = -r; dy <= r; ++dy)
               for (int dx = -r; dx <= r; ++dx) {
                 const float wt = weights[size_t((dy + r) * side + (dx + r)) * n + p];
@@ -156,6 +162,8 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Plan
                   const float wy = wt * yq[c];
                   for (int a = 0; a < M; ++a) B[c][a] += wy * xq[size_t(a)];
                 }
+                const float* vq = &featVar[size_t(q) * nf];
+                for (int j = 0; j < nf; ++j) noise[j + 1 + kSpatial] += wt * vq[j];
                 Q[size_t(rows)] = q;
                 // The window's prediction lands in q only as far as q, from
                 // its own side, takes p as alike: variance cancellation is
@@ -170,12 +178,13 @@ Plane regress(const Plane& y, const std::vector<float>& feat, int nf, const Plan
                 ++rows;
                 wsum += wt;
               }
-            // Cholesky solve of (A + ridge) beta = B in double.
+            // Cholesky solve of (A + regularisation) beta = B in double.
             std::array<double, M * M> L{};
             bool ok = true;
             for (int a = 0; a < m && ok; ++a)
               for (int bb = 0; bb <= a; ++bb) {
-                double s = A[bb][a] + (a == bb && a > 0 ? ridge * wsum : 0.0);
+                double s =
+                    A[bb][a] + (a == bb && a > 0 ? ridge * wsum + featNoise * noise[a] : 0.0);
                 for (int k = 0; k < bb; ++k) s -= L[size_t(a * M + k)] * L[size_t(bb * M + k)];
                 if (a == bb) {
                   if (!(s > 1e-12))
@@ -294,7 +303,7 @@ Plane featureGuidedBlur(const Plane& v, const std::vector<float>& feat, int nf, 
 void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
                         const ProgressCallback& progress) {
   const int r = int(param("radius")), f = int(param("patch"));
-  const float ridge = float(param("ridge"));
+  const float ridge = float(param("ridge")), featNoise = float(param("feature_noise"));
   const int f2 = int(param("second_patch"));
   const int r2 = int(param("second_radius")), stride2 = int(param("second_stride"));
   const int stride = int(param("stride"));
@@ -310,14 +319,15 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   const float varFeature = float(param("var_feature"));
   const int featRadius = int(param("feature_radius")), featPatch = int(param("feature_patch"));
   const float featK = float(param("feature_k"));
-  if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || stride < 1 ||
-      stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 || selectBlur > 16 ||
-      !(sharpness > 0) || varRadius < 0 || varRadius > 16 || !(varFeature >= 0) || !(kWide >= 0) ||
-      !(secondScale > 0) || !(tileMB >= 1) || r2 < 1 || r2 > 16 || stride2 < 1 || stride2 > r2 ||
-      featRadius < 0 || featRadius > 16 || featPatch < 0 || featPatch > 5 || !(featK > 0))
+  if (r < 1 || r > 16 || f < 0 || f > 5 || f2 < 0 || f2 > 5 || !(ridge > 0) || !(featNoise >= 0) ||
+      stride < 1 || stride > r || !(kLow > 0) || !(kHigh > 0) || selectBlur < 0 ||
+      selectBlur > 16 || !(sharpness > 0) || varRadius < 0 || varRadius > 16 ||
+      !(varFeature >= 0) || !(kWide >= 0) || !(secondScale > 0) || !(tileMB >= 1) || r2 < 1 ||
+      r2 > 16 || stride2 < 1 || stride2 > r2 || featRadius < 0 || featRadius > 16 ||
+      featPatch < 0 || featPatch > 5 || !(featK > 0))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
-        "1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
+        "feature_noise >= 0, 1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
         "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0, "
         "second_scale > 0, tile_mb >= 1, 1 <= second_radius <= 16, "
         "1 <= second_stride <= second_radius, 0 <= feature_radius <= 16, "
@@ -329,11 +339,13 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     const char *mean, *a, *b, *var;
   };
   std::vector<Plane> featStore;
+  std::vector<const Plane*> featVarStore;  // each feature's variance, where given
   featStore.reserve(3);
   for (const Feat& ft : {Feat{"albedo", "albedoHalfA", "albedoHalfB", "albedoVariance"},
                          Feat{"normal", "normalHalfA", "normalHalfB", "normalVariance"},
                          Feat{"depth", "depthHalfA", "depthHalfB", "depthVariance"}}) {
     if (!hasInput(ft.mean)) continue;
+    featVarStore.push_back(hasInput(ft.var) ? &input(ft.var) : nullptr);
     if (hasInput(ft.a) && hasInput(ft.b))
       featStore.push_back(prefilterFeature(input(ft.a), input(ft.b),
                                            hasInput(ft.var) ? &input(ft.var) : nullptr, featRadius,
@@ -342,12 +354,16 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
       featStore.push_back(input(ft.mean));
   }
   // Features packed per pixel and scaled by their spread over the image, so
-  // the ridge term weighs every feature alike.
+  // the ridge term weighs every feature alike; their variances alike (those
+  // of the unfiltered features' means: the prefilter lowers them by an
+  // unknown factor, which `feature_noise` absorbs).
   int nf = 0;
   for (const Plane& p : featStore) nf += p.channels;
-  std::vector<float> feat(size_t(w) * h * size_t(nf));
+  std::vector<float> feat(size_t(w) * h * size_t(nf)), featVar(feat.size(), 0.0f);
   int off = 0;
-  for (const Plane& p : featStore) {
+  for (size_t fi = 0; fi < featStore.size(); ++fi) {
+    const Plane& p = featStore[fi];
+    const Plane* pv = featVarStore[fi];
     for (int c = 0; c < p.channels; ++c) {
       double m = 0, s2 = 0;
       for (int i = 0; i < w * h; ++i) m += p.data[size_t(i) * p.channels + c];
@@ -356,6 +372,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
       const float scale = float(1 / (std::sqrt(s2 / (w * h)) + 1e-3));
       for (int i = 0; i < w * h; ++i)
         feat[size_t(i) * nf + size_t(off + c)] = p.data[size_t(i) * p.channels + c] * scale;
+      if (pv)
+        for (int i = 0; i < w * h; ++i)
+          featVar[size_t(i) * nf + size_t(off + c)] =
+              pv->data[size_t(i) * p.channels + c] * scale * scale;
     }
     off += p.channels;
   }
@@ -401,10 +421,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   auto dual = [&](const Plane& yA, const Plane& yB, const Plane& guideVar, int patch, float k,
                   int windowRadius, int windowStride) {
     Dual d;
-    d.FA = regress(yA, feat, nf, yB, guideVar, patch, k, windowRadius, ridge, windowStride, spatial,
-                   symmetric, tileBytes, weights);
-    d.FB = full ? regress(yB, feat, nf, yA, guideVar, patch, k, windowRadius, ridge, windowStride,
-                          spatial, symmetric, tileBytes, weights)
+    d.FA = regress(yA, feat, featVar, nf, yB, guideVar, patch, k, windowRadius, ridge, featNoise,
+                   windowStride, spatial, symmetric, tileBytes, weights);
+    d.FB = full ? regress(yB, feat, featVar, nf, yA, guideVar, patch, k, windowRadius, ridge,
+                          featNoise, windowStride, spatial, symmetric, tileBytes, weights)
                 : d.FA;
     d.F = Plane(w, h, 3);
     for (size_t j = 0; j < d.F.data.size(); ++j) d.F.data[j] = 0.5f * (d.FA.data[j] + d.FB.data[j]);

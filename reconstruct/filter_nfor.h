@@ -63,6 +63,17 @@
 // its cost was within the machine's noise in interleaved runs (0.98-1.12 s
 // against 0.89-1.07 s). Radius 8, stride 4 gave 3.41e-4, 4.22e-4, 4.51e-3
 // and 0.0178 for some 0.3-0.4 s more.
+// Then the regularisation (`ridge` 3e-3 -> 1e-4, `feature_noise` 1): on the
+// Cornell box 44% of the error away from the light's rows was bias, and the
+// ridge shrank the coefficients of exact features that few pixels of a
+// window carry (a wall's normal); a smaller ridge alone let the light's
+// edge regress on its noisy albedo (Cornell 3.40e-4 -> 3.50e-4 at 3e-4),
+// hence each feature's own variance on the diagonal. Means (16 spp):
+// Cornell seeds 1-6 3.40e-4 -> 3.28e-4, 7-12 4.19e-4 -> 4.02e-4,
+// veach-mis 4.56e-3 -> 4.44e-3, veach-bidir 0.0177 -> 0.0181. Ridge 3e-5
+// and 1e-5 gave the Cornell box 3.24e-4 and 3.22e-4 (3.98e-4, 3.97e-4) but
+// veach-bidir 0.0183 and 0.0184; feature_noise 1 with the old ridge gave
+// the Cornell box 3.51e-4.
 #pragma once
 
 #include "filter.h"
@@ -78,7 +89,9 @@ class NFORFilter final : public ReconstructionFilter {
             {"second_patch", 3, "the same for the second pass"},
             {"second_radius", 6, "the second pass's regression window radius"},
             {"second_stride", 3, "the second pass's window stride"},
-            {"ridge", 3e-3, "ridge regularisation, relative to the window's weight"},
+            {"ridge", 1e-4, "ridge regularisation, relative to the window's weight"},
+            {"feature_noise", 1,
+             "each feature's variance, times this, regularises its coefficient too"},
             {"spatial", 0, "1: the screen-space offsets are regressors too; 0: the features only"},
             {"stride", 2, "windows centred on every stride-th pixel (and on pixels they miss)"},
             {"select_blur", 1, "radius of the box blur on the candidates' MSE estimates"},
