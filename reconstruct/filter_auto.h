@@ -27,7 +27,8 @@
 //    (the clamped bias term's floor) and box's 1.7-2.1 times, so box took
 //    weight where nfor is far better (in the row below the light box's
 //    estimate is a tenth of its true error). Over seeds 1-6 of the Cornell
-//    box, 7-12 of it, and 1-4 of veach-mis and veach-bidir, margin 1 -> 4:
+//    box, 7-12 of it, and 1-4 of veach-mis and veach-bidir, margin 1 -> 4
+//    (with nfor's ridge 3e-3 of then):
 //    3.70e-4 -> 3.40e-4, 4.51e-4 -> 4.19e-4 (nfor alone: 3.40e-4, 4.19e-4),
 //    4.12e-3 -> 4.25e-3 (nfor 4.56e-3), 0.0180 -> 0.0177 (nfor 0.0177);
 //    2, 3, 6 and 10 gave the Cornell box 3.44e-4, 3.41e-4, 3.40e-4, 3.40e-4

@@ -338,32 +338,34 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   struct Feat {
     const char *mean, *a, *b, *var;
   };
-  std::vector<Plane> featStore;
-  std::vector<const Plane*> featVarStore;  // each feature's variance, where given
+  struct Stored {
+    Plane values;
+    const Plane* variance;  // where given
+  };
+  std::vector<Stored> featStore;
   featStore.reserve(3);
   for (const Feat& ft : {Feat{"albedo", "albedoHalfA", "albedoHalfB", "albedoVariance"},
                          Feat{"normal", "normalHalfA", "normalHalfB", "normalVariance"},
                          Feat{"depth", "depthHalfA", "depthHalfB", "depthVariance"}}) {
     if (!hasInput(ft.mean)) continue;
-    featVarStore.push_back(hasInput(ft.var) ? &input(ft.var) : nullptr);
+    const Plane* var = hasInput(ft.var) ? &input(ft.var) : nullptr;
     if (hasInput(ft.a) && hasInput(ft.b))
-      featStore.push_back(prefilterFeature(input(ft.a), input(ft.b),
-                                           hasInput(ft.var) ? &input(ft.var) : nullptr, featRadius,
-                                           featPatch, featK));
+      featStore.push_back(
+          {prefilterFeature(input(ft.a), input(ft.b), var, featRadius, featPatch, featK), var});
     else
-      featStore.push_back(input(ft.mean));
+      featStore.push_back({input(ft.mean), var});
   }
   // Features packed per pixel and scaled by their spread over the image, so
   // the ridge term weighs every feature alike; their variances alike (those
   // of the unfiltered features' means: the prefilter lowers them by an
   // unknown factor, which `feature_noise` absorbs).
   int nf = 0;
-  for (const Plane& p : featStore) nf += p.channels;
+  for (const Stored& st : featStore) nf += st.values.channels;
   std::vector<float> feat(size_t(w) * h * size_t(nf)), featVar(feat.size(), 0.0f);
   int off = 0;
-  for (size_t fi = 0; fi < featStore.size(); ++fi) {
-    const Plane& p = featStore[fi];
-    const Plane* pv = featVarStore[fi];
+  for (const Stored& st : featStore) {
+    const Plane& p = st.values;
+    const Plane* pv = st.variance;
     for (int c = 0; c < p.channels; ++c) {
       double m = 0, s2 = 0;
       for (int i = 0; i < w * h; ++i) m += p.data[size_t(i) * p.channels + c];

@@ -460,8 +460,8 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
 // Measured here: relMSE 1.29e-2 -> bilateral 3.1e-3 (4.2x), nlmeans 1.9e-3
-// (6.8x), atrous 2.9e-3 (4.5x), auto 1.04e-3 (12.4x), nfor 9.9e-4 (13.1x),
-// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.92 for auto, 0.89 for nfor.
+// (6.8x), atrous 2.9e-3 (4.5x), auto 9.1e-4 (14.2x), nfor 9.1e-4 (14.2x),
+// gaussian 7.8e-3 (1.6x); r = 0.93-0.94 for each, 0.90 for auto and nfor.
 // The bounds sit below those factors (regressions fail, seed changes do not)
 // and r > 0.5.
 TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
@@ -513,8 +513,8 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
     EXPECT_GT(corr, 0.5) << name;
   }
   // nfor's regression windows on every second pixel (the default) lose
-  // almost nothing against windows on every pixel: measured 9.88e-4 against
-  // 9.87e-4 here; the bound, within 5%, is chosen.
+  // little against windows on every pixel: measured 9.12e-4 against 9.00e-4
+  // here; the bound, within 5%, is chosen.
   const RGBImage nforOut = rgbOf(runFilter(img, "nfor", {}, "noisy").color);
   const double strided = relMSE(nforOut, ref);
   const double every = relMSE(rgbOf(runFilter(img, "nfor", {"stride=1"}, "noisy").color), ref);
@@ -524,12 +524,12 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
   // Window weights in tiles of rows (tile_mb=1: two 64-row tiles here) give
   // the one-tile output up to rounding: a tile's patch distances are box-
   // summed from its own first row, so they differ in the last bits.
-  // Measured 1.5e-9 apart (relMSE of one output against the other). The
+  // Measured 1.7e-9 apart (relMSE of one output against the other). The
   // bounds (1e-6, 1/1000 of nfor's error here, and 1% on the error) are
   // chosen: symmetric weights read one row off measured 3.1e-6 apart and
   // fail; tiles whose distances lack their r + f rows of margin measured
   // 2e-8 and pass, so this does not guard that margin. At 256^2 with 64-row
-  // tiles both outputs measured 3.03e-4.
+  // tiles both outputs measured 2.80e-4 (seed 1, against our 16384-spp render).
   const RGBImage tiledOut = rgbOf(runFilter(img, "nfor", {"tile_mb=1"}, "noisy").color);
   const double apart = relMSE(tiledOut, nforOut), tiled = relMSE(tiledOut, ref);
   std::printf("cornell 128^2 16spp nfor tiled %.4g, one tile %.4g, apart %.3g\n", tiled, strided,
@@ -550,9 +550,9 @@ namespace {
 // scene (Bitterli's NFOR takes veach-mis from 0.033 to 8.2); `nfor` must
 // reach NFOR's published quality on veach-bidir (relMSE 0.029, Bitterli's
 // implementation on Tungsten's own 16-spp render at 256^2), so veach-bidir is
-// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 1.8e-3, nfor
-// 1.8e-3; veach-mis 2.4e-2 -> auto 1.13e-2, nfor 1.19e-2; veach-bidir 256^2:
-// 43 -> auto 0.0184, nfor 0.0184.
+// rendered at 256^2 too. Measured here: cornell 1.3e-2 -> auto 1.7e-3, nfor
+// 1.7e-3; veach-mis 2.4e-2 -> auto 1.12e-2, nfor 1.16e-2; veach-bidir 256^2:
+// 43 -> auto 0.0183, nfor 0.0183.
 TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
   struct Case {
     std::string scene;
