@@ -1,11 +1,11 @@
-#include "cache_file.h"
+#include "cache/cache_file.h"
 
 #include <cmath>
 #include <type_traits>
 
-#include "binary_io.h"
-#include "error.h"
-#include "image_io.h"
+#include "render/core/binary_io.h"
+#include "render/core/error.h"
+#include "render/io/image_io.h"
 
 namespace kiln {
 

@@ -14,7 +14,7 @@
 #include <memory>
 #include <string>
 
-#include "irradiance_cache.h"
+#include "cache/irradiance_cache.h"
 
 namespace kiln {
 

@@ -1,11 +1,11 @@
-#include "debug_aovs.h"
+#include "cache/debug_aovs.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <cmath>
 
-#include "sampler.h"
+#include "render/samplers/sampler.h"
 
 namespace kiln {
 

@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "integrator_ic.h"
+#include "cache/integrator_ic.h"
 
 namespace kiln {
 

@@ -1,7 +1,7 @@
-#include "integrator_ic.h"
+#include "cache/integrator_ic.h"
 
-#include "sampler.h"
-#include "shading.h"
+#include "render/integrators/shading.h"
+#include "render/samplers/sampler.h"
 
 namespace kiln {
 

@@ -8,9 +8,9 @@
 #include <memory>
 #include <optional>
 
-#include "integrator_path.h"
-#include "irradiance_cache.h"
-#include "scene.h"
+#include "cache/irradiance_cache.h"
+#include "render/integrators/path.h"
+#include "render/scene/scene.h"
 
 namespace kiln {
 

@@ -1,4 +1,4 @@
-#include "irradiance_cache.h"
+#include "cache/irradiance_cache.h"
 
 #include <algorithm>
 #include <cmath>

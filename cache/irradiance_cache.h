@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "irradiance_record.h"
-#include "record_octree.h"
+#include "cache/irradiance_record.h"
+#include "cache/record_octree.h"
 
 namespace kiln {
 

@@ -7,7 +7,7 @@
 #include <array>
 #include <cstdint>
 
-#include "math.h"
+#include "render/core/math.h"
 
 namespace kiln {
 

@@ -1,4 +1,4 @@
-#include "priming.h"
+#include "cache/priming.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -8,9 +8,9 @@
 #include <optional>
 #include <vector>
 
-#include "progress.h"
-#include "record_sampling.h"
-#include "sampler.h"
+#include "cache/record_sampling.h"
+#include "render/core/progress.h"
+#include "render/samplers/sampler.h"
 
 namespace kiln {
 

@@ -10,8 +10,8 @@
 #include <atomic>
 #include <cstdint>
 
-#include "integrator_ic.h"
-#include "irradiance_cache.h"
+#include "cache/integrator_ic.h"
+#include "cache/irradiance_cache.h"
 
 namespace kiln {
 

@@ -1,4 +1,4 @@
-#include "record_octree.h"
+#include "cache/record_octree.h"
 
 #include <algorithm>
 #include <cmath>

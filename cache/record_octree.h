@@ -14,7 +14,7 @@
 #include <shared_mutex>
 #include <vector>
 
-#include "math.h"
+#include "render/core/math.h"
 
 namespace kiln {
 

@@ -1,12 +1,12 @@
-#include "record_sampling.h"
+#include "cache/record_sampling.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "integrator_path.h"
-#include "sampler.h"
-#include "shading.h"
+#include "render/integrators/path.h"
+#include "render/integrators/shading.h"
+#include "render/samplers/sampler.h"
 
 namespace kiln {
 

@@ -11,7 +11,7 @@
 
 #include <cstdint>
 
-#include "irradiance_record.h"
+#include "cache/irradiance_record.h"
 
 namespace kiln {
 

@@ -1,38 +1,15 @@
-add_library(kiln_render STATIC
-  bsdf.cpp
-  bsdf_conductor.cpp
-  bsdf_dielectric.cpp
-  bsdf_plastic.cpp
-  camera.cpp
-  checkpoint.cpp
-  environment.cpp
-  film.cpp
-  fresnel.cpp
-  image_io.cpp
-  integrator.cpp
-  integrator_bsdf.cpp
-  integrator_emit_reflect.cpp
-  integrator_naive.cpp
-  integrator_nee.cpp
-  integrator_path.cpp
-  integrator_bdpt.cpp
-  integrator_mlt.cpp
-  microfacet.cpp
-  progress.cpp
-  renderer.cpp
-  sample_map.cpp
-  rfilter.cpp
-  sampler.cpp
-  sampler_lhs.cpp
-  sampler_sobol.cpp
-  sampler_stratified.cpp
-  scene.cpp
-  scene_xml.cpp
-  shape.cpp
-  texture.cpp
-  transform.cpp
-  warp.cpp
-)
-target_include_directories(kiln_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kiln_render PUBLIC embree TBB::tbb OpenImageIO::OpenImageIO
+# The renderer: one object library per part of it, joined into kiln_render.
+# Every include names its file from the repository root ("render/film/film.h").
+add_library(kiln_render_deps INTERFACE)
+target_include_directories(kiln_render_deps INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(kiln_render_deps INTERFACE embree TBB::tbb OpenImageIO::OpenImageIO)
+
+set(KILN_RENDER_PARTS core scene shapes lights bsdfs textures integrators samplers film io)
+add_library(kiln_render STATIC)
+foreach(part ${KILN_RENDER_PARTS})
+  add_subdirectory(${part})
+  target_link_libraries(kiln_render_${part} PUBLIC kiln_render_deps)
+  target_sources(kiln_render PRIVATE $<TARGET_OBJECTS:kiln_render_${part}>)
+endforeach()
+target_link_libraries(kiln_render PUBLIC kiln_render_deps
   PRIVATE tinyobjloader::tinyobjloader pugixml::pugixml)

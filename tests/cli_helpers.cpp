@@ -1,4 +1,4 @@
-#include "cli_helpers.h"
+#include "tests/cli_helpers.h"
 
 #include <spawn.h>
 #include <sys/wait.h>

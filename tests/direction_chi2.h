@@ -7,8 +7,8 @@
 #include <functional>
 #include <vector>
 
-#include "math.h"
-#include "stats.h"
+#include "render/core/math.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 

@@ -1,4 +1,4 @@
-#include "render_helpers.h"
+#include "tests/render_helpers.h"
 
 #include <algorithm>
 #include <cmath>

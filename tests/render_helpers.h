@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "film.h"
-#include "integrator.h"
-#include "metrics.h"
-#include "renderer.h"
-#include "scene.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/film/film.h"
+#include "render/integrators/integrator.h"
+#include "render/integrators/renderer.h"
+#include "render/scene/scene.h"
 
 namespace kiln::test {
 

@@ -1,4 +1,4 @@
-#include "stats.h"
+#include "tests/stats.h"
 
 #include <algorithm>
 #include <cmath>

@@ -9,14 +9,14 @@
 #include <filesystem>
 #include <numeric>
 
-#include "adaptive_plan.h"
-#include "cli_helpers.h"
-#include "error.h"
-#include "hash.h"
-#include "image_io.h"
-#include "render_helpers.h"
-#include "sample_allocation.h"
-#include "sample_map.h"
+#include "reconstruct/adaptive/adaptive_plan.h"
+#include "reconstruct/adaptive/sample_allocation.h"
+#include "render/core/error.h"
+#include "render/core/hash.h"
+#include "render/film/sample_map.h"
+#include "render/io/image_io.h"
+#include "tests/cli_helpers.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {

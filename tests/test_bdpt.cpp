@@ -12,17 +12,17 @@
 #include <filesystem>
 #include <map>
 
-#include "error.h"
-#include "film.h"
-#include "hash.h"
-#include "integrator_bdpt.h"
-#include "integrator_mlt.h"
-#include "render_helpers.h"
-#include "renderer.h"
-#include "sampler.h"
-#include "scene.h"
-#include "shading.h"
-#include "stats.h"
+#include "render/core/error.h"
+#include "render/core/hash.h"
+#include "render/film/film.h"
+#include "render/integrators/bdpt.h"
+#include "render/integrators/mlt.h"
+#include "render/integrators/renderer.h"
+#include "render/integrators/shading.h"
+#include "render/samplers/sampler.h"
+#include "render/scene/scene.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

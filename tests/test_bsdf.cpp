@@ -6,13 +6,13 @@
 
 #include <memory>
 
-#include "bsdf_conductor.h"
-#include "bsdf_dielectric.h"
-#include "bsdf_plastic.h"
-#include "direction_chi2.h"
-#include "fresnel.h"
-#include "hash.h"
-#include "stats.h"
+#include "render/bsdfs/conductor.h"
+#include "render/bsdfs/dielectric.h"
+#include "render/bsdfs/fresnel.h"
+#include "render/bsdfs/plastic.h"
+#include "render/core/hash.h"
+#include "tests/direction_chi2.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

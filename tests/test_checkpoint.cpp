@@ -10,11 +10,11 @@
 #include <fstream>
 #include <thread>
 
-#include "checkpoint.h"
-#include "cli_helpers.h"
-#include "error.h"
-#include "image_io.h"
-#include "render_helpers.h"
+#include "render/core/error.h"
+#include "render/film/checkpoint.h"
+#include "render/io/image_io.h"
+#include "tests/cli_helpers.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {

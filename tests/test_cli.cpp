@@ -14,8 +14,8 @@
 #include <fstream>
 #include <thread>
 
-#include "cli_helpers.h"
-#include "image_io.h"
+#include "render/io/image_io.h"
+#include "tests/cli_helpers.h"
 
 namespace kiln::test {
 namespace {

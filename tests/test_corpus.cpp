@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "cli_helpers.h"
+#include "tests/cli_helpers.h"
 
 namespace kiln::test {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-#include "render_helpers.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {

@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "direction_chi2.h"
-#include "environment.h"
-#include "error.h"
-#include "hash.h"
-#include "image_io.h"
-#include "render_helpers.h"
-#include "stats.h"
+#include "render/core/error.h"
+#include "render/core/hash.h"
+#include "render/io/image_io.h"
+#include "render/lights/environment.h"
+#include "tests/direction_chi2.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

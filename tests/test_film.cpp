@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "film.h"
-#include "hash.h"
-#include "image_io.h"
+#include "render/core/hash.h"
+#include "render/film/film.h"
+#include "render/io/image_io.h"
 
 namespace kiln::test {
 namespace {

@@ -6,14 +6,14 @@
 #include <cmath>
 #include <functional>
 
-#include "error.h"
-#include "filter.h"
-#include "filter_io.h"
-#include "filter_nlmeans.h"
-#include "hash.h"
-#include "metrics.h"
-#include "plane_ops.h"
-#include "render_helpers.h"
+#include "reconstruct/filters/filter.h"
+#include "reconstruct/filters/filter_io.h"
+#include "reconstruct/filters/nlmeans.h"
+#include "reconstruct/filters/plane_ops.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/core/error.h"
+#include "render/core/hash.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {

@@ -19,8 +19,8 @@
 // plus a pooled z-test of the image mean at 1e-3.
 #include <gtest/gtest.h>
 
-#include "render_helpers.h"
-#include "stats.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "filter_io.h"
-#include "image_io.h"
-#include "metrics.h"
-#include "render_helpers.h"
-#include "stats.h"
+#include "reconstruct/filters/filter_io.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/io/image_io.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

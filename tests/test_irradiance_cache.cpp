@@ -9,17 +9,17 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cache_file.h"
-#include "cli_helpers.h"
-#include "debug_aovs.h"
-#include "error.h"
-#include "image_io.h"
-#include "integrator_ic.h"
-#include "priming.h"
-#include "record_sampling.h"
-#include "render_helpers.h"
-#include "sampler.h"
-#include "stats.h"
+#include "cache/cache_file.h"
+#include "cache/debug_aovs.h"
+#include "cache/integrator_ic.h"
+#include "cache/priming.h"
+#include "cache/record_sampling.h"
+#include "render/core/error.h"
+#include "render/io/image_io.h"
+#include "render/samplers/sampler.h"
+#include "tests/cli_helpers.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

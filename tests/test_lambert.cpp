@@ -8,9 +8,9 @@
 
 #include <cmath>
 
-#include "render_helpers.h"
-#include "sampler.h"
-#include "stats.h"
+#include "render/samplers/sampler.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

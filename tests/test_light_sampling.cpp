@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "direction_chi2.h"
-#include "hash.h"
-#include "render_helpers.h"
+#include "render/core/hash.h"
+#include "tests/direction_chi2.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {

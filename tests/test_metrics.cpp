@@ -3,10 +3,10 @@
 
 #include <cmath>
 
-#include "error.h"
-#include "hash.h"
-#include "metric_flip.h"
-#include "metrics.h"
+#include "reconstruct/metrics/flip.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/core/error.h"
+#include "render/core/hash.h"
 
 namespace kiln::test {
 namespace {

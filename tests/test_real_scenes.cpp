@@ -14,10 +14,10 @@
 #include <filesystem>
 #include <map>
 
-#include "image_io.h"
-#include "metrics.h"
-#include "render_helpers.h"
-#include "stats.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/io/image_io.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {

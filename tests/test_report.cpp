@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cli_helpers.h"
+#include "tests/cli_helpers.h"
 
 namespace kiln::test {
 namespace {

@@ -6,8 +6,8 @@
 #include <map>
 #include <set>
 
-#include "sampler.h"
-#include "sampler_sobol.h"
+#include "render/samplers/sampler.h"
+#include "render/samplers/sobol.h"
 
 namespace kiln::test {
 namespace {

@@ -2,10 +2,10 @@
 // that name the file and line.
 #include <gtest/gtest.h>
 
-#include "bsdf.h"
-#include "error.h"
-#include "render_helpers.h"
-#include "scene_xml.h"
+#include "render/bsdfs/bsdf.h"
+#include "render/core/error.h"
+#include "render/scene/scene_xml.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {

@@ -6,8 +6,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "cli_helpers.h"
-#include "image_io.h"
+#include "render/io/image_io.h"
+#include "tests/cli_helpers.h"
 
 namespace kiln::test {
 namespace {

@@ -4,10 +4,10 @@
 
 #include <functional>
 
-#include "direction_chi2.h"
-#include "hash.h"
-#include "rfilter.h"
-#include "warp.h"
+#include "render/core/hash.h"
+#include "render/core/warp.h"
+#include "render/film/rfilter.h"
+#include "tests/direction_chi2.h"
 
 namespace kiln::test {
 namespace {

@@ -4,9 +4,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "adaptive_render.h"
-#include "commands.h"
-#include "filter_io.h"
+#include "pipeline/adaptive_render.h"
+#include "reconstruct/filters/filter_io.h"
+#include "tools/commands.h"
+#include "tools/option_groups.h"
 
 namespace kiln::cli {
 

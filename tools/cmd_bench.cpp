@@ -1,9 +1,10 @@
 // `kiln bench`: benchmarks that print figures (run by hand, not asserted).
 #include <memory>
 
-#include "bench.h"
-#include "commands.h"
-#include "sampler.h"
+#include "bench/bench.h"
+#include "render/samplers/sampler.h"
+#include "tools/commands.h"
+#include "tools/option_groups.h"
 
 namespace kiln::cli {
 

@@ -3,11 +3,13 @@
 #include <cstdio>
 #include <memory>
 
-#include "cache_options.h"
-#include "commands.h"
-#include "error.h"
-#include "image_io.h"
-#include "progress.h"
+#include "pipeline/cache_options.h"
+#include "pipeline/defines.h"
+#include "render/core/error.h"
+#include "render/core/progress.h"
+#include "render/io/image_io.h"
+#include "tools/commands.h"
+#include "tools/option_groups.h"
 
 namespace kiln::cli {
 

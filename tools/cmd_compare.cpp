@@ -6,10 +6,10 @@
 #include <memory>
 #include <sstream>
 
-#include "commands.h"
-#include "error.h"
-#include "metrics.h"
-#include "report_html.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/core/error.h"
+#include "report/report_html.h"
+#include "tools/commands.h"
 
 namespace kiln::cli {
 

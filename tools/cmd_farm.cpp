@@ -19,13 +19,14 @@
 #include <sstream>
 #include <thread>
 
-#include "commands.h"
-#include "error.h"
-#include "film_state.h"
-#include "filter_io.h"
-#include "image_io.h"
-#include "progress.h"
-#include "scene.h"
+#include "pipeline/defines.h"
+#include "pipeline/film_state.h"
+#include "reconstruct/filters/filter_io.h"
+#include "render/core/error.h"
+#include "render/core/progress.h"
+#include "render/io/image_io.h"
+#include "render/scene/scene.h"
+#include "tools/commands.h"
 
 namespace kiln::cli {
 

@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "commands.h"
-#include "error.h"
-#include "film_state.h"
-#include "filter_io.h"
-#include "image_io.h"
+#include "pipeline/film_state.h"
+#include "reconstruct/filters/filter_io.h"
+#include "render/core/error.h"
+#include "render/io/image_io.h"
+#include "tools/commands.h"
 #include "version.h"
 
 namespace kiln::cli {

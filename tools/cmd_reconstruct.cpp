@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "commands.h"
-#include "filter_io.h"
-#include "progress.h"
+#include "reconstruct/filters/filter_io.h"
+#include "render/core/progress.h"
+#include "tools/commands.h"
 
 namespace kiln::cli {
 

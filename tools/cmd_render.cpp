@@ -8,18 +8,20 @@
 #include <memory>
 #include <stdexcept>
 
-#include "adaptive_render.h"
-#include "cache_options.h"
-#include "checkpoint.h"
-#include "commands.h"
-#include "debug_aovs.h"
-#include "error.h"
-#include "film_state.h"
-#include "filter_io.h"
-#include "image_io.h"
-#include "progress.h"
-#include "renderer.h"
-#include "sample_map.h"
+#include "cache/debug_aovs.h"
+#include "pipeline/adaptive_render.h"
+#include "pipeline/cache_options.h"
+#include "pipeline/defines.h"
+#include "pipeline/film_state.h"
+#include "reconstruct/filters/filter_io.h"
+#include "render/core/error.h"
+#include "render/core/progress.h"
+#include "render/film/checkpoint.h"
+#include "render/film/sample_map.h"
+#include "render/integrators/renderer.h"
+#include "render/io/image_io.h"
+#include "tools/commands.h"
+#include "tools/option_groups.h"
 #include "version.h"
 
 namespace kiln::cli {

@@ -29,9 +29,6 @@ inline std::string joinNames(const std::vector<std::string>& names) {
   return out;
 }
 
-// Parses repeated "-D name=value" arguments; throws kiln::Error on a bad one.
-std::map<std::string, std::string> parseDefines(const std::vector<std::string>& defs);
-
 // Thrown after a command interrupted by SIGINT/SIGTERM has written what it had:
 // `kiln` prints it and exits with 130.
 struct Interrupted : std::runtime_error {

@@ -1,6 +1,6 @@
 #include <csignal>
 
-#include "commands.h"
+#include "tools/commands.h"
 
 namespace kiln::cli {
 

@@ -3,8 +3,8 @@
 
 #include <cstdio>
 
-#include "commands.h"
-#include "error.h"
+#include "render/core/error.h"
+#include "tools/commands.h"
 #include "version.h"
 
 int main(int argc, char** argv) {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <string>
 
-#include "error.h"
-#include "filter_io.h"
-#include "image_io.h"
+#include "reconstruct/filters/filter_io.h"
+#include "render/core/error.h"
+#include "render/io/image_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = [] {

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <string>
 
-#include "error.h"
-#include "scene.h"
+#include "render/core/error.h"
+#include "render/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string dir = [] {

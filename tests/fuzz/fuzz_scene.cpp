@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "error.h"
-#include "scene.h"
+#include "render/core/error.h"
+#include "render/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string xml(reinterpret_cast<const char*>(data), size);

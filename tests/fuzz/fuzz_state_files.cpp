@@ -6,10 +6,10 @@
 #include <fstream>
 #include <string>
 
-#include "cache_file.h"
-#include "checkpoint.h"
-#include "error.h"
-#include "sample_map.h"
+#include "cache/cache_file.h"
+#include "render/core/error.h"
+#include "render/film/checkpoint.h"
+#include "render/film/sample_map.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string dir = [] {

@@ -1,0 +1,13 @@
+# The benchmarks behind `kiln bench`: each prints its figures and is run by
+# hand, never asserted.
+add_library(kiln_bench STATIC
+  bench_adaptive.cpp
+  bench_cache.cpp
+  bench_filters.cpp
+  bench_integrators.cpp
+  bench_matrix.cpp
+  bench_rays.cpp
+  bench_reference.cpp
+  bench_samplers.cpp
+)
+target_link_libraries(kiln_bench PUBLIC kiln_pipeline kiln_report)

@@ -1,0 +1,84 @@
+// The benchmarks behind `kiln bench`: each prints its figures and is run by
+// hand, never asserted.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pipeline/adaptive_render.h"
+#include "pipeline/cache_options.h"
+#include "pipeline/defines.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/scene/scene.h"
+
+namespace kiln::cli {
+
+// The reference a benchmark measures against: `reference` when it exists
+// (box-downsampled when an integer multiple of the render), else the
+// TungstenRender.exr beside the scene, else rendered now at `referenceSpp`
+// (and written to `reference` when given).
+RGBImage benchReference(const std::string& scenePath, const std::string& reference,
+                        int referenceSpp, const Scene& scene, int threads);
+
+struct BenchRaysArgs {
+  std::string scene;
+  std::vector<std::string> defines;
+  int threads = 0, spp = 16;
+  int64_t rays = 4 << 20;
+};
+void runBenchRays(const BenchRaysArgs& a);
+
+struct BenchSamplersArgs {
+  std::string scene;
+  std::vector<std::string> defines;
+  int referenceSpp = 65536, threads = 0;
+  std::string outputPrefix = "out/samplers";
+};
+void runBenchSamplers(const BenchSamplersArgs& a);
+
+struct BenchFiltersArgs {
+  std::string scene, reference, sampler = "independent";
+  std::vector<std::string> defines;
+  int spp = 16, referenceSpp = 4096, threads = 0, seeds = 4;
+};
+void runBenchFilters(const BenchFiltersArgs& a);
+
+struct BenchAdaptiveArgs {
+  std::string scene, reference, filter = "auto", svg;
+  std::vector<std::string> defines;
+  std::vector<int> spps = {4, 16, 64};
+  std::vector<std::string> estimators = {"variance", "halves", "filtered"};
+  int referenceSpp = 4096, threads = 0;
+  AdaptiveArgs adapt;
+};
+void runBenchAdaptive(const BenchAdaptiveArgs& a);
+
+struct BenchMatrixArgs {
+  std::vector<std::string> scenes, defines, filters = {"box", "nlmeans", "nfor", "auto"},
+                                            samplers = {"independent", "sobol"};
+  std::vector<int> spps = {4, 16, 64, 256};
+  bool adaptive = false;
+  std::string report;
+  int referenceSpp = 4096, threads = 0;
+};
+void runBenchMatrix(const BenchMatrixArgs& a);
+
+struct BenchCacheArgs {
+  std::string scene, reference, filter = "auto", svg;
+  std::vector<std::string> defines;
+  std::vector<int> budgets = {1, 2, 4, 8, 16, 64};
+  int referenceSpp = 4096, threads = 0;
+  CacheArgs cache;
+};
+void runBenchCache(const BenchCacheArgs& a);
+
+struct BenchIntegratorsArgs {
+  std::vector<std::string> scenes, defines, integrators = {"path", "bdpt", "pssmlt", "mmlt"};
+  std::vector<double> seconds = {2, 8, 32};
+  std::string filter = "auto", svgPrefix = "out/integrators";
+  int referenceSpp = 4096, threads = 0;
+};
+void runBenchIntegrators(const BenchIntegratorsArgs& a);
+
+}  // namespace kiln::cli

@@ -1,0 +1,75 @@
+// `kiln bench filters`: every filter on a scene's 16-spp renders (seeds 1..N)
+// against a reference (benchReference's choice): relMSE as the mean, min and
+// max over the seeds, seconds (with the error estimate, and for the output
+// alone) and seconds per megapixel as means. Printed, never asserted. One
+// seed misleads: on the Cornell box at 256^2, nfor's relMSE ranged over
+// 3.0e-4 to 6.6e-4 across twelve seeds, most of it from the few light
+// samples that land in the light's partly covered edge pixels.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+#include "bench/bench.h"
+#include "reconstruct/filters/filter_io.h"
+#include "reconstruct/metrics/metrics.h"
+#include "render/core/progress.h"
+#include "render/integrators/renderer.h"
+
+namespace kiln::cli {
+
+namespace {
+struct Tally {
+  double sum = 0, min = 1e300, max = 0, seconds = 0, outputSeconds = 0;
+  void add(double e) {
+    sum += e;
+    min = std::min(min, e);
+    max = std::max(max, e);
+  }
+};
+}  // namespace
+
+void runBenchFilters(const BenchFiltersArgs& a) {
+  SceneOverrides ov;
+  ov.defines = parseDefines(a.defines);
+  ov.rfilter = "box";
+  auto scene = Scene::load(a.scene, ov);
+  const RGBImage refRGB = benchReference(a.scene, a.reference, a.referenceSpp, *scene, a.threads);
+  std::vector<std::string> names = {"input"};
+  for (const std::string& f : filterNames())
+    if (f != "box") names.push_back(f);
+  std::map<std::string, Tally> tally;
+  Progress progress("bench filters", uint64_t(a.seeds) * names.size(),
+                    Progress::stderrIsTerminal());
+  for (int seed = 1; seed <= a.seeds; ++seed) {
+    const Image noisy = filmToImage(
+        renderWith(*scene, scene->integratorType(), a.sampler, a.spp, uint64_t(seed), a.threads),
+        {});
+    tally["input"].add(relMSE(rgbOf(noisy, "input"), refRGB));
+    progress.advance(1);
+    for (size_t i = 1; i < names.size(); ++i) {
+      const FilterResult r = runFilter(noisy, names[i], {}, "input");
+      Tally& t = tally[names[i]];
+      t.add(relMSE(rgbOf(r.color), refRGB));
+      t.seconds += r.seconds;
+      t.outputSeconds += r.outputSeconds;
+      progress.advance(1);
+    }
+  }
+  progress.finish();
+  std::printf("scene %s, %dx%d, %d spp input (%s), seeds 1-%d\n", a.scene.c_str(), scene->width(),
+              scene->height(), a.spp, a.sampler.c_str(), a.seeds);
+  std::printf("%-10s %12s %10s %10s %10s %10s %12s\n", "filter", "relMSE mean", "min", "max",
+              "seconds", "output s", "s/Mpixel");
+  const double mpix = double(scene->width()) * scene->height() / 1e6, n = a.seeds;
+  for (const std::string& f : names) {
+    const Tally& t = tally[f];
+    if (f == "input")
+      std::printf("%-10s %12.4g %10.4g %10.4g %10s %10s %12s\n", f.c_str(), t.sum / n, t.min, t.max,
+                  "-", "-", "-");
+    else
+      std::printf("%-10s %12.4g %10.4g %10.4g %10.3f %10.3f %12.3f\n", f.c_str(), t.sum / n, t.min,
+                  t.max, t.seconds / n, t.outputSeconds / n, t.seconds / n / mpix);
+  }
+}
+
+}  // namespace kiln::cli

@@ -1,0 +1,95 @@
+#include "reconstruct/adaptive/error_estimate.h"
+
+#include <algorithm>
+
+#include "reconstruct/filters/filter_io.h"
+#include "reconstruct/filters/plane_ops.h"
+#include "render/core/error.h"
+
+namespace kiln {
+
+namespace {
+
+constexpr double kRelEps = 0.01;  // relMSE's epsilon (DESIGN.md)
+
+Plane need(const Image& img, const std::vector<std::string>& names, const std::string& what,
+           const std::string& estimator, const std::string& path) {
+  Plane p;
+  if (!planeFromImage(img, names, p))
+    throw Error(path, 0,
+                "has no " + what + " channels, which the '" + estimator +
+                    "' error estimate needs; render it with kiln render");
+  return p;
+}
+
+// Per pixel: the mean over channels of mse / (ref^2 + eps).
+Plane relative(const Plane& mse, const Plane& ref) {
+  Plane e(mse.width, mse.height, 1);
+  for (int y = 0; y < mse.height; ++y)
+    for (int x = 0; x < mse.width; ++x) {
+      double s = 0;
+      for (int c = 0; c < mse.channels; ++c) {
+        const double r = ref.at(x, y, c);
+        s += std::max(0.0, double(mse.at(x, y, c))) / (r * r + kRelEps);
+      }
+      e.at(x, y, 0) = float(s / mse.channels);
+    }
+  return e;
+}
+
+}  // namespace
+
+std::vector<std::string> errorEstimatorNames() {
+  return {"variance", "halves", "filtered"};
+}
+
+void checkErrorEstimator(const std::string& estimator) {
+  const auto names = errorEstimatorNames();
+  if (std::find(names.begin(), names.end(), estimator) != names.end()) return;
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw Error("unknown error estimate '" + estimator + "'; choose one of " + list);
+}
+
+PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estimator,
+                                      const std::string& filter,
+                                      const std::vector<std::string>& params,
+                                      const std::string& path) {
+  checkErrorEstimator(estimator);
+  PixelErrorEstimate out;
+  if (estimator == "filtered") {
+    FilterResult r = runFilter(img, filter, params, path);
+    out.error = relative(r.error, r.color);
+    out.filtered = std::move(r.color);
+    out.mse = std::move(r.error);
+    out.filterSeconds = r.seconds;
+    out.warnings = std::move(r.warnings);
+    return out;
+  }
+  const Plane color = need(img, {"R", "G", "B"}, "R/G/B", estimator, path);
+  const Plane smooth = boxBlur(color, 1);
+  if (estimator == "variance") {
+    out.error = relative(
+        need(img, {"variance.R", "variance.G", "variance.B"}, "variance.R/G/B", estimator, path),
+        smooth);
+    return out;
+  }
+  // "halves"
+  const Plane a = need(img, {"halfA.R", "halfA.G", "halfA.B"}, "halfA.R/G/B", estimator, path);
+  const Plane b = need(img, {"halfB.R", "halfB.G", "halfB.B"}, "halfB.R/G/B", estimator, path);
+  Plane d(a.width, a.height, a.channels);
+  for (size_t i = 0; i < d.data.size(); ++i) {
+    const double diff = double(a.data[i]) - b.data[i];
+    d.data[i] = float(0.25 * diff * diff);
+  }
+  out.error = relative(boxBlur(d, 1), smooth);
+  return out;
+}
+
+double meanError(const Plane& error) {
+  double s = 0;
+  for (float v : error.data) s += v;
+  return error.data.empty() ? 0.0 : s / double(error.data.size());
+}
+
+}  // namespace kiln

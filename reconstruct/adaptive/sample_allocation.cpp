@@ -1,0 +1,132 @@
+#include "reconstruct/adaptive/sample_allocation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "render/core/error.h"
+
+namespace kiln {
+
+uint32_t minimumSpp(double targetSpp, double minFraction) {
+  const double t = std::max(targetSpp, 0.0);
+  return uint32_t(std::max(std::ceil(std::sqrt(t)), std::floor(minFraction * t)));
+}
+
+Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt) {
+  if (error.channels != 1) throw Error("the error map must have one channel");
+  Plane e = error;
+  for (float& v : e.data)
+    if (!std::isfinite(v) || v < 0) v = 0;
+  if (opt.clampQuantile < 1 && !e.data.empty()) {
+    std::vector<float> sorted = e.data;
+    const size_t k = std::min(sorted.size() - 1, size_t(opt.clampQuantile * double(sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(k), sorted.end());
+    const float cap = sorted[k];
+    for (float& v : e.data) v = std::min(v, cap);
+  }
+  cv::Mat m(e.height, e.width, CV_32F, e.data.data());
+  if (opt.smooth > 0) {
+    cv::Mat out;
+    const int size = 2 * opt.smooth + 1;
+    cv::blur(m, out, cv::Size(size, size), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    out.copyTo(m);
+    // OpenCV's running sums can leave tiny negative values.
+    for (float& v : e.data) v = std::max(v, 0.f);
+  }
+  if (opt.dilate > 0) {
+    const int size = 2 * opt.dilate + 1;
+    cv::Mat out;
+    cv::dilate(m, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(size, size)),
+               cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    out.copyTo(m);
+  }
+  return e;
+}
+
+std::vector<uint32_t> allocateSamples(const Plane& error, const std::vector<uint32_t>& current,
+                                      double targetSpp, const AllocationOptions& opt) {
+  const size_t P = size_t(error.width) * error.height;
+  if (error.channels != 1 || current.size() != P)
+    throw Error("the error map (" + std::to_string(error.width) + "x" +
+                std::to_string(error.height) + ") and the film (" + std::to_string(current.size()) +
+                " pixels) differ in size");
+  if (!(opt.maxFactor >= 1)) throw Error("the per-pixel maximum factor must be at least 1");
+  if (!(opt.minFraction >= 0 && opt.minFraction <= 1))
+    throw Error("the per-pixel minimum fraction must be in [0, 1]");
+  if (!(targetSpp > 0) || !std::isfinite(targetSpp))
+    throw Error("the sample budget must be a positive number of samples per pixel");
+
+  const uint64_t target = uint64_t(std::llround(targetSpp * double(P)));
+  const uint64_t have = std::accumulate(current.begin(), current.end(), uint64_t(0));
+  std::vector<uint32_t> add(P, 0);
+  if (have >= target || P == 0) return add;
+
+  // The minimum, lowered until the budget can afford it.
+  uint64_t m = minimumSpp(targetSpp, opt.minFraction);
+  auto floorTotal = [&](uint64_t mm) {
+    uint64_t t = 0;
+    for (uint32_t c : current) t += std::max<uint64_t>(c, mm);
+    return t;
+  };
+  while (m > 0 && floorTotal(m) > target) --m;
+  const double hiCap = std::ceil(opt.maxFactor * targetSpp);
+
+  const Plane e = prepareErrorMap(error, opt);
+  std::vector<double> weight(P), lo(P), hi(P);
+  double wmax = 0;
+  for (size_t i = 0; i < P; ++i) {
+    const double n = std::max<uint32_t>(current[i], 1);
+    weight[i] = std::sqrt(std::max(0.0, double(e.data[i])) * n);
+    wmax = std::max(wmax, weight[i]);
+    lo[i] = double(std::max<uint64_t>(current[i], m));
+    hi[i] = std::max(lo[i], hiCap);
+  }
+  // Pixels with no estimated error still share what is left, a little.
+  const double floorWeight = wmax > 0 ? 1e-6 * wmax : 1.0;
+  for (double& w : weight) w = std::max(w, floorWeight);
+
+  auto total = [&](double s) {
+    double t = 0;
+    for (size_t i = 0; i < P; ++i) t += std::clamp(s * weight[i], lo[i], hi[i]);
+    return t;
+  };
+  // total(s) rises from sum(lo) <= target to sum(hi) >= target (maxFactor >= 1).
+  double sLo = 0, sHi = 1;
+  while (total(sHi) < double(target)) sHi *= 2;
+  for (int it = 0; it < 200 && sHi > sLo; ++it) {
+    const double mid = 0.5 * (sLo + sHi);
+    if (mid <= sLo || mid >= sHi) break;
+    (total(mid) < double(target) ? sLo : sHi) = mid;
+  }
+  std::vector<double> t(P);
+  uint64_t assigned = 0;
+  for (size_t i = 0; i < P; ++i) {
+    t[i] = std::clamp(sHi * weight[i], lo[i], hi[i]);
+    const uint64_t f = uint64_t(std::floor(t[i]));
+    add[i] = uint32_t(f - current[i]);
+    assigned += f;
+  }
+  if (assigned > target) throw Error("sample allocation overshot its budget (internal error)");
+  // The rest, one each, to the largest fractional parts.
+  uint64_t rest = target - assigned;
+  if (rest > 0) {
+    std::vector<uint32_t> order(P);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+      return t[a] - std::floor(t[a]) > t[b] - std::floor(t[b]);
+    });
+    for (size_t j = 0; j < P && rest > 0; ++j) {
+      const uint32_t i = order[j];
+      if (double(current[i] + add[i]) + 1 > hi[i]) continue;
+      ++add[i];
+      --rest;
+    }
+    // Only when every pixel sits at its maximum: spread what is left evenly.
+    for (size_t i = 0; rest > 0; i = (i + 1) % P, --rest) ++add[i];
+  }
+  return add;
+}
+
+}  // namespace kiln

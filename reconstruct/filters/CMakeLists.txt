@@ -1,0 +1,14 @@
+add_library(kiln_reconstruct_filters OBJECT
+  atrous.cpp
+  auto.cpp
+  bilateral.cpp
+  box.cpp
+  filter.cpp
+  filter_io.cpp
+  nfor.cpp
+  nlmeans.cpp
+  plane_ops.cpp
+)
+# Floating-point compares (max, clamps) in the row loops of these filters may
+# then be if-converted and vectorised; nothing here relies on FP exceptions.
+set_source_files_properties(atrous.cpp bilateral.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -1,0 +1,42 @@
+#include "reconstruct/filters/auto.h"
+
+#include <cmath>
+
+#include "render/core/error.h"
+
+namespace kiln {
+
+void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCallback& progress) {
+  std::vector<std::string> candidates = {"box", "nfor"};
+  for (const char* extra : {"bilateral", "nlmeans", "atrous"})
+    if (param(extra) != 0) candidates.push_back(extra);
+  const double sharp = param("sharpness");
+  const float boxMargin = float(param("box_margin"));
+  if (!(sharp > 0) || !(boxMargin > 0)) throw Error("auto: need sharpness > 0 and box_margin > 0");
+  std::vector<Plane> outs, errs, choices;
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    auto f = createFilter(candidates[k]);
+    for (const auto& [n, p] : allInputs()) f->setInput(n, p);
+    f->commit();
+    if (!f->execute([&](double p) {
+          return !progress || progress((double(k) + p) / double(candidates.size()));
+        }))
+      return;
+    outs.push_back(f->output());
+    errs.push_back(f->errorEstimate());
+    choices.push_back(f->selectionEstimate());
+    if (candidates[k] == "box")
+      for (float& v : choices.back().data) v *= boxMargin;
+  }
+  std::vector<Plane> weights;
+  blendByError(outs, choices, errs, sharp, out, error_, &weights);
+  choice_ = blendByWeights(choices, weights);
+}
+
+bool AutoFilter::ownErrorEstimate(Plane& error, Plane& selection) {
+  error = error_;
+  selection = choice_;
+  return true;
+}
+
+}  // namespace kiln

@@ -1,0 +1,306 @@
+#include "reconstruct/filters/filter.h"
+
+#include <chrono>
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+
+#include "reconstruct/filters/atrous.h"
+#include "reconstruct/filters/auto.h"
+#include "reconstruct/filters/bilateral.h"
+#include "reconstruct/filters/box.h"
+#include "reconstruct/filters/nfor.h"
+#include "reconstruct/filters/nlmeans.h"
+#include "reconstruct/filters/plane_ops.h"
+#include "render/core/error.h"
+
+namespace kiln {
+
+void ReconstructionFilter::setInput(const std::string& name, Plane p) {
+  static const std::map<std::string, int> channels = {
+      {"color", 3},          {"variance", 3},       {"halfA", 3},         {"halfB", 3},
+      {"albedo", 3},         {"normal", 3},         {"depth", 1},         {"spp", 1},
+      {"albedoVariance", 3}, {"normalVariance", 3}, {"depthVariance", 1}, {"albedoHalfA", 3},
+      {"albedoHalfB", 3},    {"normalHalfA", 3},    {"normalHalfB", 3},   {"depthHalfA", 1},
+      {"depthHalfB", 1}};
+  auto it = channels.find(name);
+  if (it == channels.end()) throw Error("filter input \"" + name + "\" is not a known input");
+  if (p.channels != it->second)
+    throw Error("filter input \"" + name + "\" needs " + std::to_string(it->second) +
+                " channels, got " + std::to_string(p.channels));
+  inputs_[name] = std::move(p);
+  committed_ = false;
+}
+
+const Plane& ReconstructionFilter::input(const std::string& name) const {
+  auto it = inputs_.find(name);
+  if (it == inputs_.end())
+    throw Error("filter " + this->name() + " needs the input \"" + name + "\"");
+  return it->second;
+}
+
+void ReconstructionFilter::setParameter(const std::string& name, double value) {
+  params_[name] = value;
+  committed_ = false;
+}
+
+double ReconstructionFilter::param(const std::string& name) const {
+  return params_.at(name);
+}
+
+void ReconstructionFilter::commit() {
+  for (const std::string& r : requiredInputs())
+    if (!hasInput(r))
+      throw Error("filter " + name() + " needs the input \"" + r + "\" (EXR channels " +
+                  (r == "color" ? std::string("R,G,B") : r + ".*") + "), which is missing");
+  const Plane& c = input("color");
+  for (auto& [n, p] : inputs_)
+    if (!p.sameSize(c))
+      throw Error("filter input \"" + n + "\" is " + std::to_string(p.width) + "x" +
+                  std::to_string(p.height) + " but color is " + std::to_string(c.width) + "x" +
+                  std::to_string(c.height));
+  // Every filter takes the firefly treatment; the rest are its own.
+  std::map<std::string, double> known = {{"fireflies", defaultFireflies()}};
+  for (const auto& pi : parameters()) known[pi.name] = pi.defaultValue;
+  for (auto& [n, v] : params_) {
+    if (!known.count(n)) {
+      std::string list;
+      for (auto& [k, d] : known) list += (list.empty() ? "" : ", ") + k;
+      throw Error("filter " + name() + " has no parameter \"" + n + "\"; it has " + list);
+    }
+    if (!std::isfinite(v)) throw Error("filter parameter \"" + n + "\" must be finite");
+  }
+  for (auto& [k, d] : known)
+    if (!params_.count(k)) params_[k] = d;
+  if (param("fireflies") < 0) throw Error("fireflies must be 0 (off) or a positive k");
+  sanitise();
+  committed_ = true;
+}
+
+namespace {
+// The firefly bound of sanitise(), applied to one buffer (a half holds n/2
+// samples and its mean has variance 2 var). Returns how many values it clamped.
+size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, double k) {
+  Plane out = c;
+  std::atomic<size_t> clamped{0};
+  tbb::parallel_for(0, c.height, [&](int y) {
+    size_t rowClamped = 0;
+    for (int x = 0; x < c.width; ++x) {
+      double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
+      if (half) n = std::max(1.0, n / 2);
+      const double growth = std::pow(n, 0.25);
+      for (int ch = 0; ch < 3; ++ch) {
+        // A pixel whose samples all agree is exact, never a firefly.
+        if (var.at(x, y, ch) <= 0) continue;
+        // Nor is one that half its neighbours reach: the bound is at least
+        // their median (the fifth smallest of eight), so this skips the
+        // sorting for most pixels and changes nothing.
+        int reach = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if (dx || dy)
+              reach += c.at(std::clamp(x + dx, 0, c.width - 1), std::clamp(y + dy, 0, c.height - 1),
+                            ch) >= c.at(x, y, ch);
+        if (reach >= 4) continue;
+        std::array<float, 8> vals, devs;
+        int m = 0;
+        float exact = -1;  // the brightest exact neighbour, if any
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (!dx && !dy) continue;
+            const int u = std::clamp(x + dx, 0, c.width - 1),
+                      v = std::clamp(y + dy, 0, c.height - 1);
+            vals[size_t(m)] = c.at(u, v, ch);
+            if (var.at(u, v, ch) <= 0) exact = std::max(exact, c.at(u, v, ch));
+            devs[size_t(m++)] = std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch));
+          }
+        std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
+        std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
+        const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * growth;
+        // A pixel between its neighbourhood's median and an exact neighbour's
+        // value, and at least a quarter of the way to it, is a surface edge
+        // partly covered (a light's corner pixel), not an outlier. A light's
+        // rare single samples in the row beside it stay clamped. Nfor on the
+        // Cornell box at 16 spp (with the relative MSE smoothing): 4.41e-4
+        // (4.76e-4 with another seed) without this, 4.06e-4 (4.30e-4) with it,
+        // 4.08e-4 (4.46e-4) at a half; veach-mis 8.40e-3 -> 8.51e-3 on the
+        // second seed, unchanged on the first.
+        if (c.at(x, y, ch) <= exact && c.at(x, y, ch) - vals[4] > 0.25 * (exact - vals[4]))
+          continue;
+        if (c.at(x, y, ch) > bound) {
+          out.at(x, y, ch) = float(bound);
+          ++rowClamped;
+        }
+      }
+    }
+    clamped += rowClamped;
+  });
+  c = std::move(out);
+  return clamped;
+}
+}  // namespace
+
+// Non-finite or negative radiance would poison every weighted sum: replaced by
+// 0 (negative) or by 0 with an infinite variance (non-finite, so variance-aware
+// weights ignore the pixel), and reported.
+void ReconstructionFilter::sanitise() {
+  size_t bad = 0;
+  for (const char* n : {"color", "halfA", "halfB", "variance", "albedo", "normal", "depth"}) {
+    if (!hasInput(n)) continue;
+    for (float& v : inputs_[n].data) {
+      if (!std::isfinite(v)) {
+        v = 0;
+        ++bad;
+      } else if (v < 0 && std::string(n) != "normal") {
+        v = 0;
+        ++bad;
+      }
+    }
+  }
+  if (bad)
+    warnings_.push_back(std::to_string(bad) +
+                        " NaN, infinite or negative input values were replaced by 0");
+  // A pixel with no variance (fewer than 2 samples, or every sample alike)
+  // has halves that carry no independent estimate: at 1 spp one half is
+  // empty, and filtering the halves separately would halve its energy. They
+  // become the colour, so the pixel counts as noise-free.
+  if (hasInput("halfA") && hasInput("halfB")) {
+    Plane &A = inputs_["halfA"], &B = inputs_["halfB"];
+    const Plane &C = inputs_["color"], &V = inputs_["variance"];
+    size_t reset = 0;
+    for (int y = 0; y < C.height; ++y)
+      for (int x = 0; x < C.width; ++x) {
+        if (V.at(x, y, 0) > 0 || V.at(x, y, 1) > 0 || V.at(x, y, 2) > 0) continue;
+        bool differ = false;
+        for (int c = 0; c < 3; ++c) {
+          differ = differ || A.at(x, y, c) != C.at(x, y, c) || B.at(x, y, c) != C.at(x, y, c);
+          A.at(x, y, c) = B.at(x, y, c) = C.at(x, y, c);
+        }
+        reset += differ;
+      }
+    if (reset)
+      warnings_.push_back(std::to_string(reset) +
+                          " pixels have no variance estimate (fewer than 2 samples?); their "
+                          "halves were set to their colour, so they count as noise-free");
+  }
+  // Firefly treatment: a pixel with a non-zero variance, brighter than the median of its 3x3
+  // neighbourhood by more than k * s * n^(1/4), s the neighbourhood's median
+  // per-sample deviation sqrt(n var), is clamped to that bound. The bound grows
+  // with the sample count n, so the clamp stops acting as n grows and the
+  // treatment is consistent; at low n it removes isolated outliers.
+  const double k = param("fireflies");
+  if (k > 0) {
+    const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;
+    size_t clamped = 0;
+    for (const char* name : {"color", "halfA", "halfB"})
+      if (hasInput(name))
+        clamped += clampFireflies(inputs_[name], inputs_["variance"], spp,
+                                  std::string(name) != "color", k);
+    if (clamped) warnings_.push_back("fireflies: clamped " + std::to_string(clamped) + " values");
+  }
+}
+
+bool ReconstructionFilter::execute(const ProgressCallback& progress) {
+  if (!committed_) commit();
+  bool cancelled = false;
+  auto part = [&](double base) -> ProgressCallback {
+    return [&, base](double f) {
+      if (cancelled) return false;
+      if (progress && !progress(base + f / 3)) cancelled = true;
+      return !cancelled;
+    };
+  };
+  output_ = Plane(input("color").width, input("color").height, 3);
+  const auto t0 = std::chrono::steady_clock::now();
+  filter(input("color"), input("variance"), output_, part(0));
+  outputSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (cancelled) return false;
+  // Radiance is never negative; a regression's small overshoots are.
+  for (float& v : output_.data) v = std::max(v, 0.f);
+  if (!ownErrorEstimate(error_, selection_)) estimateError(part(1.0 / 3));
+  if (progress) progress(1.0);
+  return !cancelled;
+}
+
+// Each half is filtered on its own and the dual-buffer MSE estimate
+// (plane_ops.h) is averaged over 5x5 pixels, since each term is noisy. Without
+// half buffers the estimate is the input variance (the box filter's MSE).
+void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
+  const Plane& color = input("color");
+  const Plane& var = input("variance");
+  if (!hasInput("halfA") || !hasInput("halfB")) {
+    error_ = selection_ = var;
+    warnings_.push_back("no half buffers: the error estimate is the input variance");
+    return;
+  }
+  const Plane &A = input("halfA"), &B = input("halfB");
+  const Plane halfVar = halfVariance(var);
+  Plane FA(color.width, color.height, 3), FB(color.width, color.height, 3);
+  filter(A, halfVar, FA, [&](double f) { return !progress || progress(f * 0.5); });
+  filter(B, halfVar, FB, [&](double f) { return !progress || progress(0.5 + f * 0.5); });
+  error_ = boxBlur(dualBufferMSE(FA, FB, A, B, halfVar), 2);
+  selection_ = dualBufferMSESmoothed(FA, FB, A, B, halfVar, 3);
+}
+
+void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs, double sharp,
+                  Plane& out, Plane& error, std::vector<Plane>* weights) {
+  blendByError(outs, errs, errs, sharp, out, error, weights);
+}
+
+void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& sel,
+                  const std::vector<Plane>& errs, double sharp, Plane& out, Plane& error,
+                  std::vector<Plane>* weights) {
+  out = Plane(outs[0].width, outs[0].height, 3);
+  error = out;
+  if (weights) weights->assign(outs.size(), out);
+  tbb::parallel_for(size_t(0), out.data.size(), size_t(4096), [&](size_t i0) {
+    std::vector<double> wk(outs.size());
+    for (size_t i = i0; i < std::min(out.data.size(), i0 + 4096); ++i) {
+      // Relative to the smallest estimate, so the weights stay finite.
+      double best = INFINITY;
+      for (const Plane& e : sel) best = std::min(best, double(e.data[i]));
+      const double floor = std::max(best, 1e-12);
+      double ws = 0, v = 0, ev = 0;
+      for (size_t k = 0; k < outs.size(); ++k) {
+        wk[k] = std::pow(floor / std::max(double(sel[k].data[i]), floor), sharp);
+        ws += wk[k];
+        v += wk[k] * outs[k].data[i];
+        ev += wk[k] * errs[k].data[i];
+      }
+      out.data[i] = float(v / ws);
+      error.data[i] = float(ev / ws);
+      if (weights)
+        for (size_t k = 0; k < outs.size(); ++k) (*weights)[k].data[i] = float(wk[k] / ws);
+    }
+  });
+}
+
+Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>& weights) {
+  Plane o(planes[0].width, planes[0].height, planes[0].channels);
+  for (size_t k = 0; k < planes.size(); ++k)
+    for (size_t j = 0; j < o.data.size(); ++j) o.data[j] += weights[k].data[j] * planes[k].data[j];
+  return o;
+}
+
+std::vector<std::string> filterNames() {
+  return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"};
+}
+
+std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
+  if (name == "box") return std::make_unique<BoxFilter>();
+  if (name == "gaussian") return std::make_unique<GaussianFilter>();
+  if (name == "bilateral") return std::make_unique<BilateralFilter>();
+  if (name == "nlmeans") return std::make_unique<NLMeansFilter>();
+  if (name == "atrous") return std::make_unique<AtrousFilter>();
+  if (name == "auto") return std::make_unique<AutoFilter>();
+  if (name == "nfor") return std::make_unique<NFORFilter>();
+  std::string known;
+  for (auto& n : filterNames()) known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown filter \"" + name + "\"; known filters: " + known);
+}
+
+}  // namespace kiln

@@ -1,0 +1,114 @@
+// The reconstruction filter object model, after Open Image Denoise: a filter is
+// created by name, given named inputs and parameters, committed (inputs and
+// parameters checked, with errors naming what is missing or malformed), then
+// executed with a progress callback that may cancel. Every filter also returns
+// a per-pixel estimate of its own error (mean squared error per channel).
+//
+// Inputs: "color", "variance" (of the mean), "halfA", "halfB", "albedo",
+// "normal", "depth" (1 channel), "spp" (1 channel); feature variances where
+// present ("albedoVariance", "normalVariance", "depthVariance").
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "reconstruct/filters/plane.h"
+
+namespace kiln {
+
+// Returns false to cancel; the argument is the fraction done.
+using ProgressCallback = std::function<bool(double)>;
+
+class ReconstructionFilter {
+ public:
+  virtual ~ReconstructionFilter() = default;
+  virtual std::string name() const = 0;
+
+  void setInput(const std::string& name, Plane p);
+  bool hasInput(const std::string& name) const { return inputs_.count(name) > 0; }
+  const Plane& input(const std::string& name) const;
+  // Parameters by name; unknown names are an error at commit().
+  void setParameter(const std::string& name, double value);
+  // Checks inputs and parameters; throws kiln::Error saying what is wrong.
+  void commit();
+  // Runs the filter; returns false when the callback cancelled.
+  bool execute(const ProgressCallback& progress = {});
+  const Plane& output() const { return output_; }
+  const Plane& errorEstimate() const { return error_; }
+  // The estimate to choose between filters by (what `auto` blends on):
+  // the dual-buffer MSE over 7 x 7 pixels with the squared bias averaged
+  // before it is clamped (dualBufferMSESmoothed). The reported estimate
+  // above tracks the true error better pixel by pixel (on the Cornell box
+  // at 128^2, nfor's r = 0.89 against 0.72); this one is not inflated where
+  // the true error is small.
+  const Plane& selectionEstimate() const { return selection_; }
+  // Seconds the last execute() spent on the output alone, without the error
+  // estimate (which, for most filters, filters both halves again).
+  double outputSeconds() const { return outputSeconds_; }
+  // Warnings collected by commit/execute (e.g. sanitised NaN input).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
+  // Parameter names with their defaults and a one-line description each.
+  struct ParameterInfo {
+    std::string name;
+    double defaultValue;
+    std::string description;
+  };
+  virtual std::vector<ParameterInfo> parameters() const { return {}; }
+  virtual std::vector<std::string> requiredInputs() const { return {"color", "variance"}; }
+  // The default of the shared `fireflies` parameter (0: off).
+  virtual double defaultFireflies() const { return 0; }
+
+ protected:
+  // Filters `color` (with its `variance` of the mean) into `out`. Features
+  // come from inputs(). Called on the full image and on each half buffer.
+  virtual void filter(const Plane& color, const Plane& variance, Plane& out,
+                      const ProgressCallback& progress) = 0;
+  double param(const std::string& name) const;
+  // A filter that knows its error better (nfor, auto) fills `error` and
+  // `selection` and returns true; otherwise the dual-buffer estimates of
+  // its filtered halves are used.
+  virtual bool ownErrorEstimate(Plane& error, Plane& selection) {
+    (void)error;
+    (void)selection;
+    return false;
+  }
+  // The inputs as set (sanitised after commit), for filters that run others.
+  const std::map<std::string, Plane>& allInputs() const { return inputs_; }
+
+ private:
+  void sanitise();
+  void estimateError(const ProgressCallback& progress);
+  std::map<std::string, Plane> inputs_;
+  std::map<std::string, double> params_;
+  Plane output_, error_, selection_;
+  std::vector<std::string> warnings_;
+  bool committed_ = false;
+  double outputSeconds_ = 0;
+};
+
+// Per pixel and channel, blends candidate outputs with weights
+// (min error / error)^sharpness; `error` gets the same blend of the errors.
+// `weights`, when given, receives each candidate's normalised weights (to
+// blend other planes, such as the candidates' half buffers, alike).
+void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& errors,
+                  double sharpness, Plane& out, Plane& error,
+                  std::vector<Plane>* weights = nullptr);
+// The same, the candidates weighed by `selection` (estimates smoothed for
+// choosing) while `error` blends `errors` (those smoothed for reporting).
+void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& selection,
+                  const std::vector<Plane>& errors, double sharpness, Plane& out, Plane& error,
+                  std::vector<Plane>* weights = nullptr);
+
+// Per pixel and channel, the sum of planes[k] * weights[k]: other planes
+// blended alike with the weights a blendByError chose.
+Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>& weights);
+
+std::vector<std::string> filterNames();
+// Throws kiln::Error for an unknown name, listing the known ones.
+std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name);
+
+}  // namespace kiln

@@ -1,0 +1,148 @@
+#include "reconstruct/filters/filter_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "render/core/error.h"
+
+namespace kiln {
+
+bool planeFromImage(const Image& img, const std::vector<std::string>& names, Plane& out) {
+  std::vector<int> idx;
+  for (const auto& n : names) {
+    const int i = img.channel(n);
+    if (i < 0) return false;
+    idx.push_back(i);
+  }
+  out = Plane(img.width, img.height, int(names.size()));
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (size_t c = 0; c < idx.size(); ++c) out.at(x, y, int(c)) = img.at(x, y, idx[c]);
+  return true;
+}
+
+std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
+                                         const std::string& name) {
+  struct Spec {
+    const char* input;
+    std::vector<std::string> channels;
+  };
+  const std::vector<Spec> specs = {
+      {"color", {"R", "G", "B"}},
+      {"variance", {"variance.R", "variance.G", "variance.B"}},
+      {"halfA", {"halfA.R", "halfA.G", "halfA.B"}},
+      {"halfB", {"halfB.R", "halfB.G", "halfB.B"}},
+      {"albedo", {"albedo.R", "albedo.G", "albedo.B"}},
+      {"normal", {"N.X", "N.Y", "N.Z"}},
+      {"depth", {"Z"}},
+      {"spp", {"spp"}},
+      {"albedoVariance", {"albedoVariance.R", "albedoVariance.G", "albedoVariance.B"}},
+      {"normalVariance", {"NVariance.X", "NVariance.Y", "NVariance.Z"}},
+      {"depthVariance", {"ZVariance"}},
+      {"albedoHalfA", {"albedoHalfA.R", "albedoHalfA.G", "albedoHalfA.B"}},
+      {"albedoHalfB", {"albedoHalfB.R", "albedoHalfB.G", "albedoHalfB.B"}},
+      {"normalHalfA", {"NHalfA.X", "NHalfA.Y", "NHalfA.Z"}},
+      {"normalHalfB", {"NHalfB.X", "NHalfB.Y", "NHalfB.Z"}},
+      {"depthHalfA", {"ZHalfA"}},
+      {"depthHalfB", {"ZHalfB"}}};
+  std::vector<std::string> missing;
+  for (const Spec& s : specs) {
+    Plane p;
+    if (planeFromImage(img, s.channels, p)) {
+      f.setInput(s.input, std::move(p));
+    } else {
+      missing.push_back(s.input);
+    }
+  }
+  if (!f.hasInput("color")) throw Error(name, 0, "has no R, G, B channels to filter");
+  if (!f.hasInput("variance")) {
+    // Plain colour input (any image OIIO reads): without a variance the
+    // variance-guided filters have nothing to go on, so say what to pass.
+    throw Error(name, 0,
+                "has no variance.R/G/B channels; filters need the variance of the mean "
+                "(render with kiln render, or write those channels)");
+  }
+  return missing;
+}
+
+FilterResult runFilter(const Image& img, const std::string& name,
+                       const std::vector<std::string>& params, const std::string& nameForErrors,
+                       const ProgressCallback& progress) {
+  auto f = createFilter(name);
+  const std::vector<std::string> missing = setFilterInputs(*f, img, nameForErrors);
+  for (const std::string& kv : params) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("--param " + kv + ": write --param key=value (for example --param sigma=2)");
+    double v = 0;
+    try {
+      size_t used = 0;
+      v = std::stod(kv.substr(eq + 1), &used);
+      if (used != kv.size() - eq - 1) throw std::invalid_argument(kv);
+    } catch (const std::exception&) {
+      throw Error("--param " + kv + ": the value is not a number");
+    }
+    f->setParameter(kv.substr(0, eq), v);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  f->commit();
+  FilterResult r;
+  if (!f->execute(progress)) throw Error("the filter was cancelled");
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.outputSeconds = f->outputSeconds();
+  r.color = f->output();
+  r.error = f->errorEstimate();
+  r.warnings = f->warnings();
+  // Say which of the inputs a filter can use the image lacked.
+  std::string lacked;
+  for (const std::string& m : missing)
+    if (m == "halfA" || m == "halfB" || m == "albedo" || m == "normal" || m == "depth")
+      lacked += (lacked.empty() ? "" : ", ") + m;
+  if (!lacked.empty()) r.warnings.push_back("the input has no " + lacked + "; filtering without");
+  return r;
+}
+
+void setChannels(Image& img, const std::vector<std::string>& names, const Plane& p) {
+  if (p.width != img.width || p.height != img.height || p.channels != int(names.size()))
+    throw Error("a plane does not fit the image it is written into");
+  std::vector<int> idx;
+  std::vector<std::string> added;
+  for (const std::string& n : names) {
+    int i = img.channel(n);
+    if (i < 0) {
+      i = int(img.channels.size() + added.size());
+      added.push_back(n);
+    }
+    idx.push_back(i);
+  }
+  if (!added.empty()) {
+    const size_t oldNc = img.channels.size(), nc = oldNc + added.size();
+    std::vector<float> data(size_t(img.width) * img.height * nc, 0.f);
+    for (size_t px = 0; px < size_t(img.width) * img.height; ++px)
+      std::copy_n(&img.data[px * oldNc], oldNc, &data[px * nc]);
+    img.data = std::move(data);
+    img.channels.insert(img.channels.end(), added.begin(), added.end());
+  }
+  const size_t nc = img.channels.size();
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (size_t c = 0; c < idx.size(); ++c)
+        img.data[(size_t(y) * img.width + x) * nc + size_t(idx[c])] = p.at(x, y, int(c));
+}
+
+void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta) {
+  Image out = img;
+  setChannels(out, {"R", "G", "B"}, color);
+  setChannels(out, {"error.R", "error.G", "error.B"}, error);
+  RenderMetadata md;
+  for (const auto& [k, v] : img.metadata)
+    if (k.rfind("kiln:", 0) == 0) md.strings[k] = v;
+  for (const auto& [k, v] : meta) md.strings[k] = v;
+  writeImageEXR(out.data, out.width, out.height, out.channels, path, md);
+}
+
+}  // namespace kiln

@@ -1,0 +1,42 @@
+// Filter inputs from any EXR with DESIGN.md's channel names, and the filtered
+// EXR written back with the input's AOVs and metadata.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "reconstruct/filters/filter.h"
+#include "render/io/image_io.h"
+
+namespace kiln {
+
+// The named channels of `img` as one plane; false when one is missing.
+bool planeFromImage(const Image& img, const std::vector<std::string>& names, Plane& out);
+
+// Sets every input the image provides and returns the names of those it
+// lacked (e.g. "halfA", "albedo").
+std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
+                                         const std::string& nameForErrors);
+
+struct FilterResult {
+  Plane color, error;
+  double seconds = 0;        // output and error estimate
+  double outputSeconds = 0;  // the output alone
+  std::vector<std::string> warnings;
+};
+// Creates the filter, sets the image's inputs and the parameters
+// ("key=value" strings), runs it. Throws kiln::Error on bad names or input.
+FilterResult runFilter(const Image& img, const std::string& filter,
+                       const std::vector<std::string>& params, const std::string& nameForErrors,
+                       const ProgressCallback& progress = {});
+
+// Overwrites the named channels of `img` with the plane's, appending those it
+// lacks.
+void setChannels(Image& img, const std::vector<std::string>& names, const Plane& p);
+
+// Writes the filtered colour as R,G,B with every other channel of `img` kept,
+// plus `error.R/G/B` (the filter's MSE estimate), atomically.
+void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta);
+
+}  // namespace kiln

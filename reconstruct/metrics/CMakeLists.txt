@@ -1,0 +1,4 @@
+add_library(kiln_reconstruct_metrics OBJECT
+  flip.cpp
+  metrics.cpp
+)

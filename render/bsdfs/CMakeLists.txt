@@ -1,0 +1,8 @@
+add_library(kiln_render_bsdfs OBJECT
+  bsdf.cpp
+  conductor.cpp
+  dielectric.cpp
+  fresnel.cpp
+  microfacet.cpp
+  plastic.cpp
+)

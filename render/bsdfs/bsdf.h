@@ -1,0 +1,86 @@
+// Surface scattering models with Mitsuba 3's plugin names and parameters. All
+// directions are in the local shading frame (z = shading normal) and point away
+// from the surface; eval returns f(wo, wi) * |cos(theta_i)|.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "render/core/math.h"
+#include "render/textures/texture.h"
+
+namespace kiln {
+
+class PluginNode;
+
+struct BSDFSample {
+  Vec3 wi;
+  Color weight;  // eval / pdf (for a delta lobe: the lobe's weight)
+  float pdf = 0;
+  bool delta = false;
+};
+
+class BSDF {
+ public:
+  virtual ~BSDF() = default;
+  // `uv` is the surface's texture coordinate, for textured parameters.
+  virtual Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv = {}) const = 0;
+  virtual float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv = {}) const = 0;
+  // Returns false when no direction could be sampled (the path ends).
+  virtual bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv = {}) const = 0;
+  // Directional-hemispherical reflectance estimate for the albedo AOV.
+  virtual Color albedo(const Vec3& wo, Vec2 uv = {}) const = 0;
+  // The factor turning eval's (or a sample's weight's) radiance transport
+  // into importance transport for wo -> wi: refraction scales radiance by
+  // eta^2, importance not (Veach 1997, sec. 5.2). 1 for reflection.
+  virtual float adjointScale(const Vec3& wo, const Vec3& wi) const {
+    (void)wo;
+    (void)wi;
+    return 1;
+  }
+  // True when every lobe is a Dirac delta: feature AOVs look past such hits.
+  virtual bool isDelta() const { return false; }
+  // True when reflection is Lambertian (albedo / pi) on each side that
+  // reflects: the irradiance cache may shade such hits from irradiance.
+  virtual bool isDiffuse() const { return false; }
+};
+
+// Mitsuba `diffuse`: Lambertian reflection on the front side only.
+class DiffuseBSDF final : public BSDF {
+ public:
+  explicit DiffuseBSDF(std::shared_ptr<Texture> reflectance) : r_(std::move(reflectance)) {}
+  explicit DiffuseBSDF(Color reflectance) : r_(std::make_shared<ConstantTexture>(reflectance)) {}
+  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override {
+    return wo.z > 0 ? r_->eval(uv) : Color(0);
+  }
+  bool isDiffuse() const override { return true; }
+
+ private:
+  std::shared_ptr<Texture> r_;
+};
+
+// Mitsuba `twosided`: the nested BSDF (or a second one for the back) seen from
+// whichever side the outgoing direction lies on.
+class TwoSidedBSDF final : public BSDF {
+ public:
+  TwoSidedBSDF(std::shared_ptr<BSDF> front, std::shared_ptr<BSDF> back)
+      : front_(std::move(front)), back_(std::move(back)) {}
+  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override;
+  bool isDelta() const override { return front_->isDelta() && back_->isDelta(); }
+  bool isDiffuse() const override { return front_->isDiffuse() && back_->isDiffuse(); }
+
+ private:
+  std::shared_ptr<BSDF> front_, back_;
+};
+
+// Builds a BSDF from its XML node (nested BSDFs included); rejects unknown types
+// and unread parameters with the node's file and line.
+std::shared_ptr<BSDF> createBSDF(const PluginNode& node);
+
+}  // namespace kiln

@@ -1,0 +1,40 @@
+// Mitsuba's `conductor` (a smooth mirror with complex-IOR Fresnel) and
+// `roughconductor` (Beckmann or GGX microfacets, Smith shadowing, visible
+// normal sampling). Front side only; wrap in `twosided` for both.
+#pragma once
+
+#include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/microfacet.h"
+
+namespace kiln {
+
+class SmoothConductorBSDF final : public BSDF {
+ public:
+  SmoothConductorBSDF(Color eta, Color k, Color specular) : eta_(eta), k_(k), spec_(specular) {}
+  Color eval(const Vec3&, const Vec3&, Vec2) const override { return Color(0); }
+  float pdf(const Vec3&, const Vec3&, Vec2) const override { return 0; }
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override;
+  bool isDelta() const override { return true; }
+
+ private:
+  Color eta_, k_, spec_;
+};
+
+class RoughConductorBSDF final : public BSDF {
+ public:
+  RoughConductorBSDF(Microfacet dist, Color eta, Color k, Color specular)
+      : dist_(dist), eta_(eta), k_(k), spec_(specular) {}
+  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
+  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
+  Color albedo(const Vec3& wo, Vec2 uv) const override;
+
+ private:
+  Microfacet dist_;
+  Color eta_, k_, spec_;
+};
+
+std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough);
+
+}  // namespace kiln

@@ -1,0 +1,5 @@
+add_library(kiln_render_core OBJECT
+  progress.cpp
+  transform.cpp
+  warp.cpp
+)

@@ -1,0 +1,279 @@
+#include "render/film/film.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "render/core/error.h"
+
+namespace kiln {
+
+namespace {
+
+constexpr double kTwo32 = 4294967296.0;
+constexpr double kTwo64 = kTwo32 * kTwo32;
+
+// v * 2^32 rounded to the nearest integer; |v| <= 2^30, so it fits 63 bits.
+int64_t toFixed(float v) {
+  return std::llrint(double(v) * kTwo32);
+}
+
+// Adds v * 2^64 (a carry into the upper two words).
+void addShifted64(UInt192& x, UInt128 v) {
+  const UInt128 lo = UInt128(x.w[1]) + uint64_t(v);
+  x.w[1] = uint64_t(lo);
+  x.w[2] += uint64_t(lo >> 64) + uint64_t(v >> 64);
+}
+
+UInt192 negate(UInt192 x) {
+  for (uint64_t& w : x.w) w = ~w;
+  x.add(UInt128(1));
+  return x;
+}
+
+// a * n for a < 2^128, n < 2^32.
+UInt192 multiply(UInt128 a, uint32_t n) {
+  UInt192 r;
+  r.add(UInt128(uint64_t(a)) * n);
+  addShifted64(r, UInt128(uint64_t(a >> 64)) * n);
+  return r;
+}
+
+double toDouble(const UInt192& x) {
+  return double(x.w[2]) * kTwo64 * kTwo64 + double(x.w[1]) * kTwo64 + double(x.w[0]);
+}
+
+UInt192 fromDouble(double x) {  // x >= 0, rounded down to an integer
+  UInt192 r;
+  const double w2 = std::floor(x / (kTwo64 * kTwo64));
+  x -= w2 * kTwo64 * kTwo64;
+  const double w1 = std::floor(x / kTwo64);
+  x -= w1 * kTwo64;
+  r.w[2] = uint64_t(w2);
+  r.w[1] = uint64_t(w1);
+  r.w[0] = uint64_t(std::floor(x));
+  return r;
+}
+
+// s = a * n + r with 0 <= r < n (floor division).
+void divideFloor(Int128 s, uint32_t n, Int128& a, Int128& r) {
+  a = s / n;
+  r = s % n;
+  if (r < 0) {
+    r += n;
+    a -= 1;
+  }
+}
+
+double meanOf(Int128 s, uint32_t n) {
+  if (n == 0) return 0.0;
+  Int128 a, r;
+  divideFloor(s, n, a, r);
+  return (double(a) + double(r) / n) / kTwo32;
+}
+
+// sumSq - (a^2 n + 2 a r), modulo 2^192, for s = a n + r.
+UInt192 squaresAboutMean(const UInt192& sumSq, Int128 a, Int128 r, uint32_t n) {
+  const UInt128 ua = UInt128(a < 0 ? -a : a);
+  UInt192 d = sumSq;
+  d.add(negate(multiply(ua * ua, n)));
+  const Int128 t = 2 * a * r;
+  UInt192 tw;
+  tw.add(UInt128(t < 0 ? -t : t));
+  d.add(t < 0 ? tw : negate(tw));
+  return d;
+}
+
+}  // namespace
+
+void UInt192::add(UInt128 v) {
+  const UInt128 lo = UInt128(w[0]) + uint64_t(v);
+  w[0] = uint64_t(lo);
+  addShifted64(*this, (lo >> 64) + (v >> 64));
+}
+
+void UInt192::add(const UInt192& o) {
+  add(UInt128(o.w[0]) | (UInt128(o.w[1]) << 64));
+  w[2] += o.w[2];
+}
+
+void PixelSums::add(const std::array<float, kSampleValues>& v, int half) {
+  ++n;
+  ++(half == 0 ? nA : nB);
+  for (int k = 0; k < kSampleValues; ++k) {
+    const int64_t q = toFixed(v[k]);
+    sum[k] += q;
+    if (half == 0) sumA[k] += q;
+    const UInt128 uq = UInt128(q < 0 ? -q : q);
+    sumSq[k].add(uq * uq);
+  }
+}
+
+void PixelSums::add(const PixelSums& o) {
+  n += o.n;
+  nA += o.nA;
+  nB += o.nB;
+  for (int k = 0; k < kSampleValues; ++k) {
+    sum[k] += o.sum[k];
+    sumA[k] += o.sumA[k];
+    sumSq[k].add(o.sumSq[k]);
+  }
+}
+
+PixelStats statsOf(const PixelSums& s) {
+  PixelStats p;
+  p.n = s.n;
+  p.nA = s.nA;
+  p.nB = s.nB;
+  if (s.n == 0) return p;
+  for (int k = 0; k < kSampleValues; ++k) {
+    Int128 a, r;
+    divideFloor(s.sum[k], s.n, a, r);
+    p.mean[k] = (double(a) + double(r) / s.n) / kTwo32;
+    // sum of (q - mean)^2 = sumSq - sum^2 / n = d - r^2 / n, with d >= r^2 / n.
+    const UInt192 d = squaresAboutMean(s.sumSq[k], a, r, s.n);
+    const double rr = double(r) * double(r) / s.n;
+    p.m2[k] = std::max(0.0, toDouble(d) - rr) / kTwo64;
+    p.meanA[k] = meanOf(s.sumA[k], s.nA);
+    p.meanB[k] = meanOf(s.sum[k] - s.sumA[k], s.nB);
+  }
+  return p;
+}
+
+PixelSums sumsFrom(const PixelStats& p) {
+  PixelSums s;
+  s.n = p.n;
+  s.nA = p.nA;
+  s.nB = p.nB;
+  for (int k = 0; k < kSampleValues; ++k) {
+    const Int128 sumA = Int128(std::nearbyint(p.meanA[k] * p.nA * kTwo32));
+    const Int128 sumB = Int128(std::nearbyint(p.meanB[k] * p.nB * kTwo32));
+    s.sumA[k] = sumA;
+    s.sum[k] = p.nA + p.nB == p.n ? sumA + sumB : Int128(std::nearbyint(p.mean[k] * p.n * kTwo32));
+    if (p.n == 0) continue;
+    Int128 a, r;
+    divideFloor(s.sum[k], p.n, a, r);
+    // sumSq = a^2 n + 2 a r + (M2 2^64 + r^2 / n): the inverse of statsOf.
+    const UInt192 zero;
+    const UInt192 base = negate(squaresAboutMean(zero, a, r, p.n));
+    s.sumSq[k] = fromDouble(std::max(0.0, p.m2[k]) * kTwo64 + double(r) * double(r) / p.n);
+    s.sumSq[k].add(base);
+  }
+  return s;
+}
+
+Film::Film(int width, int height, bool keepSamples)
+    : w_(width),
+      h_(height),
+      keep_(keepSamples),
+      px_(size_t(width) * height),
+      rejected_(size_t(width) * height, 0) {
+  if (keep_) stored_.resize(size_t(width) * height);
+}
+
+bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
+  const size_t i = size_t(y) * w_ + x;
+  const std::array<float, kSampleValues> v = {s.L.x,      s.L.y,      s.L.z,      s.albedo.x,
+                                              s.albedo.y, s.albedo.z, s.normal.x, s.normal.y,
+                                              s.normal.z, s.depth};
+  for (float f : v)
+    if (!(std::fabs(f) <= kFilmValueLimit)) {  // also NaN
+      ++rejected_[i];
+      return false;
+    }
+  px_[i].add(v, halfOfSample(sampleIndex));
+  if (keep_) stored_[i].push_back({v, sampleIndex});
+  return true;
+}
+
+void Film::setFirst(int x, int y, uint64_t index) {
+  if (first_.empty()) {
+    if (index == 0) return;
+    first_.assign(px_.size(), 0);
+  }
+  first_[size_t(y) * w_ + x] = index;
+}
+
+void Film::setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_t first) {
+  const size_t i = size_t(y) * w_ + x;
+  px_[i] = s;
+  rejected_[i] = rejected;
+  setFirst(x, y, first);
+}
+
+void Film::merge(const Film& o) {
+  *this = mergeFilms({this, &o}, {"the film", "the other film"});
+}
+
+Film mergeFilms(const std::vector<const Film*>& parts, const std::vector<std::string>& names) {
+  if (parts.empty()) throw Error("no films to merge");
+  const Film& p0 = *parts[0];
+  for (size_t k = 1; k < parts.size(); ++k)
+    if (parts[k]->width() != p0.width() || parts[k]->height() != p0.height())
+      throw Error(names[k] + " is " + std::to_string(parts[k]->width()) + "x" +
+                  std::to_string(parts[k]->height()) + " but " + names[0] + " is " +
+                  std::to_string(p0.width()) + "x" + std::to_string(p0.height()) +
+                  "; merge only shards of one render");
+  const bool keep =
+      std::all_of(parts.begin(), parts.end(), [](const Film* f) { return f->keepsSamples(); });
+  Film out(p0.width(), p0.height(), keep);
+  struct Range {
+    uint64_t first, end;
+    size_t part;
+  };
+  std::vector<Range> ranges;
+  for (int y = 0; y < p0.height(); ++y)
+    for (int x = 0; x < p0.width(); ++x) {
+      ranges.clear();
+      uint64_t lowest = UINT64_MAX;
+      for (size_t k = 0; k < parts.size(); ++k) {
+        const Film& f = *parts[k];
+        lowest = std::min(lowest, f.first(x, y));
+        if (f.taken(x, y) > f.first(x, y)) ranges.push_back({f.first(x, y), f.taken(x, y), k});
+      }
+      std::sort(ranges.begin(), ranges.end(),
+                [](const Range& a, const Range& b) { return a.first < b.first; });
+      auto span = [](uint64_t a, uint64_t b) {
+        return "[" + std::to_string(a) + ", " + std::to_string(b) + ")";
+      };
+      const std::string where = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + "): ";
+      PixelSums sums;
+      uint32_t rejected = 0;
+      for (size_t i = 0; i < ranges.size(); ++i) {
+        const Range& r = ranges[i];
+        if (i > 0 && r.first < ranges[i - 1].end)
+          throw Error(where + names[r.part] + " holds samples " + span(r.first, r.end) +
+                      ", which overlap " + names[ranges[i - 1].part] + "'s " +
+                      span(ranges[i - 1].first, ranges[i - 1].end) +
+                      "; merge each shard once, and only shards of disjoint sample ranges");
+        if (i > 0 && r.first > ranges[i - 1].end)
+          throw Error(where + "no film holds samples " + span(ranges[i - 1].end, r.first) +
+                      " (between " + names[ranges[i - 1].part] + " and " + names[r.part] +
+                      "); a shard is missing");
+        sums.add(parts[r.part]->sums(x, y));
+        rejected += parts[r.part]->rejected(x, y);
+      }
+      out.setPixel(x, y, sums, rejected, ranges.empty() ? lowest : ranges[0].first);
+      if (keep) {
+        auto& dst = out.stored_[size_t(y) * out.w_ + x];
+        for (const Range& r : ranges) {
+          const auto& src = parts[r.part]->samples(x, y);
+          dst.insert(dst.end(), src.begin(), src.end());
+        }
+      }
+    }
+  return out;
+}
+
+uint64_t Film::rejectedSamples() const {
+  uint64_t r = 0;
+  for (uint32_t v : rejected_) r += v;
+  return r;
+}
+
+uint64_t Film::totalSamples() const {
+  uint64_t r = 0;
+  for (const auto& p : px_) r += p.n;
+  return r;
+}
+
+}  // namespace kiln

@@ -1,0 +1,136 @@
+// Per-pixel statistics of the samples: mean, variance of the mean, means of
+// the two half buffers, the sample count, and the same for each feature
+// (albedo, normal, distance).
+//
+// A pixel holds exact sums, not running means: each sample value is rounded
+// once to a fixed-point integer (2^-32 steps) and the Film adds integers. Sums
+// of integers do not depend on the order they were added in, so a Film is
+// bitwise the same whatever the thread count, the tile order, the passes or
+// the shards its samples came from, and merging films (kiln merge) gives
+// bitwise the film of one render with all their samples. Means and variances
+// are derived from the sums when asked for.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "render/integrators/integrator.h"
+#include "render/samplers/sampler.h"
+
+namespace kiln {
+
+// The values one sample contributes, in this order: R G B, albedo RGB,
+// normal XYZ, distance.
+inline constexpr int kSampleValues = 10;
+
+// Fixed point of the sums: a value v is stored as round(v * 2^32). A sample
+// with any value beyond +-2^30 (or NaN/Inf) is dropped and counted, so that a
+// square fits 124 bits and 2^24 squares fit the 192-bit sum.
+inline constexpr int kFixedPointBits = 32;
+inline constexpr double kFilmValueLimit = double(1 << 30);
+
+// The most samples one pixel holds: what the EXR's float spp channel counts
+// exactly.
+inline constexpr uint32_t kMaxPixelSamples = 1u << 24;
+
+__extension__ typedef __int128 Int128;
+__extension__ typedef unsigned __int128 UInt128;
+
+// An unsigned 192-bit integer, modulo 2^192: the sum of squares.
+struct UInt192 {
+  uint64_t w[3] = {0, 0, 0};  // little-endian words
+  void add(UInt128 v);
+  void add(const UInt192& o);
+  bool operator==(const UInt192& o) const = default;
+};
+
+// The exact state of one pixel.
+struct PixelSums {
+  uint32_t n = 0, nA = 0, nB = 0;
+  std::array<Int128, kSampleValues> sum{}, sumA{};  // fixed point, over all and half A
+  std::array<UInt192, kSampleValues> sumSq{};       // squares of the fixed-point values
+  void add(const std::array<float, kSampleValues>& v, int half);
+  void add(const PixelSums& o);
+  bool operator==(const PixelSums& o) const = default;
+};
+
+// What a pixel's sums mean, in double.
+struct PixelStats {
+  uint32_t n = 0, nA = 0, nB = 0;
+  // Means over all samples and over each half; M2 = sum of squared deviations.
+  std::array<double, kSampleValues> mean{}, m2{}, meanA{}, meanB{};
+
+  double varianceOfMean(int k) const { return n >= 2 ? m2[k] / (double(n) * (n - 1)) : 0.0; }
+};
+PixelStats statsOf(const PixelSums& s);
+// The nearest sums to given statistics (a film read back from its EXR floats).
+PixelSums sumsFrom(const PixelStats& p);
+
+class Film {
+ public:
+  Film() = default;
+  Film(int width, int height, bool keepSamples = false);
+
+  int width() const { return w_; }
+  int height() const { return h_; }
+  // Returns false (and counts it) when the sample holds a NaN, an Inf or a
+  // value beyond kFilmValueLimit.
+  bool add(int x, int y, uint64_t sampleIndex, const PathSample& s);
+
+  PixelStats pixel(int x, int y) const { return statsOf(sums(x, y)); }
+  const PixelSums& sums(int x, int y) const { return px_[size_t(y) * w_ + x]; }
+  // Samples dropped at this pixel.
+  uint32_t rejected(int x, int y) const { return rejected_[size_t(y) * w_ + x]; }
+  // Each pixel holds the contiguous sample indices [first, taken): its first
+  // index (0 unless the film is a shard), and the next sample's index, so that
+  // more passes continue each pixel's sequence (and its half buffers).
+  uint64_t first(int x, int y) const { return first_.empty() ? 0 : first_[size_t(y) * w_ + x]; }
+  uint64_t taken(int x, int y) const {
+    const size_t i = size_t(y) * w_ + x;
+    return first(x, y) + uint64_t(px_[i].n) + rejected_[i];
+  }
+  // Starts an empty pixel at sample index `index` (a shard's range).
+  void setFirst(int x, int y, uint64_t index);
+  // Restores a pixel's state (a film read back from a file).
+  void setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_t first = 0);
+  uint64_t rejectedSamples() const;
+  uint64_t totalSamples() const;
+  // Samples taken over all pixels, kept or dropped.
+  uint64_t takenSamples() const { return totalSamples() + rejectedSamples(); }
+  // Memory one pixel takes, for refusing a film the machine cannot hold.
+  static constexpr size_t kBytesPerPixel = sizeof(PixelSums) + sizeof(uint32_t) + sizeof(uint64_t);
+
+  // One entry per accepted sample when keepSamples was set: the values and the
+  // sample index.
+  struct StoredSample {
+    std::array<float, kSampleValues> v;
+    uint64_t index;
+  };
+  bool keepsSamples() const { return keep_; }
+  const std::vector<StoredSample>& samples(int x, int y) const {
+    return stored_[size_t(y) * w_ + x];
+  }
+
+  // Adds `other`'s samples; per pixel the two ranges must be adjacent (or one
+  // empty). Throws kiln::Error naming the pixel otherwise.
+  void merge(const Film& other);
+
+ private:
+  friend Film mergeFilms(const std::vector<const Film*>&, const std::vector<std::string>&);
+  int w_ = 0, h_ = 0;
+  bool keep_ = false;
+  std::vector<PixelSums> px_;
+  std::vector<uint32_t> rejected_;  // per pixel, so threads never share a counter
+  std::vector<uint64_t> first_;     // empty while every pixel starts at 0
+  std::vector<std::vector<StoredSample>> stored_;
+};
+
+// The film of all `parts`' samples: per pixel, the parts' ranges sorted by
+// their first index must follow one another with no gap and no overlap. Throws
+// kiln::Error naming the pixel and the parts (by `names`) otherwise, or when
+// the sizes differ.
+Film mergeFilms(const std::vector<const Film*>& parts, const std::vector<std::string>& names);
+
+}  // namespace kiln

@@ -1,0 +1,40 @@
+#include "render/integrators/emit_reflect.h"
+
+#include "render/core/warp.h"
+#include "render/integrators/shading.h"
+#include "render/samplers/sampler.h"
+
+namespace kiln {
+
+std::string EmitReflectIntegrator::name() const {
+  return "emit-reflect";
+}
+
+PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
+                                         uint64_t& rays) const {
+  PathSample out;
+  CameraPath path(out, rays);
+  Ray ray = cameraRay;
+  Color beta(1);
+  for (int depth = 1;; ++depth) {
+    Hit hit;
+    const auto sp = path.trace(scene, ray, hit);
+    if (!sp) {  // the environment emits and cannot reflect: p_emit = 1
+      out.L += beta * scene.environmentLe(ray.d);
+      break;
+    }
+    const Color Le = Scene::emitted(hit, sp->wo);
+    const bool emits = !isBlack(Le);
+    const float pEmit = !canBounce(depth) ? 1.0f : (emits ? emitProbability : 0.0f);
+    if (pEmit > 0 && sampler.get1D() < pEmit) {
+      out.L += beta * Le / pEmit;
+      break;
+    }
+    if (pEmit >= 1) break;
+    if (!reflectUniformly(hit, *sp, sampler, 1 - pEmit, beta, ray)) break;
+    if (!emits && !rr.survive(beta, depth, sampler.get1D())) break;
+  }
+  return out;
+}
+
+}  // namespace kiln

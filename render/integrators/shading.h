@@ -1,0 +1,106 @@
+// The local frame at a hit, shared by every integrator.
+#pragma once
+
+#include <optional>
+
+#include "render/bsdfs/bsdf.h"
+#include "render/core/math.h"
+#include "render/core/warp.h"
+#include "render/integrators/integrator.h"
+#include "render/samplers/sampler.h"
+#include "render/scene/scene.h"
+
+namespace kiln {
+
+struct ShadingPoint {
+  Frame frame;
+  Vec3 wo;  // world, toward where the ray came from
+  Vec3 woLocal;
+  const BSDF* bsdf;
+  Vec2 uv;
+
+  ShadingPoint(const Hit& hit, const Vec3& rayDir)
+      : frame(hit.ns),
+        wo(-rayDir),
+        woLocal(frame.toLocal(-rayDir)),
+        bsdf(hit.shape->bsdf.get()),
+        uv(hit.uv) {}
+};
+
+// Traces a camera path segment by segment: counts each ray, adds up the
+// distance travelled, and records the features of the first non-specular hit.
+class CameraPath {
+ public:
+  CameraPath(PathSample& out, uint64_t& rays) : out_(out), rays_(rays) {}
+  // The shading point of the next hit, or nullopt on a miss.
+  std::optional<ShadingPoint> trace(const Scene& scene, const Ray& ray, Hit& hit) {
+    ++rays_;
+    if (!scene.intersect(ray, hit)) return std::nullopt;
+    travelled_ += hit.t;
+    ShadingPoint sp(hit, ray.d);
+    if (!featuresDone_ && !sp.bsdf->isDelta()) {
+      out_.albedo = sp.bsdf->albedo(sp.woLocal, sp.uv);
+      out_.normal = hit.ns;
+      out_.depth = travelled_;
+      featuresDone_ = true;
+    }
+    return sp;
+  }
+
+ private:
+  PathSample& out_;
+  uint64_t& rays_;
+  float travelled_ = 0;
+  bool featuresDone_ = false;
+};
+
+// Continues a path by BSDF sampling: draws the lobe and direction, multiplies
+// the throughput, plays Russian roulette and spawns the next ray. Returns
+// false when the path ends; `bs` holds the sample for MIS.
+inline bool scatterByBSDF(const RussianRoulette& rr, const Hit& hit, const ShadingPoint& sp,
+                          Sampler& sampler, int depth, Color& beta, Ray& ray, BSDFSample& bs) {
+  const float uLobe = sampler.get1D();
+  if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler.get2D(), bs, sp.uv)) return false;
+  beta *= bs.weight;
+  if (isBlack(beta)) return false;
+  if (!rr.survive(beta, depth, sampler.get1D())) return false;
+  ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
+  return true;
+}
+
+// The lecture's reflection step: a direction uniform over the hemisphere the
+// ray came from, weighted by f cos / (pdf * pReflect). False when the path ends.
+inline bool reflectUniformly(const Hit& hit, const ShadingPoint& sp, Sampler& sampler,
+                             float pReflect, Color& beta, Ray& ray) {
+  Vec3 wi = squareToUniformHemisphere(sampler.get2D());
+  if (sp.woLocal.z < 0) wi.z = -wi.z;
+  beta = beta * sp.bsdf->eval(sp.woLocal, wi, sp.uv) / (kInv2Pi * pReflect);
+  if (isBlack(beta)) return false;
+  ray = spawnRay(hit, sp.frame.toWorld(wi));
+  return true;
+}
+
+// Direct light at a hit from one light sample, the BSDF's density for the same
+// direction returned through bsdfPdf (for MIS). Counts the shadow ray.
+inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint& sp, float uLight,
+                          float uSelect, Vec2 u, uint64_t& rays, float& lightPdf, float& bsdfPdf) {
+  LightSample ls;
+  lightPdf = bsdfPdf = 0;
+  if (!scene.sampleLight(hit.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
+  const Vec3 wi = ls.infinite ? ls.dir : normalize(ls.p - hit.p);
+  const Vec3 wiLocal = sp.frame.toLocal(wi);
+  const Color f = sp.bsdf->eval(sp.woLocal, wiLocal, sp.uv);
+  if (isBlack(f)) return Color(0);
+  // Shading normals must not let light in from below the geometric surface.
+  if (dot(wi, hit.ng) * dot(sp.wo, hit.ng) <= 0) return Color(0);
+  ++rays;
+  const bool blocked = ls.infinite
+                           ? scene.occludedToward(hit.p, hit.ng, hit.pError, wi)
+                           : scene.occluded(hit.p, hit.ng, hit.pError, ls.p, ls.n, ls.pError);
+  if (blocked) return Color(0);
+  lightPdf = ls.pdf;
+  bsdfPdf = sp.bsdf->pdf(sp.woLocal, wiLocal, sp.uv);
+  return f * ls.Le / ls.pdf;
+}
+
+}  // namespace kiln

@@ -1,0 +1,76 @@
+// Image files through OpenImageIO: the Film as one multi-layer float EXR with
+// DESIGN.md's channel names, a tone-mapped sRGB PNG, the per-sample deep EXR,
+// and a reader that gives any image's channels by name.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "render/film/film.h"
+
+namespace kiln {
+
+struct RenderMetadata {
+  std::map<std::string, std::string> strings;  // written as "kiln:<key>" (or as is with ':')
+  std::map<std::string, double> numbers;
+};
+
+struct Image;
+
+// Writes atomically: to a temporary name in the same folder, then renames, so a
+// failure never leaves a partial file. Throws kiln::Error naming the path.
+void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
+// Any float image with named channels (interleaved), atomically.
+void writeImageEXR(const std::vector<float>& data, int width, int height,
+                   const std::vector<std::string>& channels, const std::string& path,
+                   const RenderMetadata& meta);
+// The Film as the flat EXR would hold it (channels and metadata as strings).
+Image filmToImage(const Film& film, const RenderMetadata& meta);
+// The Film back from such an image, to continue rendering into it: needs every
+// channel filmToImage writes (including sppHalfA/B and sppRejected). M2 is
+// rebuilt from the variance of the mean. Throws kiln::Error naming `path` and
+// the missing channel or corrupt pixel.
+Film filmFromImage(const Image& img, const std::string& path);
+// Throws when adding up to `more` samples to some pixel would exceed the 2^24
+// that a float channel counts exactly.
+void checkSampleCounts(const Film& film, uint64_t more, const std::string& path);
+// Mean radiance, clamped and sRGB-encoded to 8 bits; `exposure` in stops.
+void writeFilmPNG(const Film& film, const std::string& path, float exposure = 0);
+// An RGB float image (3 floats per pixel, row-major), tone-mapped the same way.
+void writeRGBPNG(const std::vector<float>& rgb, int width, int height, const std::string& path,
+                 float exposure = 0);
+// Every stored sample as one deep sample (OpenEXR deep scanline). Channels:
+// R G B, albedo.R/G/B, N.X/Y/Z, Z (distance), sampleIndex (uint).
+void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  std::vector<float> data;  // interleaved, channels.size() per pixel
+  std::map<std::string, std::string> metadata;
+
+  int channel(const std::string& name) const;  // -1 when absent
+  float at(int x, int y, int c) const {
+    return data[(size_t(y) * width + x) * channels.size() + c];
+  }
+};
+
+// The longest side kiln reads from an image or a checkpoint: a damaged header
+// claiming more is refused before anything is allocated.
+inline constexpr int kMaxImageSide = 1 << 16;
+
+Image readImage(const std::string& path);
+
+// Linear to sRGB-encoded, clamped to [0, 1]: the tone map of every PNG and of
+// the PSNR/SSIM metrics.
+double srgbEncode(double linear);
+// A file of these bytes (CSV, JSON, SVG, a checkpoint), written atomically like
+// the images.
+void writeTextFile(const std::string& path, const std::string& text);
+
+// Creates the output's folder check up front: throws when `path` cannot be
+// written (missing folder, no permission), before any work is done.
+void checkWritable(const std::string& path);
+
+}  // namespace kiln

@@ -1,0 +1,3 @@
+add_library(kiln_render_lights OBJECT
+  environment.cpp
+)

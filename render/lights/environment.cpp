@@ -1,0 +1,153 @@
+#include "render/lights/environment.h"
+
+#include <filesystem>
+
+#include "render/core/error.h"
+#include "render/core/warp.h"
+#include "render/io/image_io.h"
+#include "render/scene/scene_xml.h"
+
+namespace kiln {
+
+bool ConstantEnvironment::sample(Vec2 u, Vec3& dir, float& pdf) const {
+  dir = squareToUniformSphere(u);
+  pdf = kInv4Pi;
+  return true;
+}
+
+EnvironmentMap::EnvironmentMap(std::vector<float> rgb, int width, int height,
+                               const Transform& toWorld)
+    : rgb_(std::move(rgb)), w_(width), h_(height), toWorld_(toWorld) {
+  rowCdf_.assign(size_t(h_), 0);
+  colCdf_.assign(size_t(w_) * h_, 0);
+  pixelPdf_.assign(size_t(w_) * h_, 0);
+  std::vector<double> weight(size_t(w_) * h_);
+  double total = 0, lumSum = 0;
+  for (int y = 0; y < h_; ++y) {
+    const double sinT = std::sin(kPi * (y + 0.5) / h_);
+    for (int x = 0; x < w_; ++x) {
+      const float* p = &rgb_[(size_t(y) * w_ + x) * 3];
+      const double lum = std::max(0.0f, luminance(Color(p[0], p[1], p[2])));
+      weight[size_t(y) * w_ + x] = lum * sinT;
+      total += lum * sinT;
+      lumSum += lum * sinT;
+    }
+  }
+  // Mean over the sphere: the sin-weighted average (the pixel solid angles).
+  double sinSum = 0;
+  for (int y = 0; y < h_; ++y) sinSum += std::sin(kPi * (y + 0.5) / h_) * w_;
+  meanLum_ = float(lumSum / sinSum);
+  if (!(total > 0)) {  // a black map: sample uniformly, it emits nothing anyway
+    for (double& v : weight) v = 1;
+    total = double(w_) * h_;
+  }
+  double acc = 0;
+  for (int y = 0; y < h_; ++y) {
+    double row = 0;
+    for (int x = 0; x < w_; ++x) {
+      row += weight[size_t(y) * w_ + x];
+      colCdf_[size_t(y) * w_ + x] = float(row);
+    }
+    for (int x = 0; x < w_; ++x)
+      colCdf_[size_t(y) * w_ + x] =
+          row > 0 ? float(colCdf_[size_t(y) * w_ + x] / row) : float(x + 1) / w_;
+    acc += row;
+    rowCdf_[size_t(y)] = float(acc / total);
+  }
+  for (size_t i = 0; i < weight.size(); ++i)
+    pixelPdf_[i] = float(weight[i] / total * double(w_) * h_);
+}
+
+Vec2 EnvironmentMap::directionToUV(const Vec3& dir) const {
+  const Vec3 d = normalize(toWorld_.inverseVector(dir));
+  float u = std::atan2(d.x, -d.z) * kInv2Pi;
+  u -= std::floor(u);
+  const float v = std::acos(std::clamp(d.y, -1.0f, 1.0f)) * kInvPi;
+  return {u, v};
+}
+
+Vec3 EnvironmentMap::uvToDirection(Vec2 uv) const {
+  const float phi = 2 * kPi * uv.x, theta = kPi * uv.y;
+  const Vec3 d(std::sin(phi) * std::sin(theta), std::cos(theta), -std::cos(phi) * std::sin(theta));
+  return normalize(toWorld_.vector(d));
+}
+
+Color EnvironmentMap::Le(const Vec3& dir) const {
+  const Vec2 uv = directionToUV(dir);
+  const int x = std::min(w_ - 1, int(uv.x * w_)), y = std::min(h_ - 1, int(uv.y * h_));
+  const float* p = &rgb_[(size_t(y) * w_ + x) * 3];
+  return {p[0], p[1], p[2]};
+}
+
+bool EnvironmentMap::sample(Vec2 u, Vec3& dir, float& pdf) const {
+  const int y = std::min(
+      h_ - 1, int(std::upper_bound(rowCdf_.begin(), rowCdf_.end(), u.y) - rowCdf_.begin()));
+  const float r0 = y > 0 ? rowCdf_[size_t(y - 1)] : 0, r1 = rowCdf_[size_t(y)];
+  const float fy = r1 > r0 ? (u.y - r0) / (r1 - r0) : 0.5f;
+  const float* row = &colCdf_[size_t(y) * w_];
+  const int x = std::min(w_ - 1, int(std::upper_bound(row, row + w_, u.x) - row));
+  const float c0 = x > 0 ? row[x - 1] : 0, c1 = row[x];
+  const float fx = c1 > c0 ? (u.x - c0) / (c1 - c0) : 0.5f;
+  const Vec2 uv{(x + std::clamp(fx, 0.0f, 0.9999f)) / w_, (y + std::clamp(fy, 0.0f, 0.9999f)) / h_};
+  dir = uvToDirection(uv);
+  const float sinT = std::sin(kPi * uv.y);
+  if (!(sinT > 0)) return false;
+  pdf = pixelPdf_[size_t(y) * w_ + x] / (2 * kPi * kPi * sinT);
+  return pdf > 0;
+}
+
+float EnvironmentMap::pdf(const Vec3& dir) const {
+  const Vec2 uv = directionToUV(dir);
+  const int x = std::min(w_ - 1, int(uv.x * w_)), y = std::min(h_ - 1, int(uv.y * h_));
+  const float sinT = std::sin(kPi * uv.y);
+  if (!(sinT > 0)) return 0;
+  return pixelPdf_[size_t(y) * w_ + x] / (2 * kPi * kPi * sinT);
+}
+
+std::unique_ptr<Environment> createEnvironment(const PluginNode& node, const std::string& dir) {
+  std::unique_ptr<Environment> env;
+  if (node.type == "constant") {
+    const Color L = node.getRGB("radiance", Color(1));
+    if (!isFinite(L) || minComponent(L) < 0) node.fail("radiance must be finite and non-negative");
+    env = std::make_unique<ConstantEnvironment>(L);
+  } else if (node.type == "envmap") {
+    const Property* fp = node.find("filename");
+    if (!fp || fp->kind != Property::Kind::String)
+      node.fail("an envmap needs <string name=\"filename\" value=\"...\"/>");
+    std::filesystem::path path = fp->text;
+    if (path.is_relative()) path = std::filesystem::path(dir) / path;
+    const float scale = float(node.getFloat("scale", 1.0));
+    if (!(scale >= 0) || !std::isfinite(scale)) node.fail("scale must be finite and non-negative");
+    Image img;
+    try {
+      img = readImage(path.string());
+    } catch (const Error& e) {
+      node.fail(*fp, std::string("cannot use the environment map: ") + e.what());
+    }
+    const int c0 = img.channel("R") >= 0 ? img.channel("R") : 0;
+    const bool grey = img.channels.size() < 3 && img.channel("G") < 0;
+    const int cg = grey ? c0 : (img.channel("G") >= 0 ? img.channel("G") : 1);
+    const int cb = grey ? c0 : (img.channel("B") >= 0 ? img.channel("B") : 2);
+    std::vector<float> rgb(size_t(img.width) * img.height * 3);
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        const float v[3] = {img.at(x, y, c0), img.at(x, y, cg), img.at(x, y, cb)};
+        for (int c = 0; c < 3; ++c) {
+          if (!std::isfinite(v[c]) || v[c] < 0)
+            node.fail(*fp, path.string() + " holds a negative or non-finite pixel at " +
+                               std::to_string(x) + "," + std::to_string(y));
+          rgb[(size_t(y) * img.width + x) * 3 + c] = v[c] * scale;
+        }
+      }
+    env = std::make_unique<EnvironmentMap>(std::move(rgb), img.width, img.height,
+                                           node.getTransform("to_world"));
+  } else {
+    node.fail("emitter type \"" + node.type +
+              "\" outside a shape is not supported; Kiln has constant and envmap");
+  }
+  for (auto& c : node.children) c->fail("an environment emitter takes no nested plugins");
+  node.checkAllRead();
+  return env;
+}
+
+}  // namespace kiln

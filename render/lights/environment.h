@@ -1,0 +1,68 @@
+// Emitters at infinity: Mitsuba's `constant` (uniform radiance from every
+// direction) and `envmap` (a latitude-longitude image, importance-sampled by
+// luminance x sin(theta), Mitsuba 3's orientation: +y up, the image's
+// u = atan2(d.x, -d.z) / 2pi, v = acos(d.y) / pi in to_world's frame).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/core/math.h"
+#include "render/core/transform.h"
+
+namespace kiln {
+
+class PluginNode;
+
+class Environment {
+ public:
+  virtual ~Environment() = default;
+  // Radiance arriving along -dir, i.e. seen when looking in direction dir.
+  virtual Color Le(const Vec3& dir) const = 0;
+  // A direction toward the environment and its solid-angle density.
+  virtual bool sample(Vec2 u, Vec3& dir, float& pdf) const = 0;
+  virtual float pdf(const Vec3& dir) const = 0;
+  // Mean luminance over the sphere, for choosing between lights.
+  virtual float meanLuminance() const = 0;
+};
+
+class ConstantEnvironment final : public Environment {
+ public:
+  explicit ConstantEnvironment(Color radiance) : L_(radiance) {}
+  Color Le(const Vec3&) const override { return L_; }
+  bool sample(Vec2 u, Vec3& dir, float& pdf) const override;
+  float pdf(const Vec3&) const override { return kInv4Pi; }
+  float meanLuminance() const override { return luminance(L_); }
+
+ private:
+  Color L_;
+};
+
+class EnvironmentMap final : public Environment {
+ public:
+  // rgb: width x height pixels, row-major, already scaled.
+  EnvironmentMap(std::vector<float> rgb, int width, int height, const Transform& toWorld);
+  Color Le(const Vec3& dir) const override;
+  bool sample(Vec2 u, Vec3& dir, float& pdf) const override;
+  float pdf(const Vec3& dir) const override;
+  float meanLuminance() const override { return meanLum_; }
+
+  // The map's (u, v) of a world direction and back.
+  Vec2 directionToUV(const Vec3& dir) const;
+  Vec3 uvToDirection(Vec2 uv) const;
+
+ private:
+  std::vector<float> rgb_;
+  int w_, h_;
+  Transform toWorld_;
+  std::vector<float> rowCdf_;    // h_ entries, normalised
+  std::vector<float> colCdf_;    // h_ x w_ entries, each row normalised
+  std::vector<float> pixelPdf_;  // density in (u, v) per pixel
+  float meanLum_ = 0;
+};
+
+std::unique_ptr<Environment> createEnvironment(const PluginNode& node,
+                                               const std::string& directory);
+
+}  // namespace kiln

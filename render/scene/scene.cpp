@@ -1,0 +1,372 @@
+#include "render/scene/scene.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "render/core/error.h"
+#include "render/core/warp.h"
+#include "render/samplers/sampler.h"
+
+namespace kiln {
+
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& pError, const Vec3& n) {
+  // Past the bound on p's own error (x4), and past the rounding Embree makes
+  // when it translates the primitive to the ray origin, which is a few ulps
+  // of p's largest coordinate whatever p's error along the normal (a point on
+  // the plane z = 0 has none).
+  const float maxAbs = std::max(std::abs(p.x), std::max(std::abs(p.y), std::abs(p.z)));
+  const float d =
+      4 * (std::abs(n.x) * pError.x + std::abs(n.y) * pError.y + std::abs(n.z) * pError.z) +
+      16 * 0x1p-24f * maxAbs;
+  const Vec3 offset = n * d;
+  Vec3 po = p + offset;
+  for (int i = 0; i < 3; ++i) {
+    if (offset[i] > 0)
+      po[i] = std::nextafter(po[i], INFINITY);
+    else if (offset[i] < 0)
+      po[i] = std::nextafter(po[i], -INFINITY);
+  }
+  return po;
+}
+
+Ray spawnRay(const Hit& hit, const Vec3& d) {
+  Ray r;
+  r.o = offsetRayOrigin(hit.p, hit.pError, dot(hit.ng, d) >= 0 ? hit.ng : -hit.ng);
+  r.d = d;
+  r.tmax = INFINITY;
+  return r;
+}
+
+namespace {
+// Embree calls this from C code, so it must not throw; its errors are fatal
+// (out of memory, or a bug in how Kiln calls it).
+void embreeError(void*, RTCError code, const char* str) {
+  std::fprintf(stderr, "kiln: error: Embree error %d: %s\n", int(code), str ? str : "");
+  std::abort();
+}
+}  // namespace
+
+Scene::~Scene() {
+  if (rtcScene_) rtcReleaseScene(rtcScene_);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+std::unique_ptr<Scene> Scene::load(const std::string& file, const SceneOverrides& ov) {
+  SceneDescription d = parseSceneFile(file, ov.defines);
+  std::unique_ptr<Scene> s(new Scene());
+  s->file_ = file;
+  s->build(d, ov);
+  return s;
+}
+
+std::unique_ptr<Scene> Scene::fromString(const std::string& xml, const std::string& directory,
+                                         const SceneOverrides& ov) {
+  SceneDescription d = parseSceneString(xml, "<string>", directory, ov.defines);
+  std::unique_ptr<Scene> s(new Scene());
+  s->file_ = "<string>";
+  s->build(d, ov);
+  return s;
+}
+
+void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
+  const PluginNode& root = *d.root;
+  std::shared_ptr<PluginNode> sensorNode;
+  for (auto& c : root.children) {
+    if (c->tag == "shape") {
+      shapes_.push_back(createShape(*c, d.directory, stats_));
+    } else if (c->tag == "sensor") {
+      if (sensorNode) c->fail("Kiln renders one sensor; remove the others");
+      sensorNode = c;
+    } else if (c->tag == "integrator") {
+      if (integratorNode_) c->fail("the scene declares a second integrator");
+      integratorNode_ = c;
+    } else if (c->tag == "bsdf") {
+      createBSDF(*c);  // validates definitions that are only referenced later
+    } else if (c->tag == "emitter") {
+      if (env_) c->fail("the scene already has an environment emitter; Kiln takes one");
+      env_ = createEnvironment(*c, d.directory);
+    } else {
+      c->fail("<" + c->tag + "> is not supported at the top level of a scene");
+    }
+  }
+  if (!sensorNode) root.fail("the scene has no <sensor>; add a perspective sensor");
+  if (!integratorNode_) {
+    integratorNode_ = std::make_shared<PluginNode>();
+    integratorNode_->tag = "integrator";
+    integratorNode_->type = "path";
+    integratorNode_->file = d.file;
+  }
+  integratorType_ = ov.integrator.empty() ? integratorNode_->type : ov.integrator;
+
+  // Sensor, film, sampler, pixel filter.
+  const PluginNode& sensor = *sensorNode;
+  if (sensor.type != "perspective")
+    sensor.fail("unknown sensor type \"" + sensor.type + "\"; Kiln supports perspective");
+  std::shared_ptr<PluginNode> filmNode, samplerNode;
+  for (auto& c : sensor.children) {
+    if (c->tag == "film") {
+      if (filmNode) c->fail("a sensor takes one film");
+      filmNode = c;
+    } else if (c->tag == "sampler") {
+      if (samplerNode) c->fail("a sensor takes one sampler");
+      samplerNode = c;
+    } else {
+      c->fail("<" + c->tag + "> cannot be nested in a sensor");
+    }
+  }
+  filter_ = pixelFilterByName("gaussian");  // Mitsuba's default rfilter
+  if (filmNode) {
+    const PluginNode& film = *filmNode;
+    if (film.type != "hdrfilm") film.fail("unknown film \"" + film.type + "\"; use hdrfilm");
+    width_ = film.getInt("width", 768);
+    height_ = film.getInt("height", 576);
+    const Property* ff = film.find("file_format");
+    if (ff && ff->text != "openexr" && ff->text != "exr")
+      warnings_.push_back(Error::where(film.file, ff->line) + "file_format \"" + ff->text +
+                          "\" ignored: Kiln writes OpenEXR (and PNG with --png)");
+    const Property* pf = film.find("pixel_format");
+    if (pf && pf->text != "rgb")
+      warnings_.push_back(Error::where(film.file, pf->line) + "pixel_format \"" + pf->text +
+                          "\" ignored: Kiln writes RGB plus its statistics channels");
+    const Property* cf = film.find("component_format");
+    if (cf && cf->text != "float32")
+      warnings_.push_back(Error::where(film.file, cf->line) + "component_format \"" + cf->text +
+                          "\" ignored: Kiln writes float32");
+    for (auto& c : film.children) {
+      if (c->tag != "rfilter") c->fail("<" + c->tag + "> cannot be nested in a film");
+      filter_ = createPixelFilter(*c);
+    }
+    film.checkAllRead();
+  }
+  if (width_ <= 0 || height_ <= 0 || width_ > 32768 || height_ > 32768 ||
+      int64_t(width_) * height_ > (int64_t(1) << 28))
+    throw Error(filmNode ? filmNode->file : d.file, filmNode ? filmNode->line : 0,
+                "film resolution " + std::to_string(width_) + "x" + std::to_string(height_) +
+                    " is out of range (1..32768 per side, at most 2^28 pixels); set width/height");
+  if (!ov.rfilter.empty()) filter_ = pixelFilterByName(ov.rfilter);
+  if (samplerNode) {
+    const PluginNode& sn = *samplerNode;
+    // Mitsuba's names where they mean the same pattern; Kiln's own otherwise.
+    samplerName_ = sn.type == "ldsampler" ? "sobol" : sn.type;
+    spp_ = sn.getInt("sample_count", 4);
+    samplerSeed_ = uint64_t(sn.getInt("seed", 0));
+    const auto names = samplerNames();
+    if (std::find(names.begin(), names.end(), samplerName_) == names.end())
+      sn.fail("unknown sampler \"" + sn.type +
+              "\"; Kiln has independent, stratified, lhs, sobol (and reads ldsampler as sobol)");
+    if (sn.type == "stratified" && !sn.getBool("jitter", true))
+      sn.fail("stratified with jitter=false is not supported");
+    for (auto& c : sn.children) c->fail("a sampler takes no nested plugins");
+    sn.checkAllRead();
+    if (spp_ <= 0) sn.fail("sample_count must be at least 1");
+  }
+  if (ov.spp != 0) spp_ = ov.spp;
+
+  const float fov = float(sensor.getFloat("fov", 39.3077));
+  if (!(fov > 0 && fov < 180)) sensor.fail("fov must lie strictly between 0 and 180 degrees");
+  const std::string axis = sensor.getString("fov_axis", "x");
+  if (axis != "x" && axis != "y" && axis != "diagonal" && axis != "smaller" && axis != "larger")
+    sensor.fail("fov_axis must be x, y, diagonal, smaller or larger");
+  const float nearClip = float(sensor.getFloat("near_clip", 1e-2));
+  const float farClip = float(sensor.getFloat("far_clip", 1e4));
+  if (!(nearClip > 0) || !(farClip > nearClip)) sensor.fail("need 0 < near_clip < far_clip");
+  camera_ = PerspectiveCamera(sensor.getTransform("to_world"), fov, axis, width_, height_, nearClip,
+                              farClip);
+  sensor.checkAllRead();
+
+  // Embree.
+  device_ = rtcNewDevice(nullptr);
+  if (!device_) throw Error("cannot create the Embree device");
+  rtcSetDeviceErrorFunction(device_, embreeError, nullptr);
+  rtcScene_ = rtcNewScene(device_);
+  rtcSetSceneFlags(rtcScene_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(rtcScene_, RTC_BUILD_QUALITY_HIGH);
+  for (auto& s : shapes_) {
+    const unsigned id = s->attach(device_, rtcScene_);
+    if (geomToShape_.size() <= id) geomToShape_.resize(id + 1, nullptr);
+    geomToShape_[id] = s.get();
+    bounds_.extend(s->bounds());
+  }
+  rtcCommitScene(rtcScene_);
+
+  // Lights chosen in proportion to emitted power: pi x area x luminance for an
+  // area light; for the environment, what it pours onto a disk the size of the
+  // scene's bounding sphere (pi R^2 x pi x mean luminance).
+  float total = 0;
+  std::vector<size_t> lightShapeIndex;
+  for (size_t i = 0; i < shapes_.size(); ++i)
+    if (const auto& s = shapes_[i]; s->isEmitter()) {
+      lightShapeIndex.push_back(i);
+      lights_.push_back(s.get());
+      total += kPi * s->area() * std::max(luminance(s->radiance), 1e-6f);
+      lightCdf_.push_back(total);
+    }
+  if (env_) {
+    const float R = bounds_.valid() ? 0.5f * length(bounds_.hi - bounds_.lo) : 1.0f;
+    total += kPi * kPi * std::max(R * R, 1e-6f) * std::max(env_->meanLuminance(), 1e-6f);
+    lightCdf_.push_back(total);
+  }
+  for (size_t i = 0; i < lights_.size(); ++i) {
+    const float prev = i == 0 ? 0 : lightCdf_[i - 1];
+    shapes_[lightShapeIndex[i]]->lightPmf = (lightCdf_[i] - prev) / total;
+  }
+  if (env_)
+    envPmf_ = (lightCdf_.back() - (lights_.empty() ? 0 : lightCdf_[lights_.size() - 1])) / total;
+}
+
+bool Scene::intersect(const Ray& ray, Hit& hit) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray.org_x = ray.o.x, rh.ray.org_y = ray.o.y, rh.ray.org_z = ray.o.z;
+  rh.ray.dir_x = ray.d.x, rh.ray.dir_y = ray.d.y, rh.ray.dir_z = ray.d.z;
+  rh.ray.tnear = 0;
+  rh.ray.tfar = ray.tmax;
+  rh.ray.mask = 0xffffffff;
+  rh.ray.flags = 0;
+  rh.ray.time = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rtcScene_, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.t = rh.ray.tfar;
+  hit.shape = geomToShape_[rh.hit.geomID];
+  hit.prim = rh.hit.primID;
+  hit.shape->completeHit(ray, rh.hit, hit);
+  return true;
+}
+
+bool Scene::occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
+                     const Vec3& to, const Vec3& toNormal, const Vec3& toError) const {
+  const Vec3 dir0 = to - from;
+  const Vec3 o =
+      offsetRayOrigin(from, fromError, dot(fromNormal, dir0) >= 0 ? fromNormal : -fromNormal);
+  const Vec3 t = offsetRayOrigin(to, toError, dot(toNormal, dir0) <= 0 ? toNormal : -toNormal);
+  const Vec3 d = t - o;
+  const float dist = length(d);
+  if (!(dist > 0)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r;
+  r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+  r.dir_x = d.x / dist, r.dir_y = d.y / dist, r.dir_z = d.z / dist;
+  r.tnear = 0;
+  r.tfar = dist * (1 - 1e-4f);
+  r.mask = 0xffffffff;
+  r.flags = 0;
+  r.time = 0;
+  rtcOccluded1(rtcScene_, &ctx, &r);
+  return r.tfar < 0;  // Embree sets tfar to -inf on a hit
+}
+
+bool Scene::occludedToward(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
+                           const Vec3& dir) const {
+  const Vec3 o =
+      offsetRayOrigin(from, fromError, dot(fromNormal, dir) >= 0 ? fromNormal : -fromNormal);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r;
+  r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+  r.dir_x = dir.x, r.dir_y = dir.y, r.dir_z = dir.z;
+  r.tnear = 0;
+  r.tfar = INFINITY;
+  r.mask = 0xffffffff;
+  r.flags = 0;
+  r.time = 0;
+  rtcOccluded1(rtcScene_, &ctx, &r);
+  return r.tfar < 0;
+}
+
+namespace {
+
+// The index u picks from a running sum of weights (area lights, then the
+// environment): the choice by power of light sampling and of light subpaths.
+size_t chooseByCdf(const std::vector<float>& cdf, float u) {
+  const size_t i = std::upper_bound(cdf.begin(), cdf.end(), u * cdf.back()) - cdf.begin();
+  return std::min(i, cdf.size() - 1);
+}
+
+}  // namespace
+
+bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
+                        LightSample& out) const {
+  if (lightCdf_.empty()) return false;
+  const size_t i = chooseByCdf(lightCdf_, uLight);
+  if (i == lights_.size()) {  // the environment
+    float pdf;
+    if (!env_->sample(u, out.dir, pdf)) return false;
+    out.infinite = true;
+    out.light = nullptr;
+    out.Le = env_->Le(out.dir);
+    out.pdf = pdf * envPmf_;
+    return out.pdf > 0;
+  }
+  out.infinite = false;
+  const Shape* light = lights_[i];
+  ShapeSample ss;
+  if (!light->sampleToward(ref, uSelect, u, ss)) return false;
+  const Vec3 wo = ref - ss.p;  // from the light toward the reference point
+  out.p = ss.p;
+  out.n = ss.n;
+  out.pError = ss.pError;
+  out.light = light;
+  out.Le = dot(ss.n, wo) > 0 ? light->radiance : Color(0);
+  out.pdf = ss.pdf * light->lightPmf;
+  return out.pdf > 0;
+}
+
+float Scene::boundingRadius() const {
+  return bounds_.valid() ? std::max(1e-3f, 0.5f * length(bounds_.hi - bounds_.lo)) : 1.0f;
+}
+
+bool Scene::sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir,
+                           EmissionSample& out) const {
+  if (lightCdf_.empty()) return false;
+  const size_t i = chooseByCdf(lightCdf_, uLight);
+  if (i == lights_.size()) {  // the environment
+    Vec3 w;
+    float pdf;
+    if (!env_->sample(uDir, w, pdf) || !(pdf > 0)) return false;
+    const float R = boundingRadius();
+    const Vec3 centre = bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0);
+    const Vec2 d = squareToUniformDiskConcentric(uPos);
+    out.p = centre + w * R + Frame(w).toWorld(Vec3(d.x * R, d.y * R, 0));
+    out.n = -w;
+    out.pError = Vec3(0);
+    out.dir = -w;
+    out.Le = env_->Le(w);
+    out.pdfPos = 1 / (double(kPi) * R * R);
+    out.pdfDir = double(pdf) * envPmf_;
+    out.light = nullptr;
+    out.infinite = true;
+    return out.pdfDir > 0;
+  }
+  const Shape* light = lights_[i];
+  ShapeSample ss;
+  if (!light->sampleArea(uSelect, uPos, ss)) return false;
+  const Vec3 local = squareToCosineHemisphere(uDir);
+  out.p = ss.p;
+  out.n = ss.n;
+  out.pError = ss.pError;
+  out.dir = Frame(ss.n).toWorld(local);
+  out.Le = light->radiance;
+  out.pdfPos = double(light->lightPmf) * double(ss.pdf);
+  out.pdfDir = double(local.z) * kInvPi;
+  out.light = light;
+  out.infinite = false;
+  return out.pdfPos > 0 && out.pdfDir > 0;
+}
+
+float Scene::lightPdf(const Vec3& ref, const Hit& onLight) const {
+  if (onLight.shape->lightPmf == 0) return 0;
+  return onLight.shape->lightPmf * onLight.shape->pdfToward(ref, onLight);
+}
+
+Color Scene::emitted(const Hit& hit, const Vec3& wo) {
+  if (!hit.shape->isEmitter() || dot(hit.ng, wo) <= 0) return Color(0);
+  return hit.shape->radiance;
+}
+
+}  // namespace kiln

@@ -1,0 +1,140 @@
+// A loaded scene: shapes and lights in an Embree BVH, the camera, and the
+// render settings the XML gives (film size, spp, pixel filter, integrator).
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/film/rfilter.h"
+#include "render/lights/environment.h"
+#include "render/scene/camera.h"
+#include "render/scene/scene_xml.h"
+#include "render/shapes/shape.h"
+
+namespace kiln {
+
+struct LightSample {
+  Vec3 p, n;              // point on the light and its normal
+  Vec3 pError;            // float error bound of p
+  bool infinite = false;  // the environment: p is unused, dir points toward it
+  Vec3 dir;
+  Color Le;       // emitted radiance toward the reference point
+  float pdf = 0;  // solid angle density, light choice included
+  const Shape* light = nullptr;
+};
+
+// A point and direction that light leaves by: the start of a light subpath.
+// For an area light: p on it by area (pdfPos, light choice included), dir
+// cosine-weighted about n (pdfDir). For the environment (infinite): dir = -w
+// for a direction w toward it (pdfDir: its density, choice included) and p on
+// the disk of the scene's bounding sphere facing w (pdfPos = 1 / (pi R^2)).
+struct EmissionSample {
+  Vec3 p, n, pError;
+  Vec3 dir;
+  Color Le;  // radiance along dir
+  double pdfPos = 0, pdfDir = 0;
+  const Shape* light = nullptr;
+  bool infinite = false;
+};
+
+// What the command line may override in the scene's own settings.
+struct SceneOverrides {
+  std::map<std::string, std::string> defines;  // -D name=value
+  int spp = 0;                                 // 0: keep the scene's
+  std::string rfilter;                         // empty: keep the scene's
+  std::string integrator;                      // empty: keep the scene's
+};
+
+class Scene {
+ public:
+  static std::unique_ptr<Scene> load(const std::string& file, const SceneOverrides& ov = {});
+  static std::unique_ptr<Scene> fromString(const std::string& xml, const std::string& directory,
+                                           const SceneOverrides& ov = {});
+  ~Scene();
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  bool intersect(const Ray& ray, Hit& hit) const;
+  // True when something blocks the open segment between two surface points
+  // (each with its normal and float error bound).
+  bool occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError, const Vec3& to,
+                const Vec3& toNormal, const Vec3& toError) const;
+
+  // Chooses a light by power and a point on it as seen from `ref`.
+  bool sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u, LightSample& out) const;
+  // A light chosen by power (the environment included), then a point and a
+  // direction as EmissionSample says.
+  bool sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& out) const;
+  // Density (solid angle, choice included) that sampleLight picks `onLight`.
+  float lightPdf(const Vec3& ref, const Hit& onLight) const;
+  // Emitted radiance leaving a hit on an emitter toward wo (front side only).
+  static Color emitted(const Hit& hit, const Vec3& wo);
+  // Radiance from the environment seen along dir (0 without one), and the
+  // density (solid angle, choice included) that sampleLight picks dir.
+  Color environmentLe(const Vec3& dir) const { return env_ ? env_->Le(dir) : Color(0); }
+  float environmentPdf(const Vec3& dir) const { return env_ ? envPmf_ * env_->pdf(dir) : 0; }
+  bool hasEnvironment() const { return env_ != nullptr; }
+  // The bounding sphere's radius (at least 1e-3): light from the environment
+  // enters the scene through its disks.
+  float boundingRadius() const;
+  // True when something blocks the ray from a surface point toward infinity.
+  bool occludedToward(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,
+                      const Vec3& dir) const;
+
+  const PerspectiveCamera& camera() const { return camera_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int spp() const { return spp_; }
+  uint64_t samplerSeed() const { return samplerSeed_; }
+  const std::string& samplerName() const { return samplerName_; }
+  const PixelFilter& pixelFilter() const { return filter_; }
+  const PluginNode& integratorNode() const { return *integratorNode_; }
+  const std::string& integratorType() const { return integratorType_; }
+  const std::vector<std::shared_ptr<Shape>>& shapes() const { return shapes_; }
+  size_t lightCount() const { return lights_.size() + (env_ ? 1 : 0); }
+  Bounds bounds() const { return bounds_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  size_t degenerateTriangles() const { return stats_.degenerateTriangles; }
+  const std::string& file() const { return file_; }
+  RTCScene embreeScene() const { return rtcScene_; }
+
+ private:
+  Scene() = default;
+  void build(const SceneDescription& d, const SceneOverrides& ov);
+
+  RTCDevice device_ = nullptr;
+  RTCScene rtcScene_ = nullptr;
+  std::vector<std::shared_ptr<Shape>> shapes_;
+  std::vector<const Shape*> geomToShape_;
+  std::vector<const Shape*> lights_;
+  std::vector<float> lightCdf_;  // area lights, then the environment (if any)
+  std::unique_ptr<Environment> env_;
+  float envPmf_ = 0;
+  PerspectiveCamera camera_;
+  PixelFilter filter_;
+  int width_ = 768, height_ = 576, spp_ = 4;
+  uint64_t samplerSeed_ = 0;
+  std::string samplerName_ = "independent";
+  std::shared_ptr<PluginNode> integratorNode_;
+  std::string integratorType_ = "path";
+  Bounds bounds_;
+  ShapeStats stats_;
+  std::vector<std::string> warnings_;
+  std::string file_;
+};
+
+// Moves a ray origin off a surface along its unit normal n (facing the side
+// the ray leaves by) just past the bound on p's float error and Embree's
+// rounding, then rounds away
+// from the surface, so the ray cannot re-hit the surface it leaves at any
+// distance from the origin (pbrt-v4's scheme). Unlike a fixed ULP step, the
+// move is along the normal, so near an edge it does not cross the adjacent face.
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& pError, const Vec3& n);
+// A ray leaving the hit in direction d.
+Ray spawnRay(const Hit& hit, const Vec3& d);
+
+}  // namespace kiln

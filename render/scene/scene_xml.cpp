@@ -1,0 +1,502 @@
+#include "render/scene/scene_xml.h"
+
+#include <charconv>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <pugixml.hpp>
+
+#include "render/core/error.h"
+
+namespace kiln {
+
+const char* kindName(Property::Kind k) {
+  switch (k) {
+    case Property::Kind::Float:
+      return "float";
+    case Property::Kind::Integer:
+      return "integer";
+    case Property::Kind::Boolean:
+      return "boolean";
+    case Property::Kind::String:
+      return "string";
+    case Property::Kind::RGB:
+      return "rgb";
+    case Property::Kind::Point:
+      return "point";
+    case Property::Kind::Vector:
+      return "vector";
+    case Property::Kind::Transform:
+      return "transform";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------- PluginNode
+
+std::string PluginNode::describe() const {
+  std::string s = "<" + tag;
+  if (!type.empty()) s += " type=\"" + type + "\"";
+  if (!id.empty()) s += " id=\"" + id + "\"";
+  return s + ">";
+}
+
+void PluginNode::fail(const std::string& message) const {
+  throw Error(file, line, describe() + ": " + message);
+}
+
+void PluginNode::fail(const Property& p, const std::string& message) const {
+  throw Error(file, p.line, describe() + " parameter \"" + p.name + "\": " + message);
+}
+
+const Property* PluginNode::find(const std::string& n) const {
+  for (const Property& p : props)
+    if (p.name == n) {
+      p.used = true;
+      return &p;
+    }
+  return nullptr;
+}
+
+bool PluginNode::has(const std::string& n) const {
+  for (const Property& p : props)
+    if (p.name == n) return true;
+  return false;
+}
+
+const Property& PluginNode::require(const std::string& n, Property::Kind k) const {
+  const Property* p = find(n);
+  if (!p) fail("missing required parameter \"" + n + "\" (a " + kindName(k) + ")");
+  if (p->kind != k)
+    fail(*p, std::string("expected a <") + kindName(k) + ">, found a <" + kindName(p->kind) + ">");
+  return *p;
+}
+
+double PluginNode::getFloat(const std::string& n) const {
+  const Property* p = find(n);
+  if (!p) fail("missing required parameter \"" + n + "\" (a float)");
+  if (p->kind == Property::Kind::Integer) return p->number;  // Mitsuba widens integers
+  return require(n, Property::Kind::Float).number;
+}
+
+double PluginNode::getFloat(const std::string& n, double def) const {
+  if (!has(n)) return def;
+  return getFloat(n);
+}
+
+int PluginNode::getInt(const std::string& n, int def) const {
+  if (!has(n)) return def;
+  return int(require(n, Property::Kind::Integer).number);
+}
+
+bool PluginNode::getBool(const std::string& n, bool def) const {
+  if (!has(n)) return def;
+  return require(n, Property::Kind::Boolean).boolean;
+}
+
+std::string PluginNode::getString(const std::string& n, const std::string& def) const {
+  if (!has(n)) return def;
+  return require(n, Property::Kind::String).text;
+}
+
+Color PluginNode::getRGB(const std::string& n, const Color& def) const {
+  if (!has(n)) return def;
+  const Property* p = find(n);
+  if (p->kind == Property::Kind::Float) return Color(float(p->number));
+  return require(n, Property::Kind::RGB).vec;
+}
+
+Vec3 PluginNode::getPoint(const std::string& n, const Vec3& def) const {
+  if (!has(n)) return def;
+  return require(n, Property::Kind::Point).vec;
+}
+
+Vec3 PluginNode::getVector(const std::string& n, const Vec3& def) const {
+  if (!has(n)) return def;
+  return require(n, Property::Kind::Vector).vec;
+}
+
+Transform PluginNode::getTransform(const std::string& n) const {
+  if (!has(n)) return Transform();
+  return require(n, Property::Kind::Transform).transform;
+}
+
+std::vector<std::shared_ptr<PluginNode>> PluginNode::childrenWithTag(const std::string& t) const {
+  std::vector<std::shared_ptr<PluginNode>> r;
+  for (auto& c : children)
+    if (c->tag == t) r.push_back(c);
+  return r;
+}
+
+void PluginNode::checkAllRead() const {
+  for (const Property& p : props)
+    if (!p.used)
+      fail(p, "this parameter is not supported by Kiln's \"" + type +
+                  "\" (remove it, or see README.md for the supported subset)");
+}
+
+// ---------------------------------------------------------------- parser
+
+namespace {
+
+struct Parser {
+  std::string file;
+  std::string directory;
+  std::string buffer;
+  std::vector<size_t> lineStarts;
+  std::map<std::string, std::string> params;
+  std::map<std::string, std::string> overrides;
+  std::set<std::string> usedParams;
+  std::map<std::string, std::shared_ptr<PluginNode>> ids;
+
+  int lineOf(const pugi::xml_node& n) const {
+    const ptrdiff_t off = n.offset_debug();
+    if (off < 0) return 0;
+    auto it = std::upper_bound(lineStarts.begin(), lineStarts.end(), size_t(off));
+    return int(it - lineStarts.begin());
+  }
+
+  [[noreturn]] void fail(const pugi::xml_node& n, const std::string& msg) const {
+    throw Error(file, lineOf(n), msg);
+  }
+
+  // Replaces every $name in an attribute value by its parameter value.
+  std::string substitute(const pugi::xml_node& n, const std::string& v) {
+    std::string out;
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (v[i] != '$') {
+        out += v[i];
+        continue;
+      }
+      size_t j = i + 1;
+      while (j < v.size() && (std::isalnum(static_cast<unsigned char>(v[j])) || v[j] == '_')) ++j;
+      const std::string key = v.substr(i + 1, j - i - 1);
+      if (key.empty()) fail(n, "a lone '$' in \"" + v + "\"; write a parameter name after it");
+      auto it = params.find(key);
+      if (it == params.end())
+        fail(n, "parameter $" + key + " has no value: add <default name=\"" + key +
+                    "\" value=\"...\"/> to the scene or pass -D " + key + "=VALUE");
+      usedParams.insert(key);
+      out += it->second;
+      i = j - 1;
+    }
+    return out;
+  }
+
+  std::string attr(const pugi::xml_node& n, const char* name, bool required = true) {
+    pugi::xml_attribute a = n.attribute(name);
+    if (!a) {
+      if (required) fail(n, std::string("<") + n.name() + "> needs a \"" + name + "\" attribute");
+      return "";
+    }
+    return substitute(n, a.value());
+  }
+
+  void checkAttributes(const pugi::xml_node& n, std::initializer_list<const char*> allowed) {
+    for (pugi::xml_attribute a : n.attributes()) {
+      bool ok = false;
+      for (const char* s : allowed) ok = ok || std::strcmp(s, a.name()) == 0;
+      if (!ok)
+        fail(n,
+             std::string("<") + n.name() + "> has an unsupported attribute \"" + a.name() + "\"");
+    }
+  }
+
+  double number(const pugi::xml_node& n, const std::string& s) {
+    const char* b = s.data();
+    const char* e = b + s.size();
+    while (b < e && std::isspace(static_cast<unsigned char>(*b))) ++b;
+    while (e > b && std::isspace(static_cast<unsigned char>(e[-1]))) --e;
+    if (b < e && *b == '+') ++b;
+    double v = 0;
+    auto [ptr, ec] = std::from_chars(b, e, v);
+    if (ec != std::errc() || ptr != e || b == e) fail(n, "\"" + s + "\" is not a number");
+    if (!std::isfinite(v)) fail(n, "\"" + s + "\" is not a finite number");
+    return v;
+  }
+
+  std::vector<double> numbers(const pugi::xml_node& n, const std::string& s) {
+    std::vector<double> r;
+    std::string cur;
+    for (char c : s + " ") {
+      if (c == ',' || std::isspace(static_cast<unsigned char>(c))) {
+        if (!cur.empty()) r.push_back(number(n, cur));
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    return r;
+  }
+
+  Vec3 vec3(const pugi::xml_node& n, const std::string& s, bool allowScalar) {
+    auto v = numbers(n, s);
+    if (allowScalar && v.size() == 1) return Vec3(float(v[0]));
+    if (v.size() != 3)
+      fail(n, "\"" + s + "\" must hold 3 numbers" + (allowScalar ? " (or 1)" : ""));
+    return Vec3(float(v[0]), float(v[1]), float(v[2]));
+  }
+
+  // value="x y z" or x=, y=, z= attributes (missing ones default to `def`).
+  Vec3 xyz(const pugi::xml_node& n, double def) {
+    if (n.attribute("value")) return vec3(n, attr(n, "value"), false);
+    Vec3 r{float(def)};
+    if (n.attribute("x")) r.x = float(number(n, attr(n, "x")));
+    if (n.attribute("y")) r.y = float(number(n, attr(n, "y")));
+    if (n.attribute("z")) r.z = float(number(n, attr(n, "z")));
+    return r;
+  }
+
+  Transform transform(const pugi::xml_node& tn) {
+    Transform t;
+    for (pugi::xml_node c : tn.children()) {
+      if (c.type() != pugi::node_element) continue;
+      const std::string tag = c.name();
+      Transform step;
+      if (tag == "matrix") {
+        checkAttributes(c, {"value"});
+        auto v = numbers(c, attr(c, "value"));
+        std::array<double, 16> m{};
+        if (v.size() == 16) {
+          std::copy(v.begin(), v.end(), m.begin());
+        } else if (v.size() == 9) {
+          for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) m[i * 4 + j] = v[i * 3 + j];
+          m[15] = 1;
+        } else {
+          fail(c, "<matrix> needs 16 (or 9) numbers, found " + std::to_string(v.size()));
+        }
+        auto r = Transform::fromMatrix(m);
+        if (!r) fail(c, "<matrix> is singular or not finite; give an invertible matrix");
+        step = *r;
+      } else if (tag == "translate") {
+        checkAttributes(c, {"value", "x", "y", "z"});
+        Vec3 v = xyz(c, 0);
+        step = Transform::translate(v.x, v.y, v.z);
+      } else if (tag == "scale") {
+        checkAttributes(c, {"value", "x", "y", "z"});
+        Vec3 v;
+        if (c.attribute("value"))
+          v = vec3(c, attr(c, "value"), true);
+        else
+          v = xyz(c, 1);
+        if (v.x == 0 || v.y == 0 || v.z == 0)
+          fail(c, "<scale> by zero makes the transform singular");
+        step = Transform::scale(v.x, v.y, v.z);
+      } else if (tag == "rotate") {
+        checkAttributes(c, {"value", "x", "y", "z", "angle"});
+        Vec3 axis = xyz(c, 0);
+        if (lengthSquared(axis) == 0) fail(c, "<rotate> needs a non-zero axis (x, y, z or value)");
+        step = Transform::rotate(axis, number(c, attr(c, "angle")));
+      } else if (tag == "lookat") {
+        checkAttributes(c, {"origin", "target", "up"});
+        Vec3 o = vec3(c, attr(c, "origin"), false);
+        Vec3 tg = vec3(c, attr(c, "target"), false);
+        Vec3 up = c.attribute("up") ? vec3(c, attr(c, "up"), false) : Vec3(0, 1, 0);
+        auto r = Transform::lookAt(o, tg, up);
+        if (!r)
+          fail(c, "<lookat> is degenerate: origin equals target or up is parallel to the view");
+        step = *r;
+      } else {
+        fail(c, "<" + tag +
+                    "> is not a transform operation (use matrix, translate, rotate, "
+                    "scale or lookat)");
+      }
+      t = step * t;
+    }
+    return t;
+  }
+
+  bool isPluginTag(const std::string& t) const {
+    static const std::set<std::string> tags = {"integrator", "sensor", "film",  "sampler",
+                                               "rfilter",    "shape",  "bsdf",  "emitter",
+                                               "texture",    "medium", "phase", "volume"};
+    return tags.count(t) > 0;
+  }
+
+  std::shared_ptr<PluginNode> plugin(const pugi::xml_node& n) {
+    auto node = std::make_shared<PluginNode>();
+    node->tag = n.name();
+    node->file = file;
+    node->line = lineOf(n);
+    checkAttributes(n, {"type", "id", "name"});
+    node->type = attr(n, "type");
+    node->id = attr(n, "id", false);
+    node->name = attr(n, "name", false);
+    body(n, *node);
+    if (!node->id.empty()) {
+      if (ids.count(node->id)) fail(n, "id \"" + node->id + "\" is defined twice");
+      ids[node->id] = node;
+    }
+    return node;
+  }
+
+  void addProperty(PluginNode& owner, const pugi::xml_node& c, Property p) {
+    for (const Property& q : owner.props)
+      if (q.name == p.name)
+        fail(c, "parameter \"" + p.name + "\" is given twice (first on line " +
+                    std::to_string(q.line) + ")");
+    owner.props.push_back(std::move(p));
+  }
+
+  void body(const pugi::xml_node& n, PluginNode& owner) {
+    for (pugi::xml_node c : n.children()) {
+      if (c.type() == pugi::node_comment || c.type() == pugi::node_declaration) continue;
+      if (c.type() == pugi::node_pcdata || c.type() == pugi::node_cdata) {
+        std::string text = c.value();
+        bool blank = true;
+        for (char ch : text) blank = blank && std::isspace(static_cast<unsigned char>(ch));
+        if (!blank) fail(c, "unexpected text inside <" + std::string(n.name()) + ">");
+        continue;
+      }
+      if (c.type() != pugi::node_element) continue;
+      const std::string tag = c.name();
+      Property p;
+      p.line = lineOf(c);
+      if (tag == "default") {
+        if (owner.tag != "scene") fail(c, "<default> is only allowed directly inside <scene>");
+        continue;  // handled before the body is read
+      }
+      if (isPluginTag(tag)) {
+        owner.children.push_back(plugin(c));
+        continue;
+      }
+      if (tag == "ref") {
+        checkAttributes(c, {"id", "name"});
+        const std::string id = attr(c, "id");
+        auto it = ids.find(id);
+        if (it == ids.end())
+          fail(c, "<ref id=\"" + id +
+                      "\"> names nothing defined before it; define the object "
+                      "with id=\"" +
+                      id + "\" earlier in the file");
+        owner.children.push_back(it->second);
+        continue;
+      }
+      if (tag == "include" || tag == "spectrum" || tag == "path" || tag == "alias") {
+        fail(c, "<" + tag + "> is not supported by Kiln (see README.md for the scene subset)");
+      }
+      p.name = attr(c, "name");
+      if (tag == "float" || tag == "integer") {
+        checkAttributes(c, {"name", "value"});
+        p.kind = tag == "float" ? Property::Kind::Float : Property::Kind::Integer;
+        p.number = number(c, attr(c, "value"));
+        if (p.kind == Property::Kind::Integer && p.number != std::floor(p.number))
+          fail(c, "integer \"" + p.name + "\" has a fractional value");
+      } else if (tag == "boolean") {
+        checkAttributes(c, {"name", "value"});
+        p.kind = Property::Kind::Boolean;
+        std::string v = attr(c, "value");
+        for (char& ch : v) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+        if (v == "true" || v == "1")
+          p.boolean = true;
+        else if (v == "false" || v == "0")
+          p.boolean = false;
+        else
+          fail(c, "boolean \"" + p.name + "\" must be true or false, not \"" + v + "\"");
+      } else if (tag == "string") {
+        checkAttributes(c, {"name", "value"});
+        p.kind = Property::Kind::String;
+        p.text = attr(c, "value");
+      } else if (tag == "rgb") {
+        checkAttributes(c, {"name", "value"});
+        p.kind = Property::Kind::RGB;
+        p.vec = vec3(c, attr(c, "value"), true);
+      } else if (tag == "point" || tag == "vector") {
+        checkAttributes(c, {"name", "value", "x", "y", "z"});
+        p.kind = tag == "point" ? Property::Kind::Point : Property::Kind::Vector;
+        p.vec = xyz(c, 0);
+      } else if (tag == "transform") {
+        checkAttributes(c, {"name"});
+        p.kind = Property::Kind::Transform;
+        p.transform = transform(c);
+      } else {
+        fail(c, "<" + tag + "> is not part of the supported Mitsuba 3 scene subset");
+      }
+      addProperty(owner, c, std::move(p));
+    }
+  }
+
+  SceneDescription run(const std::string& xml) {
+    buffer = xml;
+    lineStarts.push_back(0);
+    for (size_t i = 0; i < buffer.size(); ++i)
+      if (buffer[i] == '\n') lineStarts.push_back(i + 1);
+
+    pugi::xml_document doc;
+    pugi::xml_parse_result res =
+        doc.load_buffer(buffer.data(), buffer.size(), pugi::parse_default | pugi::parse_comments);
+    if (!res) {
+      auto it = std::upper_bound(lineStarts.begin(), lineStarts.end(), size_t(res.offset));
+      throw Error(file, int(it - lineStarts.begin()),
+                  std::string("malformed XML: ") + res.description());
+    }
+    pugi::xml_node root = doc.child("scene");
+    if (!root) throw Error(file, 1, "the file has no <scene> element; is it a Mitsuba 3 scene?");
+    for (pugi::xml_node top : doc.children())
+      if (top.type() == pugi::node_element && std::string(top.name()) != "scene")
+        fail(top, "only one top-level <scene> element is allowed");
+
+    params = overrides;
+    for (pugi::xml_node d : root.children("default")) {
+      checkAttributes(d, {"name", "value"});
+      pugi::xml_attribute na = d.attribute("name"), va = d.attribute("value");
+      if (!na || !va) fail(d, "<default> needs name and value attributes");
+      if (!params.count(na.value())) params[na.value()] = va.value();
+    }
+
+    SceneDescription desc;
+    desc.file = file;
+    desc.directory = directory;
+    auto node = std::make_shared<PluginNode>();
+    node->tag = "scene";
+    node->type = "scene";
+    node->file = file;
+    node->line = lineOf(root);
+    for (pugi::xml_attribute a : root.attributes())
+      if (std::string(a.name()) != "version")
+        fail(root, std::string("<scene> has an unsupported attribute \"") + a.name() + "\"");
+    body(root, *node);
+    desc.root = node;
+    desc.parameters = params;
+    for (auto& [k, v] : overrides)
+      if (!usedParams.count(k))
+        throw Error(file, 0,
+                    "-D " + k + "=" + v + " is not used by the scene (no $" + k +
+                        " appears in it); check the name");
+    return desc;
+  }
+};
+
+}  // namespace
+
+SceneDescription parseSceneString(const std::string& xml, const std::string& nameForErrors,
+                                  const std::string& directory,
+                                  const std::map<std::string, std::string>& overrides) {
+  Parser p;
+  p.file = nameForErrors;
+  p.directory = directory;
+  p.overrides = overrides;
+  return p.run(xml);
+}
+
+SceneDescription parseSceneFile(const std::string& file,
+                                const std::map<std::string, std::string>& overrides) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw Error(file, 0, "scene file not found; check the path");
+  if (fs::is_directory(file, ec))
+    throw Error(file, 0, "is a directory; give the scene's .xml file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(file, 0, "cannot open the scene file (permissions?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string dir = fs::path(file).parent_path().string();
+  if (dir.empty()) dir = ".";
+  return parseSceneString(ss.str(), file, dir, overrides);
+}
+
+}  // namespace kiln

@@ -1,0 +1,4 @@
+add_library(kiln_render_shapes OBJECT
+  shape.cpp
+)
+target_link_libraries(kiln_render_shapes PRIVATE tinyobjloader::tinyobjloader)

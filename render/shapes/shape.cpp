@@ -1,0 +1,404 @@
+#include "render/shapes/shape.h"
+
+#include <tiny_obj_loader.h>
+
+#include <filesystem>
+
+#include "render/core/error.h"
+#include "render/core/warp.h"
+#include "render/scene/scene_xml.h"
+
+namespace kiln {
+
+// ---------------------------------------------------------------- TriangleMesh
+
+TriangleMesh::TriangleMesh(std::vector<Vec3> positions, std::vector<Vec3> normals,
+                           std::vector<Vec2> uvs, std::vector<uint32_t> indices, bool flipNormals,
+                           bool faceNormals)
+    : p_(std::move(positions)),
+      n_(std::move(normals)),
+      uv_(std::move(uvs)),
+      flip_(flipNormals),
+      faceNormals_(faceNormals || n_.empty()) {
+  for (size_t i = 0; i + 2 < indices.size(); i += 3) {
+    const Vec3& a = p_[indices[i]];
+    const Vec3 e1 = p_[indices[i + 1]] - a, e2 = p_[indices[i + 2]] - a;
+    const float area = 0.5f * length(cross(e1, e2));
+    if (!(area > 0) || !std::isfinite(area)) {
+      ++skipped;
+      continue;
+    }
+    indices_.insert(indices_.end(), {indices[i], indices[i + 1], indices[i + 2]});
+    totalArea_ += area;
+    areaCdf_.push_back(totalArea_);
+    bounds_.extend(a);
+    bounds_.extend(p_[indices[i + 1]]);
+    bounds_.extend(p_[indices[i + 2]]);
+  }
+}
+
+unsigned TriangleMesh::attach(RTCDevice device, RTCScene scene) const {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), p_.size()));
+  for (size_t i = 0; i < p_.size(); ++i) {
+    v[3 * i] = p_[i].x, v[3 * i + 1] = p_[i].y, v[3 * i + 2] = p_[i].z;
+  }
+  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangleCount()));
+  std::copy(indices_.begin(), indices_.end(), idx);
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+  return id;
+}
+
+void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const {
+  (void)ray;
+  const uint32_t i0 = indices_[3 * rh.primID], i1 = indices_[3 * rh.primID + 1],
+                 i2 = indices_[3 * rh.primID + 2];
+  const float b1 = rh.u, b2 = rh.v, b0 = 1 - b1 - b2;
+  // From the barycentrics rather than o + t*d: the point lies on the triangle
+  // to within float rounding, wherever the ray started.
+  hit.p = p_[i0] * b0 + p_[i1] * b1 + p_[i2] * b2;
+  hit.pError = barycentricError(p_[i0], p_[i1], p_[i2], b0, b1, b2);
+  // Embree's unnormalised geometric normal is the same edge cross product.
+  Vec3 ng = normalize(Vec3(rh.Ng_x, rh.Ng_y, rh.Ng_z));
+  if (faceNormals_) {
+    if (flip_) ng = -ng;
+    hit.ng = hit.ns = ng;
+  } else {
+    Vec3 ns = n_[i0] * b0 + n_[i1] * b1 + n_[i2] * b2;
+    const float len = length(ns);
+    ns = len > 0 ? ns / len : ng;
+    if (flip_) ns = -ns;
+    // The authored normals define the front; keep the geometric normal with it.
+    if (dot(ng, ns) < 0) ng = -ng;
+    hit.ng = ng;
+    hit.ns = ns;
+  }
+  if (!uv_.empty()) {
+    const Vec2 &a = uv_[i0], &b = uv_[i1], &c = uv_[i2];
+    hit.uv = {a.x * b0 + b.x * b1 + c.x * b2, a.y * b0 + b.y * b1 + c.y * b2};
+  } else {
+    hit.uv = {b1, b2};
+  }
+}
+
+void TriangleMesh::markParallelograms() {
+  parallelograms_ = skipped == 0 && triangleCount() % 2 == 0;
+  for (size_t t = 0; parallelograms_ && t < triangleCount(); t += 2)
+    parallelograms_ =
+        indices_[3 * t] == indices_[3 * t + 3] && indices_[3 * t + 2] == indices_[3 * t + 4];
+}
+
+bool TriangleMesh::sampleArea(float uSelect, Vec2 u, ShapeSample& out) const {
+  if (areaCdf_.empty()) return false;
+  out.pdf = 1 / totalArea_;
+  if (parallelograms_) {
+    // Choose a parallelogram by area (its two triangles' running sum), then
+    // place u on it: a + (b - a) u.x + (d - a) u.y.
+    const size_t quads = triangleCount() / 2;
+    const float target = uSelect * totalArea_;
+    size_t q = 0;
+    while (q + 1 < quads && areaCdf_[2 * q + 1] <= target) ++q;
+    const uint32_t* t = &indices_[6 * q];
+    const Vec3 &a = p_[t[0]], &b = p_[t[1]], &d = p_[t[5]];
+    out.p = a * (1 - u.x - u.y) + b * u.x + d * u.y;
+    out.pError = barycentricError(a, b, d, 1 - u.x - u.y, u.x, u.y);
+    Vec3 n = normalize(cross(b - a, d - a));
+    out.n = flip_ ? -n : n;
+    return true;
+  }
+  const float target = uSelect * totalArea_;
+  size_t t = std::upper_bound(areaCdf_.begin(), areaCdf_.end(), target) - areaCdf_.begin();
+  t = std::min(t, areaCdf_.size() - 1);
+  const Vec3 &a = p_[indices_[3 * t]], &b = p_[indices_[3 * t + 1]], &c = p_[indices_[3 * t + 2]];
+  const Vec2 bc = squareToUniformTriangle(u);
+  out.p = a * (1 - bc.x - bc.y) + b * bc.x + c * bc.y;
+  out.pError = barycentricError(a, b, c, 1 - bc.x - bc.y, bc.x, bc.y);
+  Vec3 n = normalize(cross(b - a, c - a));
+  if (!faceNormals_) {
+    const Vec3 ns = n_[indices_[3 * t]] * (1 - bc.x - bc.y) + n_[indices_[3 * t + 1]] * bc.x +
+                    n_[indices_[3 * t + 2]] * bc.y;
+    if (dot(n, ns) < 0) n = -n;
+    if (flip_) n = -n;
+  } else if (flip_) {
+    n = -n;
+  }
+  out.n = n;
+  return true;
+}
+
+bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
+  if (!sampleArea(uSelect, u, out)) return false;
+  const Vec3 d = out.p - ref;
+  const float dist2 = lengthSquared(d);
+  const float cosL = std::abs(dot(out.n, d)) / std::sqrt(dist2);
+  if (!(cosL > 0) || !(dist2 > 0)) return false;
+  out.pdf = dist2 / (cosL * totalArea_);
+  return std::isfinite(out.pdf);
+}
+
+float TriangleMesh::pdfToward(const Vec3& ref, const Hit& onShape) const {
+  const Vec3 d = onShape.p - ref;
+  const float dist2 = lengthSquared(d);
+  const float cosL = std::abs(dot(onShape.ng, d)) / std::sqrt(dist2);
+  if (!(cosL > 0)) return 0;
+  return dist2 / (cosL * totalArea_);
+}
+
+// ---------------------------------------------------------------- Sphere
+
+namespace {
+// A point re-projected onto the sphere as c + r n is within a few ulps of |p|
+// (pbrt's gamma(5) bound).
+Vec3 sphereError(const Vec3& p) {
+  constexpr float kGamma = 5 * 0x1p-24f / (1 - 5 * 0x1p-24f);
+  return Vec3(std::abs(p.x), std::abs(p.y), std::abs(p.z)) * kGamma;
+}
+}  // namespace
+
+unsigned Sphere::attach(RTCDevice device, RTCScene scene) const {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+  v[0] = c_.x, v[1] = c_.y, v[2] = c_.z, v[3] = r_;
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+  return id;
+}
+
+void Sphere::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
+  const Vec3 p = ray.o + ray.d * hit.t;
+  // Project back onto the surface so the spawn offset starts from the sphere.
+  const Vec3 n = normalize(p - c_);
+  hit.p = c_ + n * r_;
+  hit.pError = sphereError(hit.p);
+  hit.ng = hit.ns = flip_ ? -n : n;
+  hit.uv = {std::atan2(n.y, n.x) * kInv2Pi + 0.5f,
+            std::acos(std::clamp(n.z, -1.0f, 1.0f)) * kInvPi};
+}
+
+Bounds Sphere::bounds() const {
+  Bounds b;
+  b.extend(c_ - Vec3(r_));
+  b.extend(c_ + Vec3(r_));
+  return b;
+}
+
+bool Sphere::sampleArea(float, Vec2 u, ShapeSample& out) const {
+  const Vec3 n = squareToUniformSphere(u);
+  out.p = c_ + n * r_;
+  out.pError = sphereError(out.p);
+  out.n = flip_ ? -n : n;
+  out.pdf = 1 / area();
+  return true;
+}
+
+bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) const {
+  const Vec3 toC = c_ - ref;
+  const float d2 = lengthSquared(toC);
+  if (d2 <= r_ * r_ * 1.0001f) {
+    // Inside (or on) the sphere every point is visible: sample by area.
+    const Vec3 n = squareToUniformSphere(u);
+    out.p = c_ + n * r_;
+    out.pError = sphereError(out.p);
+    out.n = flip_ ? -n : n;
+    const Vec3 d = out.p - ref;
+    const float dist2 = lengthSquared(d);
+    const float cosL = std::abs(dot(n, d)) / std::sqrt(dist2);
+    if (!(cosL > 0)) return false;
+    out.pdf = dist2 / (cosL * area());
+    return std::isfinite(out.pdf);
+  }
+  // Outside: uniform over the cone of directions that see the sphere.
+  const float d = std::sqrt(d2);
+  const float sin2Max = r_ * r_ / d2;
+  const float cosMax = std::sqrt(std::max(0.0f, 1 - sin2Max));
+  const Frame frame(toC / d);
+  const Vec3 wl = squareToUniformCone(u, cosMax);
+  const Vec3 w = frame.toWorld(wl);
+  // Nearest intersection of ref + t w with the sphere, clamped at grazing rays.
+  const float b = dot(toC, w);
+  const float disc = std::max(0.0f, b * b - (d2 - r_ * r_));
+  const float t = b - std::sqrt(disc);
+  const Vec3 n = normalize(ref + w * t - c_);
+  out.p = c_ + n * r_;
+  out.pError = sphereError(out.p);
+  out.n = flip_ ? -n : n;
+  out.pdf = uniformConePdf(cosMax);
+  return std::isfinite(out.pdf) && out.pdf > 0;
+}
+
+float Sphere::pdfToward(const Vec3& ref, const Hit& onShape) const {
+  const Vec3 toC = c_ - ref;
+  const float d2 = lengthSquared(toC);
+  if (d2 <= r_ * r_ * 1.0001f) {
+    const Vec3 d = onShape.p - ref;
+    const float dist2 = lengthSquared(d);
+    const float cosL = std::abs(dot(onShape.ng, d)) / std::sqrt(dist2);
+    if (!(cosL > 0)) return 0;
+    return dist2 / (cosL * area());
+  }
+  const float cosMax = std::sqrt(std::max(0.0f, 1 - r_ * r_ / d2));
+  return uniformConePdf(cosMax);
+}
+
+// ---------------------------------------------------------------- factory
+
+namespace {
+
+std::shared_ptr<TriangleMesh> makeRectangle(const Transform& T, bool flip) {
+  std::vector<Vec3> p = {T.point({-1, -1, 0}), T.point({1, -1, 0}), T.point({1, 1, 0}),
+                         T.point({-1, 1, 0})};
+  std::vector<Vec2> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  return std::make_shared<TriangleMesh>(std::move(p), std::vector<Vec3>{}, std::move(uv),
+                                        std::vector<uint32_t>{0, 1, 2, 0, 2, 3}, flip, true);
+}
+
+std::shared_ptr<TriangleMesh> makeCube(const Transform& T, bool flip) {
+  std::vector<Vec3> p;
+  std::vector<Vec2> uv;
+  std::vector<uint32_t> idx;
+  // Each face: a normal axis and sign; corners listed counter-clockwise seen
+  // from outside so the winding gives an outward normal.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign : {-1, 1}) {
+      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      const uint32_t base = uint32_t(p.size());
+      const float s[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+      for (int k = 0; k < 4; ++k) {
+        Vec3 v;
+        v[axis] = float(sign);
+        v[a1] = s[k][0];
+        v[a2] = s[k][1] * float(sign);
+        p.push_back(T.point(v));
+        uv.push_back({(s[k][0] + 1) / 2, (s[k][1] + 1) / 2});
+      }
+      idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    }
+  return std::make_shared<TriangleMesh>(std::move(p), std::vector<Vec3>{}, std::move(uv),
+                                        std::move(idx), flip, true);
+}
+
+std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string& directory,
+                                      const Transform& T, bool flip) {
+  namespace fs = std::filesystem;
+  const Property* fp = node.find("filename");
+  if (!fp) node.fail("an obj shape needs <string name=\"filename\" value=\"...\"/>");
+  if (fp->kind != Property::Kind::String) node.fail(*fp, "must be a <string>");
+  fs::path path = fp->text;
+  if (path.is_relative()) path = fs::path(directory) / path;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    node.fail(*fp, "mesh file " + path.string() + " not found (paths are relative to the scene)");
+  const bool faceNormals = node.getBool("face_normals", false);
+  const bool flipTex = node.getBool("flip_tex_coords", true);
+
+  tinyobj::ObjReaderConfig cfg;
+  cfg.triangulate = true;
+  cfg.vertex_color = false;
+  // Any .mtl is parsed by the library but unused: materials come from the scene.
+  cfg.mtl_search_path = path.parent_path().string();
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromFile(path.string(), cfg)) {
+    node.fail(*fp, "cannot read OBJ " + path.string() + ": " + reader.Error());
+  }
+  const auto& attrib = reader.GetAttrib();
+  std::vector<Vec3> pos, nrm;
+  std::vector<Vec2> uv;
+  std::vector<uint32_t> idx;
+  bool hasN = !attrib.normals.empty() && !faceNormals;
+  bool hasUV = !attrib.texcoords.empty();
+  // Vertices are expanded per corner: OBJ indexes position, normal and uv
+  // separately, Embree wants one index.
+  for (const auto& sh : reader.GetShapes()) {
+    for (const auto& ix : sh.mesh.indices) {
+      if (ix.vertex_index < 0 || size_t(ix.vertex_index) * 3 + 2 >= attrib.vertices.size())
+        node.fail(*fp, path.string() + ": a face refers to a vertex that does not exist");
+      const float* v = &attrib.vertices[size_t(ix.vertex_index) * 3];
+      pos.push_back(T.point(Vec3(v[0], v[1], v[2])));
+      if (hasN) {
+        if (ix.normal_index < 0) {
+          hasN = false;
+        } else {
+          const float* n = &attrib.normals[size_t(ix.normal_index) * 3];
+          Vec3 wn = T.normal(Vec3(n[0], n[1], n[2]));
+          const float l = length(wn);
+          nrm.push_back(l > 0 ? wn / l : Vec3(0));
+        }
+      }
+      if (hasUV) {
+        if (ix.texcoord_index < 0) {
+          hasUV = false;
+        } else {
+          const float* t = &attrib.texcoords[size_t(ix.texcoord_index) * 2];
+          uv.push_back({t[0], flipTex ? 1 - t[1] : t[1]});
+        }
+      }
+      idx.push_back(uint32_t(idx.size()));
+    }
+  }
+  if (!hasN) nrm.clear();
+  if (!hasUV) uv.clear();
+  if (idx.empty()) node.fail(*fp, path.string() + " holds no faces");
+  return std::make_shared<TriangleMesh>(std::move(pos), std::move(nrm), std::move(uv),
+                                        std::move(idx), flip, faceNormals || !hasN);
+}
+
+}  // namespace
+
+std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
+                                   ShapeStats& stats) {
+  const Transform T = node.getTransform("to_world");
+  const bool flip = node.getBool("flip_normals", false);
+  std::shared_ptr<Shape> shape;
+  if (node.type == "rectangle") {
+    shape = makeRectangle(T, flip);
+  } else if (node.type == "cube") {
+    shape = makeCube(T, flip);
+  } else if (node.type == "obj") {
+    shape = loadObj(node, directory, T, flip);
+  } else if (node.type == "sphere") {
+    Vec3 c = node.getPoint("center", Vec3(0));
+    float r = float(node.getFloat("radius", 1.0));
+    if (!(r > 0)) node.fail("sphere radius must be positive");
+    // Mitsuba applies to_world to the centre and scales the radius by it.
+    const Vec3 cw = T.point(c);
+    const float s = std::cbrt(std::abs(float(T.determinant3x3())));
+    shape = std::make_shared<Sphere>(cw, r * s, flip);
+  } else {
+    node.fail("unknown shape type \"" + node.type +
+              "\"; Kiln supports rectangle, cube, sphere and obj");
+  }
+  if (auto* mesh = dynamic_cast<TriangleMesh*>(shape.get())) {
+    if (node.type == "rectangle" || node.type == "cube") mesh->markParallelograms();
+    stats.degenerateTriangles += mesh->skipped;
+    if (mesh->triangleCount() == 0) node.fail("the shape has no non-degenerate triangles");
+  }
+  shape->id = node.id;
+  for (auto& c : node.children) {
+    if (c->tag == "bsdf") {
+      if (shape->bsdf) c->fail("a shape takes at most one BSDF");
+      shape->bsdf = createBSDF(*c);
+    } else if (c->tag == "emitter") {
+      if (c->type != "area") c->fail("only \"area\" emitters can be attached to a shape");
+      if (shape->isEmitter()) c->fail("a shape takes at most one emitter");
+      shape->radiance = c->getRGB("radiance", Color(1));
+      if (!isFinite(shape->radiance) || minComponent(shape->radiance) < 0)
+        c->fail("radiance must be finite and non-negative");
+      for (auto& cc : c->children) cc->fail("an area emitter takes no nested plugins here");
+      c->checkAllRead();
+    } else {
+      c->fail("<" + c->tag + "> cannot be nested in a shape");
+    }
+  }
+  // Mitsuba's default material.
+  if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
+  node.checkAllRead();
+  return shape;
+}
+
+}  // namespace kiln

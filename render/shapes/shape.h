@@ -1,0 +1,133 @@
+// Geometry: Mitsuba's `rectangle`, `cube` and `obj` become triangle meshes
+// (exact: they are flat-faced), `sphere` is analytic. Each shape can be an area
+// light, so it also knows how to sample points on itself as seen from a point.
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/bsdfs/bsdf.h"
+#include "render/core/math.h"
+#include "render/core/transform.h"
+
+namespace kiln {
+
+class PluginNode;
+class Shape;
+
+struct Bounds {
+  Vec3 lo{INFINITY}, hi{-INFINITY};
+  void extend(const Vec3& p) { lo = vmin(lo, p), hi = vmax(hi, p); }
+  void extend(const Bounds& b) { lo = vmin(lo, b.lo), hi = vmax(hi, b.hi); }
+  bool valid() const { return lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z; }
+};
+
+// A surface point found by tracing.
+struct Hit {
+  float t = INFINITY;
+  Vec3 p;
+  Vec3 ng;      // unit geometric normal, on the shape's front (after flip_normals)
+  Vec3 ns;      // unit shading normal, same hemisphere as ng
+  Vec3 pError;  // bound on the absolute float error of p, per component
+  Vec2 uv;
+  const Shape* shape = nullptr;
+  uint32_t prim = 0;
+};
+
+// A point on a shape sampled from a reference point, density per solid angle.
+struct ShapeSample {
+  Vec3 p, n, pError;
+  float pdf = 0;
+};
+
+// Error bound of a point computed as b0 p0 + b1 p1 + b2 p2 in float.
+inline Vec3 barycentricError(const Vec3& p0, const Vec3& p1, const Vec3& p2, float b0, float b1,
+                             float b2) {
+  constexpr float kGamma = 7 * 0x1p-24f / (1 - 7 * 0x1p-24f);
+  auto a = [](const Vec3& v) { return Vec3(std::abs(v.x), std::abs(v.y), std::abs(v.z)); };
+  return (a(p0 * b0) + a(p1 * b1) + a(p2 * b2)) * kGamma;
+}
+
+class Shape {
+ public:
+  virtual ~Shape() = default;
+  virtual unsigned attach(RTCDevice device, RTCScene scene) const = 0;
+  // Fills p, normals and uv from Embree's hit record.
+  virtual void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const = 0;
+  virtual float area() const = 0;
+  virtual Bounds bounds() const = 0;
+  virtual bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const = 0;
+  // A point uniformly by area: pdf is 1 / area (light subpaths start here).
+  virtual bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const = 0;
+  // Solid-angle density of sampleToward(ref) producing the point `onShape`.
+  virtual float pdfToward(const Vec3& ref, const Hit& onShape) const = 0;
+
+  std::shared_ptr<BSDF> bsdf;
+  Color radiance{0};  // area emitter's radiance; zero when not a light
+  bool isEmitter() const { return !isBlack(radiance); }
+  float lightPmf = 0;  // probability that light sampling picks this shape (set by Scene)
+  std::string id;      // for messages
+};
+
+class TriangleMesh final : public Shape {
+ public:
+  // Takes world-space data; drops degenerate triangles (counted in `skipped`).
+  TriangleMesh(std::vector<Vec3> positions, std::vector<Vec3> normals, std::vector<Vec2> uvs,
+               std::vector<uint32_t> indices, bool flipNormals, bool faceNormals);
+  unsigned attach(RTCDevice device, RTCScene scene) const override;
+  void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
+  float area() const override { return totalArea_; }
+  Bounds bounds() const override { return bounds_; }
+  bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
+  bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
+  float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+  size_t triangleCount() const { return indices_.size() / 3; }
+  size_t skipped = 0;
+  // Declares that triangles 2k and 2k+1 are (a,b,c) and (a,c,d) of a
+  // parallelogram (rectangles and cube faces): light samples then map the 2-D
+  // sample onto the parallelogram directly, which keeps a stratified or QMC
+  // pattern stratified over the light instead of splitting it by triangle.
+  void markParallelograms();
+
+ private:
+  std::vector<Vec3> p_, n_;
+  std::vector<Vec2> uv_;
+  std::vector<uint32_t> indices_;
+  std::vector<float> areaCdf_;  // running sum of triangle areas
+  float totalArea_ = 0;
+  bool flip_, faceNormals_;
+  bool parallelograms_ = false;
+  Bounds bounds_;
+};
+
+class Sphere final : public Shape {
+ public:
+  Sphere(Vec3 center, float radius, bool flipNormals)
+      : c_(center), r_(radius), flip_(flipNormals) {}
+  unsigned attach(RTCDevice device, RTCScene scene) const override;
+  void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
+  float area() const override { return 4 * kPi * r_ * r_; }
+  Bounds bounds() const override;
+  bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
+  bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
+  float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+
+ private:
+  Vec3 c_;
+  float r_;
+  bool flip_;
+};
+
+struct ShapeStats {
+  size_t degenerateTriangles = 0;
+};
+
+// Builds a shape (and its BSDF and area emitter) from its XML node. Relative
+// file names resolve against `directory`.
+std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
+                                   ShapeStats& stats);
+
+}  // namespace kiln

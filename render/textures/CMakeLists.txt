@@ -1,0 +1,3 @@
+add_library(kiln_render_textures OBJECT
+  texture.cpp
+)

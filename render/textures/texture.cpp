@@ -1,0 +1,38 @@
+#include "render/textures/texture.h"
+
+#include <cmath>
+
+#include "render/scene/scene_xml.h"
+
+namespace kiln {
+
+Color CheckerboardTexture::eval(Vec2 uv) const {
+  const Vec3 t = toUV_.point(Vec3(uv.x, uv.y, 0));
+  const float u = t.x - std::floor(t.x), v = t.y - std::floor(t.y);
+  return (u > 0.5f) == (v > 0.5f) ? c0_ : c1_;
+}
+
+std::shared_ptr<Texture> createTexture(const PluginNode& node) {
+  std::shared_ptr<Texture> t;
+  if (node.type == "checkerboard") {
+    t = std::make_shared<CheckerboardTexture>(node.getRGB("color0", Color(0.4f)),
+                                              node.getRGB("color1", Color(0.2f)),
+                                              node.getTransform("to_uv"));
+  } else {
+    node.fail("unknown texture type \"" + node.type + "\"; Kiln supports checkerboard");
+  }
+  for (auto& c : node.children) c->fail("a texture takes no nested plugins here");
+  node.checkAllRead();
+  return t;
+}
+
+std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def) {
+  for (auto& c : owner.children)
+    if (c->tag == "texture" && c->name == name) {
+      if (owner.has(name)) owner.fail("\"" + name + "\" is given both as a value and a texture");
+      return createTexture(*c);
+    }
+  return std::make_shared<ConstantTexture>(owner.getRGB(name, def));
+}
+
+}  // namespace kiln

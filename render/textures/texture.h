@@ -1,0 +1,55 @@
+// Textures for BSDF parameters: a constant colour, Mitsuba's `checkerboard`
+// (color0, color1, to_uv). A parameter given as a nested <texture name="...">
+// or as an <rgb>/<float> property reads the same way through readTexture.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "render/core/math.h"
+#include "render/core/transform.h"
+
+namespace kiln {
+
+class PluginNode;
+
+class Texture {
+ public:
+  virtual ~Texture() = default;
+  virtual Color eval(Vec2 uv) const = 0;
+  // The largest value in any channel, anywhere (for validation).
+  virtual float maxValue() const = 0;
+  virtual float minValue() const = 0;
+};
+
+class ConstantTexture final : public Texture {
+ public:
+  explicit ConstantTexture(Color c) : c_(c) {}
+  Color eval(Vec2) const override { return c_; }
+  float maxValue() const override { return maxComponent(c_); }
+  float minValue() const override { return minComponent(c_); }
+
+ private:
+  Color c_;
+};
+
+// Mitsuba 3's checkerboard: after to_uv, color0 where frac(u) > 1/2 and
+// frac(v) > 1/2 agree, color1 elsewhere.
+class CheckerboardTexture final : public Texture {
+ public:
+  CheckerboardTexture(Color c0, Color c1, Transform toUV) : c0_(c0), c1_(c1), toUV_(toUV) {}
+  Color eval(Vec2 uv) const override;
+  float maxValue() const override { return std::max(maxComponent(c0_), maxComponent(c1_)); }
+  float minValue() const override { return std::min(minComponent(c0_), minComponent(c1_)); }
+
+ private:
+  Color c0_, c1_;
+  Transform toUV_;
+};
+
+std::shared_ptr<Texture> createTexture(const PluginNode& node);
+// The parameter `name` of `owner`: a nested <texture name="name">, an <rgb> or
+// <float> property, or `def` when absent.
+std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def);
+
+}  // namespace kiln

@@ -1,0 +1,333 @@
+#include "report/report_html.h"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "render/core/error.h"
+#include "render/io/image_io.h"
+#include "report/svg_plot.h"
+
+namespace kiln::cli {
+
+namespace {
+
+std::string base64(const void* data, size_t n) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* b = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  for (size_t i = 0; i < n; i += 3) {
+    const uint32_t v = uint32_t(b[i]) << 16 | (i + 1 < n ? uint32_t(b[i + 1]) << 8 : 0) |
+                       (i + 2 < n ? uint32_t(b[i + 2]) : 0);
+    out += t[(v >> 18) & 63];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < n ? t[(v >> 6) & 63] : '=';
+    out += i + 2 < n ? t[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string jsString(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\')
+      o += std::string("\\") + c;
+    else if (c == '<')
+      o += "\\u003c";
+    else if (c >= 0 && c < 0x20)
+      o += ' ';
+    else
+      o += c;
+  }
+  return o + "\"";
+}
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// The page's behaviour: decoding, tone mapping, error maps, zoom/pan, flip,
+// crops. Reads `KILN` (dimensions, images, crop) defined before it.
+const char* kScript = R"JS(
+"use strict";
+function decode(b64) {
+  const bin = atob(b64), bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+  return new Float32Array(bytes.buffer);
+}
+const W = KILN.width, H = KILN.height, ref = decode(KILN.reference);
+const imgs = KILN.images.map(m => Object.assign({}, m, {px: decode(m.data)}));
+const all = [{name: "reference", px: ref, isRef: true}].concat(imgs);
+const fit = Math.min(320 / W, 320 / H);
+const view = {s: fit, tx: 0, ty: 0};
+let exposure = 0, errScale = -2, picks = [0, 1], turn = 0, flipShow = 0;
+function srgb(v) {
+  v = v <= 0 ? 0 : v < 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055;
+  return Math.max(0, Math.min(255, Math.round(v * 255)));
+}
+// A perceptual ramp (dark blue, purple, orange, yellow) for log10 error.
+const ramp = [[0, 0, 4], [60, 15, 112], [140, 41, 129], [222, 73, 104], [252, 166, 54], [252, 253, 191]];
+function rampColor(t) {
+  t = Math.max(0, Math.min(1, t)) * (ramp.length - 1);
+  const i = Math.min(ramp.length - 2, Math.floor(t)), f = t - i;
+  return ramp[i].map((c, k) => c + f * (ramp[i + 1][k] - c));
+}
+function drawImage(canvas, px) {
+  const ctx = canvas.getContext("2d"), id = ctx.createImageData(W, H), k = Math.pow(2, exposure);
+  for (let i = 0; i < W * H; ++i) {
+    for (let c = 0; c < 3; ++c) id.data[4 * i + c] = srgb(px[3 * i + c] * k);
+    id.data[4 * i + 3] = 255;
+  }
+  ctx.putImageData(id, 0, 0);
+}
+function drawError(canvas, px) {
+  const ctx = canvas.getContext("2d"), id = ctx.createImageData(W, H);
+  for (let i = 0; i < W * H; ++i) {
+    let e = 0;
+    for (let c = 0; c < 3; ++c) {
+      const r = ref[3 * i + c], d = px[3 * i + c] - r;
+      e += d * d / (r * r + 0.01) / 3;
+    }
+    // log10 relative squared error over [errScale - 4, errScale + 2].
+    const col = rampColor((Math.log10(Math.max(e, 1e-12)) - errScale + 4) / 6);
+    for (let c = 0; c < 3; ++c) id.data[4 * i + c] = col[c];
+    id.data[4 * i + 3] = 255;
+  }
+  ctx.putImageData(id, 0, 0);
+}
+function makeCanvas() {
+  const c = document.createElement("canvas");
+  c.width = W;
+  c.height = H;
+  c.className = "view";
+  return c;
+}
+const panels = [];
+const grid = document.getElementById("grid");
+all.forEach((m, i) => {
+  const div = document.createElement("div");
+  div.className = "panel";
+  const title = document.createElement("div");
+  title.className = "title";
+  title.textContent = m.isRef ? "reference" :
+      m.name + " \u2014 " + (m.seconds == null ? "?" : m.seconds.toFixed(2)) + " s, " +
+      (m.spp == null ? "?" : m.spp) + " spp" + (m.relmse == null ? "" : ", relMSE " + m.relmse.toPrecision(3));
+  div.appendChild(title);
+  const box = document.createElement("div");
+  box.className = "box";
+  const c = makeCanvas();
+  box.appendChild(c);
+  div.appendChild(box);
+  let e = null;
+  if (!m.isRef) {
+    const ebox = document.createElement("div");
+    ebox.className = "box";
+    e = makeCanvas();
+    ebox.appendChild(e);
+    div.appendChild(ebox);
+  }
+  grid.appendChild(div);
+  panels.push({m, c, e, div});
+  attachView(box, i);
+});
+const flipCanvas = makeCanvas();
+const flipBox = document.getElementById("flipbox");
+flipBox.appendChild(flipCanvas);
+attachView(flipBox, -1);
+function applyView() {
+  const t = "translate(" + view.tx + "px," + view.ty + "px) scale(" + view.s + ")";
+  document.querySelectorAll("canvas.view").forEach(c => c.style.transform = t);
+}
+function attachView(box, index) {
+  let drag = null, moved = false;
+  box.addEventListener("wheel", ev => {
+    ev.preventDefault();
+    const r = box.getBoundingClientRect(), mx = ev.clientX - r.left, my = ev.clientY - r.top;
+    const f = Math.exp(-ev.deltaY * 0.0015), s = Math.max(0.25, Math.min(64, view.s * f));
+    view.tx = mx - (mx - view.tx) * s / view.s;
+    view.ty = my - (my - view.ty) * s / view.s;
+    view.s = s;
+    applyView();
+  }, {passive: false});
+  box.addEventListener("mousedown", ev => { drag = [ev.clientX, ev.clientY]; moved = false; });
+  window.addEventListener("mousemove", ev => {
+    if (!drag) return;
+    view.tx += ev.clientX - drag[0];
+    view.ty += ev.clientY - drag[1];
+    moved = moved || Math.abs(ev.clientX - drag[0]) + Math.abs(ev.clientY - drag[1]) > 0;
+    drag = [ev.clientX, ev.clientY];
+    applyView();
+  });
+  window.addEventListener("mouseup", () => {
+    if (drag && !moved && index >= 0) pick(index);
+    drag = null;
+  });
+}
+function pick(i) {
+  picks[turn] = i;
+  turn ^= 1;
+  refreshFlip();
+}
+function refreshFlip() {
+  panels.forEach((p, i) => p.div.classList.toggle("picked", picks.includes(i)));
+  const shown = panels[picks[flipShow]];
+  drawImage(flipCanvas, shown.m.px);
+  document.getElementById("fliplabel").textContent =
+      "showing " + (flipShow ? "B" : "A") + ": " + shown.m.name + "  (A: " + panels[picks[0]].m.name +
+      ", B: " + panels[picks[1]].m.name + "; press F or space to flip)";
+}
+function flip() { flipShow ^= 1; refreshFlip(); }
+document.addEventListener("keydown", ev => {
+  if (ev.key === "f" || ev.key === "F" || ev.key === " ") { ev.preventDefault(); flip(); }
+});
+document.getElementById("flipbutton").addEventListener("click", flip);
+let timer = null;
+document.getElementById("autoflip").addEventListener("change", ev => {
+  if (timer) clearInterval(timer);
+  timer = ev.target.checked ? setInterval(flip, 700) : null;
+});
+function drawCrops() {
+  const crops = document.getElementById("crops");
+  crops.innerHTML = "";
+  if (!KILN.crop) return;
+  const [x, y, w, h] = KILN.crop, z = Math.max(1, Math.floor(256 / Math.max(w, h)));
+  panels.forEach(p => {
+    const d = document.createElement("div");
+    d.className = "crop";
+    const c = document.createElement("canvas");
+    c.width = w * z;
+    c.height = h * z;
+    const ctx = c.getContext("2d");
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(p.c, x, y, w, h, 0, 0, w * z, h * z);
+    const t = document.createElement("div");
+    t.textContent = p.m.name;
+    d.appendChild(t);
+    d.appendChild(c);
+    crops.appendChild(d);
+  });
+}
+function drawAll() {
+  panels.forEach(p => {
+    drawImage(p.c, p.m.px);
+    if (p.e) drawError(p.e, p.m.px);
+  });
+  refreshFlip();
+  drawCrops();
+}
+document.getElementById("exposure").addEventListener("input", ev => {
+  exposure = parseFloat(ev.target.value);
+  document.getElementById("ev").textContent = exposure.toFixed(2);
+  drawAll();
+});
+document.getElementById("errscale").addEventListener("input", ev => {
+  errScale = parseFloat(ev.target.value);
+  document.getElementById("errlabel").textContent = "1e" + errScale;
+  drawAll();
+});
+document.getElementById("reset").addEventListener("click", () => {
+  view.s = fit; view.tx = 0; view.ty = 0; applyView();
+});
+drawAll();
+applyView();
+document.getElementById("status").textContent = "loaded " + panels.length + " images";
+window.kilnLoaded = panels.length;
+)JS";
+
+const char* kStyle = R"CSS(
+body { font-family: sans-serif; margin: 16px; background: #fafafa; color: #222; }
+#controls { margin: 8px 0; } #status { color: #666; font-size: 12px; }
+#grid { display: flex; flex-wrap: wrap; gap: 12px; }
+.panel { border: 2px solid transparent; padding: 4px; background: #fff; }
+.panel.picked { border-color: #1f77b4; }
+.title { font-size: 12px; margin-bottom: 4px; max-width: 400px; }
+.box { width: 320px; height: 320px; overflow: hidden; position: relative; cursor: grab;
+       background: #333; margin-bottom: 4px; }
+canvas.view { transform-origin: 0 0; image-rendering: pixelated; position: absolute; left: 0; top: 0; }
+#flipbox { width: 640px; height: 640px; }
+.crop { display: inline-block; margin: 4px; font-size: 12px; }
+.crop canvas { image-rendering: pixelated; display: block; }
+table { border-collapse: collapse; font-size: 13px; } td, th { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
+td:first-child, th:first-child { text-align: left; }
+)CSS";
+
+}  // namespace
+
+void writeReport(const std::string& dir, const ReportData& d) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir))
+    throw Error(dir, 0, "cannot create the report folder: " + ec.message());
+  const int w = d.reference.width, h = d.reference.height;
+  for (const ReportImage& im : d.images)
+    if (im.image.width != w || im.image.height != h)
+      throw Error(im.name, 0, "does not match the reference's size in the report");
+  int relIndex = -1;
+  for (size_t k = 0; k < d.metricNames.size(); ++k)
+    if (d.metricNames[k] == "relmse") relIndex = int(k);
+
+  std::ostringstream o;
+  o << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" << escapeXml(d.title)
+    << "</title><style>" << kStyle << "</style></head><body>\n<h1>" << escapeXml(d.title)
+    << "</h1>\n<div id=\"controls\">exposure <input type=\"range\" id=\"exposure\" min=\"-8\" "
+       "max=\"8\" step=\"0.25\" value=\"0\"> <span id=\"ev\">0.00</span> EV &middot; error maps "
+       "centred on <input type=\"range\" id=\"errscale\" min=\"-6\" max=\"1\" step=\"0.5\" "
+       "value=\"-2\"> <span id=\"errlabel\">1e-2</span> (relative squared error, log scale) "
+       "&middot; wheel: zoom, drag: pan (all views together), click: pick A/B &middot; <button "
+       "id=\"reset\">reset view</button></div>\n<div id=\"status\">loading</div>\n<div "
+       "id=\"grid\"></div>\n<h2>Flip</h2><div><button id=\"flipbutton\">flip A/B</button> "
+       "<label><input type=\"checkbox\" id=\"autoflip\"> flip every 0.7 s</label> <span "
+       "id=\"fliplabel\"></span></div><div class=\"box\" id=\"flipbox\"></div>\n";
+  if (d.cropW > 0)
+    o << "<h2>Crop " << d.cropX << "," << d.cropY << " " << d.cropW << "&times;" << d.cropH
+      << "</h2>";
+  o << "<div id=\"crops\"></div>\n<h2>Metrics</h2>\n<table><tr><th>image</th><th>seconds</th>"
+       "<th>spp</th>";
+  for (const auto& m : d.metricNames) o << "<th>" << escapeXml(m) << "</th>";
+  o << "</tr>\n";
+  for (const ReportImage& im : d.images) {
+    o << "<tr><td>" << escapeXml(im.name) << "</td><td>" << number(im.seconds) << "</td><td>"
+      << number(im.spp) << "</td>";
+    for (double v : im.metrics) o << "<td>" << number(v) << "</td>";
+    o << "</tr>\n";
+  }
+  o << "</table>\n" << d.extraHtml << "\n";
+  // The plot people look at first: each image's error against its time.
+  std::vector<std::string> labels;
+  std::vector<double> xs, ys;
+  for (const ReportImage& im : d.images)
+    if (relIndex >= 0 && std::isfinite(im.seconds) && im.seconds > 0 &&
+        im.metrics[size_t(relIndex)] > 0) {
+      labels.push_back(im.name);
+      xs.push_back(im.seconds);
+      ys.push_back(im.metrics[size_t(relIndex)]);
+    }
+  if (!xs.empty())
+    o << "<h2>relMSE against seconds</h2>\n"
+      << logLogScatterSVG(labels, xs, ys, "seconds", "relMSE") << "\n";
+  o << "<script>\nconst KILN = {width: " << w << ", height: " << h << ", crop: ";
+  if (d.cropW > 0)
+    o << "[" << d.cropX << "," << d.cropY << "," << d.cropW << "," << d.cropH << "]";
+  else
+    o << "null";
+  o << ",\nreference: \"" << base64(d.reference.rgb.data(), d.reference.rgb.size() * 4)
+    << "\",\nimages: [\n";
+  for (size_t i = 0; i < d.images.size(); ++i) {
+    const ReportImage& im = d.images[i];
+    o << "{name: " << jsString(im.name) << ", seconds: " << number(im.seconds)
+      << ", spp: " << number(im.spp)
+      << ", relmse: " << (relIndex >= 0 ? number(im.metrics[size_t(relIndex)]) : "null")
+      << ", data: \"" << base64(im.image.rgb.data(), im.image.rgb.size() * 4) << "\"}"
+      << (i + 1 < d.images.size() ? ",\n" : "\n");
+  }
+  o << "]};\n" << kScript << "</script>\n</body></html>\n";
+  writeTextFile((std::filesystem::path(dir) / "index.html").string(), o.str());
+}
+
+}  // namespace kiln::cli
