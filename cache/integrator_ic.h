@@ -29,7 +29,7 @@ struct FirstHit {
 std::optional<FirstHit> firstNonDeltaHit(const Scene& scene, Ray ray, Sampler& sampler,
                                          int maxDepth);
 
-class IrradianceCacheIntegrator final : public Integrator {
+class IrradianceCacheIntegrator final : public RayIntegrator {
  public:
   explicit IrradianceCacheIntegrator(const PathIntegrator& path);
   std::string name() const override { return "ic"; }

@@ -18,6 +18,7 @@ add_executable(kiln_tests
   test_lambert.cpp
   test_light_sampling.cpp
   test_metrics.cpp
+  test_plugin_tables.cpp
   test_real_scenes.cpp
   test_report.cpp
   test_sampler.cpp

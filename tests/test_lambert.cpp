@@ -32,6 +32,7 @@ TEST_P(PolygonLight, MatchesLambertsFormula) {
   const std::vector<D3> corners = polygonLightCorners();
   const std::string name = GetParam().integrator;
   auto integrator = createIntegrator(name, scene->integratorNode());
+  const auto& rayIntegrator = dynamic_cast<const RayIntegrator&>(*integrator);
   const double zCrit = normalCritical(sidak(1e-3, 16 * 3));
   const int n = name == "naive" || name == "emit-reflect" ? 200000 : 20000;
   auto sampler = createSampler(GetParam().sampler, 1, n);
@@ -46,7 +47,7 @@ TEST_P(PolygonLight, MatchesLambertsFormula) {
         Ray r;
         r.o = Vec3(float(px), float(py), 0.5f);
         r.d = Vec3(0, 0, -1);
-        const PathSample ps = integrator->sample(*scene, r, *sampler, rays);
+        const PathSample ps = rayIntegrator.sample(*scene, r, *sampler, rays);
         for (int c = 0; c < 3; ++c) w[c].add(ps.L[c]);
       }
       for (int c = 0; c < 3; ++c) {

@@ -9,10 +9,12 @@ add_executable(kiln
   cmd_cache.cpp
   cmd_compare.cpp
   cmd_farm.cpp
+  cmd_list.cpp
   cmd_merge.cpp
   cmd_reconstruct.cpp
   cmd_render.cpp
   interrupt.cpp
+  typo_hint.cpp
 )
 target_include_directories(kiln PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 find_package(nlohmann_json 3 REQUIRED)

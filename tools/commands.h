@@ -21,6 +21,7 @@ void addAdaptCommand(CLI::App& app);
 void addCacheCommand(CLI::App& app);
 void addMergeCommand(CLI::App& app);
 void addFarmCommand(CLI::App& app);
+void addListCommand(CLI::App& app);
 
 // "a, b, c": the known names a help text or an error lists.
 inline std::string joinNames(const std::vector<std::string>& names) {

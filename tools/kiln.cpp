@@ -5,6 +5,7 @@
 
 #include "render/core/error.h"
 #include "tools/commands.h"
+#include "tools/typo_hint.h"
 #include "version.h"
 
 int main(int argc, char** argv) {
@@ -16,11 +17,9 @@ int main(int argc, char** argv) {
     return 1;
   }
 #endif
-  // The filters allocate and free many image-sized buffers (0.8 MB each at
-  // 256^2). glibc would map each afresh and trim freed heap back to the
-  // kernel, and every page is then faulted in again: nfor at 256^2 spent
-  // about a tenth of its time in page faults on this project's VM. Keeping
-  // freed memory in the heap took it from 0.85 s to 0.75 s.
+  // The filters allocate and free many image-sized buffers. glibc would map
+  // each afresh and trim freed heap back to the kernel, and every page is
+  // then faulted in again; keeping freed memory in the heap avoids that.
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{
@@ -37,6 +36,7 @@ int main(int argc, char** argv) {
   kiln::cli::addReconstructCommand(app);
   kiln::cli::addCompareCommand(app);
   kiln::cli::addBenchCommand(app);
+  kiln::cli::addListCommand(app);
   app.footer("Run `kiln COMMAND --help` for a command's options.");
   try {
     app.parse(argc, argv);
@@ -47,8 +47,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    const std::string hint = kiln::cli::typoHint(app, argc, argv);
     std::fprintf(stderr, "kiln: error: %s\nRun `kiln --help` or `kiln COMMAND --help`.\n",
-                 e.what());
+                 hint.empty() ? e.what() : hint.c_str());
     return 2;
   } catch (const kiln::cli::Interrupted& e) {
     std::fprintf(stderr, "kiln: %s\n", e.what());

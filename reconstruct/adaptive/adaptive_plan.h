@@ -33,9 +33,9 @@ PassPlan planNextPass(const Image& img, double targetSpp, const AdaptiveSettings
                       const std::string& nameForErrors);
 
 // The pass schedule of `kiln render --adaptive --budget B`: a uniform first
-// pass of initialSpp(B) = max(2, B/2) samples (measured: a first pass of B/4
-// left the error estimate too noisy on veach-bidir), then passes whose average
-// spp doubles up to B.
+// pass of initialSpp(B) = max(2, B/2) samples (a smaller first pass leaves the
+// error estimate too noisy to allocate by), then passes whose average spp
+// doubles up to B.
 int initialSpp(double budget);
 std::vector<double> passTargets(double budget);
 

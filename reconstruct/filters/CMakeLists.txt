@@ -8,6 +8,7 @@ add_library(kiln_reconstruct_filters OBJECT
   nfor.cpp
   nlmeans.cpp
   plane_ops.cpp
+  registry.cpp
 )
 # Floating-point compares (max, clamps) in the row loops of these filters may
 # then be if-converted and vectorised; nothing here relies on FP exceptions.

@@ -9,12 +9,6 @@
 #include <atomic>
 #include <cmath>
 
-#include "reconstruct/filters/atrous.h"
-#include "reconstruct/filters/auto.h"
-#include "reconstruct/filters/bilateral.h"
-#include "reconstruct/filters/box.h"
-#include "reconstruct/filters/nfor.h"
-#include "reconstruct/filters/nlmeans.h"
 #include "reconstruct/filters/plane_ops.h"
 #include "render/core/error.h"
 
@@ -68,9 +62,14 @@ void ReconstructionFilter::commit() {
   for (const auto& pi : parameters()) known[pi.name] = pi.defaultValue;
   for (auto& [n, v] : params_) {
     if (!known.count(n)) {
+      std::vector<std::string> names;
+      for (auto& [k, d] : known) names.push_back(k);
+      const std::string nearest = nearestName(n, names);
       std::string list;
-      for (auto& [k, d] : known) list += (list.empty() ? "" : ", ") + k;
-      throw Error("filter " + name() + " has no parameter \"" + n + "\"; it has " + list);
+      for (const std::string& k : names) list += (list.empty() ? "" : ", ") + k;
+      throw Error("filter " + name() + " has no parameter \"" + n + "\"" +
+                  (nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?") + "; it has " +
+                  list);
     }
     if (!std::isfinite(v)) throw Error("filter parameter \"" + n + "\" must be finite");
   }
@@ -124,11 +123,7 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
         // A pixel between its neighbourhood's median and an exact neighbour's
         // value, and at least a quarter of the way to it, is a surface edge
         // partly covered (a light's corner pixel), not an outlier. A light's
-        // rare single samples in the row beside it stay clamped. Nfor on the
-        // Cornell box at 16 spp (with the relative MSE smoothing): 4.41e-4
-        // (4.76e-4 with another seed) without this, 4.06e-4 (4.30e-4) with it,
-        // 4.08e-4 (4.46e-4) at a half; veach-mis 8.40e-3 -> 8.51e-3 on the
-        // second seed, unchanged on the first.
+        // rare single samples in the row beside it stay clamped.
         if (c.at(x, y, ch) <= exact && c.at(x, y, ch) - vals[4] > 0.25 * (exact - vals[4]))
           continue;
         if (c.at(x, y, ch) > bound) {
@@ -284,23 +279,6 @@ Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>&
   for (size_t k = 0; k < planes.size(); ++k)
     for (size_t j = 0; j < o.data.size(); ++j) o.data[j] += weights[k].data[j] * planes[k].data[j];
   return o;
-}
-
-std::vector<std::string> filterNames() {
-  return {"box", "gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"};
-}
-
-std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name) {
-  if (name == "box") return std::make_unique<BoxFilter>();
-  if (name == "gaussian") return std::make_unique<GaussianFilter>();
-  if (name == "bilateral") return std::make_unique<BilateralFilter>();
-  if (name == "nlmeans") return std::make_unique<NLMeansFilter>();
-  if (name == "atrous") return std::make_unique<AtrousFilter>();
-  if (name == "auto") return std::make_unique<AutoFilter>();
-  if (name == "nfor") return std::make_unique<NFORFilter>();
-  std::string known;
-  for (auto& n : filterNames()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown filter \"" + name + "\"; known filters: " + known);
 }
 
 }  // namespace kiln

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "reconstruct/filters/plane.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -107,7 +108,13 @@ void blendByError(const std::vector<Plane>& outputs, const std::vector<Plane>& s
 // blended alike with the weights a blendByError chose.
 Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>& weights);
 
+// The filter table (filters/registry.cpp); each filter lists its own
+// parameters (ReconstructionFilter::parameters).
+using FilterFactory = std::unique_ptr<ReconstructionFilter> (*)();
+const PluginTable<FilterFactory>& filterTable();
 std::vector<std::string> filterNames();
+// Each filter's summary and parameters with their defaults.
+std::vector<PluginDoc> filterDocs();
 // Throws kiln::Error for an unknown name, listing the known ones.
 std::unique_ptr<ReconstructionFilter> createFilter(const std::string& name);
 

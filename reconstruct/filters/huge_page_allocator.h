@@ -1,11 +1,9 @@
 // An allocator for the filters' largest scratch buffers (nfor's window
-// weights: 81 floats per pixel in the first pass, 21 MB at 256^2, and 169 in
-// the second, 44 MB) that asks the kernel for
-// transparent huge pages. Where THP is in "madvise" mode (Debian's default),
-// first touching 21 MB otherwise costs some 5000 page faults: on this
-// project's 2-core VM nfor's first window-weight pass took 0.09 s against
-// 0.035 s for the later ones, which reuse the buffer, and 0.05-0.08 s with
-// huge pages. Small requests, and kernels without THP, get ordinary memory.
+// weights, tens of megabytes at 256^2) that asks the kernel for transparent
+// huge pages: where THP is in "madvise" mode (Debian's default), first
+// touching such a buffer otherwise costs thousands of page faults, a
+// noticeable share of nfor's first pass. Small requests, and kernels without
+// THP, get ordinary memory.
 #pragma once
 
 #include <sys/mman.h>

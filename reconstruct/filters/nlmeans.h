@@ -39,8 +39,8 @@ void patchDistances(const Plane& guide, const Plane& variance, int dx, int dy, i
                     float alpha, std::vector<float>& d, std::vector<float>& tmp);
 
 // The weight of a patch distance: exp(-max(0, d)) by the shared polynomial
-// exp (3e-5 relative; libm's call was 7% of a `kiln reconstruct --filter
-// nfor` run's samples in perf), and exactly 0 where that would underflow.
+// exp (expNonPositive: libm's call per weight shows high in perf profiles of
+// nfor), and exactly 0 where that would underflow.
 inline float nlmeansWeight(float d) {
   return d < 87.0f ? expNonPositive(-std::max(0.0f, d)) : 0.0f;
 }

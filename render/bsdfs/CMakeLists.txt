@@ -5,4 +5,5 @@ add_library(kiln_render_bsdfs OBJECT
   fresnel.cpp
   microfacet.cpp
   plastic.cpp
+  registry.cpp
 )

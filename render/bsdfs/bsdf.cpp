@@ -1,8 +1,5 @@
 #include "render/bsdfs/bsdf.h"
 
-#include "render/bsdfs/conductor.h"
-#include "render/bsdfs/dielectric.h"
-#include "render/bsdfs/plastic.h"
 #include "render/core/warp.h"
 #include "render/scene/scene_xml.h"
 
@@ -55,38 +52,23 @@ Color TwoSidedBSDF::albedo(const Vec3& wo, Vec2 uv) const {
   return wo.z >= 0 ? front_->albedo(wo, uv) : back_->albedo(flipZ(wo), uv);
 }
 
-std::shared_ptr<BSDF> createBSDF(const PluginNode& node) {
-  std::shared_ptr<BSDF> result;
-  if (node.type == "diffuse") {
-    auto r = readTexture(node, "reflectance", Color(0.5f));
-    if (r->minValue() < 0 || r->maxValue() > 1)
-      node.fail("reflectance must lie in [0, 1] (energy conservation)");
-    result = std::make_shared<DiffuseBSDF>(r);
-    for (auto& c : node.children)
-      if (!(c->tag == "texture" && c->name == "reflectance"))
-        c->fail("a diffuse BSDF takes only a reflectance texture");
-  } else if (node.type == "twosided") {
-    auto nested = node.childrenWithTag("bsdf");
-    if (nested.empty() || nested.size() > 2 || nested.size() != node.children.size())
-      node.fail("twosided needs one or two nested <bsdf> elements");
-    auto front = createBSDF(*nested[0]);
-    auto back = nested.size() == 2 ? createBSDF(*nested[1]) : front;
-    result = std::make_shared<TwoSidedBSDF>(front, back);
-  } else if (node.type == "conductor" || node.type == "roughconductor") {
-    result = createConductor(node, node.type == "roughconductor");
-    for (auto& c : node.children) c->fail("a conductor takes no nested plugins here");
-  } else if (node.type == "plastic") {
-    result = createPlastic(node);
-  } else if (node.type == "dielectric") {
-    result = createDielectric(node);
-    for (auto& c : node.children) c->fail("a dielectric takes no nested plugins here");
-  } else {
-    node.fail("unknown BSDF type \"" + node.type +
-              "\"; Kiln supports diffuse, twosided, conductor, roughconductor, dielectric and "
-              "plastic");
-  }
-  node.checkAllRead();
-  return result;
+std::shared_ptr<BSDF> createDiffuse(const PluginNode& node) {
+  auto r = readTexture(node, "reflectance", Color(0.5f));
+  if (r->minValue() < 0 || r->maxValue() > 1)
+    node.fail("reflectance must lie in [0, 1] (energy conservation)");
+  for (auto& c : node.children)
+    if (!(c->tag == "texture" && c->name == "reflectance"))
+      c->fail("a diffuse BSDF takes only a reflectance texture");
+  return std::make_shared<DiffuseBSDF>(r);
+}
+
+std::shared_ptr<BSDF> createTwoSided(const PluginNode& node) {
+  auto nested = node.childrenWithTag("bsdf");
+  if (nested.empty() || nested.size() > 2 || nested.size() != node.children.size())
+    node.fail("twosided needs one or two nested <bsdf> elements");
+  auto front = createBSDF(*nested[0]);
+  auto back = nested.size() == 2 ? createBSDF(*nested[1]) : front;
+  return std::make_shared<TwoSidedBSDF>(front, back);
 }
 
 }  // namespace kiln

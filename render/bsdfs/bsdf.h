@@ -7,6 +7,7 @@
 #include <string>
 
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
 #include "render/textures/texture.h"
 
 namespace kiln {
@@ -79,6 +80,12 @@ class TwoSidedBSDF final : public BSDF {
   std::shared_ptr<BSDF> front_, back_;
 };
 
+std::shared_ptr<BSDF> createDiffuse(const PluginNode& node);
+std::shared_ptr<BSDF> createTwoSided(const PluginNode& node);
+
+// The BSDF table (bsdfs/registry.cpp).
+using BSDFFactory = std::shared_ptr<BSDF> (*)(const PluginNode& node);
+const PluginTable<BSDFFactory>& bsdfTable();
 // Builds a BSDF from its XML node (nested BSDFs included); rejects unknown types
 // and unread parameters with the node's file and line.
 std::shared_ptr<BSDF> createBSDF(const PluginNode& node);

@@ -53,6 +53,7 @@ Color RoughConductorBSDF::albedo(const Vec3& wo, Vec2) const {
 }
 
 std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough) {
+  for (auto& c : node.children) c->fail("a conductor takes no nested plugins here");
   const std::string material = node.getString("material", "none");
   // Mitsuba's "none" is a perfect mirror: eta 0, k 1 give F = 1 at every angle.
   if (material != "none" && !(node.has("eta") && node.has("k")))

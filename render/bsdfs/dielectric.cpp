@@ -59,6 +59,7 @@ float readIOR(const PluginNode& node, const std::string& name, const std::string
 }
 
 std::shared_ptr<BSDF> createDielectric(const PluginNode& node) {
+  for (auto& c : node.children) c->fail("a dielectric takes no nested plugins here");
   const float in = readIOR(node, "int_ior", "bk7"), ext = readIOR(node, "ext_ior", "air");
   const Color r = node.getRGB("specular_reflectance", Color(1));
   const Color t = node.getRGB("specular_transmittance", Color(1));

@@ -89,30 +89,40 @@ float PixelFilter::supportRadius() const {
   return kind == Kind::Gaussian ? 4 * stddev : radius;
 }
 
-PixelFilter pixelFilterByName(const std::string& name) {
+namespace {
+PixelFilter withKind(PixelFilter::Kind kind, float radius) {
   PixelFilter f;
-  if (name == "box") {
-    f.kind = PixelFilter::Kind::Box;
-    f.radius = 0.5f;
-  } else if (name == "tent") {
-    f.kind = PixelFilter::Kind::Tent;
-    f.radius = 1.0f;
-  } else if (name == "gaussian") {
-    f.kind = PixelFilter::Kind::Gaussian;
-    f.stddev = 0.5f;
-  } else {
-    throw Error("unknown pixel filter \"" + name + "\"; use box, tent or gaussian");
-  }
+  f.kind = kind;
+  f.radius = radius;
   return f;
+}
+}  // namespace
+
+const PluginTable<PixelFilterFactory>& pixelFilterTable() {
+  static const PluginTable<PixelFilterFactory> table(
+      "pixel filter", {
+                          {{"box",
+                            "uniform over the pixel",
+                            {{"radius", "float", "0.5", "> 0", "half-width in pixels"}}},
+                           [] { return withKind(PixelFilter::Kind::Box, 0.5f); }},
+                          {{"tent",
+                            "a separable triangle",
+                            {{"radius", "float", "1", "> 0", "support radius in pixels"}}},
+                           [] { return withKind(PixelFilter::Kind::Tent, 1.0f); }},
+                          {{"gaussian",
+                            "a Gaussian truncated at 4 standard deviations (Mitsuba's default)",
+                            {{"stddev", "float", "0.5", "> 0", "standard deviation in pixels"}}},
+                           [] { return withKind(PixelFilter::Kind::Gaussian, 0.5f); }},
+                      });
+  return table;
+}
+
+PixelFilter pixelFilterByName(const std::string& name) {
+  return pixelFilterTable().find(name).create();
 }
 
 PixelFilter createPixelFilter(const PluginNode& node) {
-  PixelFilter f;
-  try {
-    f = pixelFilterByName(node.type);
-  } catch (const Error&) {
-    node.fail("unknown rfilter \"" + node.type + "\"; Kiln supports box, tent and gaussian");
-  }
+  PixelFilter f = pixelFilterTable().find(node.type, node.file, node.line).create();
   if (f.kind == PixelFilter::Kind::Gaussian) {
     f.stddev = float(node.getFloat("stddev", 0.5));
     if (!(f.stddev > 0)) node.fail("stddev must be positive");

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -26,8 +27,11 @@ struct PixelFilter {
   float supportRadius() const;
 };
 
+// The pixel filter table; each row makes the filter with Mitsuba's defaults.
+using PixelFilterFactory = PixelFilter (*)();
+const PluginTable<PixelFilterFactory>& pixelFilterTable();
 PixelFilter createPixelFilter(const PluginNode& node);
-// For --rfilter on the command line: box, tent or gaussian with Mitsuba's defaults.
+// For --rfilter on the command line.
 PixelFilter pixelFilterByName(const std::string& name);
 
 }  // namespace kiln

@@ -6,6 +6,9 @@ add_library(kiln_render_integrators OBJECT
   mlt.cpp
   naive.cpp
   nee.cpp
+  pass_integrator.cpp
   path.cpp
+  ray_integrator.cpp
+  registry.cpp
   renderer.cpp
 )

@@ -9,10 +9,6 @@
 
 namespace kiln {
 
-PathSample PassIntegrator::sample(const Scene&, const Ray&, Sampler&, uint64_t&) const {
-  throw Error(name() + " renders whole-image passes; it needs kiln's pass renderer (renderFilm)");
-}
-
 namespace {
 
 constexpr size_t kMaxVertices = BidirectionalIntegrator::kMaxVertices;

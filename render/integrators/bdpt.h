@@ -9,10 +9,7 @@
 // connection points.
 //
 // Light tracing adds radiance to pixels other than the one sampled, so a
-// sample is a whole-image pass: the renderer gives every pixel one camera
-// subpath per pass and adds each pass's splats to the pixels they land on
-// before the Film sees the pass (see renderFilm). The Film's statistics are
-// then over passes: the variance of the mean is that of the pass estimates.
+// sample is a whole-image pass (pass_integrator.h).
 //
 // Lights: area lights (meshes, spheres) and the environment, whose light
 // subpaths start on a disk of the scene's bounding sphere facing a direction
@@ -24,7 +21,7 @@
 #include <vector>
 
 #include "render/film/rfilter.h"
-#include "render/integrators/integrator.h"
+#include "render/integrators/pass_integrator.h"
 
 namespace kiln {
 
@@ -32,18 +29,6 @@ class BSDF;
 class PerspectiveCamera;
 class Shape;
 struct Hit;
-
-// Radiance one sample adds to a pixel other than its own (light tracing).
-struct PixelSplat {
-  uint32_t pixel;  // row-major index
-  Color L;
-};
-
-// Where on the film a camera sample lies, for the camera's density.
-struct FilmSample {
-  int x = 0, y = 0;      // its pixel
-  float fx = 0, fy = 0;  // film position in pixels from the top-left corner
-};
 
 // Where a bdpt sample draws its numbers: the camera subpath (after the
 // camera ray), the light subpath and the connections. Kiln's own bdpt passes
@@ -54,19 +39,6 @@ struct SampleStreams {
   Sampler& camera;
   Sampler& light;
   Sampler& connect;
-};
-
-// An integrator whose samples are whole-image passes.
-class PassIntegrator : public Integrator {
- public:
-  // Throws: such an integrator renders through renderFilm's pass loop.
-  PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
-                    uint64_t& rays) const override;
-  // The sample's own radiance and features; radiance for other pixels goes to
-  // `splats` (already weighted by the pixel filter).
-  virtual PathSample samplePass(const Scene& scene, const Ray& cameraRay, const FilmSample& film,
-                                Sampler& sampler, std::vector<PixelSplat>& splats,
-                                uint64_t& rays) const = 0;
 };
 
 class BidirectionalIntegrator final : public PassIntegrator {

@@ -6,7 +6,7 @@
 
 namespace kiln {
 
-class BSDFIntegrator final : public Integrator {
+class BSDFIntegrator final : public RayIntegrator {
  public:
   std::string name() const override;
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,

@@ -3,6 +3,7 @@
 #include "render/core/warp.h"
 #include "render/integrators/shading.h"
 #include "render/samplers/sampler.h"
+#include "render/scene/scene_xml.h"
 
 namespace kiln {
 
@@ -35,6 +36,14 @@ PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRa
     if (!emits && !rr.survive(beta, depth, sampler.get1D())) break;
   }
   return out;
+}
+
+std::unique_ptr<Integrator> createEmitReflectIntegrator(const PluginNode& node) {
+  auto er = std::make_unique<EmitReflectIntegrator>();
+  er->emitProbability = float(node.getFloat("emit_prob", 0.9));
+  if (!(er->emitProbability > 0 && er->emitProbability < 1))
+    node.fail("emit_prob must lie strictly between 0 and 1");
+  return er;
 }
 
 }  // namespace kiln

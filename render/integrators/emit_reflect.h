@@ -7,12 +7,15 @@
 
 namespace kiln {
 
-class EmitReflectIntegrator final : public Integrator {
+class EmitReflectIntegrator final : public RayIntegrator {
  public:
   std::string name() const override;
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
   float emitProbability = 0.9f;
 };
+
+// Reads emit_prob from the integrator's node.
+std::unique_ptr<Integrator> createEmitReflectIntegrator(const PluginNode& node);
 
 }  // namespace kiln

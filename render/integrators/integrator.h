@@ -1,6 +1,6 @@
-// The lecture's path-tracing estimators behind one interface. Each returns one
-// Monte Carlo sample of the pixel's radiance plus the features of the first
-// non-specular hit (albedo, shading normal, distance) for the Film's AOVs.
+// The integrators' interface. A sample is the pixel's radiance plus the
+// features of the first non-specular hit (albedo, shading normal, distance)
+// for the Film's AOVs.
 #pragma once
 
 #include <cstdint>
@@ -9,12 +9,15 @@
 #include <vector>
 
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
+#include "render/integrators/render_options.h"
 
 namespace kiln {
 
 class PluginNode;
 class Sampler;
 class Scene;
+class Film;
 struct Hit;
 
 struct PathSample {
@@ -34,12 +37,19 @@ struct RussianRoulette {
   bool survive(Color& beta, int bounces, float u) const;
 };
 
+// Every integrator renders a whole film through render(); the three ways
+// they do it are the three classes below (pbrt-v4's Integrator::Render and
+// ImageTileIntegrator are the model): RayIntegrator estimates radiance along
+// one camera ray at a time, PassIntegrator (pass_integrator.h) renders
+// whole-image passes whose samples splat onto other pixels, and Metropolis
+// (mlt.h) runs Markov chains over the film.
 class Integrator {
  public:
   virtual ~Integrator() = default;
   virtual std::string name() const = 0;
-  virtual PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
-                            uint64_t& rays) const = 0;
+  // Adds opt.spp samples per pixel (or opt.samplesPerPixel's) to `film`.
+  virtual RenderStats render(const Scene& scene, const Sampler& sampler, Film& film,
+                             const RenderOptions& opt) const = 0;
 
   int maxDepth = -1;  // Mitsuba's meaning: 1 = emitters seen directly, -1 = unlimited
   RussianRoulette rr;
@@ -48,10 +58,29 @@ class Integrator {
   bool canBounce(int depth) const { return maxDepth < 0 || depth < maxDepth; }
 };
 
+// An integrator whose samples are independent estimates of the radiance
+// along a camera ray. Its render() runs 16 x 16 tiles in parallel (TBB), in
+// waves of 1, 1, 2, 4, ... samples per pixel so an early stop (time limit,
+// Ctrl-C) keeps a usable image; each pixel's samples are taken in index
+// order by one thread, so the Film is bitwise identical for any thread
+// count.
+class RayIntegrator : public Integrator {
+ public:
+  RenderStats render(const Scene& scene, const Sampler& sampler, Film& film,
+                     const RenderOptions& opt) const override;
+  virtual PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
+                            uint64_t& rays) const = 0;
+};
+
+// The integrator table (integrators/registry.cpp).
+using IntegratorFactory = std::unique_ptr<Integrator> (*)(const PluginNode& node);
+const PluginTable<IntegratorFactory>& integratorTable();
 std::vector<std::string> integratorNames();
 // `type` may differ from node.type (the command line's --integrator wins); the
 // node supplies the parameters. Unknown names and unread parameters throw.
 std::unique_ptr<Integrator> createIntegrator(const std::string& type, const PluginNode& node);
+// max_depth, rr_depth, rr_mode and rr_threshold, which every integrator takes.
+void readSharedIntegratorParameters(Integrator& it, const PluginNode& node);
 
 // Veach's power heuristic for two strategies with one sample each.
 inline float powerHeuristic(float a, float b) {

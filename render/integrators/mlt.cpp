@@ -17,12 +17,9 @@
 #include "render/integrators/shading.h"
 #include "render/samplers/sampler.h"
 #include "render/scene/scene.h"
+#include "render/scene/scene_xml.h"
 
 namespace kiln {
-
-PathSample MetropolisIntegrator::sample(const Scene&, const Ray&, Sampler&, uint64_t&) const {
-  throw Error(name() + " renders the whole film; it needs kiln's renderer (renderFilm)");
-}
 
 namespace {
 
@@ -401,9 +398,10 @@ double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int co
   return tally.b();
 }
 
-RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film& film,
-                                         const RenderOptions& opt,
-                                         const std::string& sampler) const {
+RenderStats MetropolisIntegrator::render(const Scene& scene, const Sampler& bootstrapKind,
+                                         Film& film, const RenderOptions& opt) const {
+  const uint64_t seed = bootstrapKind.seed();
+  const std::string sampler = bootstrapKind.name();
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
@@ -633,6 +631,24 @@ RenderStats MetropolisIntegrator::render(const Scene& scene, uint64_t seed, Film
   stats.mltNormalisation = tally.b();
   stats.mltNormalisationError = tally.stdError();
   return stats;
+}
+
+std::unique_ptr<Integrator> createMetropolisIntegrator(MetropolisIntegrator::Kind kind,
+                                                       const PluginNode& node) {
+  auto m = std::make_unique<MetropolisIntegrator>(kind);
+  // The defaults are the members' own.
+  m->bootstrapSamples = node.getInt("bootstrap", m->bootstrapSamples);
+  m->chains = node.getInt("chains", m->chains);
+  m->largeStep = node.getFloat("large_step", m->largeStep);
+  m->sigma = node.getFloat("sigma", m->sigma);
+  m->pilotSpp = node.getInt("pilot", m->pilotSpp);
+  if (m->bootstrapSamples < 0 || m->chains < 2 || m->chains % 2 || !(m->largeStep >= 0) ||
+      !(m->largeStep <= 1) || !(m->sigma > 0) || m->pilotSpp < 0 || m->pilotSpp > 4096)
+    throw Error(node.file, node.line,
+                m->name() +
+                    " needs bootstrap >= 0, an even chains >= 2, large_step in [0, 1], "
+                    "sigma > 0 and pilot in [0, 4096]");
+  return m;
 }
 
 }  // namespace kiln

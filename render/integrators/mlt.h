@@ -41,15 +41,12 @@ class MetropolisIntegrator final : public Integrator {
   enum class Kind { PrimarySample, Multiplexed };
   explicit MetropolisIntegrator(Kind k) : kind(k) {}
   std::string name() const override { return kind == Kind::PrimarySample ? "pssmlt" : "mmlt"; }
-  // Throws: Metropolis renders the whole film (renderFilm calls render).
-  PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
-                    uint64_t& rays) const override;
   // Adds passes (two film samples each) to `film`; opt.spp film samples per
-  // pixel, rounded up to even. `sampler` (a samplerNames() kind) draws the
+  // pixel, rounded up to even. `sampler`'s kind and seed draw the
   // bootstrap's samples, where the chains start; the mutations are the
   // chains' own random walk whatever it is.
-  RenderStats render(const Scene& scene, uint64_t seed, Film& film, const RenderOptions& opt,
-                     const std::string& sampler = "independent") const;
+  RenderStats render(const Scene& scene, const Sampler& sampler, Film& film,
+                     const RenderOptions& opt) const override;
   // The normalisation: the mean luminance of `count` independent samples
   // placed uniformly on the film (for mmlt, count / max_depth per path
   // length, summed over lengths), and its standard error.
@@ -69,5 +66,9 @@ class MetropolisIntegrator final : public Integrator {
   int chains = 64;
   float largeStep = 0.3f, sigma = 0.01f;
 };
+
+// Reads bootstrap, chains, large_step, sigma and pilot from the node.
+std::unique_ptr<Integrator> createMetropolisIntegrator(MetropolisIntegrator::Kind kind,
+                                                       const PluginNode& node);
 
 }  // namespace kiln

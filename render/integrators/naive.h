@@ -7,7 +7,7 @@
 
 namespace kiln {
 
-class NaiveIntegrator final : public Integrator {
+class NaiveIntegrator final : public RayIntegrator {
  public:
   std::string name() const override;
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,

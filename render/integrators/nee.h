@@ -7,7 +7,7 @@
 
 namespace kiln {
 
-class NEEIntegrator final : public Integrator {
+class NEEIntegrator final : public RayIntegrator {
  public:
   std::string name() const override;
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,

@@ -9,7 +9,7 @@ namespace kiln {
 struct ShadingPoint;
 class CameraPath;
 
-class PathIntegrator final : public Integrator {
+class PathIntegrator final : public RayIntegrator {
  public:
   std::string name() const override;
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,

@@ -1,3 +1,4 @@
 add_library(kiln_render_lights OBJECT
   environment.cpp
+  registry.cpp
 )

@@ -104,50 +104,43 @@ float EnvironmentMap::pdf(const Vec3& dir) const {
   return pixelPdf_[size_t(y) * w_ + x] / (2 * kPi * kPi * sinT);
 }
 
-std::unique_ptr<Environment> createEnvironment(const PluginNode& node, const std::string& dir) {
-  std::unique_ptr<Environment> env;
-  if (node.type == "constant") {
-    const Color L = node.getRGB("radiance", Color(1));
-    if (!isFinite(L) || minComponent(L) < 0) node.fail("radiance must be finite and non-negative");
-    env = std::make_unique<ConstantEnvironment>(L);
-  } else if (node.type == "envmap") {
-    const Property* fp = node.find("filename");
-    if (!fp || fp->kind != Property::Kind::String)
-      node.fail("an envmap needs <string name=\"filename\" value=\"...\"/>");
-    std::filesystem::path path = fp->text;
-    if (path.is_relative()) path = std::filesystem::path(dir) / path;
-    const float scale = float(node.getFloat("scale", 1.0));
-    if (!(scale >= 0) || !std::isfinite(scale)) node.fail("scale must be finite and non-negative");
-    Image img;
-    try {
-      img = readImage(path.string());
-    } catch (const Error& e) {
-      node.fail(*fp, std::string("cannot use the environment map: ") + e.what());
-    }
-    const int c0 = img.channel("R") >= 0 ? img.channel("R") : 0;
-    const bool grey = img.channels.size() < 3 && img.channel("G") < 0;
-    const int cg = grey ? c0 : (img.channel("G") >= 0 ? img.channel("G") : 1);
-    const int cb = grey ? c0 : (img.channel("B") >= 0 ? img.channel("B") : 2);
-    std::vector<float> rgb(size_t(img.width) * img.height * 3);
-    for (int y = 0; y < img.height; ++y)
-      for (int x = 0; x < img.width; ++x) {
-        const float v[3] = {img.at(x, y, c0), img.at(x, y, cg), img.at(x, y, cb)};
-        for (int c = 0; c < 3; ++c) {
-          if (!std::isfinite(v[c]) || v[c] < 0)
-            node.fail(*fp, path.string() + " holds a negative or non-finite pixel at " +
-                               std::to_string(x) + "," + std::to_string(y));
-          rgb[(size_t(y) * img.width + x) * 3 + c] = v[c] * scale;
-        }
-      }
-    env = std::make_unique<EnvironmentMap>(std::move(rgb), img.width, img.height,
-                                           node.getTransform("to_world"));
-  } else {
-    node.fail("emitter type \"" + node.type +
-              "\" outside a shape is not supported; Kiln has constant and envmap");
+std::unique_ptr<Environment> createConstantEnvironment(const PluginNode& node, const std::string&) {
+  const Color L = node.getRGB("radiance", Color(1));
+  if (!isFinite(L) || minComponent(L) < 0) node.fail("radiance must be finite and non-negative");
+  return std::make_unique<ConstantEnvironment>(L);
+}
+
+std::unique_ptr<Environment> createEnvironmentMap(const PluginNode& node, const std::string& dir) {
+  const Property* fp = node.find("filename");
+  if (!fp || fp->kind != Property::Kind::String)
+    node.fail("an envmap needs <string name=\"filename\" value=\"...\"/>");
+  std::filesystem::path path = fp->text;
+  if (path.is_relative()) path = std::filesystem::path(dir) / path;
+  const float scale = float(node.getFloat("scale", 1.0));
+  if (!(scale >= 0) || !std::isfinite(scale)) node.fail("scale must be finite and non-negative");
+  Image img;
+  try {
+    img = readImage(path.string());
+  } catch (const Error& e) {
+    node.fail(*fp, std::string("cannot use the environment map: ") + e.what());
   }
-  for (auto& c : node.children) c->fail("an environment emitter takes no nested plugins");
-  node.checkAllRead();
-  return env;
+  const int c0 = img.channel("R") >= 0 ? img.channel("R") : 0;
+  const bool grey = img.channels.size() < 3 && img.channel("G") < 0;
+  const int cg = grey ? c0 : (img.channel("G") >= 0 ? img.channel("G") : 1);
+  const int cb = grey ? c0 : (img.channel("B") >= 0 ? img.channel("B") : 2);
+  std::vector<float> rgb(size_t(img.width) * img.height * 3);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const float v[3] = {img.at(x, y, c0), img.at(x, y, cg), img.at(x, y, cb)};
+      for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(v[c]) || v[c] < 0)
+          node.fail(*fp, path.string() + " holds a negative or non-finite pixel at " +
+                             std::to_string(x) + "," + std::to_string(y));
+        rgb[(size_t(y) * img.width + x) * 3 + c] = v[c] * scale;
+      }
+    }
+  return std::make_unique<EnvironmentMap>(std::move(rgb), img.width, img.height,
+                                          node.getTransform("to_world"));
 }
 
 }  // namespace kiln

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
 #include "render/core/transform.h"
 
 namespace kiln {
@@ -62,6 +63,17 @@ class EnvironmentMap final : public Environment {
   float meanLum_ = 0;
 };
 
+std::unique_ptr<Environment> createConstantEnvironment(const PluginNode& node,
+                                                       const std::string& directory);
+std::unique_ptr<Environment> createEnvironmentMap(const PluginNode& node,
+                                                  const std::string& directory);
+
+// The emitter table (lights/registry.cpp). Area emitters are nested in a
+// shape, so their row makes nothing (create is null).
+using EmitterFactory = std::unique_ptr<Environment> (*)(const PluginNode& node,
+                                                        const std::string& directory);
+const PluginTable<EmitterFactory>& emitterTable();
+// A top-level <emitter>: the environment.
 std::unique_ptr<Environment> createEnvironment(const PluginNode& node,
                                                const std::string& directory);
 

@@ -1,5 +1,6 @@
 add_library(kiln_render_samplers OBJECT
   lhs.cpp
+  registry.cpp
   sampler.cpp
   sobol.cpp
   stratified.cpp

@@ -3,9 +3,6 @@
 #include <algorithm>
 
 #include "render/core/error.h"
-#include "render/samplers/lhs.h"
-#include "render/samplers/sobol.h"
-#include "render/samplers/stratified.h"
 
 namespace kiln {
 
@@ -61,20 +58,6 @@ uint32_t permuteIndex(uint32_t i, uint32_t l, uint32_t p) {
     i ^= i >> 5;
   } while (i >= l);
   return (i + p) % l;
-}
-
-std::vector<std::string> samplerNames() {
-  return {"independent", "stratified", "lhs", "sobol"};
-}
-
-std::unique_ptr<Sampler> createSampler(const std::string& name, uint64_t seed, int spp) {
-  if (name == "independent") return std::make_unique<IndependentSampler>(seed, spp);
-  if (name == "stratified") return std::make_unique<StratifiedSampler>(seed, spp);
-  if (name == "lhs") return std::make_unique<LatinHypercubeSampler>(seed, spp);
-  if (name == "sobol") return std::make_unique<SobolSampler>(seed, spp);
-  std::string known;
-  for (auto& n : samplerNames()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown sampler \"" + name + "\"; known samplers: " + known);
 }
 
 }  // namespace kiln

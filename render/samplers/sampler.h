@@ -11,6 +11,7 @@
 
 #include "render/core/hash.h"
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -61,6 +62,9 @@ class IndependentSampler final : public Sampler {
   Vec2 get2D() override;
 };
 
+// The sampler table (samplers/registry.cpp).
+using SamplerFactory = std::unique_ptr<Sampler> (*)(uint64_t seed, int spp);
+const PluginTable<SamplerFactory>& samplerTable();
 std::vector<std::string> samplerNames();
 // Throws kiln::Error for an unknown name, listing the known ones. `spp` is the
 // per-pixel sample count that stratified patterns are built for.

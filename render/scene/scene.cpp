@@ -152,10 +152,9 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
     samplerName_ = sn.type == "ldsampler" ? "sobol" : sn.type;
     spp_ = sn.getInt("sample_count", 4);
     samplerSeed_ = uint64_t(sn.getInt("seed", 0));
-    const auto names = samplerNames();
-    if (std::find(names.begin(), names.end(), samplerName_) == names.end())
-      sn.fail("unknown sampler \"" + sn.type +
-              "\"; Kiln has independent, stratified, lhs, sobol (and reads ldsampler as sobol)");
+    if (!samplerTable().lookup(samplerName_))
+      sn.fail(unknownNameMessage("sampler", sn.type, samplerNames()) +
+              " (and reads ldsampler as sobol)");
     if (sn.type == "stratified" && !sn.getBool("jitter", true))
       sn.fail("stratified with jitter=false is not supported");
     for (auto& c : sn.children) c->fail("a sampler takes no nested plugins");

@@ -1,5 +1,6 @@
 #include "render/scene/scene_xml.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstring>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <pugixml.hpp>
 
 #include "render/core/error.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -52,7 +54,14 @@ void PluginNode::fail(const Property& p, const std::string& message) const {
   throw Error(file, p.line, describe() + " parameter \"" + p.name + "\": " + message);
 }
 
+void PluginNode::noteAsked(const std::string& n) const {
+  for (const std::string& a : asked_)
+    if (a == n) return;
+  asked_.push_back(n);
+}
+
 const Property* PluginNode::find(const std::string& n) const {
+  noteAsked(n);
   for (const Property& p : props)
     if (p.name == n) {
       p.used = true;
@@ -62,6 +71,7 @@ const Property* PluginNode::find(const std::string& n) const {
 }
 
 bool PluginNode::has(const std::string& n) const {
+  noteAsked(n);
   for (const Property& p : props)
     if (p.name == n) return true;
   return false;
@@ -133,9 +143,17 @@ std::vector<std::shared_ptr<PluginNode>> PluginNode::childrenWithTag(const std::
 
 void PluginNode::checkAllRead() const {
   for (const Property& p : props)
-    if (!p.used)
-      fail(p, "this parameter is not supported by Kiln's \"" + type +
-                  "\" (remove it, or see README.md for the supported subset)");
+    if (!p.used) {
+      std::vector<std::string> unset;  // names the plugin asked for and was not given
+      for (const std::string& a : asked_)
+        if (std::none_of(props.begin(), props.end(),
+                         [&](const Property& q) { return q.name == a; }))
+          unset.push_back(a);
+      const std::string nearest = nearestName(p.name, unset);
+      fail(p, "this parameter is not supported by Kiln's \"" + type + "\"" +
+                  (nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?") +
+                  " (remove it; `kiln list` shows every plugin's parameters)");
+    }
 }
 
 // ---------------------------------------------------------------- parser

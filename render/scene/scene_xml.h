@@ -65,8 +65,13 @@ class PluginNode {
   [[noreturn]] void fail(const Property& p, const std::string& message) const;
   std::string describe() const;  // e.g. "shape type=\"obj\""
 
+  // Every parameter name the plugin asked for, given or not, in order.
+  const std::vector<std::string>& askedNames() const { return asked_; }
+
  private:
   const Property& require(const std::string& n, Property::Kind k) const;
+  void noteAsked(const std::string& n) const;
+  mutable std::vector<std::string> asked_;
 };
 
 struct SceneDescription {

@@ -1,4 +1,5 @@
 add_library(kiln_render_shapes OBJECT
+  registry.cpp
   shape.cpp
 )
 target_link_libraries(kiln_render_shapes PRIVATE tinyobjloader::tinyobjloader)

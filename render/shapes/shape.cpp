@@ -348,57 +348,40 @@ std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string&
                                         std::move(idx), flip, faceNormals || !hasN);
 }
 
+// The checks every triangle mesh gets, whatever made it.
+std::shared_ptr<Shape> finishMesh(const PluginNode& node, std::shared_ptr<TriangleMesh> mesh,
+                                  const ShapeContext& ctx) {
+  ctx.stats.degenerateTriangles += mesh->skipped;
+  if (mesh->triangleCount() == 0) node.fail("the shape has no non-degenerate triangles");
+  return mesh;
+}
+
 }  // namespace
 
-std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
-                                   ShapeStats& stats) {
-  const Transform T = node.getTransform("to_world");
-  const bool flip = node.getBool("flip_normals", false);
-  std::shared_ptr<Shape> shape;
-  if (node.type == "rectangle") {
-    shape = makeRectangle(T, flip);
-  } else if (node.type == "cube") {
-    shape = makeCube(T, flip);
-  } else if (node.type == "obj") {
-    shape = loadObj(node, directory, T, flip);
-  } else if (node.type == "sphere") {
-    Vec3 c = node.getPoint("center", Vec3(0));
-    float r = float(node.getFloat("radius", 1.0));
-    if (!(r > 0)) node.fail("sphere radius must be positive");
-    // Mitsuba applies to_world to the centre and scales the radius by it.
-    const Vec3 cw = T.point(c);
-    const float s = std::cbrt(std::abs(float(T.determinant3x3())));
-    shape = std::make_shared<Sphere>(cw, r * s, flip);
-  } else {
-    node.fail("unknown shape type \"" + node.type +
-              "\"; Kiln supports rectangle, cube, sphere and obj");
-  }
-  if (auto* mesh = dynamic_cast<TriangleMesh*>(shape.get())) {
-    if (node.type == "rectangle" || node.type == "cube") mesh->markParallelograms();
-    stats.degenerateTriangles += mesh->skipped;
-    if (mesh->triangleCount() == 0) node.fail("the shape has no non-degenerate triangles");
-  }
-  shape->id = node.id;
-  for (auto& c : node.children) {
-    if (c->tag == "bsdf") {
-      if (shape->bsdf) c->fail("a shape takes at most one BSDF");
-      shape->bsdf = createBSDF(*c);
-    } else if (c->tag == "emitter") {
-      if (c->type != "area") c->fail("only \"area\" emitters can be attached to a shape");
-      if (shape->isEmitter()) c->fail("a shape takes at most one emitter");
-      shape->radiance = c->getRGB("radiance", Color(1));
-      if (!isFinite(shape->radiance) || minComponent(shape->radiance) < 0)
-        c->fail("radiance must be finite and non-negative");
-      for (auto& cc : c->children) cc->fail("an area emitter takes no nested plugins here");
-      c->checkAllRead();
-    } else {
-      c->fail("<" + c->tag + "> cannot be nested in a shape");
-    }
-  }
-  // Mitsuba's default material.
-  if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
-  node.checkAllRead();
-  return shape;
+std::shared_ptr<Shape> createRectangle(const PluginNode& node, const ShapeContext& ctx) {
+  auto mesh = makeRectangle(ctx.toWorld, ctx.flip);
+  mesh->markParallelograms();
+  return finishMesh(node, mesh, ctx);
+}
+
+std::shared_ptr<Shape> createCube(const PluginNode& node, const ShapeContext& ctx) {
+  auto mesh = makeCube(ctx.toWorld, ctx.flip);
+  mesh->markParallelograms();
+  return finishMesh(node, mesh, ctx);
+}
+
+std::shared_ptr<Shape> createObj(const PluginNode& node, const ShapeContext& ctx) {
+  return finishMesh(node, loadObj(node, ctx.directory, ctx.toWorld, ctx.flip), ctx);
+}
+
+std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx) {
+  const Vec3 c = node.getPoint("center", Vec3(0));
+  const float r = float(node.getFloat("radius", 1.0));
+  if (!(r > 0)) node.fail("sphere radius must be positive");
+  // Mitsuba applies to_world to the centre and scales the radius by it.
+  const Vec3 cw = ctx.toWorld.point(c);
+  const float scale = std::cbrt(std::abs(float(ctx.toWorld.determinant3x3())));
+  return std::make_shared<Sphere>(cw, r * scale, ctx.flip);
 }
 
 }  // namespace kiln

@@ -11,6 +11,7 @@
 
 #include "render/bsdfs/bsdf.h"
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
 #include "render/core/transform.h"
 
 namespace kiln {
@@ -125,6 +126,21 @@ struct ShapeStats {
   size_t degenerateTriangles = 0;
 };
 
+// What every shape's factory is given beside its node.
+struct ShapeContext {
+  const std::string& directory;  // relative file names resolve against it
+  Transform toWorld;
+  bool flip = false;  // flip_normals
+  ShapeStats& stats;
+};
+std::shared_ptr<Shape> createRectangle(const PluginNode& node, const ShapeContext& ctx);
+std::shared_ptr<Shape> createCube(const PluginNode& node, const ShapeContext& ctx);
+std::shared_ptr<Shape> createObj(const PluginNode& node, const ShapeContext& ctx);
+std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx);
+
+// The shape table (shapes/registry.cpp).
+using ShapeFactory = std::shared_ptr<Shape> (*)(const PluginNode& node, const ShapeContext& ctx);
+const PluginTable<ShapeFactory>& shapeTable();
 // Builds a shape (and its BSDF and area emitter) from its XML node. Relative
 // file names resolve against `directory`.
 std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,

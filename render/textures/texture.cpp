@@ -12,18 +12,10 @@ Color CheckerboardTexture::eval(Vec2 uv) const {
   return (u > 0.5f) == (v > 0.5f) ? c0_ : c1_;
 }
 
-std::shared_ptr<Texture> createTexture(const PluginNode& node) {
-  std::shared_ptr<Texture> t;
-  if (node.type == "checkerboard") {
-    t = std::make_shared<CheckerboardTexture>(node.getRGB("color0", Color(0.4f)),
-                                              node.getRGB("color1", Color(0.2f)),
-                                              node.getTransform("to_uv"));
-  } else {
-    node.fail("unknown texture type \"" + node.type + "\"; Kiln supports checkerboard");
-  }
-  for (auto& c : node.children) c->fail("a texture takes no nested plugins here");
-  node.checkAllRead();
-  return t;
+std::shared_ptr<Texture> createCheckerboard(const PluginNode& node) {
+  return std::make_shared<CheckerboardTexture>(node.getRGB("color0", Color(0.4f)),
+                                               node.getRGB("color1", Color(0.2f)),
+                                               node.getTransform("to_uv"));
 }
 
 std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def) {

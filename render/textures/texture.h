@@ -7,6 +7,7 @@
 #include <string>
 
 #include "render/core/math.h"
+#include "render/core/plugin_table.h"
 #include "render/core/transform.h"
 
 namespace kiln {
@@ -47,6 +48,11 @@ class CheckerboardTexture final : public Texture {
   Transform toUV_;
 };
 
+std::shared_ptr<Texture> createCheckerboard(const PluginNode& node);
+
+// The texture table (textures/registry.cpp).
+using TextureFactory = std::shared_ptr<Texture> (*)(const PluginNode& node);
+const PluginTable<TextureFactory>& textureTable();
 std::shared_ptr<Texture> createTexture(const PluginNode& node);
 // The parameter `name` of `owner`: a nested <texture name="name">, an <rgb> or
 // <float> property, or `def` when absent.

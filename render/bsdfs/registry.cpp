@@ -1,0 +1,82 @@
+// The BSDF table: one row per Mitsuba 3 BSDF plugin Kiln reads.
+#include <memory>
+
+#include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/conductor.h"
+#include "render/bsdfs/dielectric.h"
+#include "render/bsdfs/plastic.h"
+#include "render/scene/scene_xml.h"
+
+namespace kiln {
+
+namespace {
+
+const ParameterSpec kSpecularReflectance = {"specular_reflectance", "rgb", "1", ">= 0",
+                                            "scales the specular reflection"};
+
+const std::vector<ParameterSpec> kConductorParameters = {
+    {"material", "string", "none", "none (a perfect mirror; named materials need eta and k given)",
+     "Mitsuba's conductor name"},
+    {"eta", "rgb", "0", ">= 0", "real part of the complex index of refraction"},
+    {"k", "rgb", "1", ">= 0", "imaginary part (absorption) of the index of refraction"},
+    kSpecularReflectance};
+
+std::vector<ParameterSpec> roughConductorParameters() {
+  std::vector<ParameterSpec> p = kConductorParameters;
+  p.push_back({"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"});
+  p.push_back({"alpha", "float", "0.1", "(0, 4]", "roughness (the distribution's width)"});
+  p.push_back({"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"});
+  p.push_back({"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"});
+  p.push_back(
+      {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"});
+  return p;
+}
+
+ParameterSpec ior(const std::string& name, const std::string& def, const std::string& what) {
+  return {name, "float or medium name", def, "> 0",
+          "index of refraction " + what + " (a number or a name such as bk7, water, air)"};
+}
+
+}  // namespace
+
+const PluginTable<BSDFFactory>& bsdfTable() {
+  static const PluginTable<BSDFFactory> table(
+      "BSDF type",
+      {
+          {{"diffuse",
+            "Lambertian reflection",
+            {{"reflectance", "rgb or texture", "0.5", "[0, 1]", "the albedo"}}},
+           createDiffuse},
+          {{"twosided", "one or two nested BSDFs, seen from either side", {}}, createTwoSided},
+          {{"conductor", "a smooth mirror with complex-IOR Fresnel", kConductorParameters},
+           [](const PluginNode& node) { return createConductor(node, false); }},
+          {{"roughconductor", "Beckmann or GGX microfacets over a conductor",
+            roughConductorParameters()},
+           [](const PluginNode& node) { return createConductor(node, true); }},
+          {{"dielectric",
+            "smooth Fresnel reflection and refraction",
+            {ior("int_ior", "bk7", "inside"),
+             ior("ext_ior", "air", "outside"),
+             kSpecularReflectance,
+             {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}}},
+           createDielectric},
+          {{"plastic",
+            "a dielectric coating (delta reflection) over a diffuse base",
+            {ior("int_ior", "polypropylene", "of the coating"),
+             ior("ext_ior", "air", "outside"),
+             {"diffuse_reflectance", "rgb or texture", "0.5", "[0, 1]", "the base's albedo"},
+             kSpecularReflectance,
+             {"nonlinear", "boolean", "false", "",
+              "account for the base's internal scattering colour shift (Mitsuba's nonlinear)"}}},
+           createPlastic},
+      });
+  return table;
+}
+
+std::shared_ptr<BSDF> createBSDF(const PluginNode& node) {
+  std::shared_ptr<BSDF> result = bsdfTable().find(node.type, node.file, node.line).create(node);
+  node.checkAllRead();
+  return result;
+}
+
+}  // namespace kiln

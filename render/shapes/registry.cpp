@@ -1,0 +1,78 @@
+// The shape table: one row per Mitsuba 3 shape plugin Kiln reads. What every
+// shape takes (to_world, flip_normals, a nested BSDF, an area emitter) is
+// read here.
+#include <memory>
+
+#include "render/scene/scene_xml.h"
+#include "render/shapes/shape.h"
+
+namespace kiln {
+
+namespace {
+
+std::vector<ParameterSpec> withShared(std::vector<ParameterSpec> own) {
+  std::vector<ParameterSpec> all = {
+      {"to_world", "transform", "identity", "", "places the shape"},
+      {"flip_normals", "boolean", "false", "", "turn the shape's normals inward"}};
+  all.insert(all.end(), own.begin(), own.end());
+  return all;
+}
+
+const std::vector<ParameterSpec> kMeshFileParameters = {
+    {"filename", "string", "(required)", "", "the mesh file, relative to the scene"},
+    {"face_normals", "boolean", "false", "", "ignore the file's vertex normals"},
+    {"flip_tex_coords", "boolean", "true", "", "v -> 1 - v on the texture coordinates"}};
+
+// An area emitter nested in a shape.
+void readAreaEmitter(const PluginNode& c, Shape& shape) {
+  if (c.type != "area") c.fail("only \"area\" emitters can be attached to a shape");
+  if (shape.isEmitter()) c.fail("a shape takes at most one emitter");
+  shape.radiance = c.getRGB("radiance", Color(1));
+  if (!isFinite(shape.radiance) || minComponent(shape.radiance) < 0)
+    c.fail("radiance must be finite and non-negative");
+  for (auto& cc : c.children) cc->fail("an area emitter takes no nested plugins here");
+  c.checkAllRead();
+}
+
+}  // namespace
+
+const PluginTable<ShapeFactory>& shapeTable() {
+  static const PluginTable<ShapeFactory> table(
+      "shape type",
+      {
+          {{"rectangle", "the square [-1, 1]^2 in z = 0, facing +z", withShared({})},
+           createRectangle},
+          {{"cube", "the cube [-1, 1]^3", withShared({})}, createCube},
+          {{"sphere", "an analytic sphere",
+            withShared({{"center", "point", "0, 0, 0", "", "the centre before to_world"},
+                        {"radius", "float", "1", "> 0", "the radius before to_world"}})},
+           createSphere},
+          {{"obj", "a Wavefront OBJ triangle mesh", withShared(kMeshFileParameters)}, createObj},
+      });
+  return table;
+}
+
+std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
+                                   ShapeStats& stats) {
+  const ShapeContext ctx{directory, node.getTransform("to_world"),
+                         node.getBool("flip_normals", false), stats};
+  std::shared_ptr<Shape> shape =
+      shapeTable().find(node.type, node.file, node.line).create(node, ctx);
+  shape->id = node.id;
+  for (auto& c : node.children) {
+    if (c->tag == "bsdf") {
+      if (shape->bsdf) c->fail("a shape takes at most one BSDF");
+      shape->bsdf = createBSDF(*c);
+    } else if (c->tag == "emitter") {
+      readAreaEmitter(*c, *shape);
+    } else {
+      c->fail("<" + c->tag + "> cannot be nested in a shape");
+    }
+  }
+  // Mitsuba's default material.
+  if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
+  node.checkAllRead();
+  return shape;
+}
+
+}  // namespace kiln

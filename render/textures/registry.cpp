@@ -1,0 +1,30 @@
+// The texture table: one row per Mitsuba 3 texture plugin Kiln reads.
+#include <memory>
+
+#include "render/scene/scene_xml.h"
+#include "render/textures/texture.h"
+
+namespace kiln {
+
+const PluginTable<TextureFactory>& textureTable() {
+  static const PluginTable<TextureFactory> table(
+      "texture type",
+      {
+          {{"checkerboard",
+            "two colours in a checker pattern over the texture coordinates",
+            {{"color0", "rgb", "0.4", "", "the first colour"},
+             {"color1", "rgb", "0.2", "", "the second colour"},
+             {"to_uv", "transform", "identity", "", "maps the shape's uv before the pattern"}}},
+           createCheckerboard},
+      });
+  return table;
+}
+
+std::shared_ptr<Texture> createTexture(const PluginNode& node) {
+  std::shared_ptr<Texture> t = textureTable().find(node.type, node.file, node.line).create(node);
+  for (auto& c : node.children) c->fail("a texture takes no nested plugins here");
+  node.checkAllRead();
+  return t;
+}
+
+}  // namespace kiln
