@@ -102,7 +102,7 @@ double pdfArea(const Context& c, const Vertex& cur, const Vertex* prev, const Ve
 // light's choice over its area, or the environment's density of its direction.
 double lightOriginPdf(const Context& c, const Vertex& v) {
   if (v.infinite) return c.scene.environmentPdf(v.envDir);
-  return v.light ? double(v.light->lightPmf) / double(v.light->area()) : 0.0;
+  return v.light ? double(v.light->areaLight->pmf) / double(v.light->area()) : 0.0;
 }
 
 // Veach's correction for shading normals when importance is transported

@@ -1,4 +1,5 @@
 add_library(kiln_render_lights OBJECT
+  area.cpp
   environment.cpp
   registry.cpp
 )

@@ -9,6 +9,38 @@
 
 namespace kiln {
 
+float Environment::power() const {
+  return kPi * kPi * std::max(radius_ * radius_, 1e-6f) * std::max(meanLuminance(), 1e-6f);
+}
+
+bool Environment::sampleLi(const Vec3&, float, Vec2 u, LightSample& out) const {
+  float density;
+  if (!sample(u, out.dir, density)) return false;
+  out.infinite = true;
+  out.light = nullptr;
+  out.Le = Le(out.dir);
+  out.pdf = density * pmf;
+  return out.pdf > 0;
+}
+
+bool Environment::sampleLe(float, Vec2 uPos, Vec2 uDir, EmissionSample& out) const {
+  Vec3 w;
+  float density;
+  if (!sample(uDir, w, density) || !(density > 0)) return false;
+  const float R = std::max(1e-3f, radius_);
+  const Vec2 d = squareToUniformDiskConcentric(uPos);
+  out.p = centre_ + w * R + Frame(w).toWorld(Vec3(d.x * R, d.y * R, 0));
+  out.n = -w;
+  out.pError = Vec3(0);
+  out.dir = -w;
+  out.Le = Le(w);
+  out.pdfPos = 1 / (double(kPi) * R * R);
+  out.pdfDir = double(density) * pmf;
+  out.light = nullptr;
+  out.infinite = true;
+  return out.pdfDir > 0;
+}
+
 bool ConstantEnvironment::sample(Vec2 u, Vec3& dir, float& pdf) const {
   dir = squareToUniformSphere(u);
   pdf = kInv4Pi;

@@ -11,21 +11,41 @@
 #include "render/core/math.h"
 #include "render/core/plugin_table.h"
 #include "render/core/transform.h"
+#include "render/lights/light.h"
 
 namespace kiln {
 
 class PluginNode;
 
-class Environment {
+// A light at infinity. As a Light, its light subpaths start on the disk of
+// the scene's bounding sphere facing the sampled direction (pbrt-v3 sec.
+// 16.1.5), and its power is what it pours onto that disk.
+class Environment : public Light {
  public:
-  virtual ~Environment() = default;
   // Radiance arriving along -dir, i.e. seen when looking in direction dir.
   virtual Color Le(const Vec3& dir) const = 0;
-  // A direction toward the environment and its solid-angle density.
+  // A direction toward the environment and its solid-angle density (without
+  // the light choice).
   virtual bool sample(Vec2 u, Vec3& dir, float& pdf) const = 0;
   virtual float pdf(const Vec3& dir) const = 0;
   // Mean luminance over the sphere, for choosing between lights.
   virtual float meanLuminance() const = 0;
+
+  // The scene's bounding sphere (radius: half the bounds' diagonal, 1 for an
+  // empty scene), set once the scene is built.
+  void setSceneSphere(const Vec3& centre, float radius) {
+    centre_ = centre;
+    radius_ = radius;
+  }
+  bool sampleLi(const Vec3& ref, float uSelect, Vec2 u, LightSample& out) const override;
+  bool sampleLe(float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& out) const override;
+  // pi R^2 x pi x mean luminance.
+  float power() const override;
+  bool isInfinite() const override { return true; }
+
+ private:
+  Vec3 centre_{0};
+  float radius_ = 1;
 };
 
 class ConstantEnvironment final : public Environment {

@@ -190,29 +190,24 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
   }
   rtcCommitScene(rtcScene_);
 
-  // Lights chosen in proportion to emitted power: pi x area x luminance for an
-  // area light; for the environment, what it pours onto a disk the size of the
-  // scene's bounding sphere (pi R^2 x pi x mean luminance).
+  // Lights chosen in proportion to emitted power (Light::power).
+  if (env_)
+    env_->setSceneSphere(bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0),
+                         bounds_.valid() ? 0.5f * length(bounds_.hi - bounds_.lo) : 1.0f);
+  std::vector<Light*> lights;
+  for (const auto& s : shapes_)
+    if (s->isEmitter()) lights.push_back(s->areaLight.get());
+  if (env_) lights.push_back(env_.get());
   float total = 0;
-  std::vector<size_t> lightShapeIndex;
-  for (size_t i = 0; i < shapes_.size(); ++i)
-    if (const auto& s = shapes_[i]; s->isEmitter()) {
-      lightShapeIndex.push_back(i);
-      lights_.push_back(s.get());
-      total += kPi * s->area() * std::max(luminance(s->radiance), 1e-6f);
-      lightCdf_.push_back(total);
-    }
-  if (env_) {
-    const float R = bounds_.valid() ? 0.5f * length(bounds_.hi - bounds_.lo) : 1.0f;
-    total += kPi * kPi * std::max(R * R, 1e-6f) * std::max(env_->meanLuminance(), 1e-6f);
+  for (const Light* l : lights) {
+    total += l->power();
     lightCdf_.push_back(total);
   }
-  for (size_t i = 0; i < lights_.size(); ++i) {
+  for (size_t i = 0; i < lights.size(); ++i) {
     const float prev = i == 0 ? 0 : lightCdf_[i - 1];
-    shapes_[lightShapeIndex[i]]->lightPmf = (lightCdf_[i] - prev) / total;
+    lights[i]->pmf = (lightCdf_[i] - prev) / total;
   }
-  if (env_)
-    envPmf_ = (lightCdf_.back() - (lights_.empty() ? 0 : lightCdf_[lights_.size() - 1])) / total;
+  lights_.assign(lights.begin(), lights.end());
 }
 
 bool Scene::intersect(const Ray& ray, Hit& hit) const {
@@ -292,28 +287,7 @@ size_t chooseByCdf(const std::vector<float>& cdf, float u) {
 bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
                         LightSample& out) const {
   if (lightCdf_.empty()) return false;
-  const size_t i = chooseByCdf(lightCdf_, uLight);
-  if (i == lights_.size()) {  // the environment
-    float pdf;
-    if (!env_->sample(u, out.dir, pdf)) return false;
-    out.infinite = true;
-    out.light = nullptr;
-    out.Le = env_->Le(out.dir);
-    out.pdf = pdf * envPmf_;
-    return out.pdf > 0;
-  }
-  out.infinite = false;
-  const Shape* light = lights_[i];
-  ShapeSample ss;
-  if (!light->sampleToward(ref, uSelect, u, ss)) return false;
-  const Vec3 wo = ref - ss.p;  // from the light toward the reference point
-  out.p = ss.p;
-  out.n = ss.n;
-  out.pError = ss.pError;
-  out.light = light;
-  out.Le = dot(ss.n, wo) > 0 ? light->radiance : Color(0);
-  out.pdf = ss.pdf * light->lightPmf;
-  return out.pdf > 0;
+  return lights_[chooseByCdf(lightCdf_, uLight)]->sampleLi(ref, uSelect, u, out);
 }
 
 float Scene::boundingRadius() const {
@@ -323,49 +297,17 @@ float Scene::boundingRadius() const {
 bool Scene::sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir,
                            EmissionSample& out) const {
   if (lightCdf_.empty()) return false;
-  const size_t i = chooseByCdf(lightCdf_, uLight);
-  if (i == lights_.size()) {  // the environment
-    Vec3 w;
-    float pdf;
-    if (!env_->sample(uDir, w, pdf) || !(pdf > 0)) return false;
-    const float R = boundingRadius();
-    const Vec3 centre = bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0);
-    const Vec2 d = squareToUniformDiskConcentric(uPos);
-    out.p = centre + w * R + Frame(w).toWorld(Vec3(d.x * R, d.y * R, 0));
-    out.n = -w;
-    out.pError = Vec3(0);
-    out.dir = -w;
-    out.Le = env_->Le(w);
-    out.pdfPos = 1 / (double(kPi) * R * R);
-    out.pdfDir = double(pdf) * envPmf_;
-    out.light = nullptr;
-    out.infinite = true;
-    return out.pdfDir > 0;
-  }
-  const Shape* light = lights_[i];
-  ShapeSample ss;
-  if (!light->sampleArea(uSelect, uPos, ss)) return false;
-  const Vec3 local = squareToCosineHemisphere(uDir);
-  out.p = ss.p;
-  out.n = ss.n;
-  out.pError = ss.pError;
-  out.dir = Frame(ss.n).toWorld(local);
-  out.Le = light->radiance;
-  out.pdfPos = double(light->lightPmf) * double(ss.pdf);
-  out.pdfDir = double(local.z) * kInvPi;
-  out.light = light;
-  out.infinite = false;
-  return out.pdfPos > 0 && out.pdfDir > 0;
+  return lights_[chooseByCdf(lightCdf_, uLight)]->sampleLe(uSelect, uPos, uDir, out);
 }
 
 float Scene::lightPdf(const Vec3& ref, const Hit& onLight) const {
-  if (onLight.shape->lightPmf == 0) return 0;
-  return onLight.shape->lightPmf * onLight.shape->pdfToward(ref, onLight);
+  const AreaLight* light = onLight.shape->areaLight.get();
+  return light ? light->pdfLi(ref, onLight) : 0;
 }
 
 Color Scene::emitted(const Hit& hit, const Vec3& wo) {
-  if (!hit.shape->isEmitter() || dot(hit.ng, wo) <= 0) return Color(0);
-  return hit.shape->radiance;
+  const AreaLight* light = hit.shape->areaLight.get();
+  return light ? light->L(hit, wo) : Color(0);
 }
 
 }  // namespace kiln

@@ -10,36 +10,14 @@
 #include <vector>
 
 #include "render/film/rfilter.h"
+#include "render/lights/area.h"
 #include "render/lights/environment.h"
+#include "render/lights/light.h"
 #include "render/scene/camera.h"
 #include "render/scene/scene_xml.h"
 #include "render/shapes/shape.h"
 
 namespace kiln {
-
-struct LightSample {
-  Vec3 p, n;              // point on the light and its normal
-  Vec3 pError;            // float error bound of p
-  bool infinite = false;  // the environment: p is unused, dir points toward it
-  Vec3 dir;
-  Color Le;       // emitted radiance toward the reference point
-  float pdf = 0;  // solid angle density, light choice included
-  const Shape* light = nullptr;
-};
-
-// A point and direction that light leaves by: the start of a light subpath.
-// For an area light: p on it by area (pdfPos, light choice included), dir
-// cosine-weighted about n (pdfDir). For the environment (infinite): dir = -w
-// for a direction w toward it (pdfDir: its density, choice included) and p on
-// the disk of the scene's bounding sphere facing w (pdfPos = 1 / (pi R^2)).
-struct EmissionSample {
-  Vec3 p, n, pError;
-  Vec3 dir;
-  Color Le;  // radiance along dir
-  double pdfPos = 0, pdfDir = 0;
-  const Shape* light = nullptr;
-  bool infinite = false;
-};
 
 // What the command line may override in the scene's own settings.
 struct SceneOverrides {
@@ -64,10 +42,10 @@ class Scene {
   bool occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError, const Vec3& to,
                 const Vec3& toNormal, const Vec3& toError) const;
 
-  // Chooses a light by power and a point on it as seen from `ref`.
+  // Light sampling: a light chosen by power (the environment included), then
+  // Light::sampleLi from `ref`.
   bool sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u, LightSample& out) const;
-  // A light chosen by power (the environment included), then a point and a
-  // direction as EmissionSample says.
+  // A light chosen by power (the environment included), then Light::sampleLe.
   bool sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& out) const;
   // Density (solid angle, choice included) that sampleLight picks `onLight`.
   float lightPdf(const Vec3& ref, const Hit& onLight) const;
@@ -76,7 +54,7 @@ class Scene {
   // Radiance from the environment seen along dir (0 without one), and the
   // density (solid angle, choice included) that sampleLight picks dir.
   Color environmentLe(const Vec3& dir) const { return env_ ? env_->Le(dir) : Color(0); }
-  float environmentPdf(const Vec3& dir) const { return env_ ? envPmf_ * env_->pdf(dir) : 0; }
+  float environmentPdf(const Vec3& dir) const { return env_ ? env_->pmf * env_->pdf(dir) : 0; }
   bool hasEnvironment() const { return env_ != nullptr; }
   // The bounding sphere's radius (at least 1e-3): light from the environment
   // enters the scene through its disks.
@@ -95,7 +73,9 @@ class Scene {
   const PluginNode& integratorNode() const { return *integratorNode_; }
   const std::string& integratorType() const { return integratorType_; }
   const std::vector<std::shared_ptr<Shape>>& shapes() const { return shapes_; }
-  size_t lightCount() const { return lights_.size() + (env_ ? 1 : 0); }
+  // Every light, area lights in shape order, then the environment.
+  const std::vector<const Light*>& lights() const { return lights_; }
+  size_t lightCount() const { return lights_.size(); }
   Bounds bounds() const { return bounds_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
   size_t degenerateTriangles() const { return stats_.degenerateTriangles; }
@@ -110,10 +90,9 @@ class Scene {
   RTCScene rtcScene_ = nullptr;
   std::vector<std::shared_ptr<Shape>> shapes_;
   std::vector<const Shape*> geomToShape_;
-  std::vector<const Shape*> lights_;
-  std::vector<float> lightCdf_;  // area lights, then the environment (if any)
+  std::vector<const Light*> lights_;
+  std::vector<float> lightCdf_;  // running sum of the lights' power
   std::unique_ptr<Environment> env_;
-  float envPmf_ = 0;
   PerspectiveCamera camera_;
   PixelFilter filter_;
   int width_ = 768, height_ = 576, spp_ = 4;

@@ -3,6 +3,7 @@
 // read here.
 #include <memory>
 
+#include "render/lights/area.h"
 #include "render/scene/scene_xml.h"
 #include "render/shapes/shape.h"
 
@@ -23,15 +24,15 @@ const std::vector<ParameterSpec> kMeshFileParameters = {
     {"face_normals", "boolean", "false", "", "ignore the file's vertex normals"},
     {"flip_tex_coords", "boolean", "true", "", "v -> 1 - v on the texture coordinates"}};
 
-// An area emitter nested in a shape.
+// An area emitter nested in a shape; one that emits nothing is no light.
 void readAreaEmitter(const PluginNode& c, Shape& shape) {
   if (c.type != "area") c.fail("only \"area\" emitters can be attached to a shape");
-  if (shape.isEmitter()) c.fail("a shape takes at most one emitter");
-  shape.radiance = c.getRGB("radiance", Color(1));
-  if (!isFinite(shape.radiance) || minComponent(shape.radiance) < 0)
+  const Color radiance = c.getRGB("radiance", Color(1));
+  if (!isFinite(radiance) || minComponent(radiance) < 0)
     c.fail("radiance must be finite and non-negative");
   for (auto& cc : c.children) cc->fail("an area emitter takes no nested plugins here");
   c.checkAllRead();
+  if (!isBlack(radiance)) shape.areaLight = std::make_shared<AreaLight>(shape, radiance);
 }
 
 }  // namespace
@@ -59,11 +60,13 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
   std::shared_ptr<Shape> shape =
       shapeTable().find(node.type, node.file, node.line).create(node, ctx);
   shape->id = node.id;
+  int emitters = 0;
   for (auto& c : node.children) {
     if (c->tag == "bsdf") {
       if (shape->bsdf) c->fail("a shape takes at most one BSDF");
       shape->bsdf = createBSDF(*c);
     } else if (c->tag == "emitter") {
+      if (emitters++) c->fail("a shape takes at most one emitter");
       readAreaEmitter(*c, *shape);
     } else {
       c->fail("<" + c->tag + "> cannot be nested in a shape");

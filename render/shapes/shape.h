@@ -1,6 +1,7 @@
 // Geometry: Mitsuba's `rectangle`, `cube` and `obj` become triangle meshes
-// (exact: they are flat-faced), `sphere` is analytic. Each shape can be an area
-// light, so it also knows how to sample points on itself as seen from a point.
+// (exact: they are flat-faced), `sphere` is analytic. Each shape can carry an
+// area light (lights/area.h), so it also knows how to sample points on itself
+// as seen from a point.
 #pragma once
 
 #include <embree3/rtcore.h>
@@ -16,6 +17,7 @@
 
 namespace kiln {
 
+class AreaLight;
 class PluginNode;
 class Shape;
 
@@ -67,10 +69,10 @@ class Shape {
   virtual float pdfToward(const Vec3& ref, const Hit& onShape) const = 0;
 
   std::shared_ptr<BSDF> bsdf;
-  Color radiance{0};  // area emitter's radiance; zero when not a light
-  bool isEmitter() const { return !isBlack(radiance); }
-  float lightPmf = 0;  // probability that light sampling picks this shape (set by Scene)
-  std::string id;      // for messages
+  // The area emitter on this shape; null when it emits nothing.
+  std::shared_ptr<AreaLight> areaLight;
+  bool isEmitter() const { return areaLight != nullptr; }
+  std::string id;  // for messages
 };
 
 class TriangleMesh final : public Shape {
