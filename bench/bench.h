@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,23 @@ namespace kiln::cli {
 RGBImage benchReference(const std::string& scenePath, const std::string& reference,
                         int referenceSpp, const Scene& scene, int threads);
 
+// A scene as the benches measure it (the box pixel filter the shared
+// references were rendered with; `-D` parameters applied) and its reference.
+struct BenchScene {
+  std::unique_ptr<Scene> scene;
+  RGBImage reference;
+};
+BenchScene loadBenchScene(const std::string& scenePath, const std::vector<std::string>& defines,
+                          const std::string& reference, int referenceSpp, int threads);
+
+// What every bench of one scene against its reference is given.
+struct BenchSceneArgs {
+  std::string scene, reference;
+  std::vector<std::string> defines;
+  int referenceSpp = 4096, threads = 0;
+};
+BenchScene loadBenchScene(const BenchSceneArgs& a);
+
 struct BenchRaysArgs {
   std::string scene;
   std::vector<std::string> defines;
@@ -37,19 +55,16 @@ struct BenchSamplersArgs {
 };
 void runBenchSamplers(const BenchSamplersArgs& a);
 
-struct BenchFiltersArgs {
-  std::string scene, reference, sampler = "independent";
-  std::vector<std::string> defines;
-  int spp = 16, referenceSpp = 4096, threads = 0, seeds = 4;
+struct BenchFiltersArgs : BenchSceneArgs {
+  std::string sampler = "independent";
+  int spp = 16, seeds = 4;
 };
 void runBenchFilters(const BenchFiltersArgs& a);
 
-struct BenchAdaptiveArgs {
-  std::string scene, reference, filter = "auto", svg;
-  std::vector<std::string> defines;
+struct BenchAdaptiveArgs : BenchSceneArgs {
+  std::string filter = "auto", svg;
   std::vector<int> spps = {4, 16, 64};
   std::vector<std::string> estimators = {"variance", "halves", "filtered"};
-  int referenceSpp = 4096, threads = 0;
   AdaptiveArgs adapt;
 };
 void runBenchAdaptive(const BenchAdaptiveArgs& a);
@@ -64,11 +79,9 @@ struct BenchMatrixArgs {
 };
 void runBenchMatrix(const BenchMatrixArgs& a);
 
-struct BenchCacheArgs {
-  std::string scene, reference, filter = "auto", svg;
-  std::vector<std::string> defines;
+struct BenchCacheArgs : BenchSceneArgs {
+  std::string filter = "auto", svg;
   std::vector<int> budgets = {1, 2, 4, 8, 16, 64};
-  int referenceSpp = 4096, threads = 0;
   CacheArgs cache;
 };
 void runBenchCache(const BenchCacheArgs& a);

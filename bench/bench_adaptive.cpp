@@ -15,11 +15,9 @@
 namespace kiln::cli {
 
 void runBenchAdaptive(const BenchAdaptiveArgs& a) {
-  SceneOverrides ov;
-  ov.defines = parseDefines(a.defines);
-  ov.rfilter = "box";
-  auto scene = Scene::load(a.scene, ov);
-  const RGBImage ref = benchReference(a.scene, a.reference, a.referenceSpp, *scene, a.threads);
+  const BenchScene measured = loadBenchScene(a);
+  const auto& scene = measured.scene;
+  const RGBImage& ref = measured.reference;
   auto integrator = createIntegrator(scene->integratorType(), scene->integratorNode());
   AdaptiveSettings base = a.adapt.settings;
   base.filter = a.filter;

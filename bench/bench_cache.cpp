@@ -43,11 +43,9 @@ double lookupsPerSecond(const Scene& scene, const IrradianceCacheIntegrator& ic)
 }  // namespace
 
 void runBenchCache(const BenchCacheArgs& a) {
-  SceneOverrides ov;
-  ov.defines = parseDefines(a.defines);
-  ov.rfilter = "box";  // the shared references' pixel filter
-  auto scene = Scene::load(a.scene, ov);
-  const RGBImage ref = benchReference(a.scene, a.reference, a.referenceSpp, *scene, a.threads);
+  const BenchScene measured = loadBenchScene(a);
+  const auto& scene = measured.scene;
+  const RGBImage& ref = measured.reference;
   auto ic = createCacheIntegrator(scene->integratorNode());
   const PathIntegrator& path = ic->path();
   auto sampler = createSampler("independent", 1, 1);
@@ -60,7 +58,8 @@ void runBenchCache(const BenchCacheArgs& a) {
               "path relMSE", "at equal t", "ratio", "ic+filter", "ratio", "filter s");
   std::vector<double> secs[3], errs[3];
   for (int b : a.budgets) {
-    const CacheFileInfo info = cacheInfoFor(*scene, a.scene, ov.defines, ic->maxDepth, b, 1);
+    const CacheFileInfo info =
+        cacheInfoFor(*scene, a.scene, parseDefines(a.defines), ic->maxDepth, b, 1);
     const auto t0 = std::chrono::steady_clock::now();
     const PreparedCache pc =
         prepareCache(*scene, *ic, a.cache, "", info, a.threads, false, nullptr);

@@ -29,11 +29,9 @@ struct Tally {
 }  // namespace
 
 void runBenchFilters(const BenchFiltersArgs& a) {
-  SceneOverrides ov;
-  ov.defines = parseDefines(a.defines);
-  ov.rfilter = "box";
-  auto scene = Scene::load(a.scene, ov);
-  const RGBImage refRGB = benchReference(a.scene, a.reference, a.referenceSpp, *scene, a.threads);
+  const BenchScene measured = loadBenchScene(a);
+  const auto& scene = measured.scene;
+  const RGBImage& refRGB = measured.reference;
   std::vector<std::string> names = {"input"};
   for (const std::string& f : filterNames())
     if (f != "box") names.push_back(f);

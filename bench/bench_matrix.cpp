@@ -67,11 +67,9 @@ void runBenchMatrix(const BenchMatrixArgs& a) {
   for (const std::string& f : a.filters) createFilter(f);  // bad names fail first
   for (const std::string& s : a.samplers) createSampler(s, 0, 1);
   for (const std::string& scenePath : a.scenes) {
-    SceneOverrides ov;
-    ov.defines = parseDefines(a.defines);
-    ov.rfilter = "box";
-    auto scene = Scene::load(scenePath, ov);
-    const RGBImage ref = benchReference(scenePath, "", a.referenceSpp, *scene, a.threads);
+    const BenchScene measured = loadBenchScene(scenePath, a.defines, "", a.referenceSpp, a.threads);
+    const auto& scene = measured.scene;
+    const RGBImage& ref = measured.reference;
     auto integrator = createIntegrator(scene->integratorType(), scene->integratorNode());
     std::vector<Curve> curves;
     auto curve = [&](const std::string& name) -> Curve& {

@@ -32,4 +32,19 @@ RGBImage benchReference(const std::string& scenePath, const std::string& referen
   return filmMean(film);
 }
 
+BenchScene loadBenchScene(const std::string& scenePath, const std::vector<std::string>& defines,
+                          const std::string& reference, int referenceSpp, int threads) {
+  SceneOverrides ov;
+  ov.defines = parseDefines(defines);
+  ov.rfilter = "box";
+  BenchScene b;
+  b.scene = Scene::load(scenePath, ov);
+  b.reference = benchReference(scenePath, reference, referenceSpp, *b.scene, threads);
+  return b;
+}
+
+BenchScene loadBenchScene(const BenchSceneArgs& a) {
+  return loadBenchScene(a.scene, a.defines, a.reference, a.referenceSpp, a.threads);
+}
+
 }  // namespace kiln::cli

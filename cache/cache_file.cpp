@@ -61,12 +61,7 @@ LoadedCache readCacheFile(const std::string& path) {
       path, kMagic, "cache file",
       "is not a kiln irradiance cache (no KILNICAC magic); build one with kiln cache build");
   BinaryReader r(file.body, path, "cache file");
-  r.get<uint64_t>();  // the magic
-  const uint32_t version = r.get<uint32_t>();
-  if (version != kCacheFileVersion)
-    throw Error(path, 0,
-                "is a version " + std::to_string(version) + " cache; this kiln reads version " +
-                    std::to_string(kCacheFileVersion) + "; rebuild it with kiln cache build");
+  r.expectVersion(kCacheFileVersion, "cache", "rebuild it with kiln cache build");
   LoadedCache out;
   CacheFileInfo& info = out.info;
   info.sceneIdentity = r.get<uint64_t>();

@@ -41,11 +41,8 @@ PathSample IrradianceCacheIntegrator::sample(const Scene& scene, const Ray& came
   Color beta(1);
   for (int depth = 1;; ++depth) {
     Hit hit;
-    const auto sp = tracer.trace(scene, ray, hit);
-    if (!sp) {
-      out.L += beta * scene.environmentLe(ray.d);
-      return out;
-    }
+    const auto sp = tracer.traceOrEscape(scene, ray, hit, beta);
+    if (!sp) return out;
     // Every earlier vertex was a delta bounce: emission counts in full.
     out.L += beta * Scene::emitted(hit, sp->wo);
     if (!canBounce(depth)) return out;

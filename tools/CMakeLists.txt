@@ -1,6 +1,4 @@
 # The `kiln` command-line tool: one file per command, option groups shared.
-configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/version.h @ONLY)
-
 add_executable(kiln
   kiln.cpp
   option_groups.cpp
@@ -16,7 +14,6 @@ add_executable(kiln
   interrupt.cpp
   typo_hint.cpp
 )
-target_include_directories(kiln PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(kiln PRIVATE kiln_bench kiln_pipeline kiln_report CLI11::CLI11
                                    nlohmann_json::nlohmann_json)

@@ -61,7 +61,7 @@ void addAdaptCommand(CLI::App& app) {
       "sample map bringing it to --budget spp on average (render it with kiln render "
       "--sample-map MAP --accumulate IN)");
   cmd->add_option("input", args->input, "A render's EXR (kiln render)")->required();
-  cmd->add_option("-o,--output", args->output, "Sample map to write (EXR)")->required();
+  addOutputOption(cmd, args->output, "Sample map to write (EXR)");
   cmd->add_option("--budget", args->budget, "Average spp the film reaches with this pass")
       ->required()
       ->check(CLI::Range(1.0, double(1 << 24)));

@@ -8,56 +8,66 @@
 
 namespace kiln::cli {
 
-void addBenchCommand(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures");
-  bench->require_subcommand(1);
+namespace {
+
+// A bench of one scene against its reference: the scene and -D, the
+// reference and the spp it is rendered at when there is none, threads.
+void addBenchSceneOptions(CLI::App* cmd, BenchSceneArgs& a) {
+  addSceneOptions(cmd, a.scene, a.defines);
+  cmd->add_option("--reference", a.reference,
+                  "Reference EXR, box-downsampled when larger (default: TungstenRender.exr "
+                  "beside the scene, else rendered at --reference-spp and written here)");
+  cmd->add_option("--reference-spp", a.referenceSpp, "Reference spp (default 4096)")
+      ->check(CLI::Range(64, 1 << 24));
+  addThreadsOption(cmd, a.threads);
+}
+
+void addBenchRays(CLI::App* bench) {
   auto args = std::make_shared<BenchRaysArgs>();
   CLI::App* rays = bench->add_subcommand(
       "rays",
       "Raw Embree throughput for incoherent rays in the scene's bounds, against the path "
       "integrator's rays/s and samples/s on the same scene, measured in one run");
-  rays->add_option("scene", args->scene, "Scene file (Mitsuba 3 XML)")->required();
-  rays->add_option("-D", args->defines, "Set a scene parameter: -D name=value (repeatable)");
-  rays->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  addSceneOptions(rays, args->scene, args->defines);
+  addThreadsOption(rays, args->threads);
   rays->add_option("--spp", args->spp, "Samples per pixel for the integrator run (default 16)")
       ->check(CLI::Range(1, 1 << 20));
   rays->add_option("--rays", args->rays, "Incoherent rays for the raw run (default 4194304)")
       ->check(CLI::Range(int64_t(4096), int64_t(1) << 30));
   rays->callback([args] { runBenchRays(*args); });
+}
 
+void addBenchSamplers(CLI::App* bench) {
   auto sargs = std::make_shared<BenchSamplersArgs>();
   CLI::App* smp = bench->add_subcommand(
       "samplers",
       "The lecture's sampling-pattern study: independent, stratified, lhs and sobol on a soft "
       "shadow (direct light), relMSE at 64 spp and convergence slopes from 4 to 4096 spp against "
       "a ground truth; writes PREFIX-strip.png and PREFIX-convergence.svg");
-  smp->add_option("scene", sargs->scene, "Scene (default: data/soft-shadow.xml)");
-  smp->add_option("-D", sargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addSceneOptions(smp, sargs->scene, sargs->defines, false,
+                  "Scene (default: data/soft-shadow.xml)");
   smp->add_option("--reference-spp", sargs->referenceSpp,
                   "Ground-truth samples per pixel (default 65536)")
       ->check(CLI::Range(4096, 1 << 24));
-  smp->add_option("--threads", sargs->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  addThreadsOption(smp, sargs->threads);
   smp->add_option("-o,--output", sargs->outputPrefix,
                   "Prefix of the PNG and SVG written (default out/samplers)");
+  smp->callback([sargs] {
+    if (sargs->scene.empty()) sargs->scene = std::string(KILN_DATA_DIR) + "/soft-shadow.xml";
+    runBenchSamplers(*sargs);
+  });
+}
+
+void addBenchFilters(CLI::App* bench) {
   auto fargs = std::make_shared<BenchFiltersArgs>();
   CLI::App* flt = bench->add_subcommand(
       "filters",
       "Every reconstruction filter on the scene's render at --spp (box pixel filter) against a "
       "reference: relMSE, seconds (with and without the error estimate), seconds per "
       "megapixel");
-  flt->add_option("scene", fargs->scene, "Scene file (Mitsuba 3 XML)")->required();
-  flt->add_option("-D", fargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addBenchSceneOptions(flt, *fargs);
   flt->add_option("--spp", fargs->spp, "Input samples per pixel (default 16)")
       ->check(CLI::Range(1, 1 << 20));
-  flt->add_option("--reference-spp", fargs->referenceSpp, "Reference spp (default 4096)")
-      ->check(CLI::Range(64, 1 << 24));
-  flt->add_option("--reference", fargs->reference,
-                  "Reference EXR, box-downsampled when larger (default: TungstenRender.exr "
-                  "beside the scene, else rendered at --reference-spp and written here)");
-  flt->add_option("--threads", fargs->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
   flt->add_option("--seeds", fargs->seeds,
                   "Inputs rendered with seeds 1..N; each filter's relMSE is given as their "
                   "mean, min and max, its seconds as the mean (default 4)")
@@ -67,14 +77,15 @@ void addBenchCommand(CLI::App& app) {
                   "Sample pattern of the inputs: " + samplers + " (default independent)")
       ->check(CLI::IsMember(samplerNames()));
   flt->callback([fargs] { runBenchFilters(*fargs); });
+}
 
+void addBenchAdaptive(CLI::App* bench) {
   auto aargs = std::make_shared<BenchAdaptiveArgs>();
   CLI::App* ada = bench->add_subcommand(
       "adaptive",
       "Uniform against adaptive sampling (each error estimate) at equal total samples, with "
       "and without the filter, against a reference: relMSE table and an SVG plot");
-  ada->add_option("scene", aargs->scene, "Scene file (Mitsuba 3 XML)")->required();
-  ada->add_option("-D", aargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addBenchSceneOptions(ada, *aargs);
   ada->add_option("--spp", aargs->spps, "Average spp budgets (default 4,16,64)")
       ->delimiter(',')
       ->check(CLI::Range(1, 1 << 20));
@@ -82,39 +93,28 @@ void addBenchCommand(CLI::App& app) {
                   "Error estimates to compare (default variance,halves,filtered)")
       ->delimiter(',');
   ada->add_option("--filter", aargs->filter, "Reconstruction filter (default auto)");
-  ada->add_option("--reference", aargs->reference,
-                  "Reference EXR (default: TungstenRender.exr beside the scene, else rendered at "
-                  "--reference-spp and written here)");
-  ada->add_option("--reference-spp", aargs->referenceSpp, "Reference spp (default 4096)")
-      ->check(CLI::Range(64, 1 << 24));
   addAdaptiveOptions(ada, aargs->adapt, false);
   ada->add_option("--svg", aargs->svg, "Write the relMSE-against-spp plot here");
-  ada->add_option("--threads", aargs->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
   ada->callback([aargs] { runBenchAdaptive(*aargs); });
+}
 
+void addBenchCache(CLI::App* bench) {
   auto cargs = std::make_shared<BenchCacheArgs>();
   CLI::App* cch = bench->add_subcommand(
       "cache",
       "Path tracing against the irradiance cache (and the cache followed by a filter) at equal "
       "wall time over a range of budgets: relMSE, records, priming and lookup time");
-  cch->add_option("scene", cargs->scene, "Scene file (Mitsuba 3 XML)")->required();
-  cch->add_option("-D", cargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addBenchSceneOptions(cch, *cargs);
   cch->add_option("--spp", cargs->budgets, "Budgets in spp for the ic runs (default 1,2,4,8,16,64)")
       ->delimiter(',')
       ->check(CLI::Range(1, 1 << 20));
   cch->add_option("--filter", cargs->filter, "Filter applied after ic (default auto)");
-  cch->add_option("--reference", cargs->reference,
-                  "Reference EXR (default: TungstenRender.exr beside the scene, else rendered at "
-                  "--reference-spp and written here)");
-  cch->add_option("--reference-spp", cargs->referenceSpp, "Reference spp (default 4096)")
-      ->check(CLI::Range(64, 1 << 24));
   addCacheOptions(cch, cargs->cache, true);
   cch->add_option("--svg", cargs->svg, "Write the relMSE-against-seconds plot here");
-  cch->add_option("--threads", cargs->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
   cch->callback([cargs] { runBenchCache(*cargs); });
+}
 
+void addBenchIntegrators(CLI::App* bench) {
   auto iargs = std::make_shared<BenchIntegratorsArgs>();
   CLI::App* itg = bench->add_subcommand(
       "integrators",
@@ -122,7 +122,7 @@ void addBenchCommand(CLI::App& app) {
       "scene against its reference, alone and through --filter; a relMSE-against-seconds SVG "
       "per scene");
   itg->add_option("scenes", iargs->scenes, "Scene files (default: the three shared scenes)");
-  itg->add_option("-D", iargs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addDefinesOption(itg, iargs->defines);
   itg->add_option("--integrators", iargs->integrators,
                   "Integrators (default path,bdpt,pssmlt,mmlt)")
       ->delimiter(',');
@@ -135,8 +135,7 @@ void addBenchCommand(CLI::App& app) {
   itg->add_option("--reference-spp", iargs->referenceSpp,
                   "Reference spp when the scene has no TungstenRender.exr (default 4096)")
       ->check(CLI::Range(64, 1 << 24));
-  itg->add_option("--threads", iargs->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  addThreadsOption(itg, iargs->threads);
   itg->callback([iargs] {
     if (iargs->scenes.empty())
       for (const char* s : {"cornell-box", "veach-mis", "veach-bidir"})
@@ -144,14 +143,16 @@ void addBenchCommand(CLI::App& app) {
                                 "/scene.xml");
     runBenchIntegrators(*iargs);
   });
+}
 
+void addBenchMatrix(CLI::App* bench) {
   auto margs = std::make_shared<BenchMatrixArgs>();
   CLI::App* mat = bench->add_subcommand(
       "matrix",
       "Every sampler x mode (uniform, --adaptive) x filter over --spp on each scene against its "
       "reference: equal-sample and equal-time tables, and an HTML report per scene");
   mat->add_option("scenes", margs->scenes, "Scene files (Mitsuba 3 XML)")->required();
-  mat->add_option("-D", margs->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addDefinesOption(mat, margs->defines);
   mat->add_option("--spp", margs->spps, "Samples per pixel (default 4,16,64,256)")
       ->delimiter(',')
       ->check(CLI::Range(1, 1 << 20));
@@ -167,14 +168,22 @@ void addBenchCommand(CLI::App& app) {
   mat->add_option("--reference-spp", margs->referenceSpp,
                   "Reference spp when the scene has no TungstenRender.exr beside it (default 4096)")
       ->check(CLI::Range(64, 1 << 24));
-  mat->add_option("--threads", margs->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  addThreadsOption(mat, margs->threads);
   mat->callback([margs] { runBenchMatrix(*margs); });
+}
 
-  smp->callback([sargs] {
-    if (sargs->scene.empty()) sargs->scene = std::string(KILN_DATA_DIR) + "/soft-shadow.xml";
-    runBenchSamplers(*sargs);
-  });
+}  // namespace
+
+void addBenchCommand(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures");
+  bench->require_subcommand(1);
+  addBenchRays(bench);
+  addBenchSamplers(bench);
+  addBenchFilters(bench);
+  addBenchAdaptive(bench);
+  addBenchCache(bench);
+  addBenchIntegrators(bench);
+  addBenchMatrix(bench);
 }
 
 }  // namespace kiln::cli

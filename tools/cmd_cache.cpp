@@ -62,19 +62,16 @@ void addCacheCommand(CLI::App& app) {
       "build",
       "Prime an irradiance cache for a scene (the deterministic priming pass of --integrator ic) "
       "and write it to a .kic file for kiln render --cache.");
-  cmd->add_option("scene", args->scene, "Scene file (Mitsuba 3 XML)")->required();
-  cmd->add_option("-o,--output", args->output, "Output cache file (.kic)")->required();
+  addSceneOptions(cmd, args->scene, args->defines);
+  addOutputOption(cmd, args->output, "Output cache file (.kic)");
   cmd->add_option("--spp", args->spp,
                   "The render's samples per pixel: sets the cache's schedule (default: the "
                   "scene's sample_count)")
       ->check(CLI::Range(1, 1 << 24));
-  cmd->add_option("--seed", args->seed, "Random seed (default: the scene sampler's seed, 0)")
-      ->check(CLI::Range(int64_t(0), int64_t(1) << 62));
-  cmd->add_option("-D", args->defines, "Set a scene parameter: -D name=value (repeatable)");
-  cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  addSeedOption(cmd, args->seed);
+  addThreadsOption(cmd, args->threads);
   addCacheOptions(cmd, args->cache, false);
-  cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
+  addQuietFlag(cmd, args->quiet);
   cmd->callback([args] { runCacheBuild(*args); });
 }
 

@@ -27,6 +27,7 @@
 #include "render/io/image_io.h"
 #include "render/scene/scene.h"
 #include "tools/commands.h"
+#include "tools/option_groups.h"
 
 namespace kiln::cli {
 
@@ -513,7 +514,7 @@ void addFarmCommand(CLI::App& app) {
   CLI::App* s = farm->add_subcommand(
       "submit", "Write the job scripts into --dir and submit them; prints the job ids");
   s->add_option("scene", sub->c.scene, "Scene file (Mitsuba 3 XML)")->required();
-  s->add_option("-o,--output", sub->c.output, "The final EXR")->required();
+  addOutputOption(s, sub->c.output, "The final EXR");
   s->add_option("--shards", sub->c.shards, "Shards per round (array tasks)")
       ->required()
       ->check(CLI::Range(1, 100000));
@@ -527,11 +528,10 @@ void addFarmCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1 << 24));
   s->add_option("--filter", sub->c.filter, "Reconstruct the merged film with this filter");
   s->add_option("--param", sub->c.filterParams, "Parameter key=value for --filter (repeatable)");
-  s->add_option("-D", sub->defines, "Set a scene parameter: -D name=value (repeatable)");
+  addDefinesOption(s, sub->defines);
   s->add_option("--integrator", sub->integrator, "Estimator (see kiln render --help)");
   s->add_option("--sampler", sub->sampler, "Sample pattern (see kiln render --help)");
-  s->add_option("--seed", sub->seed, "Random seed")
-      ->check(CLI::Range(int64_t(0), int64_t(1) << 62));
+  addSeedOption(s, sub->seed);
   s->add_option("--cache", sub->c.cache,
                 "Every shard reads this irradiance cache (kiln cache build)");
   s->add_flag("--irradiance-cache", sub->c.buildCache,

@@ -11,6 +11,7 @@
 #include "render/core/error.h"
 #include "render/io/image_io.h"
 #include "tools/commands.h"
+#include "tools/option_groups.h"
 #include "version.h"
 
 namespace kiln::cli {
@@ -148,7 +149,7 @@ void addMergeCommand(CLI::App& app) {
       "bitwise the same image. Each PART.exr needs its PART.exr.kfilm beside it; the output "
       "gets one too, so merges can be merged and continued.");
   cmd->add_option("parts", args->parts, "The shards' EXRs, in any order")->required();
-  cmd->add_option("-o,--output", args->output, "Merged EXR path")->required();
+  addOutputOption(cmd, args->output, "Merged EXR path");
   cmd->add_option("--png", args->png, "Also write a tone-mapped sRGB PNG here");
   cmd->add_option("--exposure", args->exposure, "Exposure in stops for --png (default 0)");
   cmd->callback([args] { runMerge(*args); });

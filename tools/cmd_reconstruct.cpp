@@ -6,6 +6,7 @@
 #include "reconstruct/filters/filter_io.h"
 #include "render/core/progress.h"
 #include "tools/commands.h"
+#include "tools/option_groups.h"
 
 namespace kiln::cli {
 
@@ -56,7 +57,7 @@ void addReconstructCommand(CLI::App& app) {
       "albedo/N/Z features are used where present) into a clean image plus a per-pixel error "
       "estimate (error.R/G/B)");
   cmd->add_option("input", args->input, "Input EXR")->required();
-  cmd->add_option("-o,--output", args->output, "Output EXR (input's AOVs kept)")->required();
+  addOutputOption(cmd, args->output, "Output EXR (input's AOVs kept)");
   cmd->add_option("--filter", args->filter,
                   "Filter: " + names +
                       " (default auto: box and nfor blended per pixel by their estimated errors)");
@@ -65,7 +66,7 @@ void addReconstructCommand(CLI::App& app) {
                   "(clamp outliers, 0 = off); see README for each filter's parameters");
   cmd->add_option("--error-map", args->errorMap, "Also write the error estimate as an EXR here");
   cmd->add_option("--png", args->png, "Also write the filtered image as a tone-mapped PNG");
-  cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
+  addQuietFlag(cmd, args->quiet);
   cmd->callback([args] { runReconstruct(*args); });
 }
 

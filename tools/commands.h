@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/render_session.h"
+
 namespace kiln::cli {
 
 void addRenderCommand(CLI::App& app);
@@ -32,9 +34,7 @@ inline std::string joinNames(const std::vector<std::string>& names) {
 
 // Thrown after a command interrupted by SIGINT/SIGTERM has written what it had:
 // `kiln` prints it and exits with 130.
-struct Interrupted : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using Interrupted = kiln::Interrupted;
 
 // Installs a SIGINT/SIGTERM handler that asks long work to stop and keep what
 // it has; a second signal ends the process at once.

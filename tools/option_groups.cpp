@@ -7,6 +7,35 @@
 
 namespace kiln::cli {
 
+void addSceneOptions(CLI::App* cmd, std::string& scene, std::vector<std::string>& defines,
+                     bool required, const std::string& description) {
+  CLI::Option* opt = cmd->add_option("scene", scene, description);
+  if (required) opt->required();
+  addDefinesOption(cmd, defines);
+}
+
+void addDefinesOption(CLI::App* cmd, std::vector<std::string>& defines) {
+  cmd->add_option("-D", defines, "Set a scene parameter: -D name=value (repeatable)");
+}
+
+void addOutputOption(CLI::App* cmd, std::string& output, const std::string& description) {
+  cmd->add_option("-o,--output", output, description)->required();
+}
+
+void addThreadsOption(CLI::App* cmd, int& threads) {
+  cmd->add_option("--threads", threads, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024));
+}
+
+void addSeedOption(CLI::App* cmd, int64_t& seed) {
+  cmd->add_option("--seed", seed, "Random seed (default: the scene sampler's seed, 0)")
+      ->check(CLI::Range(int64_t(0), int64_t(1) << 62));
+}
+
+void addQuietFlag(CLI::App* cmd, bool& quiet) {
+  cmd->add_flag("-q,--quiet", quiet, "No progress bar");
+}
+
 void addAdaptiveOptions(CLI::App* cmd, AdaptiveArgs& a, bool withFilter) {
   const std::string names = joinNames(errorEstimatorNames());
   cmd->add_option("--adaptive-error", a.settings.estimator,

@@ -35,11 +35,8 @@ using WeightBuffer = std::vector<float, HugePageAllocator<float>>;
 constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
 // The design row: the constant, optionally the offset from the window's
 // centre in x and y (the paper's regression is first order in screen space
-// too; `spatial`), then the features. Measured at 16 spp (radius 4, patch 1):
-// the offsets take veach-mis from 1.51e-2 to 1.25e-2 but the Cornell box from
-// 5.7e-4 to 6.2e-4 and veach-bidir from 0.026 to 0.032, so they are off by
-// default; at radius 6, patch 2 they give the Cornell box 4.6e-4, but
-// veach-mis then ends worse than its input.
+// too; `spatial`), then the features. The offsets are off by default: they
+// help some scenes and hurt others (docs/reconstruction.md).
 constexpr int kSpatial = 2;
 
 // NL-means weights of every window offset from `guide`, for the image rows
@@ -406,11 +403,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   // pixel's colour squared (what is reported stays the absolute estimate,
   // smoothed as it is, which tracks the true error better): a
   // bright pixel's estimate (a light's edge pixel, its halves noisy) would
-  // swamp its dim neighbours' and hide a candidate's leak into them. At 16
-  // spp (seeds 1 and 2; the Cornell box against our own 4096-spp render),
-  // absolute -> relative: Cornell 4.68e-4 -> 4.06e-4 and
-  // 4.58e-4 -> 4.30e-4, veach-mis 7.28e-3 -> 6.55e-3 and 9.45e-3 -> 8.51e-3,
-  // veach-bidir 0.0211 -> 0.0201 and 0.0219 -> 0.0200.
+  // swamp its dim neighbours' and hide a candidate's leak into them.
   Plane scale(w, h, 3);
   for (size_t j = 0; j < scale.data.size(); ++j)
     scale.data[j] = float(color.data[j] * color.data[j] + 1e-2);
@@ -466,19 +459,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   outsB.clear();
   const Dual pass2 = dual(SA, SB, boxBlur(sVar, 3), f2, 1.0f, r2, stride2);
   // The two passes blended per pixel by their estimated errors, the second
-  // pass's scaled by `second_scale`. That scale is measured, not derived: at
-  // 16 spp (seeds 1 and 2, 256 px wide) 1 -> 0.5 took the Cornell box from
-  // 3.49e-4 and 3.78e-4 to 3.42e-4 and 3.71e-4, veach-mis from 4.76e-3 and
-  // 5.84e-3 to 4.70e-3 and 5.79e-3, veach-bidir from 0.0197 and 0.0200 to
-  // 0.0189 and 0.0192 (0.25 and 0.1 gave the same; 1.5 was worse on all
-  // three). Both passes' estimates are some 20 times the true error in the
-  // Cornell box's dark regions, the max(0, .) of a noisy bias term; with the
-  // bias term left signed until after the smoothing, the selection got worse
-  // (Cornell 3.56e-4 and 3.85e-4). Once the second pass had grown (patch 3,
-  // radius 6), 0.5 -> 0.2 over more seeds (16 spp): the Cornell box's seeds
-  // 1-6 3.45e-4 -> 3.40e-4 and 7-12 4.24e-4 -> 4.19e-4, veach-bidir's 1-4
-  // 0.0181 -> 0.0177, veach-mis's 1-4 4.54e-3 -> 4.56e-3; 0.01 (the second
-  // pass nearly alone) gave 3.39e-4, 4.18e-4, 0.0176 but 4.73e-3.
+  // pass's scaled by `second_scale`. That scale is measured, not derived
+  // (docs/reconstruction.md): both passes' estimates overstate the error
+  // most in dark regions (the max(0, .) of a noisy bias term), the first
+  // pass's more.
   Plane pass2Sel = pass2.S;
   for (float& v : pass2Sel.data) v *= secondScale;
   std::vector<Plane> finals = {out, pass2.F}, finalSels = {selError, pass2Sel},

@@ -64,6 +64,17 @@ class BinaryReader {
     return s;
   }
   size_t remaining() const { return b_.size() - pos_; }
+  // Skips the magic and reads the version every such file starts with; any
+  // version but `expected` is an error (`fix`, when given, says what to do).
+  void expectVersion(uint32_t expected, const std::string& what, const std::string& fix = "") {
+    get<uint64_t>();  // the magic, checked by readChecksummedFile
+    const uint32_t version = get<uint32_t>();
+    if (version != expected)
+      throw Error(path_, 0,
+                  "is a version " + std::to_string(version) + " " + what +
+                      "; this kiln reads version " + std::to_string(expected) +
+                      (fix.empty() ? "" : "; " + fix));
+  }
 
  private:
   void need(size_t n) const {

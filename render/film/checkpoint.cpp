@@ -58,12 +58,7 @@ Checkpoint readCheckpoint(const std::string& path) {
   const ChecksummedFile file = readChecksummedFile(path, kMagic, "checkpoint",
                                                    "is not a kiln checkpoint (no KILNCKPT magic)");
   BinaryReader r(file.body, path, "checkpoint");
-  r.get<uint64_t>();  // the magic
-  const uint32_t version = r.get<uint32_t>();
-  if (version != kCheckpointVersion)
-    throw Error(path, 0,
-                "is a version " + std::to_string(version) +
-                    " checkpoint; this kiln reads version " + std::to_string(kCheckpointVersion));
+  r.expectVersion(kCheckpointVersion, "checkpoint");
   const uint32_t w = r.get<uint32_t>(), h = r.get<uint32_t>();
   Checkpoint c;
   c.info.seed = r.get<uint64_t>();

@@ -5,10 +5,6 @@
 
 namespace kiln {
 
-std::string BSDFIntegrator::name() const {
-  return "bsdf";
-}
-
 PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                   uint64_t& rays) const {
   PathSample out;
@@ -17,11 +13,8 @@ PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
   Color beta(1);
   for (int depth = 1;; ++depth) {
     Hit hit;
-    const auto sp = path.trace(scene, ray, hit);
-    if (!sp) {
-      out.L += beta * scene.environmentLe(ray.d);
-      break;
-    }
+    const auto sp = path.traceOrEscape(scene, ray, hit, beta);
+    if (!sp) break;
     out.L += beta * Scene::emitted(hit, sp->wo);
     BSDFSample bs;
     if (!canBounce(depth) || !scatterByBSDF(rr, hit, *sp, sampler, depth, beta, ray, bs)) break;

@@ -8,7 +8,7 @@ namespace kiln {
 
 class BSDFIntegrator final : public RayIntegrator {
  public:
-  std::string name() const override;
+  std::string name() const override { return "bsdf"; }
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
 };

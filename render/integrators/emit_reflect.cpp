@@ -7,10 +7,6 @@
 
 namespace kiln {
 
-std::string EmitReflectIntegrator::name() const {
-  return "emit-reflect";
-}
-
 PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                          uint64_t& rays) const {
   PathSample out;
@@ -19,11 +15,8 @@ PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRa
   Color beta(1);
   for (int depth = 1;; ++depth) {
     Hit hit;
-    const auto sp = path.trace(scene, ray, hit);
-    if (!sp) {  // the environment emits and cannot reflect: p_emit = 1
-      out.L += beta * scene.environmentLe(ray.d);
-      break;
-    }
+    const auto sp = path.traceOrEscape(scene, ray, hit, beta);
+    if (!sp) break;  // an escaped path takes the environment: p_emit = 1
     const Color Le = Scene::emitted(hit, sp->wo);
     const bool emits = !isBlack(Le);
     const float pEmit = !canBounce(depth) ? 1.0f : (emits ? emitProbability : 0.0f);

@@ -6,10 +6,6 @@
 
 namespace kiln {
 
-std::string NaiveIntegrator::name() const {
-  return "naive";
-}
-
 PathSample NaiveIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                    uint64_t& rays) const {
   PathSample out;
@@ -18,11 +14,8 @@ PathSample NaiveIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sam
   Color beta(1);
   for (int depth = 1;; ++depth) {
     Hit hit;
-    const auto sp = path.trace(scene, ray, hit);
-    if (!sp) {  // the environment emits and cannot reflect: p_emit = 1
-      out.L += beta * scene.environmentLe(ray.d);
-      break;
-    }
+    const auto sp = path.traceOrEscape(scene, ray, hit, beta);
+    if (!sp) break;  // an escaped path takes the environment: p_emit = 1
     // At the depth limit reflection is not allowed, so emission is chosen surely.
     const float pEmit = canBounce(depth) ? 0.5f : 1.0f;
     if (sampler.get1D() < pEmit) {

@@ -5,10 +5,6 @@
 
 namespace kiln {
 
-std::string NEEIntegrator::name() const {
-  return "nee";
-}
-
 PathSample NEEIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                  uint64_t& rays) const {
   PathSample out;

@@ -9,7 +9,7 @@ namespace kiln {
 
 class NEEIntegrator final : public RayIntegrator {
  public:
-  std::string name() const override;
+  std::string name() const override { return "nee"; }
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
 };

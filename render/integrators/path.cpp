@@ -5,10 +5,6 @@
 
 namespace kiln {
 
-std::string PathIntegrator::name() const {
-  return "path";
-}
-
 PathSample PathIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                   uint64_t& rays) const {
   PathSample out;

@@ -11,7 +11,7 @@ class CameraPath;
 
 class PathIntegrator final : public RayIntegrator {
  public:
-  std::string name() const override;
+  std::string name() const override { return "path"; }
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
 

@@ -46,6 +46,15 @@ class CameraPath {
     }
     return sp;
   }
+  // The same, where a path that escapes sees the environment: on a miss
+  // adds the environment's radiance along the ray, times `beta`, to the
+  // sample (the environment emits and cannot reflect).
+  std::optional<ShadingPoint> traceOrEscape(const Scene& scene, const Ray& ray, Hit& hit,
+                                            const Color& beta) {
+    auto sp = trace(scene, ray, hit);
+    if (!sp) out_.L += beta * scene.environmentLe(ray.d);
+    return sp;
+  }
 
  private:
   PathSample& out_;

@@ -71,6 +71,32 @@ std::unique_ptr<Scene> Scene::fromString(const std::string& xml, const std::stri
 }
 
 void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
+  const PluginNode& sensor = readTopLevel(d, ov);
+  if (sensor.type != "perspective")
+    sensor.fail("unknown sensor type \"" + sensor.type + "\"; Kiln supports perspective");
+  std::shared_ptr<PluginNode> filmNode, samplerNode;
+  for (auto& c : sensor.children) {
+    if (c->tag == "film") {
+      if (filmNode) c->fail("a sensor takes one film");
+      filmNode = c;
+    } else if (c->tag == "sampler") {
+      if (samplerNode) c->fail("a sensor takes one sampler");
+      samplerNode = c;
+    } else {
+      c->fail("<" + c->tag + "> cannot be nested in a sensor");
+    }
+  }
+  readFilm(filmNode.get(), d.file);
+  if (!ov.rfilter.empty()) filter_ = pixelFilterByName(ov.rfilter);
+  if (samplerNode) readSampler(*samplerNode);
+  if (ov.spp != 0) spp_ = ov.spp;
+  readCamera(sensor);
+  buildEmbree();
+  chooseLightsByPower();
+}
+
+// Shapes, BSDFs, the environment and the integrator; returns the sensor.
+const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOverrides& ov) {
   const PluginNode& root = *d.root;
   std::shared_ptr<PluginNode> sensorNode;
   for (auto& c : root.children) {
@@ -99,23 +125,11 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
     integratorNode_->file = d.file;
   }
   integratorType_ = ov.integrator.empty() ? integratorNode_->type : ov.integrator;
+  return *sensorNode;
+}
 
-  // Sensor, film, sampler, pixel filter.
-  const PluginNode& sensor = *sensorNode;
-  if (sensor.type != "perspective")
-    sensor.fail("unknown sensor type \"" + sensor.type + "\"; Kiln supports perspective");
-  std::shared_ptr<PluginNode> filmNode, samplerNode;
-  for (auto& c : sensor.children) {
-    if (c->tag == "film") {
-      if (filmNode) c->fail("a sensor takes one film");
-      filmNode = c;
-    } else if (c->tag == "sampler") {
-      if (samplerNode) c->fail("a sensor takes one sampler");
-      samplerNode = c;
-    } else {
-      c->fail("<" + c->tag + "> cannot be nested in a sensor");
-    }
-  }
+// The film's size and pixel filter (Mitsuba's defaults without a film).
+void Scene::readFilm(const PluginNode* filmNode, const std::string& sceneFile) {
   filter_ = pixelFilterByName("gaussian");  // Mitsuba's default rfilter
   if (filmNode) {
     const PluginNode& film = *filmNode;
@@ -142,27 +156,27 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
   }
   if (width_ <= 0 || height_ <= 0 || width_ > 32768 || height_ > 32768 ||
       int64_t(width_) * height_ > (int64_t(1) << 28))
-    throw Error(filmNode ? filmNode->file : d.file, filmNode ? filmNode->line : 0,
+    throw Error(filmNode ? filmNode->file : sceneFile, filmNode ? filmNode->line : 0,
                 "film resolution " + std::to_string(width_) + "x" + std::to_string(height_) +
                     " is out of range (1..32768 per side, at most 2^28 pixels); set width/height");
-  if (!ov.rfilter.empty()) filter_ = pixelFilterByName(ov.rfilter);
-  if (samplerNode) {
-    const PluginNode& sn = *samplerNode;
-    // Mitsuba's names where they mean the same pattern; Kiln's own otherwise.
-    samplerName_ = sn.type == "ldsampler" ? "sobol" : sn.type;
-    spp_ = sn.getInt("sample_count", 4);
-    samplerSeed_ = uint64_t(sn.getInt("seed", 0));
-    if (!samplerTable().lookup(samplerName_))
-      sn.fail(unknownNameMessage("sampler", sn.type, samplerNames()) +
-              " (and reads ldsampler as sobol)");
-    if (sn.type == "stratified" && !sn.getBool("jitter", true))
-      sn.fail("stratified with jitter=false is not supported");
-    for (auto& c : sn.children) c->fail("a sampler takes no nested plugins");
-    sn.checkAllRead();
-    if (spp_ <= 0) sn.fail("sample_count must be at least 1");
-  }
-  if (ov.spp != 0) spp_ = ov.spp;
+}
 
+void Scene::readSampler(const PluginNode& sn) {
+  // Mitsuba's names where they mean the same pattern; Kiln's own otherwise.
+  samplerName_ = sn.type == "ldsampler" ? "sobol" : sn.type;
+  spp_ = sn.getInt("sample_count", 4);
+  samplerSeed_ = uint64_t(sn.getInt("seed", 0));
+  if (!samplerTable().lookup(samplerName_))
+    sn.fail(unknownNameMessage("sampler", sn.type, samplerNames()) +
+            " (and reads ldsampler as sobol)");
+  if (sn.type == "stratified" && !sn.getBool("jitter", true))
+    sn.fail("stratified with jitter=false is not supported");
+  for (auto& c : sn.children) c->fail("a sampler takes no nested plugins");
+  sn.checkAllRead();
+  if (spp_ <= 0) sn.fail("sample_count must be at least 1");
+}
+
+void Scene::readCamera(const PluginNode& sensor) {
   const float fov = float(sensor.getFloat("fov", 39.3077));
   if (!(fov > 0 && fov < 180)) sensor.fail("fov must lie strictly between 0 and 180 degrees");
   const std::string axis = sensor.getString("fov_axis", "x");
@@ -174,8 +188,9 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
   camera_ = PerspectiveCamera(sensor.getTransform("to_world"), fov, axis, width_, height_, nearClip,
                               farClip);
   sensor.checkAllRead();
+}
 
-  // Embree.
+void Scene::buildEmbree() {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw Error("cannot create the Embree device");
   rtcSetDeviceErrorFunction(device_, embreeError, nullptr);
@@ -189,7 +204,9 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
     bounds_.extend(s->bounds());
   }
   rtcCommitScene(rtcScene_);
+}
 
+void Scene::chooseLightsByPower() {
   // Lights chosen in proportion to emitted power (Light::power).
   if (env_)
     env_->setSceneSphere(bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0),

@@ -85,6 +85,12 @@ class Scene {
  private:
   Scene() = default;
   void build(const SceneDescription& d, const SceneOverrides& ov);
+  const PluginNode& readTopLevel(const SceneDescription& d, const SceneOverrides& ov);
+  void readFilm(const PluginNode* filmNode, const std::string& sceneFile);
+  void readSampler(const PluginNode& samplerNode);
+  void readCamera(const PluginNode& sensor);
+  void buildEmbree();
+  void chooseLightsByPower();
 
   RTCDevice device_ = nullptr;
   RTCScene rtcScene_ = nullptr;
