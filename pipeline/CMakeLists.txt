@@ -1,7 +1,8 @@
 # The pipeline's stages as a library the CLI, the benches and the tests
 # drive: adaptive rounds, the irradiance cache's set-up, film state beside an
 # EXR, scene parameters, and the whole of `kiln render` (render_session).
-configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/version.h @ONLY)
+# The generated header is included as "pipeline/version.h", like the sources.
+configure_file(version.h.in ${CMAKE_BINARY_DIR}/generated/pipeline/version.h @ONLY)
 add_library(kiln_pipeline STATIC
   adaptive_render.cpp
   cache_options.cpp
@@ -9,5 +10,5 @@ add_library(kiln_pipeline STATIC
   film_state.cpp
   render_session.cpp
 )
-target_include_directories(kiln_pipeline PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(kiln_pipeline PUBLIC ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(kiln_pipeline PUBLIC kiln_render kiln_reconstruct kiln_cache)

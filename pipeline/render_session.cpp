@@ -12,13 +12,13 @@
 
 #include "cache/debug_aovs.h"
 #include "pipeline/film_state.h"
+#include "pipeline/version.h"
 #include "reconstruct/filters/filter_io.h"
 #include "render/core/error.h"
 #include "render/film/checkpoint.h"
 #include "render/film/sample_map.h"
 #include "render/integrators/renderer.h"
 #include "render/io/image_io.h"
-#include "version.h"
 
 namespace kiln {
 

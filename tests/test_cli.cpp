@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <thread>
 
 #include "render/io/image_io.h"
@@ -221,6 +222,25 @@ TEST_F(Cli, HelpListsCommandsAndOptions) {
        {"--spp", "--integrator", "--threads", "--seed", "-D", "--rfilter", "--time-limit", "--png",
         "--samples", "--adaptive", "--budget", "--target-error", "--sample-map", "--accumulate"})
     EXPECT_NE(render.output.find(opt), std::string::npos) << opt;
+}
+
+// --record writes what the bench printed, headed by the command, and the
+// bench still prints it; an unwritable record fails before the bench runs.
+TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {
+  const std::string page = out("rays.md");
+  const CliResult r = kiln("bench rays " + cornell +
+                           " -D resx=16 -D resy=16 --spp 1 --rays 4096 --threads 2 --record " +
+                           page);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("ratio b/a"), std::string::npos) << r.output;
+  std::ifstream in(page);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("# `kiln bench rays "), std::string::npos) << text;
+  EXPECT_NE(text.find("--record " + page), std::string::npos) << text;
+  EXPECT_NE(text.find("ratio b/a"), std::string::npos) << text;
+  const CliResult bad = kiln("bench rays " + cornell + " --record " + out("no/such/dir/x.md"));
+  EXPECT_NE(bad.code, 0);
+  EXPECT_EQ(bad.output.find("ratio b/a"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 # The `kiln` command-line tool: one file per command, option groups shared.
 add_executable(kiln
   kiln.cpp
+  bench_record.cpp
   option_groups.cpp
   cmd_adapt.cpp
   cmd_bench.cpp

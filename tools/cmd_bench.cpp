@@ -3,6 +3,7 @@
 
 #include "bench/bench.h"
 #include "render/samplers/sampler.h"
+#include "tools/bench_record.h"
 #include "tools/commands.h"
 #include "tools/option_groups.h"
 
@@ -34,7 +35,7 @@ void addBenchRays(CLI::App* bench) {
       ->check(CLI::Range(1, 1 << 20));
   rays->add_option("--rays", args->rays, "Incoherent rays for the raw run (default 4194304)")
       ->check(CLI::Range(int64_t(4096), int64_t(1) << 30));
-  rays->callback([args] { runBenchRays(*args); });
+  rays->callback(recorded(rays, [args] { runBenchRays(*args); }));
 }
 
 void addBenchSamplers(CLI::App* bench) {
@@ -52,10 +53,10 @@ void addBenchSamplers(CLI::App* bench) {
   addThreadsOption(smp, sargs->threads);
   smp->add_option("-o,--output", sargs->outputPrefix,
                   "Prefix of the PNG and SVG written (default out/samplers)");
-  smp->callback([sargs] {
+  smp->callback(recorded(smp, [sargs] {
     if (sargs->scene.empty()) sargs->scene = std::string(KILN_DATA_DIR) + "/soft-shadow.xml";
     runBenchSamplers(*sargs);
-  });
+  }));
 }
 
 void addBenchFilters(CLI::App* bench) {
@@ -76,7 +77,7 @@ void addBenchFilters(CLI::App* bench) {
   flt->add_option("--sampler", fargs->sampler,
                   "Sample pattern of the inputs: " + samplers + " (default independent)")
       ->check(CLI::IsMember(samplerNames()));
-  flt->callback([fargs] { runBenchFilters(*fargs); });
+  flt->callback(recorded(flt, [fargs] { runBenchFilters(*fargs); }));
 }
 
 void addBenchAdaptive(CLI::App* bench) {
@@ -95,7 +96,7 @@ void addBenchAdaptive(CLI::App* bench) {
   ada->add_option("--filter", aargs->filter, "Reconstruction filter (default auto)");
   addAdaptiveOptions(ada, aargs->adapt, false);
   ada->add_option("--svg", aargs->svg, "Write the relMSE-against-spp plot here");
-  ada->callback([aargs] { runBenchAdaptive(*aargs); });
+  ada->callback(recorded(ada, [aargs] { runBenchAdaptive(*aargs); }));
 }
 
 void addBenchCache(CLI::App* bench) {
@@ -111,7 +112,7 @@ void addBenchCache(CLI::App* bench) {
   cch->add_option("--filter", cargs->filter, "Filter applied after ic (default auto)");
   addCacheOptions(cch, cargs->cache, true);
   cch->add_option("--svg", cargs->svg, "Write the relMSE-against-seconds plot here");
-  cch->callback([cargs] { runBenchCache(*cargs); });
+  cch->callback(recorded(cch, [cargs] { runBenchCache(*cargs); }));
 }
 
 void addBenchIntegrators(CLI::App* bench) {
@@ -136,13 +137,13 @@ void addBenchIntegrators(CLI::App* bench) {
                   "Reference spp when the scene has no TungstenRender.exr (default 4096)")
       ->check(CLI::Range(64, 1 << 24));
   addThreadsOption(itg, iargs->threads);
-  itg->callback([iargs] {
+  itg->callback(recorded(itg, [iargs] {
     if (iargs->scenes.empty())
       for (const char* s : {"cornell-box", "veach-mis", "veach-bidir"})
         iargs->scenes.push_back(std::string(KILN_DATA_DIR) + "/../../shared/scenes/" + s +
                                 "/scene.xml");
     runBenchIntegrators(*iargs);
-  });
+  }));
 }
 
 void addBenchMatrix(CLI::App* bench) {
@@ -169,7 +170,7 @@ void addBenchMatrix(CLI::App* bench) {
                   "Reference spp when the scene has no TungstenRender.exr beside it (default 4096)")
       ->check(CLI::Range(64, 1 << 24));
   addThreadsOption(mat, margs->threads);
-  mat->callback([margs] { runBenchMatrix(*margs); });
+  mat->callback(recorded(mat, [margs] { runBenchMatrix(*margs); }));
 }
 
 }  // namespace

@@ -7,12 +7,12 @@
 #include <memory>
 
 #include "pipeline/film_state.h"
+#include "pipeline/version.h"
 #include "reconstruct/filters/filter_io.h"
 #include "render/core/error.h"
 #include "render/io/image_io.h"
 #include "tools/commands.h"
 #include "tools/option_groups.h"
-#include "version.h"
 
 namespace kiln::cli {
 

@@ -3,10 +3,11 @@
 
 #include <cstdio>
 
+#include "pipeline/version.h"
 #include "render/core/error.h"
+#include "tools/bench_record.h"
 #include "tools/commands.h"
 #include "tools/typo_hint.h"
-#include "version.h"
 
 int main(int argc, char** argv) {
 #ifdef KILN_RECONSTRUCT_AVX2
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   kiln::cli::addBenchCommand(app);
   kiln::cli::addListCommand(app);
   app.footer("Run `kiln COMMAND --help` for a command's options.");
+  kiln::cli::setCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
