@@ -30,7 +30,22 @@ double metaNumber(const Image& img, const std::string& key) {
   }
 }
 
-void runCompare(const CompareArgs& a) {
+struct Crop {
+  bool active = false;
+  int x = 0, y = 0, w = 0, h = 0;
+};
+
+struct Row {
+  std::string name;
+  double seconds, spp;
+  std::vector<double> values;
+  size_t nonFinite;
+  RGBImage image, reference;  // uncropped, for the report
+};
+
+// The metric names of every --metric (comma-separated lists too), each
+// checked before any work; all metrics when none is named.
+std::vector<std::string> metricsOf(const CompareArgs& a) {
   std::vector<std::string> metrics;
   for (const std::string& m : a.metrics) {
     std::stringstream ss(m);
@@ -38,12 +53,16 @@ void runCompare(const CompareArgs& a) {
       if (!part.empty()) metrics.push_back(part);
   }
   if (metrics.empty()) metrics = metricNames();
-  RGBImage probe;  // validates the names before any work
+  RGBImage probe;
   for (const auto& m : metrics) {
     bool known = false;
     for (const auto& n : metricNames()) known = known || n == m;
     if (!known) metricByName(m, probe, probe);
   }
+  return metrics;
+}
+
+void checkOutputs(const CompareArgs& a) {
   if (!a.csv.empty()) checkWritable(a.csv);
   if (!a.json.empty()) checkWritable(a.json);
   if (!a.report.empty()) {
@@ -54,51 +73,56 @@ void runCompare(const CompareArgs& a) {
     else
       checkWritable(a.report);
   }
-  int cx = 0, cy = 0, cw = 0, ch = 0;
-  if (!a.crop.empty() && std::sscanf(a.crop.c_str(), "%d,%d,%d,%d", &cx, &cy, &cw, &ch) != 4)
-    throw Error("--crop " + a.crop + ": write --crop x,y,w,h");
+}
 
-  RGBImage ref = rgbOf(readImage(a.ref), a.ref);
-  struct Row {
-    std::string name;
-    double seconds, spp;
-    std::vector<double> values;
-    size_t nonFinite;
-    RGBImage image, reference;  // uncropped, for the report
-  };
-  std::vector<Row> rows;
-  for (const std::string& path : a.images) {
-    const Image img = readImage(path);
-    RGBImage x = rgbOf(img, path);
-    RGBImage r = ref;
-    if (r.width != x.width || r.height != x.height) {
-      const int f = r.width / x.width;
-      if (f < 2 || r.width != f * x.width || r.height != f * x.height)
-        throw Error(path, 0,
-                    "is " + std::to_string(x.width) + "x" + std::to_string(x.height) +
-                        " but the reference is " + std::to_string(r.width) + "x" +
-                        std::to_string(r.height) +
-                        "; sizes must match or the reference be an integer multiple");
-      std::fprintf(stderr, "kiln: warning: %s: reference box-downsampled by %d to %dx%d\n",
-                   path.c_str(), f, x.width, x.height);
-      r = boxDownsample(r, f);
-    }
-    Row row{path, 0, metaNumber(img, "kiln:spp"), {}, 0, {}, {}};
-    if (!a.report.empty()) {
-      row.image = x;
-      row.reference = r;
-    }
-    if (!a.crop.empty()) {
-      x = crop(x, cx, cy, cw, ch);
-      r = crop(r, cx, cy, cw, ch);
-    }
-    const double s = metaNumber(img, "kiln:seconds"), fs = metaNumber(img, "kiln:filterSeconds");
-    row.seconds = (std::isnan(s) ? 0 : s) + (std::isnan(fs) ? 0 : fs);
-    if (std::isnan(s) && std::isnan(fs)) row.seconds = NAN;
-    for (float v : x.rgb) row.nonFinite += !std::isfinite(v);
-    for (const auto& m : metrics) row.values.push_back(metricByName(m, x, r));
-    rows.push_back(std::move(row));
+Crop cropOf(const std::string& text) {
+  Crop c;
+  if (text.empty()) return c;
+  if (std::sscanf(text.c_str(), "%d,%d,%d,%d", &c.x, &c.y, &c.w, &c.h) != 4)
+    throw Error("--crop " + text + ": write --crop x,y,w,h");
+  c.active = true;
+  return c;
+}
+
+// The reference at the image's size: itself, or box-downsampled when an
+// integer multiple larger.
+RGBImage referenceFor(const RGBImage& ref, const RGBImage& x, const std::string& path) {
+  if (ref.width == x.width && ref.height == x.height) return ref;
+  const int f = ref.width / x.width;
+  if (f < 2 || ref.width != f * x.width || ref.height != f * x.height)
+    throw Error(path, 0,
+                "is " + std::to_string(x.width) + "x" + std::to_string(x.height) +
+                    " but the reference is " + std::to_string(ref.width) + "x" +
+                    std::to_string(ref.height) +
+                    "; sizes must match or the reference be an integer multiple");
+  std::fprintf(stderr, "kiln: warning: %s: reference box-downsampled by %d to %dx%d\n",
+               path.c_str(), f, x.width, x.height);
+  return boxDownsample(ref, f);
+}
+
+Row measure(const std::string& path, const RGBImage& ref, const std::vector<std::string>& metrics,
+            const Crop& c, bool keepImages) {
+  const Image img = readImage(path);
+  RGBImage x = rgbOf(img, path);
+  RGBImage r = referenceFor(ref, x, path);
+  Row row{path, 0, metaNumber(img, "kiln:spp"), {}, 0, {}, {}};
+  if (keepImages) {
+    row.image = x;
+    row.reference = r;
   }
+  if (c.active) {
+    x = crop(x, c.x, c.y, c.w, c.h);
+    r = crop(r, c.x, c.y, c.w, c.h);
+  }
+  const double s = metaNumber(img, "kiln:seconds"), fs = metaNumber(img, "kiln:filterSeconds");
+  row.seconds = (std::isnan(s) ? 0 : s) + (std::isnan(fs) ? 0 : fs);
+  if (std::isnan(s) && std::isnan(fs)) row.seconds = NAN;
+  for (float v : x.rgb) row.nonFinite += !std::isfinite(v);
+  for (const auto& m : metrics) row.values.push_back(metricByName(m, x, r));
+  return row;
+}
+
+void printTable(const std::vector<Row>& rows, const std::vector<std::string>& metrics) {
   std::printf("%-36s %9s %7s", "image", "seconds", "spp");
   for (const auto& m : metrics) std::printf(" %11s", m.c_str());
   std::printf("\n");
@@ -110,56 +134,75 @@ void runCompare(const CompareArgs& a) {
       std::fprintf(stderr, "kiln: warning: %s: %zu non-finite values, counted as 0\n",
                    r.name.c_str(), r.nonFinite);
   }
-  if (!a.csv.empty()) {
-    std::ostringstream o;
-    o << "image,seconds,spp";
-    for (const auto& m : metrics) o << "," << m;
+}
+
+std::string csvOf(const std::vector<Row>& rows, const std::vector<std::string>& metrics) {
+  std::ostringstream o;
+  o << "image,seconds,spp";
+  for (const auto& m : metrics) o << "," << m;
+  o << "\n";
+  for (const Row& r : rows) {
+    o << r.name << "," << r.seconds << "," << r.spp;
+    for (double v : r.values) o << "," << v;
     o << "\n";
-    for (const Row& r : rows) {
-      o << r.name << "," << r.seconds << "," << r.spp;
-      for (double v : r.values) o << "," << v;
-      o << "\n";
-    }
-    writeTextFile(a.csv, o.str());
   }
-  if (!a.json.empty()) {
-    auto num = [](double v) {
-      std::ostringstream s;
-      if (std::isfinite(v))
-        s << v;
-      else
-        s << "null";
-      return s.str();
-    };
-    std::ostringstream o;
-    o << "{\"reference\": \"" << a.ref << "\", \"images\": [\n";
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      o << "  {\"image\": \"" << r.name << "\", \"seconds\": " << num(r.seconds)
-        << ", \"spp\": " << num(r.spp);
-      for (size_t k = 0; k < metrics.size(); ++k)
-        o << ", \"" << metrics[k] << "\": " << num(r.values[k]);
-      o << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
-    }
-    o << "]}\n";
-    writeTextFile(a.json, o.str());
+  return o.str();
+}
+
+std::string jsonOf(const std::string& ref, const std::vector<Row>& rows,
+                   const std::vector<std::string>& metrics) {
+  auto num = [](double v) {
+    std::ostringstream s;
+    if (std::isfinite(v))
+      s << v;
+    else
+      s << "null";
+    return s.str();
+  };
+  std::ostringstream o;
+  o << "{\"reference\": \"" << ref << "\", \"images\": [\n";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    o << "  {\"image\": \"" << r.name << "\", \"seconds\": " << num(r.seconds)
+      << ", \"spp\": " << num(r.spp);
+    for (size_t k = 0; k < metrics.size(); ++k)
+      o << ", \"" << metrics[k] << "\": " << num(r.values[k]);
+    o << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
   }
-  if (!a.report.empty()) {
-    ReportData d;
-    d.title = "kiln compare: " + a.ref;
-    d.reference = rows.front().reference;
-    d.metricNames = metrics;
-    if (!a.crop.empty()) {
-      d.cropX = cx, d.cropY = cy, d.cropW = cw, d.cropH = ch;
-    }
-    for (Row& r : rows) {
-      if (r.reference.width != d.reference.width)
-        throw Error(r.name, 0, "the report needs every image at one size");
-      d.images.push_back({r.name, std::move(r.image), r.seconds, r.spp, r.values});
-    }
-    writeReport(a.report, d);
-    std::printf("wrote %s/index.html\n", a.report.c_str());
+  o << "]}\n";
+  return o.str();
+}
+
+void writeCompareReport(const CompareArgs& a, std::vector<Row>& rows,
+                        const std::vector<std::string>& metrics, const Crop& c) {
+  ReportData d;
+  d.title = "kiln compare: " + a.ref;
+  d.reference = rows.front().reference;
+  d.metricNames = metrics;
+  if (c.active) {
+    d.cropX = c.x, d.cropY = c.y, d.cropW = c.w, d.cropH = c.h;
   }
+  for (Row& r : rows) {
+    if (r.reference.width != d.reference.width)
+      throw Error(r.name, 0, "the report needs every image at one size");
+    d.images.push_back({r.name, std::move(r.image), r.seconds, r.spp, r.values});
+  }
+  writeReport(a.report, d);
+  std::printf("wrote %s/index.html\n", a.report.c_str());
+}
+
+void runCompare(const CompareArgs& a) {
+  const std::vector<std::string> metrics = metricsOf(a);
+  checkOutputs(a);
+  const Crop c = cropOf(a.crop);
+  const RGBImage ref = rgbOf(readImage(a.ref), a.ref);
+  std::vector<Row> rows;
+  for (const std::string& path : a.images)
+    rows.push_back(measure(path, ref, metrics, c, !a.report.empty()));
+  printTable(rows, metrics);
+  if (!a.csv.empty()) writeTextFile(a.csv, csvOf(rows, metrics));
+  if (!a.json.empty()) writeTextFile(a.json, jsonOf(a.ref, rows, metrics));
+  if (!a.report.empty()) writeCompareReport(a, rows, metrics, c);
 }
 
 }  // namespace

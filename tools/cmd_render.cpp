@@ -114,8 +114,9 @@ void addRenderCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--png", r.png, "Also write a tone-mapped sRGB PNG here");
   cmd->add_option("--exposure", r.exposure, "Exposure in stops for --png (default 0)");
-  cmd->add_option("--samples", r.samples,
-                  "Also write every sample as a deep EXR here (see README: per-sample stream)");
+  cmd->add_option(
+      "--samples", r.samples,
+      "Also write every sample as a deep EXR here (see docs/film.md: the per-sample stream)");
   cmd->add_option("--rr-threshold", r.rrThreshold,
                   "The lecture's Russian roulette: when the path weight drops below this, "
                   "continue with probability weight/threshold")

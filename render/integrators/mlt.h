@@ -28,7 +28,7 @@
 // pixel, one per half's normalised image, so the half buffers are independent
 // estimates. The variance of the mean is computed over passes that are not
 // independent (the chains continue, and all share b), so it understates the
-// error; the halves' difference does not (see README).
+// error; the halves' difference does not (see docs/integrators.md).
 #pragma once
 
 #include "render/integrators/bdpt.h"

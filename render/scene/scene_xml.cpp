@@ -395,7 +395,8 @@ struct Parser {
         continue;
       }
       if (tag == "include" || tag == "spectrum" || tag == "path" || tag == "alias") {
-        fail(c, "<" + tag + "> is not supported by Kiln (see README.md for the scene subset)");
+        fail(c,
+             "<" + tag + "> is not supported by Kiln (`kiln list` shows the plugins Kiln reads)");
       }
       p.name = attr(c, "name");
       if (tag == "float" || tag == "integer") {
