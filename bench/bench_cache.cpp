@@ -46,6 +46,7 @@ void runBenchCache(const BenchCacheArgs& a) {
   const BenchScene measured = loadBenchScene(a);
   const auto& scene = measured.scene;
   const RGBImage& ref = measured.reference;
+  const auto defines = parseDefines(a.defines);
   auto ic = createCacheIntegrator(scene->integratorNode());
   const PathIntegrator& path = ic->path();
   auto sampler = createSampler("independent", 1, 1);
@@ -58,8 +59,7 @@ void runBenchCache(const BenchCacheArgs& a) {
               "path relMSE", "at equal t", "ratio", "ic+filter", "ratio", "filter s");
   std::vector<double> secs[3], errs[3];
   for (int b : a.budgets) {
-    const CacheFileInfo info =
-        cacheInfoFor(*scene, a.scene, parseDefines(a.defines), ic->maxDepth, b, 1);
+    const CacheFileInfo info = cacheInfoFor(*scene, a.scene, defines, ic->maxDepth, b, 1);
     const auto t0 = std::chrono::steady_clock::now();
     const PreparedCache pc =
         prepareCache(*scene, *ic, a.cache, "", info, a.threads, false, nullptr);

@@ -437,8 +437,12 @@ void RenderSession::writeOutputs() {
     report_.cacheFallbackRate = cacheAovs.fallbackRate;
   }
   if (r_.adaptive) {
-    meta.strings["adaptiveError"] = adaptive_.estimator;
-    meta.numbers["estimatedRelMSE"] = meanError(run_.finalEstimate.error);
+    report_.adaptive = true;
+    report_.adaptiveError = adaptive_.estimator;
+    report_.estimatedRelMSE = meanError(run_.finalEstimate.error);
+    report_.targetMet = run_.targetMet;
+    meta.strings["adaptiveError"] = report_.adaptiveError;
+    meta.numbers["estimatedRelMSE"] = report_.estimatedRelMSE;
   }
   Image img = filmToImage(film_, meta);
   if (ic_) {
@@ -510,12 +514,6 @@ RenderReport RenderSession::run() {
   report_.height = h_;
   report_.sceneSpp = scene_->spp();
   report_.integrator = integrator_->name();
-  if (r_.adaptive) {
-    report_.adaptive = true;
-    report_.adaptiveError = adaptive_.estimator;
-    report_.estimatedRelMSE = meanError(run_.finalEstimate.error);
-    report_.targetMet = run_.targetMet;
-  }
   return report_;
 }
 

@@ -25,6 +25,11 @@ namespace {
 struct PluginKind {
   std::string name, where;
   std::vector<PluginDoc> plugins;
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const PluginDoc& p : plugins) out.push_back(p.name);
+    return out;
+  }
 };
 
 std::vector<PluginKind> pluginKinds() {
@@ -57,11 +62,8 @@ void runList(const std::string& kind, const std::string& plugin) {
   std::vector<std::string> kindNames;
   for (const PluginKind& k : kinds) kindNames.push_back(k.name);
   if (kind.empty()) {
-    for (const PluginKind& k : kinds) {
-      std::vector<std::string> names;
-      for (const PluginDoc& p : k.plugins) names.push_back(p.name);
-      std::printf("%-12s %s\n", k.name.c_str(), joinNames(names).c_str());
-    }
+    for (const PluginKind& k : kinds)
+      std::printf("%-12s %s\n", k.name.c_str(), joinNames(k.names()).c_str());
     std::printf("%-12s %s\n", "estimators", joinNames(errorEstimatorNames()).c_str());
     std::printf("%-12s %s\n", "metrics", joinNames(metricNames()).c_str());
     std::printf("\nRun `kiln list KIND` for each plugin's parameters.\n");
@@ -69,12 +71,10 @@ void runList(const std::string& kind, const std::string& plugin) {
   }
   for (const PluginKind& k : kinds) {
     if (k.name != kind) continue;
-    std::vector<std::string> names;
-    for (const PluginDoc& p : k.plugins) names.push_back(p.name);
     if (!plugin.empty()) {
       for (const PluginDoc& p : k.plugins)
         if (p.name == plugin) return printPlugin(p);
-      throw Error(unknownNameMessage(kind.substr(0, kind.size() - 1), plugin, names));
+      throw Error(unknownNameMessage(kind.substr(0, kind.size() - 1), plugin, k.names()));
     }
     std::printf("%s (%s):\n", k.name.c_str(), k.where.c_str());
     for (const PluginDoc& p : k.plugins) printPlugin(p);

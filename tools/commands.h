@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "pipeline/render_session.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln::cli {
 
@@ -24,13 +25,6 @@ void addCacheCommand(CLI::App& app);
 void addMergeCommand(CLI::App& app);
 void addFarmCommand(CLI::App& app);
 void addListCommand(CLI::App& app);
-
-// "a, b, c": the known names a help text or an error lists.
-inline std::string joinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
 
 // Thrown after a command interrupted by SIGINT/SIGTERM has written what it had:
 // `kiln` prints it and exits with 130.

@@ -57,9 +57,7 @@ std::string typoHint(CLI::App& app, int argc, const char* const* argv) {
       const std::string nearest = nearestName(word, names);
       if (!nearest.empty())
         message += "; did you mean `" + commandPath(current) + " " + nearest + "`?";
-      std::string list;
-      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-      return message + " It has " + list + ".";
+      return message + " It has " + joinNames(names) + ".";
     }
     current = next;
   }

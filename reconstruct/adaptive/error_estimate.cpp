@@ -5,6 +5,7 @@
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/filters/plane_ops.h"
 #include "render/core/error.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -46,9 +47,7 @@ std::vector<std::string> errorEstimatorNames() {
 void checkErrorEstimator(const std::string& estimator) {
   const auto names = errorEstimatorNames();
   if (std::find(names.begin(), names.end(), estimator) != names.end()) return;
-  std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-  throw Error("unknown error estimate '" + estimator + "'; choose one of " + list);
+  throw Error("unknown error estimate '" + estimator + "'; choose one of " + joinNames(names));
 }
 
 PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estimator,

@@ -64,12 +64,8 @@ void ReconstructionFilter::commit() {
     if (!known.count(n)) {
       std::vector<std::string> names;
       for (auto& [k, d] : known) names.push_back(k);
-      const std::string nearest = nearestName(n, names);
-      std::string list;
-      for (const std::string& k : names) list += (list.empty() ? "" : ", ") + k;
-      throw Error("filter " + name() + " has no parameter \"" + n + "\"" +
-                  (nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?") + "; it has " +
-                  list);
+      throw Error("filter " + name() + " has no parameter \"" + n + "\"" + didYouMean(n, names) +
+                  "; it has " + joinNames(names));
     }
     if (!std::isfinite(v)) throw Error("filter parameter \"" + n + "\" must be finite");
   }

@@ -5,6 +5,7 @@
 
 #include "reconstruct/metrics/flip.h"
 #include "render/core/error.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -197,9 +198,7 @@ double metricByName(const std::string& name, const RGBImage& x, const RGBImage& 
   if (name == "psnr") return psnr(x, ref, mask);
   if (name == "ssim") return ssim(x, ref, mask);
   if (name == "flip") return hdrFlip(x, ref, mask);
-  std::string known;
-  for (auto& n : metricNames()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown metric \"" + name + "\"; known metrics: " + known);
+  throw Error("unknown metric \"" + name + "\"; known metrics: " + joinNames(metricNames()));
 }
 
 RGBImage crop(const RGBImage& img, int x, int y, int w, int h) {

@@ -22,14 +22,13 @@ const std::vector<ParameterSpec> kConductorParameters = {
     kSpecularReflectance};
 
 std::vector<ParameterSpec> roughConductorParameters() {
-  std::vector<ParameterSpec> p = kConductorParameters;
-  p.push_back({"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"});
-  p.push_back({"alpha", "float", "0.1", "(0, 4]", "roughness (the distribution's width)"});
-  p.push_back({"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"});
-  p.push_back({"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"});
-  p.push_back(
-      {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"});
-  return p;
+  return withParameters(
+      kConductorParameters,
+      {{"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
+       {"alpha", "float", "0.1", "(0, 4]", "roughness (the distribution's width)"},
+       {"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"},
+       {"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"},
+       {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"}});
 }
 
 ParameterSpec ior(const std::string& name, const std::string& def, const std::string& what) {

@@ -25,36 +25,37 @@ size_t editDistance(const std::string& a, const std::string& b) {
 }
 }  // namespace
 
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 std::string nearestName(const std::string& name, const std::vector<std::string>& known) {
   // One or two letters say too little to guess from.
-  if (name.size() <= 2) return "";
-  std::string best;
-  size_t bestDistance = 0;
-  for (const std::string& k : known) {
-    const size_t d = editDistance(name, k);
-    if (best.empty() || d < bestDistance) {
-      best = k;
-      bestDistance = d;
-    }
-  }
+  if (name.size() <= 2 || known.empty()) return "";
+  const std::string* best = &known.front();
+  size_t bestDistance = editDistance(name, *best);
+  for (const std::string& k : known)
+    if (const size_t d = editDistance(name, k); d < bestDistance) best = &k, bestDistance = d;
   // A third of the longer name's letters may differ; a prefix also counts
   // ("strat" for "stratified").
-  const size_t allowed = std::max<size_t>(1, std::max(name.size(), best.size()) / 3);
-  if (best.empty()) return "";
-  if (bestDistance <= allowed) return best;
+  if (bestDistance <= std::max<size_t>(1, std::max(name.size(), best->size()) / 3)) return *best;
   for (const std::string& k : known)
-    if (name.size() >= 3 && k.compare(0, name.size(), name) == 0) return k;
+    if (k.compare(0, name.size(), name) == 0) return k;
   return "";
+}
+
+std::string didYouMean(const std::string& name, const std::vector<std::string>& known) {
+  const std::string nearest = nearestName(name, known);
+  return nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?";
 }
 
 std::string unknownNameMessage(const std::string& kind, const std::string& name,
                                const std::vector<std::string>& known) {
-  std::string message = "unknown " + kind + " \"" + name + "\"";
-  const std::string nearest = nearestName(name, known);
-  if (!nearest.empty()) message += "; did you mean \"" + nearest + "\"?";
-  std::string list;
-  for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-  return message + (nearest.empty() ? "; " : " ") + "Kiln has " + list;
+  const std::string hint = didYouMean(name, known);
+  return "unknown " + kind + " \"" + name + "\"" + hint + (hint.empty() ? "; " : " ") +
+         "Kiln has " + joinNames(known);
 }
 
 }  // namespace kiln

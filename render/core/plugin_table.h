@@ -27,13 +27,26 @@ struct PluginDoc {
   std::vector<ParameterSpec> parameters;
 };
 
+// "a, b, c": the known names a help text or an error lists.
+std::string joinNames(const std::vector<std::string>& names);
+
 // The known name closest to `name` by edit distance, or "" when none is
 // close enough to be a likely typo (more than a third of its letters off).
 std::string nearestName(const std::string& name, const std::vector<std::string>& known);
+// `; did you mean "x"?` for the nearest known name, or "".
+std::string didYouMean(const std::string& name, const std::vector<std::string>& known);
 
 // `unknown <kind> "name"; did you mean "x"? Kiln has a, b, c`.
 std::string unknownNameMessage(const std::string& kind, const std::string& name,
                                const std::vector<std::string>& known);
+
+// `base` followed by `more`: parameters a kind's plugins share, then a
+// plugin's own.
+inline std::vector<ParameterSpec> withParameters(std::vector<ParameterSpec> base,
+                                                 const std::vector<ParameterSpec>& more) {
+  base.insert(base.end(), more.begin(), more.end());
+  return base;
+}
 
 template <class Factory>
 struct PluginEntry {

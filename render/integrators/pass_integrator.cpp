@@ -16,15 +16,10 @@
 
 namespace kiln {
 
-namespace {
-constexpr int kTile = 16;
-}  // namespace
-
 // Pass after pass, every pixel one sample; each pixel's pass value is one
 // sample of the Film, indexed by the pass.
 RenderStats PassIntegrator::render(const Scene& scene, const Sampler& sampler, Film& film,
                                    const RenderOptions& opt) const {
-  const PassIntegrator& integrator = *this;
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
@@ -33,7 +28,7 @@ RenderStats PassIntegrator::render(const Scene& scene, const Sampler& sampler, F
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if (film.taken(x, y) != first)
-        throw Error(integrator.name() +
+        throw Error(name() +
                     " renders whole-image passes, so every pixel needs the same sample count; "
                     "it cannot continue an adaptive film");
   int passes = opt.spp;
@@ -42,12 +37,12 @@ RenderStats PassIntegrator::render(const Scene& scene, const Sampler& sampler, F
     if (c.size() != size_t(w) * h) throw Error("the sample map does not match the film");
     for (uint32_t v : c)
       if (v != c[0])
-        throw Error(integrator.name() +
+        throw Error(name() +
                     " renders whole-image passes; it cannot follow a sample map (adaptive "
                     "sampling); use --integrator path");
     passes = c.empty() ? 0 : int(c[0]);
   }
-  const int tilesX = (w + kTile - 1) / kTile, tilesY = (h + kTile - 1) / kTile;
+  const int tilesX = (w + kTileSize - 1) / kTileSize, tilesY = (h + kTileSize - 1) / kTileSize;
   const PixelFilter& filter = scene.pixelFilter();
   const PerspectiveCamera& cam = scene.camera();
   const uint64_t rejectedBefore = film.rejectedSamples();
@@ -81,19 +76,20 @@ RenderStats PassIntegrator::render(const Scene& scene, const Sampler& sampler, F
               if (shouldStop()) return;
               const int tx = tile % tilesX, ty = tile / tilesX;
               uint64_t localRays = 0;
-              const int x1 = std::min(w, (tx + 1) * kTile), y1 = std::min(h, (ty + 1) * kTile);
-              for (int y = ty * kTile; y < y1; ++y)
-                for (int x = tx * kTile; x < x1; ++x) {
+              const int x1 = std::min(w, (tx + 1) * kTileSize),
+                        y1 = std::min(h, (ty + 1) * kTileSize);
+              for (int y = ty * kTileSize; y < y1; ++y)
+                for (int x = tx * kTileSize; x < x1; ++x) {
                   const uint32_t pixelIndex = uint32_t(y) * uint32_t(w) + uint32_t(x);
                   smp->startSample(pixelIndex, index);
                   const Vec2 off = filter.sample(smp->get2D());
                   const float fx = float(x) + 0.5f + off.x, fy = float(y) + 0.5f + off.y;
-                  own[pixelIndex] = integrator.samplePass(scene, cam.generateRay(fx, fy),
-                                                          FilmSample{x, y, fx, fy}, *smp,
-                                                          splats[size_t(tile)], localRays);
+                  own[pixelIndex] =
+                      samplePass(scene, cam.generateRay(fx, fy), FilmSample{x, y, fx, fy}, *smp,
+                                 splats[size_t(tile)], localRays);
                 }
               rays += localRays;
-              progress.advance(uint64_t(x1 - tx * kTile) * uint64_t(y1 - ty * kTile));
+              progress.advance(uint64_t(x1 - tx * kTileSize) * uint64_t(y1 - ty * kTileSize));
             }
           },
           tbb::simple_partitioner());

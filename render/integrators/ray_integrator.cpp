@@ -15,17 +15,12 @@
 
 namespace kiln {
 
-namespace {
-constexpr int kTile = 16;
-}  // namespace
-
 RenderStats RayIntegrator::render(const Scene& scene, const Sampler& sampler, Film& film,
                                   const RenderOptions& opt) const {
-  const RayIntegrator& integrator = *this;
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const int w = film.width(), h = film.height();
-  const int tilesX = (w + kTile - 1) / kTile, tilesY = (h + kTile - 1) / kTile;
+  const int tilesX = (w + kTileSize - 1) / kTileSize, tilesY = (h + kTileSize - 1) / kTileSize;
   const PixelFilter& filter = scene.pixelFilter();
   const PerspectiveCamera& cam = scene.camera();
   const uint64_t rejectedBefore = film.rejectedSamples();
@@ -94,9 +89,10 @@ RenderStats RayIntegrator::render(const Scene& scene, const Sampler& sampler, Fi
               for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
                 if (shouldStop()) return;
                 uint64_t localRays = 0, localSamples = 0;
-                const int x1 = std::min(w, (tx + 1) * kTile), y1 = std::min(h, (ty + 1) * kTile);
-                for (int y = ty * kTile; y < y1; ++y)
-                  for (int x = tx * kTile; x < x1; ++x) {
+                const int x1 = std::min(w, (tx + 1) * kTileSize),
+                          y1 = std::min(h, (ty + 1) * kTileSize);
+                for (int y = ty * kTileSize; y < y1; ++y)
+                  for (int x = tx * kTileSize; x < x1; ++x) {
                     const uint32_t pixelIndex = uint32_t(y) * uint32_t(w) + uint32_t(x);
                     const int own = counts ? int((*counts)[pixelIndex]) : opt.spp;
                     const uint64_t s0 = first[pixelIndex] + uint64_t(std::min(done, own));
@@ -106,7 +102,7 @@ RenderStats RayIntegrator::render(const Scene& scene, const Sampler& sampler, Fi
                       const Vec2 off = filter.sample(smp->get2D());
                       const Ray ray =
                           cam.generateRay(float(x) + 0.5f + off.x, float(y) + 0.5f + off.y);
-                      film.add(x, y, s, integrator.sample(scene, ray, *smp, localRays));
+                      film.add(x, y, s, sample(scene, ray, *smp, localRays));
                       ++localSamples;
                     }
                   }

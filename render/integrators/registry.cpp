@@ -21,18 +21,18 @@ std::unique_ptr<Integrator> make(const PluginNode&) {
   return std::make_unique<T>();
 }
 
-std::vector<ParameterSpec> withShared(std::vector<ParameterSpec> own) {
-  std::vector<ParameterSpec> all = {
-      {"max_depth", "integer", "-1", "-1 or >= 1",
-       "longest path in segments (Mitsuba's meaning: 1 = emitters seen directly, 2 = direct "
-       "light, -1 = unlimited)"},
-      {"rr_depth", "integer", "5", ">= 1", "bounces before throughput Russian roulette starts"},
-      {"rr_mode", "string", "throughput", "throughput, threshold",
-       "throughput: continue with probability min(max(weight), 0.95) (Mitsuba); threshold: "
-       "continue with probability weight/rr_threshold once max(weight) < rr_threshold"},
-      {"rr_threshold", "float", "0.1", "> 0", "the threshold rule's weight"}};
-  all.insert(all.end(), own.begin(), own.end());
-  return all;
+const std::vector<ParameterSpec> kShared = {
+    {"max_depth", "integer", "-1", "-1 or >= 1",
+     "longest path in segments (Mitsuba's meaning: 1 = emitters seen directly, 2 = direct "
+     "light, -1 = unlimited)"},
+    {"rr_depth", "integer", "5", ">= 1", "bounces before throughput Russian roulette starts"},
+    {"rr_mode", "string", "throughput", "throughput, threshold",
+     "throughput: continue with probability min(max(weight), 0.95) (Mitsuba); threshold: "
+     "continue with probability weight/rr_threshold once max(weight) < rr_threshold"},
+    {"rr_threshold", "float", "0.1", "> 0", "the threshold rule's weight"}};
+
+std::vector<ParameterSpec> withShared(const std::vector<ParameterSpec>& own) {
+  return withParameters(kShared, own);
 }
 
 const std::vector<ParameterSpec> kMetropolisParameters = {

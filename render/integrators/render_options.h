@@ -11,6 +11,9 @@ namespace kiln {
 
 class Film;
 
+// Integrators' render loops run over tiles of this many pixels square.
+constexpr int kTileSize = 16;
+
 // Each pixel's sample indices continue from Film::taken, so rendering into a
 // film that already holds samples (another pass, a resumed or accumulated
 // render) extends the same sequence as one longer render would.

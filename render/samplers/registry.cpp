@@ -21,9 +21,8 @@ const std::vector<ParameterSpec> kShared = {
     {"seed", "integer", "0", ">= 0", "the random seed (--seed overrides it)"}};
 
 std::vector<ParameterSpec> withJitter() {
-  std::vector<ParameterSpec> p = kShared;
-  p.push_back({"jitter", "boolean", "true", "true", "jitter within each cell (Kiln always does)"});
-  return p;
+  return withParameters(kShared, {{"jitter", "boolean", "true", "true",
+                                   "jitter within each cell (Kiln always does)"}});
 }
 
 }  // namespace

@@ -149,9 +149,8 @@ void PluginNode::checkAllRead() const {
         if (std::none_of(props.begin(), props.end(),
                          [&](const Property& q) { return q.name == a; }))
           unset.push_back(a);
-      const std::string nearest = nearestName(p.name, unset);
       fail(p, "this parameter is not supported by Kiln's \"" + type + "\"" +
-                  (nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?") +
+                  didYouMean(p.name, unset) +
                   " (remove it; `kiln list` shows every plugin's parameters)");
     }
 }

@@ -11,12 +11,11 @@ namespace kiln {
 
 namespace {
 
-std::vector<ParameterSpec> withShared(std::vector<ParameterSpec> own) {
-  std::vector<ParameterSpec> all = {
-      {"to_world", "transform", "identity", "", "places the shape"},
-      {"flip_normals", "boolean", "false", "", "turn the shape's normals inward"}};
-  all.insert(all.end(), own.begin(), own.end());
-  return all;
+std::vector<ParameterSpec> withShared(const std::vector<ParameterSpec>& own) {
+  return withParameters(
+      {{"to_world", "transform", "identity", "", "places the shape"},
+       {"flip_normals", "boolean", "false", "", "turn the shape's normals inward"}},
+      own);
 }
 
 const std::vector<ParameterSpec> kMeshFileParameters = {
