@@ -4,20 +4,21 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <utility>
 
 #include "render/samplers/sampler.h"
 
 namespace kiln {
 
-CacheAovs cacheDebugAovs(const Scene& scene, const IrradianceCacheIntegrator& ic, uint64_t seed,
-                         int threads) {
-  CacheAovs out;
-  const int w = scene.width(), h = scene.height();
-  out.width = w;
-  out.height = h;
-  out.data.assign(size_t(w) * h * 3, 0.0f);
+namespace {
+
+// Channels G and B: per pixel, the mean weight sum of the cache lookups at a
+// 4 x 4 grid of first diffuse hits, and the fraction of them that failed.
+// Returns the lookups and failures over the image.
+std::pair<uint64_t, uint64_t> lookupAovs(const Scene& scene, const IrradianceCacheIntegrator& ic,
+                                         uint64_t seed, int threads, CacheAovs& out) {
   const IrradianceCache* cache = ic.cache();
-  if (!cache) return out;
+  const int w = scene.width(), h = scene.height();
   constexpr int kGrid = 4;
   std::vector<uint32_t> lookups(size_t(w) * h), failed(size_t(w) * h);
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
@@ -50,9 +51,14 @@ CacheAovs cacheDebugAovs(const Scene& scene, const IrradianceCacheIntegrator& ic
     total += lookups[i];
     fails += failed[i];
   }
-  out.fallbackRate = total > 0 ? double(fails) / double(total) : 0;
-  // Records seen by the camera: projected, kept when nothing is in front.
-  for (const IrradianceRecord& r : cache->records()) {
+  return {total, fails};
+}
+
+// Channel R: the records seen by the camera, projected, each counted where
+// nothing is in front of it.
+void recordAov(const Scene& scene, const IrradianceCache& cache, CacheAovs& out) {
+  const int w = scene.width(), h = scene.height();
+  for (const IrradianceRecord& r : cache.records()) {
     float fx, fy;
     if (!scene.camera().project(r.p, fx, fy)) continue;
     const int x = int(std::floor(fx)), y = int(std::floor(fy));
@@ -66,6 +72,20 @@ CacheAovs cacheDebugAovs(const Scene& scene, const IrradianceCacheIntegrator& ic
     if (scene.intersect(ray, hit)) continue;
     out.data[(size_t(y) * w + x) * 3] += 1;
   }
+}
+
+}  // namespace
+
+CacheAovs cacheDebugAovs(const Scene& scene, const IrradianceCacheIntegrator& ic, uint64_t seed,
+                         int threads) {
+  CacheAovs out;
+  out.width = scene.width();
+  out.height = scene.height();
+  out.data.assign(size_t(out.width) * out.height * 3, 0.0f);
+  if (!ic.cache()) return out;
+  const auto [total, fails] = lookupAovs(scene, ic, seed, threads, out);
+  out.fallbackRate = total > 0 ? double(fails) / double(total) : 0;
+  recordAov(scene, *ic.cache(), out);
   return out;
 }
 

@@ -35,43 +35,39 @@ IrradianceCacheIntegrator::IrradianceCacheIntegrator(const PathIntegrator& path)
 
 PathSample IrradianceCacheIntegrator::sample(const Scene& scene, const Ray& cameraRay,
                                              Sampler& sampler, uint64_t& rays) const {
-  PathSample out;
-  CameraPath tracer(out, rays);
-  Ray ray = cameraRay;
-  Color beta(1);
-  for (int depth = 1;; ++depth) {
-    Hit hit;
-    const auto sp = tracer.traceOrEscape(scene, ray, hit, beta);
-    if (!sp) return out;
-    // Every earlier vertex was a delta bounce: emission counts in full.
-    out.L += beta * Scene::emitted(hit, sp->wo);
-    if (!canBounce(depth)) return out;
-    if (sp->bsdf->isDelta()) {
-      BSDFSample bs;
-      if (!scatterByBSDF(rr, hit, *sp, sampler, depth, beta, ray, bs)) return out;
-      continue;
-    }
-    if (cache_ && sp->bsdf->isDiffuse()) {
-      const Vec3 n = sp->woLocal.z >= 0 ? hit.ns : -hit.ns;
-      const CacheLookup lk = cache_->lookup(hit.p, n);
-      if (lk.ok) {
-        Color direct(0);
-        for (int i = 0; i < directSamples; ++i) {
-          const float uLight = sampler.get1D(), uSelect = sampler.get1D();
-          const Vec2 uPoint = sampler.get2D();
-          float pl, pb;
-          direct += sampleDirect(scene, hit, *sp, uLight, uSelect, uPoint, rays, pl, pb);
+  return walkCameraPath(
+      scene, cameraRay, rays, [&](int depth, const Hit& hit, const ShadingPoint& sp, PathState& s) {
+        // Every earlier vertex was a delta bounce: emission counts in full.
+        s.out.L += s.beta * Scene::emitted(hit, sp.wo);
+        if (!canBounce(depth)) return false;
+        if (sp.bsdf->isDelta()) {
+          BSDFSample bs;
+          return scatterByBSDF(rr, hit, sp, sampler, depth, s.beta, s.ray, bs);
         }
-        out.L += beta * direct / float(directSamples);
-        // Lambertian: radiance rho / pi times irradiance.
-        if (canBounce(depth + 1))
-          out.L += beta * sp->bsdf->albedo(sp->woLocal, sp->uv) * lk.E * kInvPi;
-        return out;
-      }
-    }
-    path_.extend(scene, hit, *sp, depth, beta, sampler, tracer, out.L, rays);
-    return out;
+        if (!shadeFromCache(scene, hit, sp, depth, sampler, rays, s))
+          path_.extend(scene, hit, sp, depth, s.beta, sampler, s.path, s.out.L, rays);
+        return false;
+      });
+}
+
+bool IrradianceCacheIntegrator::shadeFromCache(const Scene& scene, const Hit& hit,
+                                               const ShadingPoint& sp, int depth, Sampler& sampler,
+                                               uint64_t& rays, PathState& s) const {
+  if (!cache_ || !sp.bsdf->isDiffuse()) return false;
+  const Vec3 n = sp.woLocal.z >= 0 ? hit.ns : -hit.ns;
+  const CacheLookup lk = cache_->lookup(hit.p, n);
+  if (!lk.ok) return false;
+  Color direct(0);
+  for (int i = 0; i < directSamples; ++i) {
+    const float uLight = sampler.get1D(), uSelect = sampler.get1D();
+    const Vec2 uPoint = sampler.get2D();
+    float pl, pb;
+    direct += sampleDirect(scene, hit, sp, uLight, uSelect, uPoint, rays, pl, pb);
   }
+  s.out.L += s.beta * direct / float(directSamples);
+  // Lambertian: radiance rho / pi times irradiance.
+  if (canBounce(depth + 1)) s.out.L += s.beta * sp.bsdf->albedo(sp.woLocal, sp.uv) * lk.E * kInvPi;
+  return true;
 }
 
 std::unique_ptr<IrradianceCacheIntegrator> createCacheIntegrator(const PluginNode& node) {

@@ -15,6 +15,8 @@
 namespace kiln {
 
 class Sampler;
+struct PathState;
+struct ShadingPoint;
 
 // The first non-delta hit along a camera ray, following delta bounces (the
 // choice between reflection and refraction drawn from `sampler`) within
@@ -47,6 +49,12 @@ class IrradianceCacheIntegrator final : public RayIntegrator {
   int directSamples = kDefaultDirectSamples;
 
  private:
+  // At a diffuse hit the cache covers: direct light from light samples plus
+  // the cached irradiance, added to s.out.L. False where the cache has no
+  // record, and the path goes on by path tracing.
+  bool shadeFromCache(const Scene& scene, const Hit& hit, const ShadingPoint& sp, int depth,
+                      Sampler& sampler, uint64_t& rays, PathState& s) const;
+
   PathIntegrator path_;
   std::shared_ptr<const IrradianceCache> cache_;
 };

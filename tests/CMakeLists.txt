@@ -27,6 +27,7 @@ add_executable(kiln_tests
   test_warp.cpp
   stats.cpp
   cli_helpers.cpp
+  damaged_files.cpp
   render_helpers.cpp
 )
 target_include_directories(kiln_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

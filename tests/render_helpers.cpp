@@ -40,6 +40,22 @@ double lambertIrradiance(D3 x, D3 n, const std::vector<D3>& verts) {
   return 0.5 * std::abs(sum);
 }
 
+namespace {
+// The closing part of a furnace: the enclosing shape's inward normals, its
+// diffuse albedo and uniform emission.
+std::string furnaceWalls(double albedo, double emit) {
+  std::ostringstream s;
+  s << R"(    <boolean name="flip_normals" value="true"/>
+    <bsdf type="diffuse"><rgb name="reflectance" value=")"
+    << albedo << R"("/></bsdf>
+    <emitter type="area"><rgb name="radiance" value=")"
+    << emit << R"("/></emitter>
+  </shape>
+</scene>)";
+  return s.str();
+}
+}  // namespace
+
 std::string insideSphereScene(double albedo, double emit, int size) {
   std::ostringstream s;
   s << R"(<scene version="3.0.0">
@@ -53,13 +69,7 @@ std::string insideSphereScene(double albedo, double emit, int size) {
   <shape type="sphere">
     <point name="center" x="0.1" y="0.2" z="-0.3"/>
     <float name="radius" value="2"/>
-    <boolean name="flip_normals" value="true"/>
-    <bsdf type="diffuse"><rgb name="reflectance" value=")"
-    << albedo << R"("/></bsdf>
-    <emitter type="area"><rgb name="radiance" value=")"
-    << emit << R"("/></emitter>
-  </shape>
-</scene>)";
+)" << furnaceWalls(albedo, emit);
   return s.str();
 }
 
@@ -76,13 +86,7 @@ std::string furnaceScene(double albedo, double emit, int maxDepth,
   </sensor>
   <shape type="cube">
     <transform name="to_world"><scale value="2"/><rotate x="1" y="1" z="0" angle="30"/></transform>
-    <boolean name="flip_normals" value="true"/>
-    <bsdf type="diffuse"><rgb name="reflectance" value=")"
-    << albedo << R"("/></bsdf>
-    <emitter type="area"><rgb name="radiance" value=")"
-    << emit << R"("/></emitter>
-  </shape>
-</scene>)";
+)" << furnaceWalls(albedo, emit);
   return s.str();
 }
 

@@ -14,6 +14,7 @@
 #include "render/film/checkpoint.h"
 #include "render/io/image_io.h"
 #include "tests/cli_helpers.h"
+#include "tests/damaged_files.h"
 #include "tests/render_helpers.h"
 
 namespace kiln::test {
@@ -59,27 +60,8 @@ TEST(Checkpoint, DamagedFilesAreClearErrors) {
                   {1, 2, 2, 3, "independent", "path", "s.xml", 0, ""}, path);
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto expectError = [&](const std::string& name, const std::string& content,
-                         const std::string& part) {
-    const std::string p = (fs::path(dir) / name).string();
-    std::ofstream(p, std::ios::binary) << content;
-    try {
-      readCheckpoint(p);
-      ADD_FAILURE() << name << ": no error";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-    }
-  };
-  expectError("truncated.ckpt", bytes.substr(0, bytes.size() / 2), "truncated");
-  expectError("empty.ckpt", "", "not a kiln checkpoint");
-  expectError("magic.ckpt", "NOTACKPT" + bytes.substr(8), "not a kiln checkpoint");
-  std::string flipped = bytes;
-  flipped[bytes.size() / 2] ^= 0x10;
-  expectError("flipped.ckpt", flipped, "checksum");
-  std::string version = bytes;
-  version[8] = 9;
-  expectError("version.ckpt", version, "version 9");
+  test::expectDamageRefused([](const std::string& p) { readCheckpoint(p); }, dir, "damaged", "ckpt",
+                            bytes, "not a kiln checkpoint");
   EXPECT_THROW(readCheckpoint((fs::path(dir) / "missing.ckpt").string()), Error);
 }
 

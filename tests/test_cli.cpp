@@ -228,9 +228,9 @@ TEST_F(Cli, HelpListsCommandsAndOptions) {
 // bench still prints it; an unwritable record fails before the bench runs.
 TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {
   const std::string page = out("rays.md");
-  const CliResult r = kiln("bench rays " + cornell +
-                           " -D resx=16 -D resy=16 --spp 1 --rays 4096 --threads 2 --record " +
-                           page);
+  const CliResult r =
+      kiln("bench rays " + cornell +
+           " -D resx=16 -D resy=16 --spp 1 --rays 4096 --threads 2 --record " + page);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("ratio b/a"), std::string::npos) << r.output;
   std::ifstream in(page);

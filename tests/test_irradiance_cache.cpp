@@ -18,6 +18,7 @@
 #include "render/io/image_io.h"
 #include "render/samplers/sampler.h"
 #include "tests/cli_helpers.h"
+#include "tests/damaged_files.h"
 #include "tests/render_helpers.h"
 #include "tests/stats.h"
 
@@ -308,28 +309,12 @@ TEST_F(CacheFile, TruncatedForeignDamagedAndStaleFilesAreRefused) {
   writeCacheFile(*cache, {1, 32, 32, -1, 4, 3}, good);
   std::ifstream in(good, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  auto expectRefused = [&](const std::string& name, const std::string& content,
-                           const std::string& says) {
-    const std::string path = write(name, content);
-    try {
-      readCacheFile(path);
-      ADD_FAILURE() << name << " was accepted";
-    } catch (const Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(path), std::string::npos) << m;
-      EXPECT_NE(m.find(says), std::string::npos) << m;
-    }
-  };
-  expectRefused("half.kic", bytes.substr(0, bytes.size() / 2), "truncated");
-  expectRefused("short.kic", bytes.substr(0, bytes.size() - 1), "damaged");
-  expectRefused("foreign.kic", "KILNCKPT and then some bytes that are not a cache", "not a kiln");
-  expectRefused("empty.kic", "", "not a kiln");
-  std::string flipped = bytes;
-  flipped[flipped.size() / 2] ^= 0x10;
-  expectRefused("flipped.kic", flipped, "checksum");
-  std::string version = bytes;
-  version[8] = 9;
-  expectRefused("version.kic", version, "version 9");
+  const test::FileReader read = [](const std::string& p) { readCacheFile(p); };
+  const std::string dir = std::filesystem::path(good).parent_path().string();
+  test::expectDamageRefused(read, dir, "damaged", "kic", bytes, "not a kiln");
+  test::expectRefused(read, dir, "short.kic", bytes.substr(0, bytes.size() - 1), "damaged");
+  test::expectRefused(read, dir, "checkpoint.kic",
+                      "KILNCKPT and then some bytes that are not a cache", "not a kiln");
 
   const CacheFileInfo built{1, 32, 32, -1, 4, 3};
   EXPECT_THROW(checkCacheMatches(built, {2, 32, 32, -1, 4, 3}, good), Error);

@@ -17,72 +17,56 @@ Vec2 rand2(size_t i) {
   return {toUnitFloat(h), toUnitFloat(mix64(h))};
 }
 
-TEST(Warp, CosineHemisphereFitsItsPdf) {
+// The chi-squared p-value of `warp` applied to n hashed points of the unit
+// square, against `pdf` over the directions with z >= zMin.
+double warpPValue(size_t n, double zMin, const std::function<Vec3(Vec2)>& warp,
+                  const std::function<double(const Vec3&)>& pdf, int* dof = nullptr) {
   DirectionChi2 t;
-  t.zMin = 0;
-  int dof = 0;
-  const double p = t.pValue(
-      1000000,
-      [](size_t i, Vec3& d) {
-        d = squareToCosineHemisphere(rand2(i));
+  t.zMin = zMin;
+  return t.pValue(
+      n,
+      [&](size_t i, Vec3& d) {
+        d = warp(rand2(i));
         return true;
       },
+      pdf, dof);
+}
+
+TEST(Warp, CosineHemisphereFitsItsPdf) {
+  int dof = 0;
+  const double p = warpPValue(
+      1000000, 0, squareToCosineHemisphere,
       [](const Vec3& d) { return double(cosineHemispherePdf(d)); }, &dof);
   EXPECT_GT(p, 1e-3) << "dof " << dof;
 }
 
 TEST(Warp, UniformHemisphereFitsItsPdf) {
-  DirectionChi2 t;
-  t.zMin = 0;
-  const double p = t.pValue(
-      1000000,
-      [](size_t i, Vec3& d) {
-        d = squareToUniformHemisphere(rand2(i));
-        return true;
-      },
-      [](const Vec3& d) { return double(uniformHemispherePdf(d)); });
-  EXPECT_GT(p, 1e-3);
+  EXPECT_GT(warpPValue(1000000, 0, squareToUniformHemisphere,
+                       [](const Vec3& d) { return double(uniformHemispherePdf(d)); }),
+            1e-3);
 }
 
 TEST(Warp, UniformSphereFitsItsPdf) {
-  DirectionChi2 t;
-  const double p = t.pValue(
-      1000000,
-      [](size_t i, Vec3& d) {
-        d = squareToUniformSphere(rand2(i));
-        return true;
-      },
-      [](const Vec3&) { return double(uniformSpherePdf()); });
-  EXPECT_GT(p, 1e-3);
+  EXPECT_GT(warpPValue(1000000, -1, squareToUniformSphere,
+                       [](const Vec3&) { return double(uniformSpherePdf()); }),
+            1e-3);
 }
 
 TEST(Warp, ConeFitsItsPdf) {
   const float cosMax = 0.8f;
-  DirectionChi2 t;
-  t.zMin = 0;
-  const double p = t.pValue(
-      1000000,
-      [&](size_t i, Vec3& d) {
-        d = squareToUniformCone(rand2(i), cosMax);
-        return true;
-      },
-      [&](const Vec3& d) { return d.z >= cosMax ? double(uniformConePdf(cosMax)) : 0.0; });
-  EXPECT_GT(p, 1e-3);
+  EXPECT_GT(
+      warpPValue(
+          1000000, 0, [&](Vec2 u) { return squareToUniformCone(u, cosMax); },
+          [&](const Vec3& d) { return d.z >= cosMax ? double(uniformConePdf(cosMax)) : 0.0; }),
+      1e-3);
 }
 
 // The test must be able to fail: a cosine sampler checked against the uniform
 // density is rejected.
 TEST(Warp, ChiSquaredRejectsAWrongPdf) {
-  DirectionChi2 t;
-  t.zMin = 0;
-  const double p = t.pValue(
-      100000,
-      [](size_t i, Vec3& d) {
-        d = squareToCosineHemisphere(rand2(i));
-        return true;
-      },
-      [](const Vec3& d) { return double(uniformHemispherePdf(d)); });
-  EXPECT_LT(p, 1e-6);
+  EXPECT_LT(warpPValue(100000, 0, squareToCosineHemisphere,
+                       [](const Vec3& d) { return double(uniformHemispherePdf(d)); }),
+            1e-6);
 }
 
 TEST(Warp, TrianglePointsAreUniform) {

@@ -54,14 +54,13 @@ void runAdapt(const AdaptCommandArgs& a) {
 }  // namespace
 
 void addAdaptCommand(CLI::App& app) {
-  auto args = std::make_shared<AdaptCommandArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "adapt",
+  const auto [cmd, args] = addCommand<AdaptCommandArgs>(
+      app, "adapt",
       "Plan the next adaptive pass: estimate each pixel's error in a render's EXR and write a "
       "sample map bringing it to --budget spp on average (render it with kiln render "
       "--sample-map MAP --accumulate IN)");
-  cmd->add_option("input", args->input, "A render's EXR (kiln render)")->required();
-  addOutputOption(cmd, args->output, "Sample map to write (EXR)");
+  addInputAndOutput(cmd, "input", args->input, "A render's EXR (kiln render)", args->output,
+                    "Sample map to write (EXR)");
   cmd->add_option("--budget", args->budget, "Average spp the film reaches with this pass")
       ->required()
       ->check(CLI::Range(1.0, double(1 << 24)));

@@ -24,24 +24,21 @@ void addBenchSceneOptions(CLI::App* cmd, BenchSceneArgs& a) {
 }
 
 void addBenchRays(CLI::App* bench) {
-  auto args = std::make_shared<BenchRaysArgs>();
-  CLI::App* rays = bench->add_subcommand(
-      "rays",
+  const auto [rays, args] = addCommand<BenchRaysArgs>(
+      *bench, "rays",
       "Raw Embree throughput for incoherent rays in the scene's bounds, against the path "
       "integrator's rays/s and samples/s on the same scene, measured in one run");
   addSceneOptions(rays, args->scene, args->defines);
   addThreadsOption(rays, args->threads);
-  rays->add_option("--spp", args->spp, "Samples per pixel for the integrator run (default 16)")
-      ->check(CLI::Range(1, 1 << 20));
+  addSppOption(rays, args->spp, "Samples per pixel for the integrator run (default 16)");
   rays->add_option("--rays", args->rays, "Incoherent rays for the raw run (default 4194304)")
       ->check(CLI::Range(int64_t(4096), int64_t(1) << 30));
   rays->callback(recorded(rays, [args] { runBenchRays(*args); }));
 }
 
 void addBenchSamplers(CLI::App* bench) {
-  auto sargs = std::make_shared<BenchSamplersArgs>();
-  CLI::App* smp = bench->add_subcommand(
-      "samplers",
+  const auto [smp, sargs] = addCommand<BenchSamplersArgs>(
+      *bench, "samplers",
       "The lecture's sampling-pattern study: independent, stratified, lhs and sobol on a soft "
       "shadow (direct light), relMSE at 64 spp and convergence slopes from 4 to 4096 spp against "
       "a ground truth; writes PREFIX-strip.png and PREFIX-convergence.svg");
@@ -60,15 +57,13 @@ void addBenchSamplers(CLI::App* bench) {
 }
 
 void addBenchFilters(CLI::App* bench) {
-  auto fargs = std::make_shared<BenchFiltersArgs>();
-  CLI::App* flt = bench->add_subcommand(
-      "filters",
+  const auto [flt, fargs] = addCommand<BenchFiltersArgs>(
+      *bench, "filters",
       "Every reconstruction filter on the scene's render at --spp (box pixel filter) against a "
       "reference: relMSE, seconds (with and without the error estimate), seconds per "
       "megapixel");
   addBenchSceneOptions(flt, *fargs);
-  flt->add_option("--spp", fargs->spp, "Input samples per pixel (default 16)")
-      ->check(CLI::Range(1, 1 << 20));
+  addSppOption(flt, fargs->spp, "Input samples per pixel (default 16)");
   flt->add_option("--seeds", fargs->seeds,
                   "Inputs rendered with seeds 1..N; each filter's relMSE is given as their "
                   "mean, min and max, its seconds as the mean (default 4)")
@@ -81,15 +76,12 @@ void addBenchFilters(CLI::App* bench) {
 }
 
 void addBenchAdaptive(CLI::App* bench) {
-  auto aargs = std::make_shared<BenchAdaptiveArgs>();
-  CLI::App* ada = bench->add_subcommand(
-      "adaptive",
+  const auto [ada, aargs] = addCommand<BenchAdaptiveArgs>(
+      *bench, "adaptive",
       "Uniform against adaptive sampling (each error estimate) at equal total samples, with "
       "and without the filter, against a reference: relMSE table and an SVG plot");
   addBenchSceneOptions(ada, *aargs);
-  ada->add_option("--spp", aargs->spps, "Average spp budgets (default 4,16,64)")
-      ->delimiter(',')
-      ->check(CLI::Range(1, 1 << 20));
+  addSppListOption(ada, aargs->spps, "Average spp budgets (default 4,16,64)");
   ada->add_option("--estimators", aargs->estimators,
                   "Error estimates to compare (default variance,halves,filtered)")
       ->delimiter(',');
@@ -100,15 +92,12 @@ void addBenchAdaptive(CLI::App* bench) {
 }
 
 void addBenchCache(CLI::App* bench) {
-  auto cargs = std::make_shared<BenchCacheArgs>();
-  CLI::App* cch = bench->add_subcommand(
-      "cache",
+  const auto [cch, cargs] = addCommand<BenchCacheArgs>(
+      *bench, "cache",
       "Path tracing against the irradiance cache (and the cache followed by a filter) at equal "
       "wall time over a range of budgets: relMSE, records, priming and lookup time");
   addBenchSceneOptions(cch, *cargs);
-  cch->add_option("--spp", cargs->budgets, "Budgets in spp for the ic runs (default 1,2,4,8,16,64)")
-      ->delimiter(',')
-      ->check(CLI::Range(1, 1 << 20));
+  addSppListOption(cch, cargs->budgets, "Budgets in spp for the ic runs (default 1,2,4,8,16,64)");
   cch->add_option("--filter", cargs->filter, "Filter applied after ic (default auto)");
   addCacheOptions(cch, cargs->cache, true);
   cch->add_option("--svg", cargs->svg, "Write the relMSE-against-seconds plot here");
@@ -116,9 +105,8 @@ void addBenchCache(CLI::App* bench) {
 }
 
 void addBenchIntegrators(CLI::App* bench) {
-  auto iargs = std::make_shared<BenchIntegratorsArgs>();
-  CLI::App* itg = bench->add_subcommand(
-      "integrators",
+  const auto [itg, iargs] = addCommand<BenchIntegratorsArgs>(
+      *bench, "integrators",
       "Integrators at equal wall time (--seconds, each run given that time limit) on each "
       "scene against its reference, alone and through --filter; a relMSE-against-seconds SVG "
       "per scene");
@@ -147,16 +135,13 @@ void addBenchIntegrators(CLI::App* bench) {
 }
 
 void addBenchMatrix(CLI::App* bench) {
-  auto margs = std::make_shared<BenchMatrixArgs>();
-  CLI::App* mat = bench->add_subcommand(
-      "matrix",
+  const auto [mat, margs] = addCommand<BenchMatrixArgs>(
+      *bench, "matrix",
       "Every sampler x mode (uniform, --adaptive) x filter over --spp on each scene against its "
       "reference: equal-sample and equal-time tables, and an HTML report per scene");
   mat->add_option("scenes", margs->scenes, "Scene files (Mitsuba 3 XML)")->required();
   addDefinesOption(mat, margs->defines);
-  mat->add_option("--spp", margs->spps, "Samples per pixel (default 4,16,64,256)")
-      ->delimiter(',')
-      ->check(CLI::Range(1, 1 << 20));
+  addSppListOption(mat, margs->spps, "Samples per pixel (default 4,16,64,256)");
   mat->add_option("--filters", margs->filters,
                   "Filters (default box,nlmeans,nfor,auto; box = unfiltered)")
       ->delimiter(',');

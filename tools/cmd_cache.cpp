@@ -57,9 +57,8 @@ void runCacheBuild(const CacheBuildArgs& a) {
 void addCacheCommand(CLI::App& app) {
   CLI::App* cache = app.add_subcommand("cache", "Irradiance cache files (see `kiln cache build`)");
   cache->require_subcommand(1);
-  auto args = std::make_shared<CacheBuildArgs>();
-  CLI::App* cmd = cache->add_subcommand(
-      "build",
+  const auto [cmd, args] = addCommand<CacheBuildArgs>(
+      *cache, "build",
       "Prime an irradiance cache for a scene (the deterministic priming pass of --integrator ic) "
       "and write it to a .kic file for kiln render --cache.");
   addSceneOptions(cmd, args->scene, args->defines);

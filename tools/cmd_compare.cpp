@@ -10,6 +10,7 @@
 #include "render/core/error.h"
 #include "report/report_html.h"
 #include "tools/commands.h"
+#include "tools/option_groups.h"
 
 namespace kiln::cli {
 
@@ -208,10 +209,9 @@ void runCompare(const CompareArgs& a) {
 }  // namespace
 
 void addCompareCommand(CLI::App& app) {
-  auto args = std::make_shared<CompareArgs>();
   const std::string names = joinNames(metricNames());
-  CLI::App* cmd = app.add_subcommand(
-      "compare",
+  const auto [cmd, args] = addCommand<CompareArgs>(
+      app, "compare",
       "Error metrics of images against a reference: a table with each image's seconds and spp "
       "from its metadata; a larger reference is box-downsampled");
   cmd->add_option("--ref", args->ref, "Reference image (any format OIIO reads)")->required();

@@ -125,70 +125,75 @@ bool stepDone(const FarmConfig& c, const Step& s) {
   return fs::exists(c.output);
 }
 
+// The cache step: the cache build takes the scene, -D and --seed, not the
+// render's sampler or integrator.
+std::string cacheScript(const FarmConfig& c, const std::string& kiln) {
+  std::vector<std::string> a = {"cache", "build", c.scene};
+  for (size_t i = 0; i + 1 < c.renderArgs.size(); i += 2)
+    if (c.renderArgs[i] == "-D" || c.renderArgs[i] == "--seed")
+      a.insert(a.end(), {c.renderArgs[i], c.renderArgs[i + 1]});
+  for (const std::string& x :
+       {std::string("--spp"), std::to_string(c.spp), std::string("--threads"),
+        std::to_string(c.threads), std::string("-o"), cacheFile(c)})
+    a.push_back(x);
+  return kiln + " " + joinQuoted(a) + "\n";
+}
+
+// A round's shards: one render per array index $I, continuing the last
+// round's merged film by its sample map after the first round.
+std::string shardsScript(const FarmConfig& c, const Step& s, const std::string& kiln) {
+  std::vector<std::string> a = {"render", c.scene};
+  a.insert(a.end(), c.renderArgs.begin(), c.renderArgs.end());
+  for (const std::string& x :
+       {std::string("-q"), std::string("--spp"), std::to_string(firstRoundSpp(c)),
+        std::string("--threads"), std::to_string(c.threads)})
+    a.push_back(x);
+  if (!cacheFile(c).empty()) a.insert(a.end(), {"--cache", cacheFile(c)});
+  if (s.round > 1)
+    a.insert(a.end(), {"--accumulate", mergedOutput(c, s.round - 1), "--sample-map",
+                       mapOutput(c, s.round - 1)});
+  std::ostringstream o;
+  o << "I=\"$SLURM_ARRAY_TASK_ID\"\n"
+    << kiln << " " << joinQuoted(a) << " --shard \"$I/" << c.shards << "\" -o "
+    << quote(inDir(c, std::string("r") + std::to_string(s.round) + "-shard-")) << "\"$I.exr\"\n";
+  return o.str();
+}
+
+// A round's merge, then the next round's sample map, or after the last
+// round the reconstruction (when a filter is asked for).
+std::string mergeScript(const FarmConfig& c, const Step& s, const std::string& kiln) {
+  std::vector<std::string> a = {"merge"};
+  if (s.round > 1) a.push_back(mergedOutput(c, s.round - 1));
+  for (int i = 0; i < c.shards; ++i) a.push_back(shardOutput(c, s.round, std::to_string(i)));
+  a.insert(a.end(), {"-o", mergedOutput(c, s.round)});
+  std::string out = kiln + " " + joinQuoted(a) + "\n";
+  if (s.round < c.rounds) {
+    const double budget = double(c.spp) * (s.round + 1) / c.rounds;
+    out += kiln + " " +
+           joinQuoted({"adapt", mergedOutput(c, s.round), "--budget", std::to_string(budget), "-o",
+                       mapOutput(c, s.round)}) +
+           "\n";
+  } else if (!c.filter.empty()) {
+    std::vector<std::string> r = {"reconstruct", mergedOutput(c, s.round), "--filter", c.filter};
+    for (const std::string& p : c.filterParams) r.insert(r.end(), {"--param", p});
+    r.insert(r.end(), {"-o", c.output});
+    out += kiln + " " + joinQuoted(r) + "\n";
+  }
+  return out;
+}
+
 // The shell commands of a step; in a shard's, $I is the array index.
 std::string scriptOf(const FarmConfig& c, const Step& s) {
   std::ostringstream o;
   o << "#!/bin/bash\n# kiln farm: " << s.name() << " of " << quote(c.scene) << "\n"
     << "set -euo pipefail\n";
   const std::string kiln = quote(c.kiln);
-  std::vector<std::string> common = {c.scene};
-  common.insert(common.end(), c.renderArgs.begin(), c.renderArgs.end());
-  if (s.kind == "cache") {
-    // The cache build takes the scene, -D and --seed, not the render's
-    // sampler or integrator.
-    std::vector<std::string> a = {"cache", "build", c.scene};
-    for (size_t i = 0; i + 1 < c.renderArgs.size(); i += 2)
-      if (c.renderArgs[i] == "-D" || c.renderArgs[i] == "--seed")
-        a.insert(a.end(), {c.renderArgs[i], c.renderArgs[i + 1]});
-    for (const std::string& x :
-         {std::string("--spp"), std::to_string(c.spp), std::string("--threads"),
-          std::to_string(c.threads), std::string("-o"), cacheFile(c)})
-      a.push_back(x);
-    o << kiln << " " << joinQuoted(a) << "\n";
-  } else if (s.kind == "shards") {
-    std::vector<std::string> a = {"render"};
-    a.insert(a.end(), common.begin(), common.end());
-    for (const std::string& x :
-         {std::string("-q"), std::string("--spp"), std::to_string(firstRoundSpp(c)),
-          std::string("--threads"), std::to_string(c.threads)})
-      a.push_back(x);
-    if (!cacheFile(c).empty()) {
-      a.push_back("--cache");
-      a.push_back(cacheFile(c));
-    }
-    if (s.round > 1) {
-      a.push_back("--accumulate");
-      a.push_back(mergedOutput(c, s.round - 1));
-      a.push_back("--sample-map");
-      a.push_back(mapOutput(c, s.round - 1));
-    }
-    o << "I=\"$SLURM_ARRAY_TASK_ID\"\n"
-      << kiln << " " << joinQuoted(a) << " --shard \"$I/" << c.shards << "\" -o "
-      << quote(inDir(c, std::string("r") + std::to_string(s.round) + "-shard-")) << "\"$I.exr\"\n";
-  } else {
-    std::vector<std::string> a = {"merge"};
-    if (s.round > 1) a.push_back(mergedOutput(c, s.round - 1));
-    for (int i = 0; i < c.shards; ++i) a.push_back(shardOutput(c, s.round, std::to_string(i)));
-    a.push_back("-o");
-    a.push_back(mergedOutput(c, s.round));
-    o << kiln << " " << joinQuoted(a) << "\n";
-    if (s.round < c.rounds) {
-      const double budget = double(c.spp) * (s.round + 1) / c.rounds;
-      o << kiln << " "
-        << joinQuoted({"adapt", mergedOutput(c, s.round), "--budget", std::to_string(budget), "-o",
-                       mapOutput(c, s.round)})
-        << "\n";
-    } else if (!c.filter.empty()) {
-      std::vector<std::string> r = {"reconstruct", mergedOutput(c, s.round), "--filter", c.filter};
-      for (const std::string& p : c.filterParams) {
-        r.push_back("--param");
-        r.push_back(p);
-      }
-      r.push_back("-o");
-      r.push_back(c.output);
-      o << kiln << " " << joinQuoted(r) << "\n";
-    }
-  }
+  if (s.kind == "cache")
+    o << cacheScript(c, kiln);
+  else if (s.kind == "shards")
+    o << shardsScript(c, s, kiln);
+  else
+    o << mergeScript(c, s, kiln);
   return o.str();
 }
 
@@ -510,9 +515,8 @@ void addFarmCommand(CLI::App& app) {
       "scontrol on PATH and a folder every node sees.");
   farm->require_subcommand(1);
 
-  auto sub = std::make_shared<SubmitArgs>();
-  CLI::App* s = farm->add_subcommand(
-      "submit", "Write the job scripts into --dir and submit them; prints the job ids");
+  const auto [s, sub] = addCommand<SubmitArgs>(
+      *farm, "submit", "Write the job scripts into --dir and submit them; prints the job ids");
   s->add_option("scene", sub->c.scene, "Scene file (Mitsuba 3 XML)")->required();
   addOutputOption(s, sub->c.output, "The final EXR");
   s->add_option("--shards", sub->c.shards, "Shards per round (array tasks)")
@@ -546,9 +550,8 @@ void addFarmCommand(CLI::App& app) {
   s->add_flag("--force", sub->force, "Start over: remove an earlier run's --dir and output");
   s->callback([sub] { runSubmit(*sub); });
 
-  auto st = std::make_shared<StatusArgs>();
-  CLI::App* t = farm->add_subcommand(
-      "status",
+  const auto [t, st] = addCommand<StatusArgs>(
+      *farm, "status",
       "Report each step of a run: shards done, job states, the output; exits 1 when a job "
       "failed");
   t->add_option("dir", st->dir, "The run's folder (OUT.exr.farm)")->required();

@@ -57,25 +57,10 @@ double number(const Image& img, const std::string& key, double fallback) {
   }
 }
 
-void runMerge(const MergeArgs& a) {
-  checkWritable(a.output);
-  if (!a.png.empty()) checkWritable(a.png);
-  for (size_t i = 0; i < a.parts.size(); ++i)
-    for (size_t j = 0; j < i; ++j)
-      if (a.parts[i] == a.parts[j])
-        throw Error(a.parts[i] + " is given twice; merge each shard once");
-  std::vector<Image> images;
-  std::vector<LoadedFilm> films;
-  for (const std::string& p : a.parts) {
-    images.push_back(readImage(p));
-    films.push_back(loadFilm(images.back(), p, true));
-    checkSameRender(films[0].info, films.back().info, a.parts[0], p);
-  }
-  std::vector<const Film*> parts;
-  for (const LoadedFilm& f : films) parts.push_back(&f.film);
-  const Film merged = mergeFilms(parts, a.parts);
-
-  // Metadata: the first part's, with the counts and times of the whole.
+// The merged film's metadata: the first part's, with the counts and times of
+// the whole.
+RenderMetadata mergedMetadata(const std::vector<Image>& images, const CheckpointInfo& first,
+                              const Film& merged) {
   RenderMetadata meta;
   for (const auto& [k, v] : images[0].metadata)
     if (k.rfind("kiln:", 0) == 0) meta.strings[k] = v;
@@ -92,26 +77,23 @@ void runMerge(const MergeArgs& a) {
     from = std::min(from, f);
     to = std::max(to, t);
   }
-  const CheckpointInfo& first = films[0].info;
   meta.numbers["spp"] = double(merged.takenSamples()) / (double(merged.width()) * merged.height());
   meta.numbers["seconds"] = seconds;  // summed over the parts: the farm's render time
   meta.numbers["rejectedSamples"] = double(merged.rejectedSamples());
   meta.numbers["samplerSpp"] = first.patternSpp;
   meta.numbers["maxDepth"] = first.maxDepth;
-  meta.numbers["mergedParts"] = double(a.parts.size());
+  meta.numbers["mergedParts"] = double(images.size());
   meta.strings["version"] = KILN_VERSION;
   if (uniform) {
     meta.numbers["samplesFrom"] = from;
     meta.numbers["samplesTo"] = to;
   }
-  CheckpointInfo info = first;
-  info.part = "merged";
-  for (const LoadedFilm& f : films) info.targetSpp = std::max(info.targetSpp, f.info.targetSpp);
-  writeFilmState(merged, info, a.output, meta);
+  return meta;
+}
 
-  Image out = filmToImage(merged, meta);
-  // Channels that are not statistics (the cache's debug AOVs) come from a
-  // deterministic pass every shard repeats; they are kept when all agree.
+// Channels that are not statistics (the cache's debug AOVs) come from a
+// deterministic pass every shard repeats; they are kept when all agree.
+void keepAgreeingChannels(const std::vector<Image>& images, Image& out) {
   for (size_t c = 0; c < images[0].channels.size(); ++c) {
     const std::string& name = images[0].channels[c];
     if (out.channel(name) >= 0) continue;
@@ -131,6 +113,32 @@ void runMerge(const MergeArgs& a) {
       std::fprintf(stderr, "kiln: warning: channel %s differs between the parts; left out\n",
                    name.c_str());
   }
+}
+
+void runMerge(const MergeArgs& a) {
+  checkWritable(a.output);
+  if (!a.png.empty()) checkWritable(a.png);
+  for (size_t i = 0; i < a.parts.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (a.parts[i] == a.parts[j])
+        throw Error(a.parts[i] + " is given twice; merge each shard once");
+  std::vector<Image> images;
+  std::vector<LoadedFilm> films;
+  for (const std::string& p : a.parts) {
+    images.push_back(readImage(p));
+    films.push_back(loadFilm(images.back(), p, true));
+    checkSameRender(films[0].info, films.back().info, a.parts[0], p);
+  }
+  std::vector<const Film*> parts;
+  for (const LoadedFilm& f : films) parts.push_back(&f.film);
+  const Film merged = mergeFilms(parts, a.parts);
+  RenderMetadata meta = mergedMetadata(images, films[0].info, merged);
+  CheckpointInfo info = films[0].info;
+  info.part = "merged";
+  for (const LoadedFilm& f : films) info.targetSpp = std::max(info.targetSpp, f.info.targetSpp);
+  writeFilmState(merged, info, a.output, meta);
+  Image out = filmToImage(merged, meta);
+  keepAgreeingChannels(images, out);
   writeImageEXR(out.data, out.width, out.height, out.channels, a.output, meta);
   if (!a.png.empty()) writeFilmPNG(merged, a.png, float(a.exposure));
   std::printf("kiln merge: %zu parts, %dx%d, %.4g spp, %llu NaN/Inf samples dropped -> %s\n",
@@ -141,15 +149,14 @@ void runMerge(const MergeArgs& a) {
 }  // namespace
 
 void addMergeCommand(CLI::App& app) {
-  auto args = std::make_shared<MergeArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "merge",
+  const auto [cmd, args] = addCommand<MergeArgs>(
+      app, "merge",
       "Combine the films of a render's shards (kiln render --shard I/N or --samples-from A "
       "--samples-to B, or earlier merges) into the film of one render with all their samples: "
       "bitwise the same image. Each PART.exr needs its PART.exr.kfilm beside it; the output "
       "gets one too, so merges can be merged and continued.");
-  cmd->add_option("parts", args->parts, "The shards' EXRs, in any order")->required();
-  addOutputOption(cmd, args->output, "Merged EXR path");
+  addInputAndOutput(cmd, "parts", args->parts, "The shards' EXRs, in any order", args->output,
+                    "Merged EXR path");
   cmd->add_option("--png", args->png, "Also write a tone-mapped sRGB PNG here");
   cmd->add_option("--exposure", args->exposure, "Exposure in stops for --png (default 0)");
   cmd->callback([args] { runMerge(*args); });

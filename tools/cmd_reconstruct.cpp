@@ -49,15 +49,14 @@ void runReconstruct(const ReconstructArgs& a) {
 }  // namespace
 
 void addReconstructCommand(CLI::App& app) {
-  auto args = std::make_shared<ReconstructArgs>();
   const std::string names = joinNames(filterNames());
-  CLI::App* cmd = app.add_subcommand(
-      "reconstruct",
+  const auto [cmd, args] = addCommand<ReconstructArgs>(
+      app, "reconstruct",
       "Filter a noisy render (any EXR with R,G,B and variance.R/G/B; half buffers and "
       "albedo/N/Z features are used where present) into a clean image plus a per-pixel error "
       "estimate (error.R/G/B)");
-  cmd->add_option("input", args->input, "Input EXR")->required();
-  addOutputOption(cmd, args->output, "Output EXR (input's AOVs kept)");
+  addInputAndOutput(cmd, "input", args->input, "Input EXR", args->output,
+                    "Output EXR (input's AOVs kept)");
   cmd->add_option("--filter", args->filter,
                   "Filter: " + names +
                       " (default auto: box and nfor blended per pixel by their estimated errors)");

@@ -83,12 +83,11 @@ void runRender(RenderArgs& a) {
 }  // namespace
 
 void addRenderCommand(CLI::App& app) {
-  auto args = std::make_shared<RenderArgs>();
-  RenderRequest& r = args->request;
-  CLI::App* cmd = app.add_subcommand(
-      "render",
+  const auto [cmd, args] = addCommand<RenderArgs>(
+      app, "render",
       "Render a Mitsuba 3 XML scene to a multi-layer EXR: beauty (R,G,B), variance of the mean, "
       "half buffers A/B, spp, and albedo/N/Z features with their own statistics.");
+  RenderRequest& r = args->request;
   addSceneOptions(cmd, r.scene, args->defines);
   addOutputOption(cmd, r.output, "Output EXR path");
   cmd->add_option("--spp", r.spp, "Samples per pixel (overrides the scene's sample_count)")

@@ -9,24 +9,17 @@
 #include "tools/commands.h"
 #include "tools/typo_hint.h"
 
-int main(int argc, char** argv) {
-#ifdef KILN_RECONSTRUCT_AVX2
-  if (!__builtin_cpu_supports("avx2")) {
-    std::fprintf(stderr,
-                 "kiln: error: this build's filters need AVX2, which this CPU lacks; rebuild "
-                 "with `cmake -DKILN_AVX2=OFF`\n");
-    return 1;
-  }
-#endif
-  // The filters allocate and free many image-sized buffers. glibc would map
-  // each afresh and trim freed heap back to the kernel, and every page is
-  // then faulted in again; keeping freed memory in the heap avoids that.
+namespace {
+
+// The filters allocate and free many image-sized buffers. glibc would map
+// each afresh and trim freed heap back to the kernel, and every page is
+// then faulted in again; keeping freed memory in the heap avoids that.
+void keepFreedMemory() {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  CLI::App app{
-      "Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"
-      "Render a Mitsuba 3 scene into a multi-layer EXR of per-pixel statistics and AOVs.",
-      "kiln"};
+}
+
+void addCommands(CLI::App& app) {
   app.set_version_flag("--version", std::string("kiln ") + KILN_VERSION);
   app.require_subcommand(1);
   kiln::cli::addRenderCommand(app);
@@ -39,7 +32,11 @@ int main(int argc, char** argv) {
   kiln::cli::addBenchCommand(app);
   kiln::cli::addListCommand(app);
   app.footer("Run `kiln COMMAND --help` for a command's options.");
-  kiln::cli::setCommandLine(argc, argv);
+}
+
+// Parses and runs the command; the exit status: 0, 1 for an error, 2 for a
+// command line that does not parse, 130 when interrupted.
+int run(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -64,4 +61,25 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#ifdef KILN_RECONSTRUCT_AVX2
+  if (!__builtin_cpu_supports("avx2")) {
+    std::fprintf(stderr,
+                 "kiln: error: this build's filters need AVX2, which this CPU lacks; rebuild "
+                 "with `cmake -DKILN_AVX2=OFF`\n");
+    return 1;
+  }
+#endif
+  keepFreedMemory();
+  CLI::App app{
+      "Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"
+      "Render a Mitsuba 3 scene into a multi-layer EXR of per-pixel statistics and AOVs.",
+      "kiln"};
+  addCommands(app);
+  kiln::cli::setCommandLine(argc, argv);
+  return run(app, argc, argv);
 }

@@ -98,4 +98,12 @@ void addCacheOptions(CLI::App* cmd, CacheArgs& a, bool rendering) {
                 "cache is then not consistent as spp grows)");
 }
 
+void addSppOption(CLI::App* cmd, int& spp, const std::string& description) {
+  cmd->add_option("--spp", spp, description)->check(CLI::Range(1, 1 << 20));
+}
+
+void addSppListOption(CLI::App* cmd, std::vector<int>& spps, const std::string& description) {
+  cmd->add_option("--spp", spps, description)->delimiter(',')->check(CLI::Range(1, 1 << 20));
+}
+
 }  // namespace kiln::cli

@@ -4,13 +4,23 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pipeline/adaptive_render.h"
 #include "pipeline/cache_options.h"
 
 namespace kiln::cli {
+
+// A command (or subcommand) of `parent` and the arguments its options fill;
+// the command's callback captures them, which keeps them alive.
+template <class Args>
+std::pair<CLI::App*, std::shared_ptr<Args>> addCommand(CLI::App& parent, const std::string& name,
+                                                       const std::string& description) {
+  return {parent.add_subcommand(name, description), std::make_shared<Args>()};
+}
 
 // The options every command that loads a scene takes, each written once:
 // the scene file (positional) and its -D parameters.
@@ -21,10 +31,23 @@ void addDefinesOption(CLI::App* cmd, std::vector<std::string>& defines);
 // -o/--output, required: what the command writes (written atomically, so a
 // failed run leaves nothing behind).
 void addOutputOption(CLI::App* cmd, std::string& output, const std::string& description);
+// A file-to-file stage's positional input (one file or several) and its
+// -o/--output, both required.
+template <class Input>
+void addInputAndOutput(CLI::App* cmd, const std::string& inputName, Input& input,
+                       const std::string& inputDescription, std::string& output,
+                       const std::string& outputDescription) {
+  cmd->add_option(inputName, input, inputDescription)->required();
+  addOutputOption(cmd, output, outputDescription);
+}
 // --threads (0 = all cores); --seed; -q/--quiet.
 void addThreadsOption(CLI::App* cmd, int& threads);
 void addSeedOption(CLI::App* cmd, int64_t& seed);
 void addQuietFlag(CLI::App* cmd, bool& quiet);
+
+// --spp as one count or a comma-separated list of counts (1 to 2^20).
+void addSppOption(CLI::App* cmd, int& spp, const std::string& description);
+void addSppListOption(CLI::App* cmd, std::vector<int>& spps, const std::string& description);
 
 // The allocation and estimator options of `kiln adapt` and `kiln render
 // --adaptive`; `withFilter` adds --filter and --param for the estimate.

@@ -45,8 +45,10 @@ Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt) {
   return e;
 }
 
-std::vector<uint32_t> allocateSamples(const Plane& error, const std::vector<uint32_t>& current,
-                                      double targetSpp, const AllocationOptions& opt) {
+namespace {
+
+void checkAllocation(const Plane& error, const std::vector<uint32_t>& current, double targetSpp,
+                     const AllocationOptions& opt) {
   const size_t P = size_t(error.width) * error.height;
   if (error.channels != 1 || current.size() != P)
     throw Error("the error map (" + std::to_string(error.width) + "x" +
@@ -57,12 +59,24 @@ std::vector<uint32_t> allocateSamples(const Plane& error, const std::vector<uint
     throw Error("the per-pixel minimum fraction must be in [0, 1]");
   if (!(targetSpp > 0) || !std::isfinite(targetSpp))
     throw Error("the sample budget must be a positive number of samples per pixel");
+}
 
-  const uint64_t target = uint64_t(std::llround(targetSpp * double(P)));
-  const uint64_t have = std::accumulate(current.begin(), current.end(), uint64_t(0));
-  std::vector<uint32_t> add(P, 0);
-  if (have >= target || P == 0) return add;
+// Each pixel's weight (its share of the samples grows with it) and the
+// bounds on its total count: at least what it has and the minimum, at most
+// the maximum factor times the budget.
+struct PixelBounds {
+  std::vector<double> weight, lo, hi;
+  // The pixels' totals at scale s: each weight times s, within its bounds.
+  double total(double s) const {
+    double t = 0;
+    for (size_t i = 0; i < weight.size(); ++i) t += std::clamp(s * weight[i], lo[i], hi[i]);
+    return t;
+  }
+};
 
+PixelBounds pixelBounds(const Plane& error, const std::vector<uint32_t>& current, double targetSpp,
+                        uint64_t target, const AllocationOptions& opt) {
+  const size_t P = current.size();
   // The minimum, lowered until the budget can afford it.
   uint64_t m = minimumSpp(targetSpp, opt.minFraction);
   auto floorTotal = [&](uint64_t mm) {
@@ -72,61 +86,79 @@ std::vector<uint32_t> allocateSamples(const Plane& error, const std::vector<uint
   };
   while (m > 0 && floorTotal(m) > target) --m;
   const double hiCap = std::ceil(opt.maxFactor * targetSpp);
-
   const Plane e = prepareErrorMap(error, opt);
-  std::vector<double> weight(P), lo(P), hi(P);
+  PixelBounds b{std::vector<double>(P), std::vector<double>(P), std::vector<double>(P)};
   double wmax = 0;
   for (size_t i = 0; i < P; ++i) {
     const double n = std::max<uint32_t>(current[i], 1);
-    weight[i] = std::sqrt(std::max(0.0, double(e.data[i])) * n);
-    wmax = std::max(wmax, weight[i]);
-    lo[i] = double(std::max<uint64_t>(current[i], m));
-    hi[i] = std::max(lo[i], hiCap);
+    b.weight[i] = std::sqrt(std::max(0.0, double(e.data[i])) * n);
+    wmax = std::max(wmax, b.weight[i]);
+    b.lo[i] = double(std::max<uint64_t>(current[i], m));
+    b.hi[i] = std::max(b.lo[i], hiCap);
   }
   // Pixels with no estimated error still share what is left, a little.
   const double floorWeight = wmax > 0 ? 1e-6 * wmax : 1.0;
-  for (double& w : weight) w = std::max(w, floorWeight);
+  for (double& w : b.weight) w = std::max(w, floorWeight);
+  return b;
+}
 
-  auto total = [&](double s) {
-    double t = 0;
-    for (size_t i = 0; i < P; ++i) t += std::clamp(s * weight[i], lo[i], hi[i]);
-    return t;
-  };
-  // total(s) rises from sum(lo) <= target to sum(hi) >= target (maxFactor >= 1).
+// The smallest scale (by bisection) whose totals reach the target: they
+// rise from sum(lo) <= target to sum(hi) >= target (maxFactor >= 1).
+double scaleForTarget(const PixelBounds& b, uint64_t target) {
   double sLo = 0, sHi = 1;
-  while (total(sHi) < double(target)) sHi *= 2;
+  while (b.total(sHi) < double(target)) sHi *= 2;
   for (int it = 0; it < 200 && sHi > sLo; ++it) {
     const double mid = 0.5 * (sLo + sHi);
     if (mid <= sLo || mid >= sHi) break;
-    (total(mid) < double(target) ? sLo : sHi) = mid;
+    (b.total(mid) < double(target) ? sLo : sHi) = mid;
   }
+  return sHi;
+}
+
+// Whole samples from the totals at scale s: each pixel's floor, then the
+// rest of the target one each to the largest fractional parts.
+std::vector<uint32_t> roundToTarget(const PixelBounds& b, double s,
+                                    const std::vector<uint32_t>& current, uint64_t target) {
+  const size_t P = current.size();
+  std::vector<uint32_t> add(P, 0);
   std::vector<double> t(P);
   uint64_t assigned = 0;
   for (size_t i = 0; i < P; ++i) {
-    t[i] = std::clamp(sHi * weight[i], lo[i], hi[i]);
+    t[i] = std::clamp(s * b.weight[i], b.lo[i], b.hi[i]);
     const uint64_t f = uint64_t(std::floor(t[i]));
     add[i] = uint32_t(f - current[i]);
     assigned += f;
   }
   if (assigned > target) throw Error("sample allocation overshot its budget (internal error)");
-  // The rest, one each, to the largest fractional parts.
   uint64_t rest = target - assigned;
-  if (rest > 0) {
-    std::vector<uint32_t> order(P);
-    std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-      return t[a] - std::floor(t[a]) > t[b] - std::floor(t[b]);
-    });
-    for (size_t j = 0; j < P && rest > 0; ++j) {
-      const uint32_t i = order[j];
-      if (double(current[i] + add[i]) + 1 > hi[i]) continue;
-      ++add[i];
-      --rest;
-    }
-    // Only when every pixel sits at its maximum: spread what is left evenly.
-    for (size_t i = 0; rest > 0; i = (i + 1) % P, --rest) ++add[i];
+  if (rest == 0) return add;
+  std::vector<uint32_t> order(P);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+    return t[x] - std::floor(t[x]) > t[y] - std::floor(t[y]);
+  });
+  for (size_t j = 0; j < P && rest > 0; ++j) {
+    const uint32_t i = order[j];
+    if (double(current[i] + add[i]) + 1 > b.hi[i]) continue;
+    ++add[i];
+    --rest;
   }
+  // Only when every pixel sits at its maximum: spread what is left evenly.
+  for (size_t i = 0; rest > 0; i = (i + 1) % P, --rest) ++add[i];
   return add;
+}
+
+}  // namespace
+
+std::vector<uint32_t> allocateSamples(const Plane& error, const std::vector<uint32_t>& current,
+                                      double targetSpp, const AllocationOptions& opt) {
+  checkAllocation(error, current, targetSpp, opt);
+  const size_t P = current.size();
+  const uint64_t target = uint64_t(std::llround(targetSpp * double(P)));
+  const uint64_t have = std::accumulate(current.begin(), current.end(), uint64_t(0));
+  if (have >= target || P == 0) return std::vector<uint32_t>(P, 0);
+  const PixelBounds b = pixelBounds(error, current, targetSpp, target, opt);
+  return roundToTarget(b, scaleForTarget(b, target), current, target);
 }
 
 }  // namespace kiln

@@ -29,14 +29,8 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
       for (float& v : choices.back().data) v *= boxMargin;
   }
   std::vector<Plane> weights;
-  blendByError(outs, choices, errs, sharp, out, error_, &weights);
-  choice_ = blendByWeights(choices, weights);
-}
-
-bool AutoFilter::ownErrorEstimate(Plane& error, Plane& selection) {
-  error = error_;
-  selection = choice_;
-  return true;
+  blendByError(outs, choices, errs, sharp, out, blendError_, &weights);
+  blendSelection_ = blendByWeights(choices, weights);
 }
 
 }  // namespace kiln

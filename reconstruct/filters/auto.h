@@ -17,7 +17,7 @@
 
 namespace kiln {
 
-class AutoFilter final : public ReconstructionFilter {
+class AutoFilter final : public BlendingFilter {
  public:
   std::string name() const override { return "auto"; }
   std::vector<ParameterInfo> parameters() const override {
@@ -33,13 +33,9 @@ class AutoFilter final : public ReconstructionFilter {
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
-  bool ownErrorEstimate(Plane& error, Plane& selection) override;
   // Fireflies on by default, as nfor's: a candidate's outlier would pass
   // through the blend unclamped.
   double defaultFireflies() const override { return 5; }
-
- private:
-  Plane error_, choice_;
 };
 
 }  // namespace kiln

@@ -277,4 +277,11 @@ Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>&
   return o;
 }
 
+bool BlendingFilter::ownErrorEstimate(Plane& error, Plane& selection) {
+  const int blur = reportBlur();
+  error = blur > 0 ? boxBlur(blendError_, blur) : blendError_;
+  selection = blendSelection_;
+  return true;
+}
+
 }  // namespace kiln

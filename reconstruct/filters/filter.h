@@ -91,6 +91,18 @@ class ReconstructionFilter {
   double outputSeconds_ = 0;
 };
 
+// A filter whose output blends candidates by their error estimates (nfor,
+// auto): filter() leaves the same blends of the candidates' reported and
+// selection estimates in blendError_ and blendSelection_, and these are its
+// own estimates.
+class BlendingFilter : public ReconstructionFilter {
+ protected:
+  bool ownErrorEstimate(Plane& error, Plane& selection) override;
+  // Radius of the box blur on the reported estimate (0: none).
+  virtual int reportBlur() const { return 0; }
+  Plane blendError_, blendSelection_;
+};
+
 // Per pixel and channel, blends candidate outputs with weights
 // (min error / error)^sharpness; `error` gets the same blend of the errors.
 // `weights`, when given, receives each candidate's normalised weights (to

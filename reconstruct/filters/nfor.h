@@ -41,7 +41,7 @@
 
 namespace kiln {
 
-class NFORFilter final : public ReconstructionFilter {
+class NFORFilter final : public BlendingFilter {
  public:
   std::string name() const override { return "nfor"; }
   std::vector<ParameterInfo> parameters() const override {
@@ -85,13 +85,10 @@ class NFORFilter final : public ReconstructionFilter {
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
-  bool ownErrorEstimate(Plane& error, Plane& selection) override;
   // Fireflies on by default: a regression spreads an outlier over its whole
   // window (figures in docs/reconstruction.md).
   double defaultFireflies() const override { return 5; }
-
- private:
-  Plane error_, choice_;  // the reported estimate before its last smoothing; the selection one
+  int reportBlur() const override;
 };
 
 }  // namespace kiln

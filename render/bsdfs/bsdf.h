@@ -46,6 +46,16 @@ class BSDF {
   virtual bool isDiffuse() const { return false; }
 };
 
+// A BSDF whose every lobe is a Dirac delta (smooth mirrors and glass): no
+// direction has a density, so eval and pdf are zero and only sample() moves
+// a path on.
+class DeltaBSDF : public BSDF {
+ public:
+  Color eval(const Vec3&, const Vec3&, Vec2) const final { return Color(0); }
+  float pdf(const Vec3&, const Vec3&, Vec2) const final { return 0; }
+  bool isDelta() const final { return true; }
+};
+
 // Mitsuba `diffuse`: Lambertian reflection on the front side only.
 class DiffuseBSDF final : public BSDF {
  public:

@@ -8,14 +8,11 @@
 
 namespace kiln {
 
-class SmoothConductorBSDF final : public BSDF {
+class SmoothConductorBSDF final : public DeltaBSDF {
  public:
   SmoothConductorBSDF(Color eta, Color k, Color specular) : eta_(eta), k_(k), spec_(specular) {}
-  Color eval(const Vec3&, const Vec3&, Vec2) const override { return Color(0); }
-  float pdf(const Vec3&, const Vec3&, Vec2) const override { return 0; }
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
-  bool isDelta() const override { return true; }
 
  private:
   Color eta_, k_, spec_;

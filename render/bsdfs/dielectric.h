@@ -7,14 +7,11 @@
 
 namespace kiln {
 
-class DielectricBSDF final : public BSDF {
+class DielectricBSDF final : public DeltaBSDF {
  public:
   DielectricBSDF(float eta, Color reflect, Color transmit) : eta_(eta), r_(reflect), t_(transmit) {}
-  Color eval(const Vec3&, const Vec3&, Vec2) const override { return Color(0); }
-  float pdf(const Vec3&, const Vec3&, Vec2) const override { return 0; }
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3&, Vec2) const override { return Color(1); }
-  bool isDelta() const override { return true; }
   float adjointScale(const Vec3& wo, const Vec3& wi) const override;
   float eta() const { return eta_; }
 

@@ -10,5 +10,6 @@ add_library(kiln_render_integrators OBJECT
   path.cpp
   ray_integrator.cpp
   registry.cpp
+  render_loop.cpp
   renderer.cpp
 )

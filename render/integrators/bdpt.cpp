@@ -139,6 +139,47 @@ Vertex surfaceVertex(const Hit& hit, const Vec3& rayDir, const Color& beta) {
   return v;
 }
 
+// The vertex a camera subpath ends on when it escapes to the environment.
+Vertex environmentVertex(const Context& c, const Ray& ray, const Color& beta, double pdfDir) {
+  Vertex e;
+  e.infinite = true;
+  e.envDir = ray.d;
+  e.wo = -ray.d;
+  e.beta = beta;
+  e.Le = c.scene.environmentLe(ray.d);
+  e.pdfFwd = pdfDir;
+  return e;
+}
+
+// Samples the BSDF at the path's last vertex `cur` (hit `hit`): the next
+// ray, the throughput and the densities both ways (the reverse one onto the
+// vertex before). False when the path ends.
+bool scatterAt(const RussianRoulette& rr, const Hit& hit, Sampler& sampler,
+               std::vector<Vertex>& path, bool importance, Color& beta, double& pdfDir, Ray& ray) {
+  Vertex& cur = path.back();
+  const Vec3 woL = cur.frame.toLocal(cur.wo);
+  const float uLobe = sampler.get1D();
+  BSDFSample bs;
+  if (!cur.bsdf->sample(woL, uLobe, sampler.get2D(), bs, hit.uv)) return false;
+  const Vec3 wi = cur.frame.toWorld(bs.wi);
+  Color w = bs.weight;
+  if (importance) w = w * (cur.bsdf->adjointScale(woL, bs.wi) * shadingCorrection(cur, cur.wo, wi));
+  double pdfRevDir = 0;
+  if (bs.delta) {
+    cur.delta = true;
+    pdfDir = 0;
+  } else {
+    pdfDir = bs.pdf;
+    pdfRevDir = cur.bsdf->pdf(bs.wi, woL, hit.uv);
+  }
+  Vertex& prev = path[path.size() - 2];
+  prev.pdfRev = toArea(pdfRevDir, cur.p, prev);
+  beta *= w;
+  if (isBlack(beta) || !rr.survive(beta, int(path.size()) - 1, sampler.get1D())) return false;
+  ray = spawnRay(hit, wi);
+  return true;
+}
+
 // Extends `path` by BSDF sampling from `ray`, whose direction the last vertex
 // sampled with solid-angle density `pdfDir`.
 void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta, double pdfDir,
@@ -151,16 +192,8 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
     ++rays;
     if (!c.scene.intersect(ray, hit)) {
       // A camera subpath that escapes ends on the environment (s = 0).
-      if (!importance && c.scene.hasEnvironment()) {
-        Vertex e;
-        e.infinite = true;
-        e.envDir = ray.d;
-        e.wo = -ray.d;
-        e.beta = beta;
-        e.Le = c.scene.environmentLe(ray.d);
-        e.pdfFwd = pdfDir;
-        path.push_back(e);
-      }
+      if (!importance && c.scene.hasEnvironment())
+        path.push_back(environmentVertex(c, ray, beta, pdfDir));
       return;
     }
     travelled += hit.t;
@@ -168,7 +201,7 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
     v.pdfFwd =
         path.back().infinite ? diskPdfAt(c, path.back(), v) : toArea(pdfDir, path.back().p, v);
     path.push_back(v);
-    Vertex& cur = path.back();
+    const Vertex& cur = path.back();
     if (!featuresDone && !cur.bsdf->isDelta()) {
       features->albedo = cur.bsdf->albedo(cur.frame.toLocal(cur.wo), hit.uv);
       features->normal = hit.ns;
@@ -176,27 +209,7 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
       featuresDone = true;
     }
     if (path.size() >= maxVertices) return;
-    const Vec3 woL = cur.frame.toLocal(cur.wo);
-    const float uLobe = sampler.get1D();
-    BSDFSample bs;
-    if (!cur.bsdf->sample(woL, uLobe, sampler.get2D(), bs, hit.uv)) return;
-    const Vec3 wi = cur.frame.toWorld(bs.wi);
-    Color w = bs.weight;
-    if (importance)
-      w = w * (cur.bsdf->adjointScale(woL, bs.wi) * shadingCorrection(cur, cur.wo, wi));
-    double pdfRevDir = 0;
-    if (bs.delta) {
-      cur.delta = true;
-      pdfDir = 0;
-    } else {
-      pdfDir = bs.pdf;
-      pdfRevDir = cur.bsdf->pdf(bs.wi, woL, hit.uv);
-    }
-    Vertex& prev = path[path.size() - 2];
-    prev.pdfRev = toArea(pdfRevDir, cur.p, prev);
-    beta *= w;
-    if (isBlack(beta) || !rr.survive(beta, int(path.size()) - 1, sampler.get1D())) return;
-    ray = spawnRay(hit, wi);
+    if (!scatterAt(rr, hit, sampler, path, importance, beta, pdfDir, ray)) return;
   }
 }
 
@@ -210,7 +223,7 @@ double remap0(double p) {
 // sample alike (the environment; x1 the pinhole, light tracing's (1, 1)).
 // Weights built on the origin density alone stay a partition of unity but
 // undervalue NEE wherever it samples better than uniform over the area
-// (veach-mis's spheres: bdpt's relMSE at 64 spp 8.6e-3 -> 4.9e-3).
+// (veach-mis's spheres; docs/integrators.md).
 double neeAreaPdf(const Context& c, const Vertex& x0, const Vertex& x1, double origin) {
   if (x0.infinite || !x0.light || x1.kind == Vertex::Kind::Camera) return origin;
   Hit h;
@@ -221,65 +234,85 @@ double neeAreaPdf(const Context& c, const Vertex& x0, const Vertex& x1, double o
   return nee > 0 ? nee : origin;
 }
 
-// The power-heuristic weight of strategy s for the path light[0..s-1] +
-// reversed camera[0..t-1] (light[0] replaced by *sampledLight when s = 1).
-// pL[i], pC[i]: densities of x_i when generated from the light side and from
-// the camera side; the weight is p_s^2 / sum_k p_k^2 over the strategies k
-// that can make the path, with p_{k+1} / p_k = pL[k] / pC[k].
-double misWeight(const Context& c, const std::vector<Vertex>& light,
-                 const std::vector<Vertex>& camera, int s, int t, const Vertex* sampledLight) {
-  const int n = s + t;
-  auto X = [&](int i) -> const Vertex& {
-    if (i < s) return (s == 1 && sampledLight) ? *sampledLight : light[size_t(i)];
-    return camera[size_t(n - 1 - i)];
-  };
-  // On the stack: this runs for every connection (n <= 2 kMaxVertices).
+// The densities of a path's vertices for the MIS weights: pL[i] and pC[i]
+// the density of x_i when generated from the light side and from the
+// camera side, and whether each vertex is a delta bounce, for the path
+// light[0..s-1] + reversed camera[0..t-1] (light[0] replaced by
+// *sampledLight when s = 1). On the stack: this runs for every connection
+// (n <= 2 kMaxVertices).
+struct PathDensities {
+  int s, n;
+  const std::vector<Vertex>& light;
+  const std::vector<Vertex>& camera;
+  const Vertex* sampledLight;
   double pL[2 * kMaxVertices], pC[2 * kMaxVertices];
   bool delta[2 * kMaxVertices];
-  for (int i = 0; i < n; ++i) {
-    const Vertex& v = X(i);
-    pL[i] = i < s ? v.pdfFwd : v.pdfRev;
-    pC[i] = i < s ? v.pdfRev : v.pdfFwd;
-    delta[i] = v.delta;
+
+  const Vertex& X(int i) const {
+    if (i < s) return (s == 1 && sampledLight) ? *sampledLight : light[size_t(i)];
+    return camera[size_t(n - 1 - i)];
   }
-  if (s == 0) {
-    // The camera subpath hit the light: x_0 as a light subpath would start.
-    pL[0] = lightOriginPdf(c, X(0));
-    Vertex x0 = X(0);
-    x0.kind = Vertex::Kind::Light;
-    if (n > 1) pL[1] = pdfArea(c, x0, nullptr, X(1));
-  } else {
-    // The connection x_{s-1} -- x_s: each side's density of the other's vertices.
-    const Vertex& a = X(s - 1);
-    const Vertex& b = X(s);
-    pC[s - 1] = pdfArea(c, b, s + 1 < n ? &X(s + 1) : nullptr, a);
-    if (s >= 2) pC[s - 2] = pdfArea(c, a, &b, X(s - 2));
-    pL[s] = pdfArea(c, a, s >= 2 ? &X(s - 2) : nullptr, b);
-    if (s + 1 < n) pL[s + 1] = pdfArea(c, b, &a, X(s + 1));
-    delta[s - 1] = delta[s] = false;
+
+  PathDensities(const Context& c, const std::vector<Vertex>& l, const std::vector<Vertex>& cam,
+                int s_, int t, const Vertex* sampled)
+      : s(s_), n(s_ + t), light(l), camera(cam), sampledLight(sampled) {
+    for (int i = 0; i < n; ++i) {
+      const Vertex& v = X(i);
+      pL[i] = i < s ? v.pdfFwd : v.pdfRev;
+      pC[i] = i < s ? v.pdfRev : v.pdfFwd;
+      delta[i] = v.delta;
+    }
+    if (s == 0) {
+      // The camera subpath hit the light: x_0 as a light subpath would start.
+      pL[0] = lightOriginPdf(c, X(0));
+      Vertex x0 = X(0);
+      x0.kind = Vertex::Kind::Light;
+      if (n > 1) pL[1] = pdfArea(c, x0, nullptr, X(1));
+    } else {
+      // The connection x_{s-1} -- x_s: each side's density of the other's vertices.
+      const Vertex& a = X(s - 1);
+      const Vertex& b = X(s);
+      pC[s - 1] = pdfArea(c, b, s + 1 < n ? &X(s + 1) : nullptr, a);
+      if (s >= 2) pC[s - 2] = pdfArea(c, a, &b, X(s - 2));
+      pL[s] = pdfArea(c, a, s >= 2 ? &X(s - 2) : nullptr, b);
+      if (s + 1 < n) pL[s + 1] = pdfArea(c, b, &a, X(s + 1));
+      delta[s - 1] = delta[s] = false;
+    }
+    delta[0] = false;      // the light's position
+    delta[n - 1] = false;  // the pinhole
   }
-  delta[0] = false;      // the light's position
-  delta[n - 1] = false;  // the pinhole
+
   // Strategy k joins x_{k-1} and x_k; the pinhole never connects straight to
   // the environment (the camera subpath's escape is that path's strategy).
-  auto valid = [&](int k) {
+  bool valid(int k) const {
     if (k == 0) return true;
     if (k == 1 && n == 2 && X(0).infinite) return false;
     return !delta[k - 1] && !delta[k];
-  };
+  }
+};
+
+// The power-heuristic weight of strategy s for the path light[0..s-1] +
+// reversed camera[0..t-1] (light[0] replaced by *sampledLight when s = 1):
+// p_s^2 / sum_k p_k^2 over the strategies k that can make the path, with
+// p_{k+1} / p_k = pL[k] / pC[k].
+double misWeight(const Context& c, const std::vector<Vertex>& light,
+                 const std::vector<Vertex>& camera, int s, int t, const Vertex* sampledLight) {
+  const PathDensities d(c, light, camera, s, t, sampledLight);
+  const int n = d.n;
   // r runs over the densities with x0 always from the origin density; the
   // NEE strategy (k = 1) is then rescaled by its own density of x0, where it
   // can make the path at all.
-  const double nee = n >= 3 && valid(1) ? neeAreaPdf(c, X(0), X(1), pL[0]) / remap0(pL[0]) : 1;
+  const double nee =
+      n >= 3 && d.valid(1) ? neeAreaPdf(c, d.X(0), d.X(1), d.pL[0]) / remap0(d.pL[0]) : 1;
   double sum = 0, r = 1;
   for (int k = s + 1; k <= n - 1; ++k) {
-    r *= remap0(pL[k - 1]) / remap0(pC[k - 1]);
-    if (valid(k)) sum += k == 1 ? r * r * nee * nee : r * r;
+    r *= remap0(d.pL[k - 1]) / remap0(d.pC[k - 1]);
+    if (d.valid(k)) sum += k == 1 ? r * r * nee * nee : r * r;
   }
   r = 1;
   for (int k = s - 1; k >= 0; --k) {
-    r *= remap0(pC[k]) / remap0(pL[k]);
-    if (valid(k)) sum += k == 1 ? r * r * nee * nee : r * r;
+    r *= remap0(d.pC[k]) / remap0(d.pL[k]);
+    if (d.valid(k)) sum += k == 1 ? r * r * nee * nee : r * r;
   }
   return s == 1 ? 1 / (1 + sum / (nee * nee)) : 1 / (1 + sum);
 }
@@ -368,6 +401,82 @@ Subpaths& threadSubpaths() {
   return buffers;
 }
 
+// Light tracing (t = 1): light subpath vertex s - 1 seen through the
+// pinhole, its radiance splatted to every pixel whose filter covers its
+// film position.
+void connectToCamera(const Context& ctx, const std::vector<Vertex>& light,
+                     const std::vector<Vertex>& camera, int s, std::vector<PixelSplat>& splats,
+                     uint64_t& rays) {
+  const Scene& scene = ctx.scene;
+  const PerspectiveCamera& cam = ctx.cam;
+  const Vertex& y = light[size_t(s - 1)];
+  if (y.infinite || (s >= 2 && y.bsdf->isDelta())) return;
+  float fx, fy;
+  if (!cam.project(y.p, fx, fy)) return;
+  const Vec3 toCam = cam.position() - y.p;
+  const float dist2 = lengthSquared(toCam);
+  const Vec3 w = toCam / std::sqrt(dist2);
+  const float cosCam = dot(-w, cam.viewAxis());
+  if (!(cosCam > 0) || !(dist2 > 0)) return;
+  Color fy0;
+  if (s == 1) {
+    const float cosL = dot(y.ng, w);
+    fy0 = cosL > 0 ? y.Le * cosL : Color(0);
+  } else {
+    fy0 = evalAt(y, w, true);
+  }
+  const Color base =
+      y.beta * fy0 * float(1 / (double(cam.filmPlaneArea()) * cosCam * cosCam * cosCam * dist2));
+  if (isBlack(base) || !visible(scene, y, camera[0], rays)) return;
+  const float rad = ctx.filter.supportRadius();
+  const int x0 = int(std::floor(fx - 0.5f - rad)), x1 = int(std::floor(fx - 0.5f + rad));
+  const int y0 = int(std::floor(fy - 0.5f - rad)), y1 = int(std::floor(fy - 0.5f + rad));
+  for (int py = std::max(0, y0); py <= std::min(scene.height() - 1, y1 + 1); ++py)
+    for (int px = std::max(0, x0); px <= std::min(scene.width() - 1, x1 + 1); ++px) {
+      const float f = ctx.filter.density(Vec2(fx - (float(px) + 0.5f), fy - (float(py) + 0.5f)));
+      if (!(f > 0)) continue;
+      Context pc = ctx;
+      pc.film = {px, py, fx, fy};
+      const double wgt = misWeight(pc, light, camera, s, 1, nullptr);
+      splats.push_back(
+          {uint32_t(py) * uint32_t(scene.width()) + uint32_t(px), base * float(f * wgt)});
+    }
+}
+
+// Next event estimation (s = 1): a light point chosen as seen from camera
+// vertex t - 1, drawn from `sampler`.
+Color connectToLight(const Context& ctx, const std::vector<Vertex>& light,
+                     const std::vector<Vertex>& camera, int t, Sampler& sampler, uint64_t& rays) {
+  const Vertex& z = camera[size_t(t - 1)];
+  const float uLight = sampler.get1D(), uSelect = sampler.get1D();
+  const Vec2 u = sampler.get2D();
+  LightSample ls;
+  if (!ctx.scene.sampleLight(z.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
+  Vertex y0 = lightVertex(ls.p, ls.n, ls.pError, ls.light, ls.Le);
+  y0.infinite = ls.infinite;
+  y0.envDir = ls.dir;
+  y0.pdfFwd = lightOriginPdf(ctx, y0);
+  const Vec3 wi = dirTo(z, y0);
+  const Color c = z.beta * evalAt(z, wi, false) * ls.Le / ls.pdf;
+  if (isBlack(c) || !visible(ctx.scene, z, y0, rays)) return Color(0);
+  return c * float(misWeight(ctx, light, camera, 1, t, &y0));
+}
+
+// An inner connection (s, t >= 2) between two surface vertices.
+Color connectInner(const Context& ctx, const std::vector<Vertex>& light,
+                   const std::vector<Vertex>& camera, int s, int t, uint64_t& rays) {
+  const Vertex& y = light[size_t(s - 1)];
+  const Vertex& z = camera[size_t(t - 1)];
+  if (y.bsdf->isDelta()) return Color(0);
+  const Vec3 d = z.p - y.p;
+  const float dist2 = lengthSquared(d);
+  if (!(dist2 > 0)) return Color(0);
+  const Vec3 w = d / std::sqrt(dist2);
+  const Color c = y.beta * evalAt(y, w, true) * evalAt(z, -w, false) * z.beta / dist2;
+  if (isBlack(c) || !visible(ctx.scene, y, z, rays)) return Color(0);
+  return c * float(misWeight(ctx, light, camera, s, t, nullptr));
+}
+
 // Strategy (s, t) on the given subpaths, MIS-weighted: the radiance it adds
 // to the camera sample's own pixel; light tracing (t = 1) adds its radiance to
 // `splats` instead. Next event estimation (s = 1, t >= 2) draws its light
@@ -375,43 +484,8 @@ Subpaths& threadSubpaths() {
 Color connect(const Context& ctx, const std::vector<Vertex>& light,
               const std::vector<Vertex>& camera, int s, int t, Sampler& sampler,
               std::vector<PixelSplat>& splats, uint64_t& rays) {
-  const Scene& scene = ctx.scene;
-  const PerspectiveCamera& cam = ctx.cam;
   if (t == 1) {
-    // Light tracing: the light subpath's vertex seen through the pinhole.
-    const Vertex& y = light[size_t(s - 1)];
-    if (y.infinite || (s >= 2 && y.bsdf->isDelta())) return Color(0);
-    float fx, fy;
-    if (!cam.project(y.p, fx, fy)) return Color(0);
-    const Vec3 toCam = cam.position() - y.p;
-    const float dist2 = lengthSquared(toCam);
-    const Vec3 w = toCam / std::sqrt(dist2);
-    const float cosCam = dot(-w, cam.viewAxis());
-    if (!(cosCam > 0) || !(dist2 > 0)) return Color(0);
-    Color fy0;
-    if (s == 1) {
-      const float cosL = dot(y.ng, w);
-      fy0 = cosL > 0 ? y.Le * cosL : Color(0);
-    } else {
-      fy0 = evalAt(y, w, true);
-    }
-    const Color base =
-        y.beta * fy0 * float(1 / (double(cam.filmPlaneArea()) * cosCam * cosCam * cosCam * dist2));
-    if (isBlack(base) || !visible(scene, y, camera[0], rays)) return Color(0);
-    // Every pixel whose filter covers the film position.
-    const float rad = ctx.filter.supportRadius();
-    const int x0 = int(std::floor(fx - 0.5f - rad)), x1 = int(std::floor(fx - 0.5f + rad));
-    const int y0 = int(std::floor(fy - 0.5f - rad)), y1 = int(std::floor(fy - 0.5f + rad));
-    for (int py = std::max(0, y0); py <= std::min(scene.height() - 1, y1 + 1); ++py)
-      for (int px = std::max(0, x0); px <= std::min(scene.width() - 1, x1 + 1); ++px) {
-        const float f = ctx.filter.density(Vec2(fx - (float(px) + 0.5f), fy - (float(py) + 0.5f)));
-        if (!(f > 0)) continue;
-        Context pc = ctx;
-        pc.film = {px, py, fx, fy};
-        const double wgt = misWeight(pc, light, camera, s, 1, nullptr);
-        splats.push_back(
-            {uint32_t(py) * uint32_t(scene.width()) + uint32_t(px), base * float(f * wgt)});
-      }
+    connectToCamera(ctx, light, camera, s, splats, rays);
     return Color(0);
   }
   const Vertex& z = camera[size_t(t - 1)];
@@ -428,31 +502,8 @@ Color connect(const Context& ctx, const std::vector<Vertex>& light,
     return z.beta * Le * float(misWeight(ctx, light, camera, 0, t, nullptr));
   }
   if (z.bsdf->isDelta()) return Color(0);
-  if (s == 1) {
-    // Next event estimation: a light point chosen as seen from z.
-    const float uLight = sampler.get1D(), uSelect = sampler.get1D();
-    const Vec2 u = sampler.get2D();
-    LightSample ls;
-    if (!scene.sampleLight(z.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
-    Vertex y0 = lightVertex(ls.p, ls.n, ls.pError, ls.light, ls.Le);
-    y0.infinite = ls.infinite;
-    y0.envDir = ls.dir;
-    y0.pdfFwd = lightOriginPdf(ctx, y0);
-    const Vec3 wi = dirTo(z, y0);
-    const Color c = z.beta * evalAt(z, wi, false) * ls.Le / ls.pdf;
-    if (isBlack(c) || !visible(scene, z, y0, rays)) return Color(0);
-    return c * float(misWeight(ctx, light, camera, 1, t, &y0));
-  }
-  // An inner connection between two surface vertices.
-  const Vertex& y = light[size_t(s - 1)];
-  if (y.bsdf->isDelta()) return Color(0);
-  const Vec3 d = z.p - y.p;
-  const float dist2 = lengthSquared(d);
-  if (!(dist2 > 0)) return Color(0);
-  const Vec3 w = d / std::sqrt(dist2);
-  const Color c = y.beta * evalAt(y, w, true) * evalAt(z, -w, false) * z.beta / dist2;
-  if (isBlack(c) || !visible(scene, y, z, rays)) return Color(0);
-  return c * float(misWeight(ctx, light, camera, s, t, nullptr));
+  if (s == 1) return connectToLight(ctx, light, camera, t, sampler, rays);
+  return connectInner(ctx, light, camera, s, t, rays);
 }
 
 }  // namespace

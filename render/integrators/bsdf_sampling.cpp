@@ -7,19 +7,12 @@ namespace kiln {
 
 PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                   uint64_t& rays) const {
-  PathSample out;
-  CameraPath path(out, rays);
-  Ray ray = cameraRay;
-  Color beta(1);
-  for (int depth = 1;; ++depth) {
-    Hit hit;
-    const auto sp = path.traceOrEscape(scene, ray, hit, beta);
-    if (!sp) break;
-    out.L += beta * Scene::emitted(hit, sp->wo);
-    BSDFSample bs;
-    if (!canBounce(depth) || !scatterByBSDF(rr, hit, *sp, sampler, depth, beta, ray, bs)) break;
-  }
-  return out;
+  return walkCameraPath(
+      scene, cameraRay, rays, [&](int depth, const Hit& hit, const ShadingPoint& sp, PathState& s) {
+        s.out.L += s.beta * Scene::emitted(hit, sp.wo);
+        BSDFSample bs;
+        return canBounce(depth) && scatterByBSDF(rr, hit, sp, sampler, depth, s.beta, s.ray, bs);
+      });
 }
 
 }  // namespace kiln

@@ -9,26 +9,19 @@ namespace kiln {
 
 PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                                          uint64_t& rays) const {
-  PathSample out;
-  CameraPath path(out, rays);
-  Ray ray = cameraRay;
-  Color beta(1);
-  for (int depth = 1;; ++depth) {
-    Hit hit;
-    const auto sp = path.traceOrEscape(scene, ray, hit, beta);
-    if (!sp) break;  // an escaped path takes the environment: p_emit = 1
-    const Color Le = Scene::emitted(hit, sp->wo);
-    const bool emits = !isBlack(Le);
-    const float pEmit = !canBounce(depth) ? 1.0f : (emits ? emitProbability : 0.0f);
-    if (pEmit > 0 && sampler.get1D() < pEmit) {
-      out.L += beta * Le / pEmit;
-      break;
-    }
-    if (pEmit >= 1) break;
-    if (!reflectUniformly(hit, *sp, sampler, 1 - pEmit, beta, ray)) break;
-    if (!emits && !rr.survive(beta, depth, sampler.get1D())) break;
-  }
-  return out;
+  return walkCameraPath(
+      scene, cameraRay, rays, [&](int depth, const Hit& hit, const ShadingPoint& sp, PathState& s) {
+        const Color Le = Scene::emitted(hit, sp.wo);
+        const bool emits = !isBlack(Le);
+        const float pEmit = !canBounce(depth) ? 1.0f : (emits ? emitProbability : 0.0f);
+        if (pEmit > 0 && sampler.get1D() < pEmit) {
+          s.out.L += s.beta * Le / pEmit;
+          return false;
+        }
+        if (pEmit >= 1) return false;
+        if (!reflectUniformly(hit, sp, sampler, 1 - pEmit, s.beta, s.ray)) return false;
+        return emits || rr.survive(s.beta, depth, sampler.get1D());
+      });
 }
 
 std::unique_ptr<Integrator> createEmitReflectIntegrator(const PluginNode& node) {

@@ -14,6 +14,7 @@
 #include "render/core/error.h"
 #include "render/core/hash.h"
 #include "render/core/progress.h"
+#include "render/integrators/render_loop.h"
 #include "render/integrators/shading.h"
 #include "render/samplers/sampler.h"
 #include "render/scene/scene.h"
@@ -374,6 +375,173 @@ void checkDepth(const MetropolisIntegrator& mlt) {
                 " (bdpt's longest subpath)");
 }
 
+// The chains' allocation over the path lengths, fixed by the bootstrap's
+// b_k. An mmlt chain never changes its path length, so the lengths get
+// chains in proportion to b_k by allocation, not by chance: each half gives
+// every length with light at least one chain and the rest by the largest
+// b_k per chain (D'Hondt), and a chain's splats carry b_k over its length's
+// count. Each half makes about W H / 2 mutations per pass, length k's share
+// in proportion to b_k, split evenly over its chains: effort goes where the
+// light is, not to the deep lengths that merely hold one chain each.
+struct ChainPlan {
+  std::vector<int> perHalf;        // chains of each length in one half
+  int halfChains = 0;              // chains in one half
+  std::vector<uint64_t> perChain;  // mutations per pass of one chain of each length
+  uint64_t passMutations = 0;      // mutations of one pass, both halves
+};
+
+ChainPlan planChains(const std::vector<double>& bk, int chains, uint64_t pixels) {
+  const int K = int(bk.size());
+  ChainPlan plan;
+  plan.perHalf.assign(size_t(K), 0);
+  int lit = 0;
+  for (int k = 0; k < K; ++k)
+    if (bk[size_t(k)] > 0) plan.perHalf[size_t(k)] = 1, ++lit;
+  if (lit == 0) plan.perHalf[0] = 1, lit = 1;
+  plan.halfChains = std::max(chains / 2, lit);
+  for (int given = lit; given < plan.halfChains; ++given) {
+    int best = 0;
+    for (int k = 1; k < K; ++k)
+      if (bk[size_t(k)] * plan.perHalf[size_t(best)] > bk[size_t(best)] * plan.perHalf[size_t(k)])
+        best = k;
+    ++plan.perHalf[size_t(best)];
+  }
+  const double bTotal = std::accumulate(bk.begin(), bk.end(), 0.0);
+  plan.perChain.assign(size_t(K), 0);
+  for (int k = 0; k < K; ++k) {
+    const double share = bTotal > 0 ? bk[size_t(k)] / bTotal : 1.0 / K;
+    plan.perChain[size_t(k)] = std::max<uint64_t>(
+        1, uint64_t(std::llround(double(pixels) / 2 * share / plan.perHalf[size_t(k)])));
+    plan.passMutations += 2 * plan.perChain[size_t(k)] * uint64_t(plan.perHalf[size_t(k)]);
+  }
+  return plan;
+}
+
+struct Chain {
+  PrimarySamples x;
+  int length;    // index into b_k
+  double scale;  // a splat's weight to this half's pass image
+  State current;
+  std::vector<PixelSplat> splats;                      // this pass's, weighted
+  double largeSum = 0, largeSum2 = 0, largeCount = 0;  // this pass's large steps
+};
+
+// Each half's chains, each started at a bootstrap sample of its length
+// chosen by luminance.
+std::vector<Chain> startChains(const ChainPlan& plan, const std::vector<double>& lum, int K,
+                               uint64_t seed, float largeStep, float sigma,
+                               const Sampler* pattern) {
+  std::vector<Chain> chain;
+  chain.reserve(size_t(2 * plan.halfChains));
+  for (int hf = 0; hf < 2; ++hf)
+    for (int k = 0; k < K; ++k) {
+      // This length's samples, i = k, k + K, ..., and their luminance CDF.
+      std::vector<double> cdf;
+      double total = 0;
+      for (size_t i = size_t(k); i < lum.size(); i += size_t(K)) cdf.push_back(total += lum[i]);
+      for (int j = 0; j < plan.perHalf[size_t(k)]; ++j) {
+        const uint64_t c = chain.size();
+        size_t pick = 0;
+        if (total > 0) {
+          const double u = unitDouble(hash4(seed, c, 0x5354415254ULL, 0)) * total;
+          pick = size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+          pick = std::min(pick, cdf.size() - 1);
+        }
+        const uint64_t idx = uint64_t(k) + uint64_t(pick) * uint64_t(K);
+        chain.push_back(
+            {PrimarySamples(seed, idx, largeStep, sigma, bootstrapSampler(pattern, idx)),
+             k,
+             0.0,
+             State{},
+             {}});
+      }
+    }
+  return chain;
+}
+
+// One chain's mutations of a pass, each splatting the expected values: the
+// current state with 1 - a, the proposal with a. Returns early when asked
+// to stop.
+template <class ShouldStop>
+bool mutateChain(Chain& ch, const Estimator& est, uint64_t mutations, const ShouldStop& shouldStop,
+                 uint64_t& rays) {
+  ch.splats.clear();
+  for (uint64_t m = 0; m < mutations; ++m) {
+    if ((m & 255) == 0 && shouldStop()) return false;
+    ch.x.startIteration();
+    State proposed = est.evaluate(ch.x, est.depthOf(uint64_t(ch.length)), rays);
+    if (ch.x.largeStep()) {
+      ch.largeSum += proposed.luminance;
+      ch.largeSum2 += proposed.luminance * proposed.luminance;
+      ++ch.largeCount;
+    }
+    const double a =
+        ch.current.luminance > 0 ? std::min(1.0, proposed.luminance / ch.current.luminance) : 1.0;
+    if (ch.current.luminance > 0 && a < 1)
+      for (const PixelSplat& s : ch.current.contributions)
+        ch.splats.push_back({s.pixel, s.L * float((1 - a) / ch.current.luminance)});
+    if (proposed.luminance > 0 && a > 0)
+      for (const PixelSplat& s : proposed.contributions)
+        ch.splats.push_back({s.pixel, s.L * float(a / proposed.luminance)});
+    if (ch.x.uniform() < a) {
+      ch.x.accept();
+      ch.current = std::move(proposed);
+    } else {
+      ch.x.reject();
+    }
+  }
+  return true;
+}
+
+// A pass's two film samples per pixel: each half's chains' splats, with the
+// pass's features. Whichever of the two indices falls in half A takes the
+// first half of the chains.
+void addPass(const std::vector<Chain>& chain, int halfChains,
+             const std::vector<PathSample>& feature, uint64_t index, std::vector<double> (&half)[2],
+             Film& film) {
+  const int w = film.width(), h = film.height();
+  for (auto& buf : half) std::fill(buf.begin(), buf.end(), 0.0);
+  for (size_t c = 0; c < chain.size(); ++c)
+    for (const PixelSplat& s : chain[c].splats)
+      for (int k = 0; k < 3; ++k)
+        half[int(c) < halfChains ? 0 : 1][s.pixel * 3 + k] += double(s.L[k]) * chain[c].scale;
+  const uint64_t idx[2] = {halfOfSample(index) == 0 ? index : index + 1,
+                           halfOfSample(index) == 0 ? index + 1 : index};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t p = size_t(y) * w + x;
+      for (int hf = 0; hf < 2; ++hf) {
+        PathSample s = feature[p];
+        s.L = Color(float(half[hf][p * 3]), float(half[hf][p * 3 + 1]), float(half[hf][p * 3 + 2]));
+        film.add(x, y, idx[hf], s);
+      }
+    }
+}
+
+// What render() refuses: a sample map, an odd or too small chain count, a
+// film whose pixels differ in sample count or hold an odd count. Returns the
+// film's count.
+uint64_t checkRender(const MetropolisIntegrator& mlt, const Film& film, const RenderOptions& opt) {
+  const std::string name = mlt.name();
+  if (opt.samplesPerPixel)
+    throw Error(name +
+                " renders whole-image passes; it cannot follow a sample map (adaptive "
+                "sampling); use --integrator path");
+  if (mlt.chains < 2 || mlt.chains % 2)
+    throw Error(name + ": chains must be an even number, at least 2");
+  checkDepth(mlt);
+  const uint64_t first = film.taken(0, 0);
+  for (int y = 0; y < film.height(); ++y)
+    for (int x = 0; x < film.width(); ++x)
+      if (film.taken(x, y) != first)
+        throw Error(name + " needs every pixel at the same sample count");
+  if (first % 2)
+    throw Error(name +
+                " adds two samples per pass (one per half of its chains); the film holds "
+                "an odd count");
+  return first;
+}
+
 }  // namespace
 
 double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int count,
@@ -398,239 +566,155 @@ double MetropolisIntegrator::bootstrap(const Scene& scene, uint64_t seed, int co
   return tally.b();
 }
 
-RenderStats MetropolisIntegrator::render(const Scene& scene, const Sampler& bootstrapKind,
-                                         Film& film, const RenderOptions& opt) const {
-  const uint64_t seed = bootstrapKind.seed();
-  const std::string sampler = bootstrapKind.name();
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
-  const int w = film.width(), h = film.height();
-  if (opt.samplesPerPixel)
-    throw Error(name() +
-                " renders whole-image passes; it cannot follow a sample map (adaptive "
-                "sampling); use --integrator path");
-  if (chains < 2 || chains % 2) throw Error(name() + ": chains must be an even number, at least 2");
-  checkDepth(*this);
-  const uint64_t first = film.taken(0, 0);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      if (film.taken(x, y) != first)
-        throw Error(name() + " needs every pixel at the same sample count");
-  if (first % 2)
-    throw Error(name() +
-                " adds two samples per pass (one per half of its chains); the film holds "
-                "an odd count");
-  Estimator est(scene, *this);
-  const int passes = (std::max(opt.spp, 1) + 1) / 2;
-  const uint64_t pixels = uint64_t(w) * h;
-  const int nBoot =
-      bootstrapSamples > 0 ? bootstrapSamples : int(std::min<uint64_t>(pixels, 1 << 24));
-  RenderStats stats;
-  std::atomic<uint64_t> rays{0};
-  std::atomic<bool> stop{false};
-  auto shouldStop = [&] {
-    if (stop.load(std::memory_order_relaxed)) return true;
-    if ((opt.cancel && opt.cancel->load()) || (opt.timeLimit > 0 && elapsed() > opt.timeLimit))
-      stop = true;
-    return stop.load();
-  };
-  tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+namespace {
 
-  const uint64_t rejectedBefore = film.rejectedSamples();
+// One render's chains, from the bootstrap to the last pass.
+class MetropolisRun {
+ public:
+  MetropolisRun(const Scene& scene, const MetropolisIntegrator& mlt, const Sampler& kind,
+                Film& film, const RenderOptions& opt)
+      : scene_(scene),
+        mlt_(mlt),
+        seed_(kind.seed()),
+        sampler_(kind.name()),
+        film_(film),
+        opt_(opt),
+        loop_(opt, film),
+        est_(scene, mlt),
+        pixels_(uint64_t(film.width()) * film.height()),
+        tally_(1) {}
+
   // The pilot's importance first: the bootstrap's b and starts are of L w.
-  if (pilotSpp > 0)
-    est.importance = pilotImportance(scene, *this, seed, sampler, opt, rays, &stats.mltPilotSpp);
-  // The bootstrap: b_k per path length k (pssmlt: one b for all), and each
-  // chain's start chosen by luminance among its length's samples.
-  const int perLength = perLengthOf(est, nBoot);
-  const auto pattern = bootstrapPattern(sampler, seed, perLength * est.lengths());
-  const std::vector<double> lum =
-      bootstrapLuminance(est, seed, perLength, largeStep, sigma, pattern.get(), arena, rays);
-  const int K = est.lengths();
-  // Each length's luminance sums and counts: the bootstrap's, then every
-  // large step's proposal (an independent uniform sample too, Kelemen et al.
-  // 2002 sec. 5), so b_k keeps improving and its bias vanishes as the render
-  // goes on. Pass p is scaled by the b_k known before it.
-  Tallies tally(lum, K);
-  // The bootstrap's b_k set the allocation below, which stays fixed.
-  std::vector<double> bk(static_cast<size_t>(K));
-  for (int k = 0; k < K; ++k) bk[size_t(k)] = tally.mean(k);
-  // An mmlt chain never changes its path length, so the lengths get chains
-  // in proportion to b_k by allocation, not by chance: each half gives every
-  // length with light at least one chain and the rest by the largest b_k per
-  // chain (D'Hondt), and a chain's splats carry b_k over its length's count.
-  std::vector<int> perHalf(size_t(K), 0);
-  int lit = 0;
-  for (int k = 0; k < K; ++k)
-    if (bk[size_t(k)] > 0) perHalf[size_t(k)] = 1, ++lit;
-  if (lit == 0) perHalf[0] = 1, lit = 1;
-  const int halfChains = std::max(chains / 2, lit);
-  for (int given = lit; given < halfChains; ++given) {
-    int best = 0;
-    for (int k = 1; k < K; ++k)
-      if (bk[size_t(k)] * perHalf[size_t(best)] > bk[size_t(best)] * perHalf[size_t(k)]) best = k;
-    ++perHalf[size_t(best)];
-  }
-  const int nChains = 2 * halfChains;
-  // Each half makes about W H / 2 mutations per pass, length k's share in
-  // proportion to b_k, split evenly over its chains: effort goes where the
-  // light is, not to the deep lengths that merely hold one chain each.
-  const double bTotal = std::accumulate(bk.begin(), bk.end(), 0.0);
-  std::vector<uint64_t> perChain(static_cast<size_t>(K));
-  uint64_t passMutations = 0;
-  for (int k = 0; k < K; ++k) {
-    const double share = bTotal > 0 ? bk[size_t(k)] / bTotal : 1.0 / K;
-    perChain[size_t(k)] = std::max<uint64_t>(
-        1, uint64_t(std::llround(double(pixels) / 2 * share / perHalf[size_t(k)])));
-    passMutations += 2 * perChain[size_t(k)] * uint64_t(perHalf[size_t(k)]);
-  }
-
-  struct Chain {
-    PrimarySamples x;
-    int length;    // index into bk
-    double scale;  // a splat's weight to this half's pass image
-    State current;
-    std::vector<PixelSplat> splats;                      // this pass's, weighted
-    double largeSum = 0, largeSum2 = 0, largeCount = 0;  // this pass's large steps
-  };
-  std::vector<Chain> chain;
-  chain.reserve(size_t(nChains));
-  for (int hf = 0; hf < 2; ++hf)
-    for (int k = 0; k < K; ++k) {
-      // This length's samples, i = k, k + K, ..., and their luminance CDF.
-      std::vector<double> cdf;
-      double total = 0;
-      for (size_t i = size_t(k); i < lum.size(); i += size_t(K)) cdf.push_back(total += lum[i]);
-      for (int j = 0; j < perHalf[size_t(k)]; ++j) {
-        const uint64_t c = chain.size();
-        size_t pick = 0;
-        if (total > 0) {
-          const double u = unitDouble(hash4(seed, c, 0x5354415254ULL, 0)) * total;
-          pick = size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
-          pick = std::min(pick, cdf.size() - 1);
-        }
-        const uint64_t idx = uint64_t(k) + uint64_t(pick) * uint64_t(K);
-        chain.push_back(
-            {PrimarySamples(seed, idx, largeStep, sigma, bootstrapSampler(pattern.get(), idx)),
-             k,
-             0.0,
-             State{},
-             {}});
-      }
-    }
-  arena.execute([&] {
-    tbb::parallel_for(0, nChains, [&](int c) {
-      uint64_t localRays = 0;
-      Chain& ch = chain[size_t(c)];
-      ch.current = est.evaluate(ch.x, est.depthOf(uint64_t(ch.length)), localRays);
-      rays += localRays;
+  // Then the bootstrap: b_k per path length k (pssmlt: one b for all), and
+  // each chain's start chosen by luminance among its length's samples.
+  void bootstrap() {
+    if (mlt_.pilotSpp > 0)
+      est_.importance = pilotImportance(scene_, mlt_, seed_, sampler_, opt_, loop_.rays,
+                                        &loop_.stats.mltPilotSpp);
+    const int nBoot = mlt_.bootstrapSamples > 0 ? mlt_.bootstrapSamples
+                                                : int(std::min<uint64_t>(pixels_, 1 << 24));
+    const int perLength = perLengthOf(est_, nBoot), K = est_.lengths();
+    pattern_ = bootstrapPattern(sampler_, seed_, perLength * K);
+    const std::vector<double> lum =
+        bootstrapLuminance(est_, seed_, perLength, mlt_.largeStep, mlt_.sigma, pattern_.get(),
+                           loop_.arena(), loop_.rays);
+    // Each length's luminance sums and counts: the bootstrap's, then every
+    // large step's proposal (an independent uniform sample too, Kelemen et
+    // al. 2002 sec. 5), so b_k keeps improving and its bias vanishes as the
+    // render goes on. Pass p is scaled by the b_k known before it.
+    tally_ = Tallies(lum, K);
+    std::vector<double> bk(static_cast<size_t>(K));
+    for (int k = 0; k < K; ++k) bk[size_t(k)] = tally_.mean(k);
+    plan_ = planChains(bk, mlt_.chains, pixels_);
+    chain_ = startChains(plan_, lum, K, seed_, mlt_.largeStep, mlt_.sigma, pattern_.get());
+    loop_.arena().execute([&] {
+      tbb::parallel_for(size_t(0), chain_.size(), [&](size_t c) {
+        uint64_t localRays = 0;
+        Chain& ch = chain_[c];
+        ch.current = est_.evaluate(ch.x, est_.depthOf(uint64_t(ch.length)), localRays);
+        loop_.rays += localRays;
+      });
     });
-  });
+  }
 
-  Progress progress("render", uint64_t(passes) * passMutations, opt.progress);
-  std::vector<double> half[2] = {std::vector<double>(pixels * 3), std::vector<double>(pixels * 3)};
-  std::vector<PathSample> feature(pixels);
-  auto featureSampler = createSampler("independent", seed ^ 0x66656174ULL, 1);
-  int done = 0;
-  double secondsPerPass = 0, passB = 0;
-  while (done < passes && !shouldStop()) {
-    if (opt.timeLimit > 0 && done > 0 && elapsed() + secondsPerPass > opt.timeLimit) {
-      stats.stoppedEarly = true;
-      break;
+  // Passes of two film samples each from the film's count `first` on, until
+  // the spp, the time limit or a cancel; a cut pass is dropped whole.
+  RenderStats runPasses(uint64_t first) {
+    const int passes = (std::max(opt_.spp, 1) + 1) / 2;
+    loop_.startProgress(uint64_t(passes) * plan_.passMutations);
+    half_[0].assign(pixels_ * 3, 0.0);
+    half_[1].assign(pixels_ * 3, 0.0);
+    feature_.assign(pixels_, PathSample{});
+    featureSampler_ = createSampler("independent", seed_ ^ 0x66656174ULL, 1);
+    int done = 0;
+    double secondsPerPass = 0, passB = 0;
+    while (done < passes && !loop_.shouldStop()) {
+      if (loop_.wouldOverrun(secondsPerPass, done > 0)) break;
+      const double passStart = loop_.elapsed();
+      const double b = tally_.b();  // what this pass is scaled by
+      if (!runPass(first + 2 * uint64_t(done))) break;
+      passB += b;
+      ++done;
+      secondsPerPass = loop_.elapsed() - passStart;
     }
-    const double passStart = elapsed();
-    const uint64_t index = first + 2 * uint64_t(done);
+    RenderStats stats = loop_.finish(film_, 2 * uint64_t(done) * pixels_, 2 * done, 2 * passes);
+    stats.mltPassNormalisation = done > 0 ? passB / done : 0;
+    stats.mltNormalisation = tally_.b();
+    stats.mltNormalisationError = tally_.stdError();
+    return stats;
+  }
+
+ private:
+  // Every chain's mutations and the features for film sample `index` (and
+  // index + 1); false when the pass was cut.
+  bool runPass(uint64_t index) {
     // W H b_k over the length's mutations in a half.
-    for (Chain& ch : chain)
-      ch.scale = double(pixels) * tally.mean(ch.length) /
-                 double(perChain[size_t(ch.length)] * uint64_t(perHalf[size_t(ch.length)]));
-    arena.execute([&] {
-      tbb::parallel_for(0, nChains, [&](int c) {
-        Chain& ch = chain[size_t(c)];
-        ch.splats.clear();
+    for (Chain& ch : chain_)
+      ch.scale =
+          double(pixels_) * tally_.mean(ch.length) /
+          double(plan_.perChain[size_t(ch.length)] * uint64_t(plan_.perHalf[size_t(ch.length)]));
+    loop_.arena().execute([&] {
+      tbb::parallel_for(size_t(0), chain_.size(), [&](size_t c) {
         uint64_t localRays = 0;
-        const uint64_t mutations = perChain[size_t(ch.length)];
-        for (uint64_t m = 0; m < mutations; ++m) {
-          if ((m & 255) == 0 && shouldStop()) return;
-          ch.x.startIteration();
-          State proposed = est.evaluate(ch.x, est.depthOf(uint64_t(ch.length)), localRays);
-          if (ch.x.largeStep()) {
-            ch.largeSum += proposed.luminance;
-            ch.largeSum2 += proposed.luminance * proposed.luminance;
-            ++ch.largeCount;
-          }
-          const double a = ch.current.luminance > 0
-                               ? std::min(1.0, proposed.luminance / ch.current.luminance)
-                               : 1.0;
-          // Expected values: the current state with 1 - a, the proposal with a.
-          if (ch.current.luminance > 0 && a < 1)
-            for (const PixelSplat& s : ch.current.contributions)
-              ch.splats.push_back({s.pixel, s.L * float((1 - a) / ch.current.luminance)});
-          if (proposed.luminance > 0 && a > 0)
-            for (const PixelSplat& s : proposed.contributions)
-              ch.splats.push_back({s.pixel, s.L * float(a / proposed.luminance)});
-          if (ch.x.uniform() < a) {
-            ch.x.accept();
-            ch.current = std::move(proposed);
-          } else {
-            ch.x.reject();
-          }
-        }
-        rays += localRays;
-        progress.advance(mutations);
+        const uint64_t mutations = plan_.perChain[size_t(chain_[c].length)];
+        if (!mutateChain(
+                chain_[c], est_, mutations, [this] { return loop_.shouldStop(); }, localRays))
+          return;
+        loop_.rays += localRays;
+        loop_.advance(mutations);
       });
-      // The features, one jittered first hit per pixel and pass.
-      tbb::parallel_for(0, h, [&](int y) {
-        auto smp = featureSampler->clone();
-        uint64_t localRays = 0;
-        for (int x = 0; x < w; ++x) {
-          const uint32_t p = uint32_t(y) * uint32_t(w) + uint32_t(x);
-          smp->startSample(p, index);
-          feature[p] = features(scene, x, y, *smp, localRays);
-        }
-        rays += localRays;
-      });
+      renderFeatures(index);
     });
-    if (stop) break;  // a cut pass is dropped whole
-    for (auto& buf : half) std::fill(buf.begin(), buf.end(), 0.0);
-    for (int c = 0; c < nChains; ++c)
-      for (const PixelSplat& s : chain[size_t(c)].splats)
-        for (int k = 0; k < 3; ++k)
-          half[c < halfChains ? 0 : 1][s.pixel * 3 + k] += double(s.L[k]) * chain[size_t(c)].scale;
-    // Two film samples per pass: whichever of the two indices falls in half
-    // A takes the first half of the chains.
-    const uint64_t idx[2] = {halfOfSample(index) == 0 ? index : index + 1,
-                             halfOfSample(index) == 0 ? index + 1 : index};
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const size_t p = size_t(y) * w + x;
-        for (int hf = 0; hf < 2; ++hf) {
-          PathSample s = feature[p];
-          s.L =
-              Color(float(half[hf][p * 3]), float(half[hf][p * 3 + 1]), float(half[hf][p * 3 + 2]));
-          film.add(x, y, idx[hf], s);
-        }
-      }
-    passB += tally.b();
-    for (Chain& ch : chain) {
-      tally.add(ch.length, ch.largeSum, ch.largeSum2, ch.largeCount);
+    if (loop_.stopped()) return false;
+    addPass(chain_, plan_.halfChains, feature_, index, half_, film_);
+    for (Chain& ch : chain_) {
+      tally_.add(ch.length, ch.largeSum, ch.largeSum2, ch.largeCount);
       ch.largeSum = ch.largeSum2 = ch.largeCount = 0;
     }
-    ++done;
-    secondsPerPass = elapsed() - passStart;
+    return true;
   }
-  progress.finish();
-  stats.seconds = elapsed();
-  stats.rays = rays;
-  stats.samples = 2 * uint64_t(done) * pixels;
-  stats.completedSpp = 2 * done;
-  stats.stoppedEarly = stats.stoppedEarly || done < passes;
-  stats.rejected = film.rejectedSamples() - rejectedBefore;
-  stats.mltPassNormalisation = done > 0 ? passB / done : 0;
-  stats.mltNormalisation = tally.b();
-  stats.mltNormalisationError = tally.stdError();
-  return stats;
+
+  // The features, one jittered first hit per pixel and pass.
+  void renderFeatures(uint64_t index) {
+    const int w = film_.width();
+    tbb::parallel_for(0, film_.height(), [&](int y) {
+      auto smp = featureSampler_->clone();
+      uint64_t localRays = 0;
+      for (int x = 0; x < w; ++x) {
+        const uint32_t p = uint32_t(y) * uint32_t(w) + uint32_t(x);
+        smp->startSample(p, index);
+        feature_[p] = features(scene_, x, y, *smp, localRays);
+      }
+      loop_.rays += localRays;
+    });
+  }
+
+  const Scene& scene_;
+  const MetropolisIntegrator& mlt_;
+  const uint64_t seed_;
+  const std::string sampler_;
+  Film& film_;
+  const RenderOptions& opt_;
+  RenderLoop loop_;
+  Estimator est_;
+  const uint64_t pixels_;
+  std::unique_ptr<Sampler> pattern_;
+  Tallies tally_;
+  ChainPlan plan_;
+  std::vector<Chain> chain_;
+  std::vector<double> half_[2];
+  std::vector<PathSample> feature_;
+  std::unique_ptr<Sampler> featureSampler_;
+};
+
+}  // namespace
+
+RenderStats MetropolisIntegrator::render(const Scene& scene, const Sampler& bootstrapKind,
+                                         Film& film, const RenderOptions& opt) const {
+  const uint64_t first = checkRender(*this, film, opt);
+  MetropolisRun run(scene, *this, bootstrapKind, film, opt);
+  run.bootstrap();
+  return run.runPasses(first);
 }
 
 std::unique_ptr<Integrator> createMetropolisIntegrator(MetropolisIntegrator::Kind kind,

@@ -2,15 +2,6 @@
 
 namespace kiln {
 
-bool stopRequested(const RenderOptions& opt, double elapsed, std::atomic<bool>& stop) {
-  if (stop.load(std::memory_order_relaxed)) return true;
-  if ((opt.cancel && opt.cancel->load()) || (opt.timeLimit > 0 && elapsed > opt.timeLimit)) {
-    stop = true;
-    return true;
-  }
-  return false;
-}
-
 RenderStats renderFilm(const Scene& scene, const Integrator& integrator, const Sampler& sampler,
                        Film& film, const RenderOptions& opt) {
   return integrator.render(scene, sampler, film, opt);

@@ -63,6 +63,31 @@ class CameraPath {
   bool featuresDone_ = false;
 };
 
+// What a camera path carries from vertex to vertex.
+struct PathState {
+  PathSample& out;
+  CameraPath& path;
+  Color beta{1};
+  Ray ray;
+};
+
+// The loop the unidirectional estimators share: traces the path from
+// `cameraRay` hit by hit (an escaping path takes the environment, times its
+// throughput) and at each hit asks step(depth, hit, sp, state) to add what it
+// estimates there to state.out.L and to say whether the path goes on (having
+// set state.ray and state.beta for the next segment).
+template <class Step>
+PathSample walkCameraPath(const Scene& scene, const Ray& cameraRay, uint64_t& rays, Step&& step) {
+  PathSample out;
+  CameraPath path(out, rays);
+  PathState state{out, path, Color(1), cameraRay};
+  for (int depth = 1;; ++depth) {
+    Hit hit;
+    const auto sp = path.traceOrEscape(scene, state.ray, hit, state.beta);
+    if (!sp || !step(depth, hit, *sp, state)) return out;
+  }
+}
+
 // Continues a path by BSDF sampling: draws the lobe and direction, multiplies
 // the throughput, plays Russian roulette and spawns the next ray. Returns
 // false when the path ends; `bs` holds the sample for MIS.
