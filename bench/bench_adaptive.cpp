@@ -9,6 +9,7 @@
 #include "pipeline/adaptive_render.h"
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/metrics/metrics.h"
+#include "reconstruct/metrics/regions.h"
 #include "render/core/error.h"
 #include "report/svg_plot.h"
 
@@ -23,17 +24,20 @@ struct AdaptiveBench {
   const Scene& scene;
   const Integrator& integrator;
   const RGBImage& ref;
+  RegionMasks regions;
   std::vector<std::string> names;
   std::vector<std::vector<double>> err;
 
-  // Prints method i's latest figure; `estimated` < 0: no estimate.
-  void row(int spp, size_t i, double estimated, double seconds) const {
+  // Records method i's image and prints its figures: relMSE, on the bright
+  // region relMSE and the energy kept; `estimated` < 0: no estimate.
+  void row(int spp, size_t i, const RGBImage& image, double estimated, double seconds) {
+    err[i].push_back(relMSE(image, ref));
+    std::printf("%6d %-30s %12.4g %13.4g %11.3f", spp, names[i].c_str(), err[i].back(),
+                relMSE(image, ref, regions.bright), keptEnergy(image, ref, regions.bright));
     if (estimated < 0)
-      std::printf("%6d %-30s %12.4g %12s %9.2f\n", spp, names[i].c_str(), err[i].back(), "-",
-                  seconds);
+      std::printf(" %12s %9.2f\n", "-", seconds);
     else
-      std::printf("%6d %-30s %12.4g %12.4g %9.2f\n", spp, names[i].c_str(), err[i].back(),
-                  estimated, seconds);
+      std::printf(" %12.4g %9.2f\n", estimated, seconds);
   }
 
   // Uniform sampling at `spp`, then its filtered version.
@@ -42,10 +46,8 @@ struct AdaptiveBench {
     Film film(scene.width(), scene.height());
     const RenderStats us = renderFilm(scene, integrator, *smp, film, opt);
     const FilterResult uf = runFilter(filmToImage(film, {}), a.filter, {}, "uniform");
-    err[0].push_back(relMSE(filmMean(film), ref));
-    err[1].push_back(relMSE(rgbOf(uf.color), ref));
-    row(spp, 0, -1, us.seconds);
-    row(spp, 1, -1, us.seconds + uf.seconds);
+    row(spp, 0, filmMean(film), -1, us.seconds);
+    row(spp, 1, rgbOf(uf.color), -1, us.seconds + uf.seconds);
   }
 
   // Adaptive sampling with estimator k to `spp` on average, then filtered
@@ -58,8 +60,7 @@ struct AdaptiveBench {
     const AdaptiveRun run =
         renderAdaptive(scene, integrator, *smp, film, spp, 0, s, opt, a.scene, false);
     const size_t i = 2 + 2 * k;
-    err[i].push_back(relMSE(filmMean(film), ref));
-    row(spp, i, -1, run.stats.seconds);
+    row(spp, i, filmMean(film), -1, run.stats.seconds);
     double extra = 0;
     Plane filtered = run.finalEstimate.filtered;
     if (s.estimator != "filtered") {
@@ -67,8 +68,7 @@ struct AdaptiveBench {
       filtered = r.color;
       extra = r.seconds;
     }
-    err[i + 1].push_back(relMSE(rgbOf(filtered), ref));
-    row(spp, i + 1, meanError(run.finalEstimate.error), run.stats.seconds + extra);
+    row(spp, i + 1, rgbOf(filtered), meanError(run.finalEstimate.error), run.stats.seconds + extra);
   }
 
   void printRatios(const std::vector<double>& spps) const {
@@ -90,7 +90,8 @@ void runBenchAdaptive(const BenchAdaptiveArgs& a) {
   auto integrator = createIntegrator(scene->integratorType(), scene->integratorNode());
   AdaptiveSettings base = a.adapt.settings;
   base.filter = a.filter;
-  AdaptiveBench bench{a, *scene, *integrator, measured.reference, {}, {}};
+  AdaptiveBench bench{a,  *scene, *integrator, measured.reference, regionMasks(measured.reference),
+                      {}, {}};
   bench.names = {"uniform", "uniform+" + a.filter};
   for (const std::string& e : a.estimators) {
     checkErrorEstimator(e);
@@ -101,7 +102,8 @@ void runBenchAdaptive(const BenchAdaptiveArgs& a) {
   std::vector<double> spps;
   std::printf("scene %s, %dx%d, filter %s\n", a.scene.c_str(), scene->width(), scene->height(),
               a.filter.c_str());
-  std::printf("%6s %-30s %12s %12s %9s\n", "spp", "method", "relMSE", "estimated", "seconds");
+  std::printf("%6s %-30s %12s %13s %11s %12s %9s\n", "spp", "method", "relMSE", "bright relMSE",
+              "bright kept", "estimated", "seconds");
   for (int spp : a.spps) {
     spps.push_back(spp);
     RenderOptions opt;

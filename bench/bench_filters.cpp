@@ -1,7 +1,9 @@
 // `kiln bench filters`: every filter on a scene's 16-spp renders (seeds 1..N)
 // against a reference (benchReference's choice): relMSE as the mean, min and
 // max over the seeds, seconds (with the error estimate, and for the output
-// alone) and seconds per megapixel as means. Printed, never asserted. One
+// alone) and seconds per megapixel as means, and on the reference's
+// brightest 0.5% of pixels (dilated; regions.h) the relMSE and the energy
+// kept as means. Printed, never asserted. One
 // seed misleads: on the Cornell box at 256^2, nfor's relMSE ranged over
 // 3.0e-4 to 6.6e-4 across twelve seeds, most of it from the few light
 // samples that land in the light's partly covered edge pixels.
@@ -12,6 +14,7 @@
 #include "bench/bench.h"
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/metrics/metrics.h"
+#include "reconstruct/metrics/regions.h"
 #include "render/core/progress.h"
 #include "render/integrators/renderer.h"
 
@@ -20,10 +23,14 @@ namespace kiln::cli {
 namespace {
 struct Tally {
   double sum = 0, min = 1e300, max = 0, seconds = 0, outputSeconds = 0;
-  void add(double e) {
+  double bright = 0, kept = 0;  // sums over the seeds
+  void add(const RGBImage& x, const RGBImage& ref, const RegionMasks& m) {
+    const double e = relMSE(x, ref);
     sum += e;
     min = std::min(min, e);
     max = std::max(max, e);
+    bright += relMSE(x, ref, m.bright);
+    kept += keptEnergy(x, ref, m.bright);
   }
 };
 }  // namespace
@@ -36,18 +43,19 @@ void runBenchFilters(const BenchFiltersArgs& a) {
   for (const std::string& f : filterNames())
     if (f != "box") names.push_back(f);
   std::map<std::string, Tally> tally;
+  const RegionMasks regions = regionMasks(refRGB);
   Progress progress("bench filters", uint64_t(a.seeds) * names.size(),
                     Progress::stderrIsTerminal());
   for (int seed = 1; seed <= a.seeds; ++seed) {
     const Image noisy = filmToImage(
         renderWith(*scene, scene->integratorType(), a.sampler, a.spp, uint64_t(seed), a.threads),
         {});
-    tally["input"].add(relMSE(rgbOf(noisy, "input"), refRGB));
+    tally["input"].add(rgbOf(noisy, "input"), refRGB, regions);
     progress.advance(1);
     for (size_t i = 1; i < names.size(); ++i) {
       const FilterResult r = runFilter(noisy, names[i], {}, "input");
       Tally& t = tally[names[i]];
-      t.add(relMSE(rgbOf(r.color), refRGB));
+      t.add(rgbOf(r.color), refRGB, regions);
       t.seconds += r.seconds;
       t.outputSeconds += r.outputSeconds;
       progress.advance(1);
@@ -56,17 +64,18 @@ void runBenchFilters(const BenchFiltersArgs& a) {
   progress.finish();
   std::printf("scene %s, %dx%d, %d spp input (%s), seeds 1-%d\n", a.scene.c_str(), scene->width(),
               scene->height(), a.spp, a.sampler.c_str(), a.seeds);
-  std::printf("%-10s %12s %10s %10s %10s %10s %12s\n", "filter", "relMSE mean", "min", "max",
-              "seconds", "output s", "s/Mpixel");
+  std::printf("%-10s %12s %10s %10s %13s %11s %10s %10s %12s\n", "filter", "relMSE mean", "min",
+              "max", "bright relMSE", "bright kept", "seconds", "output s", "s/Mpixel");
   const double mpix = double(scene->width()) * scene->height() / 1e6, n = a.seeds;
   for (const std::string& f : names) {
     const Tally& t = tally[f];
+    std::printf("%-10s %12.4g %10.4g %10.4g %13.4g %11.3f", f.c_str(), t.sum / n, t.min, t.max,
+                t.bright / n, t.kept / n);
     if (f == "input")
-      std::printf("%-10s %12.4g %10.4g %10.4g %10s %10s %12s\n", f.c_str(), t.sum / n, t.min, t.max,
-                  "-", "-", "-");
+      std::printf(" %10s %10s %12s\n", "-", "-", "-");
     else
-      std::printf("%-10s %12.4g %10.4g %10.4g %10.3f %10.3f %12.3f\n", f.c_str(), t.sum / n, t.min,
-                  t.max, t.seconds / n, t.outputSeconds / n, t.seconds / n / mpix);
+      std::printf(" %10.3f %10.3f %12.3f\n", t.seconds / n, t.outputSeconds / n,
+                  t.seconds / n / mpix);
   }
 }
 

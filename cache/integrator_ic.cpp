@@ -38,7 +38,7 @@ PathSample IrradianceCacheIntegrator::sample(const Scene& scene, const Ray& came
   return walkCameraPath(
       scene, cameraRay, rays, [&](int depth, const Hit& hit, const ShadingPoint& sp, PathState& s) {
         // Every earlier vertex was a delta bounce: emission counts in full.
-        s.out.L += s.beta * Scene::emitted(hit, sp.wo);
+        s.path.addEmitted(s.out.L, s.beta * Scene::emitted(hit, sp.wo));
         if (!canBounce(depth)) return false;
         if (sp.bsdf->isDelta()) {
           BSDFSample bs;
@@ -64,7 +64,7 @@ bool IrradianceCacheIntegrator::shadeFromCache(const Scene& scene, const Hit& hi
     float pl, pb;
     direct += sampleDirect(scene, hit, sp, uLight, uSelect, uPoint, rays, pl, pb);
   }
-  s.out.L += s.beta * direct / float(directSamples);
+  s.path.addGathered(s.out.L, s.beta * direct / float(directSamples));
   // Lambertian: radiance rho / pi times irradiance.
   if (canBounce(depth + 1)) s.out.L += s.beta * sp.bsdf->albedo(sp.woLocal, sp.uv) * lk.E * kInvPi;
   return true;

@@ -9,6 +9,7 @@ add_executable(kiln_tests
   test_corpus.cpp
   test_cornell.cpp
   test_determinism.cpp
+  test_emission.cpp
   test_environment.cpp
   test_film.cpp
   test_filters.cpp

@@ -420,8 +420,11 @@ TEST(Nfor, AnUnlitGapBesideALightStaysDark) {
 // The firefly clamp at 16 spp beside a light (17, every sample on it, so exact)
 // on a dim wall (0.1): the light's corner pixel, half covered (8.5), is
 // coverage and must survive; a pixel beside the light with two samples on it
-// (2.2) and an isolated outlier on the wall (6) are clamped. Deterministic;
-// before the exact-neighbour rule the corner was clamped to 1.9.
+// (2.2, both in half A) and an isolated outlier on the wall (6, its one
+// sample in half B) are clamped, and what they lost enters the error
+// estimate; a bright wall pixel (6) whose halves agree is a feature the
+// samples share and survives. Deterministic; before the exact-neighbour rule
+// the corner was clamped to 1.9.
 TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
   const int w = 32, h = 24;
   auto light = [](int x, int y) { return x >= 16 && y >= 12; };
@@ -431,28 +434,37 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
   setNoise(
       s, [&](int x, int y) { return light(x, y) ? 17.0f : 0.1f; },
       [&](int x, int y) { return light(x, y) ? 0.0f : 2e-3f; });
-  auto put = [&](int x, int y, float m, float v) {
+  // The halves' means: the excess m - base all in half A (side 1), all in B
+  // (side -1), or shared (0).
+  auto put = [&](int x, int y, float m, float v, float base, int side) {
     for (int c = 0; c < 3; ++c) {
-      s.color.at(x, y, c) = s.halfA.at(x, y, c) = s.halfB.at(x, y, c) = m;
+      s.color.at(x, y, c) = m;
+      s.halfA.at(x, y, c) = side > 0 ? 2 * m - base : side < 0 ? base : m;
+      s.halfB.at(x, y, c) = side < 0 ? 2 * m - base : side > 0 ? base : m;
       s.variance.at(x, y, c) = v;
     }
   };
-  put(15, 11, 8.5f, 4.0f);   // the corner, half covered
-  put(20, 11, 2.2f, 1.97f);  // two of 16 samples on the light
-  put(5, 5, 6.0f, 2.0f);     // an outlier on the wall
+  put(15, 11, 8.5f, 4.0f, 8.5f, 0);   // the corner, half covered
+  put(20, 11, 2.2f, 1.97f, 0.1f, 1);  // two of 16 samples on the light
+  put(5, 5, 6.0f, 2.0f, 0.1f, -1);    // an outlier on the wall
+  put(9, 5, 6.0f, 2.0f, 6.0f, 0);     // a bright feature both halves see
   auto f = make("box", s);
   f->setInput("spp", Plane(w, h, 1, 16.0f));
   f->setParameter("fireflies", 5);
   f->commit();
   f->execute();
   const Plane& o = f->output();
-  std::printf("corner %.3g, two samples %.3g, outlier %.3g\n", o.at(15, 11, 0), o.at(20, 11, 0),
-              o.at(5, 5, 0));
+  std::printf("corner %.3g, two samples %.3g, outlier %.3g, feature %.3g\n", o.at(15, 11, 0),
+              o.at(20, 11, 0), o.at(5, 5, 0), o.at(9, 5, 0));
   for (int c = 0; c < 3; ++c) {
     EXPECT_EQ(o.at(15, 11, c), 8.5f);
     EXPECT_LT(o.at(20, 11, c), 2.1f);
     EXPECT_LT(o.at(5, 5, c), 3.0f);
+    EXPECT_EQ(o.at(9, 5, c), 6.0f);
     EXPECT_EQ(o.at(16, 12, c), 17.0f);
+    // The clamped outlier's loss, squared, is in its error estimate.
+    const float lost = 6.0f - o.at(5, 5, c);
+    EXPECT_GE(f->errorEstimate().at(5, 5, c), 0.99f * lost * lost);
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include "reconstruct/metrics/flip.h"
 #include "reconstruct/metrics/metrics.h"
+#include "reconstruct/metrics/regions.h"
 #include "render/core/error.h"
 #include "render/core/hash.h"
 
@@ -95,6 +96,42 @@ TEST(Metrics, NonFiniteValuesAndMismatchesAreHandled) {
   EXPECT_THROW(metricByName("nope", x, x), Error);
   EXPECT_THROW(crop(x, 2, 2, 3, 1), Error);
   EXPECT_EQ(crop(x, 1, 1, 2, 2).width, 2);
+}
+
+// The regions: one bright pixel (the brightest 0.5% of 400) and its 3 x 3
+// neighbourhood are the bright mask, a step of 4x contrast is an edge, the
+// rest is the rest; halving the bright pixels' energy keeps half of it.
+TEST(Regions, BrightEdgesAndRestFromTheReference) {
+  RGBImage ref = constant(20, 20, 0.2f);
+  for (int c = 0; c < 3; ++c) ref.rgb[(size_t(5) * 20 + 5) * 3 + c] = 100.0f;
+  for (int y = 0; y < 20; ++y)
+    for (int x = 15; x < 20; ++x)
+      for (int c = 0; c < 3; ++c) ref.rgb[(size_t(y) * 20 + x) * 3 + c] = 0.8f;
+  const RegionMasks m = regionMasks(ref);
+  int bright = 0, edges = 0;
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) {
+      const size_t i = size_t(y) * 20 + x;
+      EXPECT_EQ(m.bright[i] + m.edges[i] + m.rest[i], 1) << x << "," << y;
+      bright += m.bright[i];
+      edges += m.edges[i];
+      if (std::abs(x - 5) <= 1 && std::abs(y - 5) <= 1) {
+        EXPECT_TRUE(m.bright[i]) << x << "," << y;
+      }
+      if (x == 14 || x == 15) {
+        EXPECT_TRUE(m.edges[i]) << x << "," << y;
+      }
+    }
+  EXPECT_EQ(bright, 9);
+  EXPECT_EQ(edges, 40);
+  RGBImage dim = ref;
+  for (int y = 4; y <= 6; ++y)
+    for (int x = 4; x <= 6; ++x)
+      for (int c = 0; c < 3; ++c) dim.rgb[(size_t(y) * 20 + x) * 3 + c] *= 0.5f;
+  EXPECT_NEAR(keptEnergy(dim, ref, m.bright), 0.5, 1e-6);
+  EXPECT_NEAR(metricByName("bright-energy", ref, ref), 1.0, 1e-12);
+  EXPECT_GT(metricByName("bright-relmse", dim, ref), 0.2);
+  EXPECT_EQ(metricByName("rest-relmse", dim, ref), 0.0);
 }
 
 }  // namespace

@@ -15,12 +15,28 @@
 namespace kiln {
 
 void ReconstructionFilter::setInput(const std::string& name, Plane p) {
-  static const std::map<std::string, int> channels = {
-      {"color", 3},          {"variance", 3},       {"halfA", 3},         {"halfB", 3},
-      {"albedo", 3},         {"normal", 3},         {"depth", 1},         {"spp", 1},
-      {"albedoVariance", 3}, {"normalVariance", 3}, {"depthVariance", 1}, {"albedoHalfA", 3},
-      {"albedoHalfB", 3},    {"normalHalfA", 3},    {"normalHalfB", 3},   {"depthHalfA", 1},
-      {"depthHalfB", 1}};
+  static const std::map<std::string, int> channels = {{"color", 3},
+                                                      {"variance", 3},
+                                                      {"halfA", 3},
+                                                      {"halfB", 3},
+                                                      {"albedo", 3},
+                                                      {"normal", 3},
+                                                      {"depth", 1},
+                                                      {"spp", 1},
+                                                      {"albedoVariance", 3},
+                                                      {"normalVariance", 3},
+                                                      {"depthVariance", 1},
+                                                      {"albedoHalfA", 3},
+                                                      {"albedoHalfB", 3},
+                                                      {"normalHalfA", 3},
+                                                      {"normalHalfB", 3},
+                                                      {"depthHalfA", 1},
+                                                      {"depthHalfB", 1},
+                                                      {"emission", 3},
+                                                      {"emissionVariance", 3},
+                                                      {"emissionHalfA", 3},
+                                                      {"emissionHalfB", 3},
+                                                      {"restVariance", 3}};
   auto it = channels.find(name);
   if (it == channels.end()) throw Error("filter input \"" + name + "\" is not a known input");
   if (p.channels != it->second)
@@ -72,18 +88,45 @@ void ReconstructionFilter::commit() {
   for (auto& [k, d] : known)
     if (!params_.count(k)) params_[k] = d;
   if (param("fireflies") < 0) throw Error("fireflies must be 0 (off) or a positive k");
+  splitEmission();
   sanitise();
   committed_ = true;
 }
 
+// Light seen directly or through mirrors is the scene's sharpest detail and
+// its brightest: a filter that smooths it moves its energy onto the
+// neighbours, and a firefly clamp cannot tell a light one sample of sixteen
+// hit from an outlier. So the filter (and the clamp) get the rest of the
+// radiance, with the rest's own variance, and execute() adds the emission
+// back as it is, its variance to the error estimate.
+void ReconstructionFilter::splitEmission() {
+  emission_ = emissionVariance_ = Plane();
+  if (!hasInput("emission") || !hasInput("restVariance")) return;
+  emission_ = std::move(inputs_["emission"]);
+  auto subtract = [&](const char* from, const Plane& e) {
+    for (size_t i = 0; i < e.data.size(); ++i)
+      inputs_[from].data[i] = std::max(0.0f, inputs_[from].data[i] - e.data[i]);
+  };
+  subtract("color", emission_);
+  if (hasInput("halfA") && hasInput("halfB") && hasInput("emissionHalfA") &&
+      hasInput("emissionHalfB")) {
+    subtract("halfA", inputs_["emissionHalfA"]);
+    subtract("halfB", inputs_["emissionHalfB"]);
+  }
+  inputs_["variance"] = std::move(inputs_["restVariance"]);
+  if (hasInput("emissionVariance")) emissionVariance_ = std::move(inputs_["emissionVariance"]);
+  for (const char* n :
+       {"emission", "emissionVariance", "emissionHalfA", "emissionHalfB", "restVariance"})
+    inputs_.erase(n);
+}
+
 namespace {
-// The firefly bound of sanitise(), applied to one buffer (a half holds n/2
-// samples and its mean has variance 2 var). Returns how many values it clamped.
-size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, double k) {
-  Plane out = c;
-  std::atomic<size_t> clamped{0};
+// The firefly bound of sanitise() for each value of one buffer (a half holds
+// n/2 samples and its mean has variance 2 var): INFINITY where the value is
+// no outlier.
+Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool half, double k) {
+  Plane bounds(c.width, c.height, 3, INFINITY);
   tbb::parallel_for(0, c.height, [&](int y) {
-    size_t rowClamped = 0;
     for (int x = 0; x < c.width; ++x) {
       double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
       if (half) n = std::max(1.0, n / 2);
@@ -122,16 +165,11 @@ size_t clampFireflies(Plane& c, const Plane& var, const Plane* spp, bool half, d
         // rare single samples in the row beside it stay clamped.
         if (c.at(x, y, ch) <= exact && c.at(x, y, ch) - vals[4] > 0.25 * (exact - vals[4]))
           continue;
-        if (c.at(x, y, ch) > bound) {
-          out.at(x, y, ch) = float(bound);
-          ++rowClamped;
-        }
+        if (c.at(x, y, ch) > bound) bounds.at(x, y, ch) = float(bound);
       }
     }
-    clamped += rowClamped;
   });
-  c = std::move(out);
-  return clamped;
+  return bounds;
 }
 }  // namespace
 
@@ -178,21 +216,50 @@ void ReconstructionFilter::sanitise() {
                           " pixels have no variance estimate (fewer than 2 samples?); their "
                           "halves were set to their colour, so they count as noise-free");
   }
-  // Firefly treatment: a pixel with a non-zero variance, brighter than the median of its 3x3
-  // neighbourhood by more than k * s * n^(1/4), s the neighbourhood's median
-  // per-sample deviation sqrt(n var), is clamped to that bound. The bound grows
-  // with the sample count n, so the clamp stops acting as n grows and the
-  // treatment is consistent; at low n it removes isolated outliers.
+  clampFireflies();
+}
+
+// Firefly treatment: a pixel with a non-zero variance, brighter than the
+// median of its 3x3 neighbourhood by more than k * s * n^(1/4), s the
+// neighbourhood's median per-sample deviation sqrt(n var), is clamped to
+// that bound. The bound grows with the sample count n, so the clamp stops
+// acting as n grows; at low n it removes isolated outliers. An outlier is a
+// few samples, which fall in one half: a value whose halves are both
+// outliers too is a feature the samples agree on (a highlight, a caustic),
+// and is kept. What the clamp removes from the colour, squared, is added to
+// the error estimate (removed_), so the estimate still sees it.
+void ReconstructionFilter::clampFireflies() {
+  removed_ = Plane();
   const double k = param("fireflies");
-  if (k > 0) {
-    const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;
-    size_t clamped = 0;
-    for (const char* name : {"color", "halfA", "halfB"})
-      if (hasInput(name))
-        clamped += clampFireflies(inputs_[name], inputs_["variance"], spp,
-                                  std::string(name) != "color", k);
-    if (clamped) warnings_.push_back("fireflies: clamped " + std::to_string(clamped) + " values");
+  if (!(k > 0)) return;
+  const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;
+  const bool halves = hasInput("halfA") && hasInput("halfB");
+  Plane& C = inputs_["color"];
+  const Plane& V = inputs_["variance"];
+  const Plane bc = fireflyBounds(C, V, spp, false, k);
+  Plane ba, bb;
+  if (halves) {
+    ba = fireflyBounds(inputs_["halfA"], V, spp, true, k);
+    bb = fireflyBounds(inputs_["halfB"], V, spp, true, k);
   }
+  removed_ = Plane(C.width, C.height, 3);
+  size_t clamped = 0;
+  for (size_t i = 0; i < C.data.size(); ++i) {
+    float* a = halves ? &inputs_["halfA"].data[i] : nullptr;
+    float* b = halves ? &inputs_["halfB"].data[i] : nullptr;
+    if (halves && C.data[i] > bc.data[i] && *a > ba.data[i] && *b > bb.data[i]) continue;
+    if (C.data[i] > bc.data[i]) {
+      removed_.data[i] = C.data[i] - bc.data[i];
+      C.data[i] = bc.data[i];
+      ++clamped;
+    }
+    if (halves) {
+      clamped += (*a > ba.data[i]) + (*b > bb.data[i]);
+      *a = std::min(*a, ba.data[i]);
+      *b = std::min(*b, bb.data[i]);
+    }
+  }
+  if (clamped) warnings_.push_back("fireflies: clamped " + std::to_string(clamped) + " values");
 }
 
 bool ReconstructionFilter::execute(const ProgressCallback& progress) {
@@ -213,6 +280,25 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
   // Radiance is never negative; a regression's small overshoots are.
   for (float& v : output_.data) v = std::max(v, 0.f);
   if (!ownErrorEstimate(error_, selection_)) estimateError(part(1.0 / 3));
+  if (!removed_.empty())
+    for (size_t i = 0; i < error_.data.size(); ++i) {
+      const float r2 = removed_.data[i] * removed_.data[i];
+      error_.data[i] += r2;
+      selection_.data[i] += r2;
+    }
+  if (!emission_.empty()) {
+    for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += emission_.data[i];
+    // The unfiltered emission's error is its variance of the mean; smoothed
+    // over the 5 x 5 pixels the dual-buffer estimates cover, as one pixel's
+    // squared error is as noisy as the variance is large.
+    if (!emissionVariance_.empty()) {
+      const Plane ev = boxBlur(emissionVariance_, 2);
+      for (size_t i = 0; i < error_.data.size(); ++i) {
+        error_.data[i] += ev.data[i];
+        selection_.data[i] += ev.data[i];
+      }
+    }
+  }
   if (progress) progress(1.0);
   return !cancelled;
 }

@@ -6,7 +6,10 @@
 //
 // Inputs: "color", "variance" (of the mean), "halfA", "halfB", "albedo",
 // "normal", "depth" (1 channel), "spp" (1 channel); feature variances where
-// present ("albedoVariance", "normalVariance", "depthVariance").
+// present ("albedoVariance", "normalVariance", "depthVariance"). With
+// "emission" and "restVariance" (and "emissionHalfA/B", "emissionVariance")
+// the filter smooths only the colour minus the emission and adds the
+// emission back unfiltered.
 #pragma once
 
 #include <functional>
@@ -81,11 +84,15 @@ class ReconstructionFilter {
   const std::map<std::string, Plane>& allInputs() const { return inputs_; }
 
  private:
+  void splitEmission();
   void sanitise();
+  void clampFireflies();
   void estimateError(const ProgressCallback& progress);
   std::map<std::string, Plane> inputs_;
   std::map<std::string, double> params_;
   Plane output_, error_, selection_;
+  Plane emission_, emissionVariance_;  // split off by commit(), added back by execute()
+  Plane removed_;                      // what the firefly clamp took from the colour
   std::vector<std::string> warnings_;
   bool committed_ = false;
   double outputSeconds_ = 0;

@@ -47,7 +47,12 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
       {"normalHalfA", {"NHalfA.X", "NHalfA.Y", "NHalfA.Z"}},
       {"normalHalfB", {"NHalfB.X", "NHalfB.Y", "NHalfB.Z"}},
       {"depthHalfA", {"ZHalfA"}},
-      {"depthHalfB", {"ZHalfB"}}};
+      {"depthHalfB", {"ZHalfB"}},
+      {"emission", {"emission.R", "emission.G", "emission.B"}},
+      {"emissionVariance", {"emissionVariance.R", "emissionVariance.G", "emissionVariance.B"}},
+      {"emissionHalfA", {"emissionHalfA.R", "emissionHalfA.G", "emissionHalfA.B"}},
+      {"emissionHalfB", {"emissionHalfB.R", "emissionHalfB.G", "emissionHalfB.B"}},
+      {"restVariance", {"restVariance.R", "restVariance.G", "restVariance.B"}}};
   std::vector<std::string> missing;
   for (const Spec& s : specs) {
     Plane p;

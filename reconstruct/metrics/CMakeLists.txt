@@ -1,4 +1,5 @@
 add_library(kiln_reconstruct_metrics OBJECT
   flip.cpp
   metrics.cpp
+  regions.cpp
 )

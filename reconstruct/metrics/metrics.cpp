@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "reconstruct/metrics/flip.h"
+#include "reconstruct/metrics/regions.h"
 #include "render/core/error.h"
 #include "render/core/plugin_table.h"
 
@@ -185,7 +186,10 @@ double ssim(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned c
 }
 
 std::vector<std::string> metricNames() {
-  return {"relmse", "mse", "rmse", "mae", "smape", "psnr", "ssim", "flip"};
+  std::vector<std::string> names = {"relmse", "mse",  "rmse", "mae",
+                                    "smape",  "psnr", "ssim", "flip"};
+  for (const std::string& r : regionMetricNames()) names.push_back(r);
+  return names;
 }
 
 double metricByName(const std::string& name, const RGBImage& x, const RGBImage& ref,
@@ -198,6 +202,7 @@ double metricByName(const std::string& name, const RGBImage& x, const RGBImage& 
   if (name == "psnr") return psnr(x, ref, mask);
   if (name == "ssim") return ssim(x, ref, mask);
   if (name == "flip") return hdrFlip(x, ref, mask);
+  if (isRegionMetric(name)) return regionMetric(name, x, ref, mask);
   throw Error("unknown metric \"" + name + "\"; known metrics: " + joinNames(metricNames()));
 }
 

@@ -49,7 +49,7 @@ double psnr(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned c
 double ssim(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
 
 // The named metric ("relmse", "mse", "rmse", "mae", "smape", "psnr", "ssim", "flip":
-// HDR-FLIP, see metric_flip.h).
+// HDR-FLIP, see flip.h; and the regional ones of regions.h).
 double metricByName(const std::string& name, const RGBImage& x, const RGBImage& ref,
                     const std::vector<unsigned char>& mask = {});
 std::vector<std::string> metricNames();

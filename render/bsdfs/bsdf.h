@@ -39,12 +39,21 @@ class BSDF {
     (void)wi;
     return 1;
   }
-  // True when every lobe is a Dirac delta: feature AOVs look past such hits.
+  // True when every lobe is a Dirac delta.
   virtual bool isDelta() const { return false; }
+  // True when every lobe is a delta or so narrow (microfacet alpha below
+  // kNearSpecularAlpha) that what it reflects is an image of the scene, not
+  // its shading: feature AOVs look past such hits, and light reaching the
+  // camera through them alone is the emission AOV, which filters leave as it is.
+  virtual bool isNearSpecular() const { return isDelta(); }
   // True when reflection is Lambertian (albedo / pi) on each side that
   // reflects: the irradiance cache may shade such hits from irradiance.
   virtual bool isDiffuse() const { return false; }
 };
+
+// Microfacet lobes narrower than this count as near-specular (Cycles treats
+// the denoising features' roughness alike).
+inline constexpr float kNearSpecularAlpha = 0.0225f;
 
 // A BSDF whose every lobe is a Dirac delta (smooth mirrors and glass): no
 // direction has a density, so eval and pdf are zero and only sample() moves
@@ -85,6 +94,9 @@ class TwoSidedBSDF final : public BSDF {
   Color albedo(const Vec3& wo, Vec2 uv) const override;
   bool isDelta() const override { return front_->isDelta() && back_->isDelta(); }
   bool isDiffuse() const override { return front_->isDiffuse() && back_->isDiffuse(); }
+  bool isNearSpecular() const override {
+    return front_->isNearSpecular() && back_->isNearSpecular();
+  }
 
  private:
   std::shared_ptr<BSDF> front_, back_;

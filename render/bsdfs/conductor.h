@@ -26,6 +26,7 @@ class RoughConductorBSDF final : public BSDF {
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
+  bool isNearSpecular() const override { return dist_.alpha() < kNearSpecularAlpha; }
 
  private:
   Microfacet dist_;

@@ -22,7 +22,7 @@
 
 namespace kiln {
 
-inline constexpr uint32_t kCheckpointVersion = 2;
+inline constexpr uint32_t kCheckpointVersion = 3;
 
 struct CheckpointInfo {
   uint64_t seed = 0;

@@ -172,9 +172,11 @@ Film::Film(int width, int height, bool keepSamples)
 
 bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
   const size_t i = size_t(y) * w_ + x;
-  const std::array<float, kSampleValues> v = {s.L.x,      s.L.y,      s.L.z,      s.albedo.x,
-                                              s.albedo.y, s.albedo.z, s.normal.x, s.normal.y,
-                                              s.normal.z, s.depth};
+  const Color rest = s.L - s.emission;
+  const std::array<float, kSampleValues> v = {s.L.x,        s.L.y,      s.L.z,        s.albedo.x,
+                                              s.albedo.y,   s.albedo.z, s.normal.x,   s.normal.y,
+                                              s.normal.z,   s.depth,    s.emission.x, s.emission.y,
+                                              s.emission.z, rest.x,     rest.y,       rest.z};
   for (float f : v)
     if (!(std::fabs(f) <= kFilmValueLimit)) {  // also NaN
       ++rejected_[i];

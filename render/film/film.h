@@ -1,6 +1,7 @@
 // Per-pixel statistics of the samples: mean, variance of the mean, means of
 // the two half buffers, the sample count, and the same for each feature
-// (albedo, normal, distance).
+// (albedo, normal, distance) and for the radiance split into its emission
+// and the rest.
 //
 // A pixel holds exact sums, not running means: each sample value is rounded
 // once to a fixed-point integer (2^-32 steps) and the Film adds integers. Sums
@@ -22,8 +23,11 @@
 namespace kiln {
 
 // The values one sample contributes, in this order: R G B, albedo RGB,
-// normal XYZ, distance.
-inline constexpr int kSampleValues = 10;
+// normal XYZ, distance, emission RGB (PathSample::emission), and the rest
+// of the radiance RGB (R G B minus emission), whose own variance the
+// filters need for what they smooth.
+inline constexpr int kSampleValues = 16;
+inline constexpr int kEmissionValue = 10, kRestValue = 13;
 
 // Fixed point of the sums: a value v is stored as round(v * 2^32). A sample
 // with any value beyond +-2^30 (or NaN/Inf) is dropped and counted, so that a

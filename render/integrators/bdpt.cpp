@@ -24,6 +24,7 @@ struct Vertex {
   Color beta{1};
   Color Le{0};  // a light vertex's radiance
   bool delta = false;
+  bool nearSpecular = false;  // its BSDF's, for the emission AOV
   // At infinity: the environment as a light, or where a camera subpath
   // escaped; envDir points toward it, and its densities are per solid angle.
   bool infinite = false;
@@ -134,6 +135,7 @@ Vertex surfaceVertex(const Hit& hit, const Vec3& rayDir, const Color& beta) {
   v.frame = Frame(hit.ns);
   v.wo = -rayDir;
   v.bsdf = hit.shape->bsdf.get();
+  v.nearSpecular = v.bsdf->isNearSpecular();
   v.light = hit.shape->isEmitter() ? hit.shape : nullptr;
   v.beta = beta;
   return v;
@@ -202,7 +204,7 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
         path.back().infinite ? diskPdfAt(c, path.back(), v) : toArea(pdfDir, path.back().p, v);
     path.push_back(v);
     const Vertex& cur = path.back();
-    if (!featuresDone && !cur.bsdf->isDelta()) {
+    if (!featuresDone && !cur.bsdf->isNearSpecular()) {
       features->albedo = cur.bsdf->albedo(cur.frame.toLocal(cur.wo), hit.uv);
       features->normal = hit.ns;
       features->depth = travelled;
@@ -401,6 +403,18 @@ Subpaths& threadSubpaths() {
   return buffers;
 }
 
+// True when strategy (s, t)'s path reaches the camera from its emitter
+// through near-specular vertices alone: its light is the emission AOV's.
+bool throughSpecularOnly(const std::vector<Vertex>& light, const std::vector<Vertex>& camera, int s,
+                         int t) {
+  const int lastCamera = s == 0 ? t - 2 : t - 1;  // s = 0: camera[t - 1] is the emitter
+  for (int i = 1; i <= lastCamera; ++i)
+    if (!camera[size_t(i)].nearSpecular) return false;
+  for (int i = 1; i < s; ++i)
+    if (!light[size_t(i)].nearSpecular) return false;
+  return true;
+}
+
 // Light tracing (t = 1): light subpath vertex s - 1 seen through the
 // pinhole, its radiance splatted to every pixel whose filter covers its
 // film position.
@@ -438,8 +452,9 @@ void connectToCamera(const Context& ctx, const std::vector<Vertex>& light,
       Context pc = ctx;
       pc.film = {px, py, fx, fy};
       const double wgt = misWeight(pc, light, camera, s, 1, nullptr);
-      splats.push_back(
-          {uint32_t(py) * uint32_t(scene.width()) + uint32_t(px), base * float(f * wgt)});
+      const Color c = base * float(f * wgt);
+      splats.push_back({uint32_t(py) * uint32_t(scene.width()) + uint32_t(px), c,
+                        throughSpecularOnly(light, camera, s, 1) ? c : Color(0)});
     }
 }
 
@@ -536,16 +551,19 @@ PathSample BidirectionalIntegrator::sampleWithFilter(
       const int n = s + t;
       if (n < 2 || (maxDepth >= 0 && n - 1 > maxDepth)) continue;
       if (s > nL && !(s == 1 && t >= 2)) continue;
-      out.L += connect(ctx, light, camera, s, t, streams.connect, splats, rays);
+      const Color c = connect(ctx, light, camera, s, t, streams.connect, splats, rays);
+      out.L += c;
+      if (throughSpecularOnly(light, camera, s, t)) out.emission += c;
     }
   return out;
 }
 
-Color BidirectionalIntegrator::sampleStrategy(const Scene& scene, const Ray& cameraRay,
-                                              const FilmSample& film, const PixelFilter& filter,
-                                              int s, int t, const SampleStreams& streams,
-                                              std::vector<PixelSplat>& splats,
-                                              uint64_t& rays) const {
+PathSample BidirectionalIntegrator::sampleStrategy(const Scene& scene, const Ray& cameraRay,
+                                                   const FilmSample& film,
+                                                   const PixelFilter& filter, int s, int t,
+                                                   const SampleStreams& streams,
+                                                   std::vector<PixelSplat>& splats,
+                                                   uint64_t& rays) const {
   if (size_t(s) > kMaxVertices || size_t(t) > kMaxVertices)
     throw Error("bdpt: a strategy's subpaths hold at most " + std::to_string(kMaxVertices) +
                 " vertices");
@@ -555,14 +573,17 @@ Color BidirectionalIntegrator::sampleStrategy(const Scene& scene, const Ray& cam
   RussianRoulette never;
   never.depth = 1 << 30;
   Subpaths& sub = threadSubpaths();
+  PathSample out;
   cameraSubpath(ctx, never, cameraRay, streams.camera, size_t(t), nullptr, sub.camera, rays);
-  if (sub.camera.size() != size_t(t)) return Color(0);
+  if (sub.camera.size() != size_t(t)) return out;
   sub.light.clear();
   if (s >= 2 || (s == 1 && t == 1)) {
     lightSubpath(ctx, never, streams.light, size_t(s), sub.light, rays);
-    if (sub.light.size() != size_t(s)) return Color(0);
+    if (sub.light.size() != size_t(s)) return out;
   }
-  return connect(ctx, sub.light, sub.camera, s, t, streams.connect, splats, rays);
+  out.L = connect(ctx, sub.light, sub.camera, s, t, streams.connect, splats, rays);
+  if (throughSpecularOnly(sub.light, sub.camera, s, t)) out.emission = out.L;
+  return out;
 }
 
 namespace {

@@ -61,11 +61,12 @@ class BidirectionalIntegrator final : public PassIntegrator {
   // subpath of exactly t vertices and a light subpath of s (next event
   // estimation when s = 1 and t >= 2), joined, MIS-weighted over every
   // strategy of their path length. Returns the radiance for the camera
-  // sample's own pixel; light tracing (t = 1) adds to `splats`. Zero when a
-  // subpath ends early. Russian roulette is off: the path length is fixed.
-  Color sampleStrategy(const Scene& scene, const Ray& cameraRay, const FilmSample& film,
-                       const PixelFilter& filter, int s, int t, const SampleStreams& streams,
-                       std::vector<PixelSplat>& splats, uint64_t& rays) const;
+  // sample's own pixel (L, and its emission part); light tracing (t = 1)
+  // adds to `splats`. Zero when a subpath ends early. Russian roulette is
+  // off: the path length is fixed.
+  PathSample sampleStrategy(const Scene& scene, const Ray& cameraRay, const FilmSample& film,
+                            const PixelFilter& filter, int s, int t, const SampleStreams& streams,
+                            std::vector<PixelSplat>& splats, uint64_t& rays) const;
 };
 
 // For the test of the MIS weights: the power-heuristic weight of every

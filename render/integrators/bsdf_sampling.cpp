@@ -9,7 +9,7 @@ PathSample BSDFIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
                                   uint64_t& rays) const {
   return walkCameraPath(
       scene, cameraRay, rays, [&](int depth, const Hit& hit, const ShadingPoint& sp, PathState& s) {
-        s.out.L += s.beta * Scene::emitted(hit, sp.wo);
+        s.path.addEmitted(s.out.L, s.beta * Scene::emitted(hit, sp.wo));
         BSDFSample bs;
         return canBounce(depth) && scatterByBSDF(rr, hit, sp, sampler, depth, s.beta, s.ray, bs);
       });

@@ -15,7 +15,7 @@ PathSample EmitReflectIntegrator::sample(const Scene& scene, const Ray& cameraRa
         const bool emits = !isBlack(Le);
         const float pEmit = !canBounce(depth) ? 1.0f : (emits ? emitProbability : 0.0f);
         if (pEmit > 0 && sampler.get1D() < pEmit) {
-          s.out.L += s.beta * Le / pEmit;
+          s.path.addEmitted(s.out.L, s.beta * Le / pEmit);
           return false;
         }
         if (pEmit >= 1) return false;

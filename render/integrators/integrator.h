@@ -25,6 +25,10 @@ struct PathSample {
   Color albedo{0};
   Vec3 normal{0};
   float depth = 0;  // path length from the camera to the first non-specular hit; 0 on a miss
+  // The part of L that came from emitters (and the environment) seen
+  // directly or through (near-)specular vertices only: the lights and
+  // their mirror images, which filters must not blur.
+  Color emission{0};
 };
 
 // Russian roulette, in the two forms the lecture and Mitsuba use.

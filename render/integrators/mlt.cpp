@@ -186,16 +186,20 @@ struct Estimator {
     const Ray ray = scene.camera().generateRay(fx, fy);
     const FilmSample film{px, py, fx, fy};
     State st;
-    Color own;
+    PathSample own;
     if (multiplexed) {
       own = bdpt.sampleStrategy(scene, ray, film, box, s, n - s, streams, st.contributions, rays);
       // One strategy of n chosen uniformly: its weighted value times n.
-      own *= float(n);
-      for (PixelSplat& c : st.contributions) c.L *= float(n);
+      own.L *= float(n);
+      own.emission *= float(n);
+      for (PixelSplat& c : st.contributions) {
+        c.L *= float(n);
+        c.emission *= float(n);
+      }
     } else {
-      own = bdpt.sampleWithFilter(scene, ray, film, box, streams, st.contributions, rays).L;
+      own = bdpt.sampleWithFilter(scene, ray, film, box, streams, st.contributions, rays);
     }
-    st.contributions.push_back({uint32_t(py) * uint32_t(w) + uint32_t(px), own});
+    st.contributions.push_back({uint32_t(py) * uint32_t(w) + uint32_t(px), own.L, own.emission});
     for (const PixelSplat& c : st.contributions)
       st.luminance +=
           double(luminance(c.L)) * (importance.empty() ? 1.0 : double(importance[c.pixel]));
@@ -223,7 +227,7 @@ PathSample features(const Scene& scene, int x, int y, Sampler& sampler, uint64_t
   for (int depth = 0; depth < 16; ++depth) {
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
-    if (!sp || !sp->bsdf->isDelta()) break;
+    if (!sp || !sp->bsdf->isNearSpecular()) break;
     BSDFSample bs;
     if (!scatterByBSDF(never, hit, *sp, sampler, depth, beta, ray, bs)) break;
   }
@@ -478,11 +482,15 @@ bool mutateChain(Chain& ch, const Estimator& est, uint64_t mutations, const Shou
     const double a =
         ch.current.luminance > 0 ? std::min(1.0, proposed.luminance / ch.current.luminance) : 1.0;
     if (ch.current.luminance > 0 && a < 1)
-      for (const PixelSplat& s : ch.current.contributions)
-        ch.splats.push_back({s.pixel, s.L * float((1 - a) / ch.current.luminance)});
+      for (const PixelSplat& s : ch.current.contributions) {
+        const float f = float((1 - a) / ch.current.luminance);
+        ch.splats.push_back({s.pixel, s.L * f, s.emission * f});
+      }
     if (proposed.luminance > 0 && a > 0)
-      for (const PixelSplat& s : proposed.contributions)
-        ch.splats.push_back({s.pixel, s.L * float(a / proposed.luminance)});
+      for (const PixelSplat& s : proposed.contributions) {
+        const float f = float(a / proposed.luminance);
+        ch.splats.push_back({s.pixel, s.L * f, s.emission * f});
+      }
     if (ch.x.uniform() < a) {
       ch.x.accept();
       ch.current = std::move(proposed);
@@ -502,17 +510,23 @@ void addPass(const std::vector<Chain>& chain, int halfChains,
   const int w = film.width(), h = film.height();
   for (auto& buf : half) std::fill(buf.begin(), buf.end(), 0.0);
   for (size_t c = 0; c < chain.size(); ++c)
-    for (const PixelSplat& s : chain[c].splats)
-      for (int k = 0; k < 3; ++k)
-        half[int(c) < halfChains ? 0 : 1][s.pixel * 3 + k] += double(s.L[k]) * chain[c].scale;
+    for (const PixelSplat& s : chain[c].splats) {
+      double* h6 = &half[int(c) < halfChains ? 0 : 1][s.pixel * 6];
+      for (int k = 0; k < 3; ++k) {
+        h6[k] += double(s.L[k]) * chain[c].scale;
+        h6[3 + k] += double(s.emission[k]) * chain[c].scale;
+      }
+    }
   const uint64_t idx[2] = {halfOfSample(index) == 0 ? index : index + 1,
                            halfOfSample(index) == 0 ? index + 1 : index};
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t p = size_t(y) * w + x;
       for (int hf = 0; hf < 2; ++hf) {
+        const double* h6 = &half[hf][p * 6];
         PathSample s = feature[p];
-        s.L = Color(float(half[hf][p * 3]), float(half[hf][p * 3 + 1]), float(half[hf][p * 3 + 2]));
+        s.L = Color(float(h6[0]), float(h6[1]), float(h6[2]));
+        s.emission = Color(float(h6[3]), float(h6[4]), float(h6[5]));
         film.add(x, y, idx[hf], s);
       }
     }
@@ -622,8 +636,8 @@ class MetropolisRun {
   RenderStats runPasses(uint64_t first) {
     const int passes = (std::max(opt_.spp, 1) + 1) / 2;
     loop_.startProgress(uint64_t(passes) * plan_.passMutations);
-    half_[0].assign(pixels_ * 3, 0.0);
-    half_[1].assign(pixels_ * 3, 0.0);
+    half_[0].assign(pixels_ * 6, 0.0);
+    half_[1].assign(pixels_ * 6, 0.0);
     feature_.assign(pixels_, PathSample{});
     featureSampler_ = createSampler("independent", seed_ ^ 0x66656174ULL, 1);
     int done = 0;

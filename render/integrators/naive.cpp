@@ -14,7 +14,7 @@ PathSample NaiveIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sam
                           // surely.
                           const float pEmit = canBounce(depth) ? 0.5f : 1.0f;
                           if (sampler.get1D() < pEmit) {
-                            s.out.L += s.beta * Scene::emitted(hit, sp.wo) / pEmit;
+                            s.path.addEmitted(s.out.L, s.beta * Scene::emitted(hit, sp.wo) / pEmit);
                             return false;
                           }
                           return reflectUniformly(hit, sp, sampler, 1 - pEmit, s.beta, s.ray);

@@ -16,17 +16,18 @@ PathSample NEEIntegrator::sample(const Scene& scene, const Ray& cameraRay, Sampl
     Hit hit;
     const auto sp = path.trace(scene, ray, hit);
     if (!sp) {
-      if (countEmission) out.L += beta * scene.environmentLe(ray.d);
+      if (countEmission) path.addEmitted(out.L, beta * scene.environmentLe(ray.d));
       break;
     }
-    if (countEmission) out.L += beta * Scene::emitted(hit, sp->wo);
+    if (countEmission) path.addEmitted(out.L, beta * Scene::emitted(hit, sp->wo));
     if (!canBounce(depth)) break;
     // The sampler's dimensions are drawn in the same order at every vertex.
     const float uLight = sampler.get1D(), uSelect = sampler.get1D();
     const Vec2 uPoint = sampler.get2D();
     if (!sp->bsdf->isDelta()) {
       float pl, pb;
-      out.L += beta * sampleDirect(scene, hit, *sp, uLight, uSelect, uPoint, rays, pl, pb);
+      path.addGathered(out.L,
+                       beta * sampleDirect(scene, hit, *sp, uLight, uSelect, uPoint, rays, pl, pb));
     }
     BSDFSample bs;
     if (!scatterByBSDF(rr, hit, *sp, sampler, depth, beta, ray, bs)) break;

@@ -40,20 +40,24 @@ uint64_t checkWholePasses(const std::string& name, const Film& film, const Rende
   return first;
 }
 
-// Each pixel's own value plus the splats every tile made onto it: one film
-// sample per pixel, at `index`.
+// Each pixel's own value plus the splats every tile made onto it (and their
+// emission parts): one film sample per pixel, at `index`.
 void addPass(const std::vector<PathSample>& own, const std::vector<std::vector<PixelSplat>>& splats,
              uint64_t index, std::vector<double>& acc, Film& film) {
   const int w = film.width(), h = film.height();
   std::fill(acc.begin(), acc.end(), 0.0);
   for (const auto& tileSplats : splats)
     for (const PixelSplat& s : tileSplats)
-      for (int c = 0; c < 3; ++c) acc[size_t(s.pixel) * 3 + c] += double(s.L[c]);
+      for (int c = 0; c < 3; ++c) {
+        acc[size_t(s.pixel) * 6 + c] += double(s.L[c]);
+        acc[size_t(s.pixel) * 6 + 3 + c] += double(s.emission[c]);
+      }
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const size_t i = size_t(y) * w + x;
-      PathSample s = own[i];
-      s.L = s.L + Color(float(acc[i * 3]), float(acc[i * 3 + 1]), float(acc[i * 3 + 2]));
+      const double* a = &acc[(size_t(y) * w + x) * 6];
+      PathSample s = own[size_t(y) * w + x];
+      s.L = s.L + Color(float(a[0]), float(a[1]), float(a[2]));
+      s.emission = s.emission + Color(float(a[3]), float(a[4]), float(a[5]));
       film.add(x, y, index, s);
     }
 }
@@ -74,7 +78,7 @@ RenderStats PassIntegrator::render(const Scene& scene, const Sampler& sampler, F
   loop.startProgress(uint64_t(passes) * w * h);
   std::vector<PathSample> own(size_t(w) * h);
   std::vector<std::vector<PixelSplat>> splats(size_t(loop.tileCount()));
-  std::vector<double> acc(size_t(w) * h * 3);
+  std::vector<double> acc(size_t(w) * h * 6);
   double secondsPerPass = 0;
   int done = 0;
   while (done < passes && !loop.shouldStop()) {

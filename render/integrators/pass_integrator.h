@@ -17,6 +17,7 @@ namespace kiln {
 struct PixelSplat {
   uint32_t pixel;  // row-major index
   Color L;
+  Color emission{0};  // the part of L that is PathSample::emission
 };
 
 // Where on the film a camera sample lies, for the camera's density.

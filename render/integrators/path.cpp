@@ -12,10 +12,10 @@ PathSample PathIntegrator::sample(const Scene& scene, const Ray& cameraRay, Samp
   Hit hit;
   const auto sp = path.trace(scene, cameraRay, hit);
   if (!sp) {
-    out.L += scene.environmentLe(cameraRay.d);
+    path.addEmitted(out.L, scene.environmentLe(cameraRay.d));
     return out;
   }
-  out.L += Scene::emitted(hit, sp->wo);
+  path.addEmitted(out.L, Scene::emitted(hit, sp->wo));
   extend(scene, hit, *sp, 1, Color(1), sampler, path, out.L, rays);
   return out;
 }
@@ -32,7 +32,7 @@ void PathIntegrator::extend(const Scene& scene, const Hit& first, const ShadingP
     if (!sp->bsdf->isDelta()) {
       float pl, pb;
       const Color d = sampleDirect(scene, hit, *sp, uLight, uSelect, uPoint, rays, pl, pb);
-      if (!isBlack(d)) L += beta * d * powerHeuristic(pl, pb);
+      if (!isBlack(d)) path.addGathered(L, beta * d * powerHeuristic(pl, pb));
     }
     BSDFSample bs;
     Ray ray;
@@ -43,14 +43,14 @@ void PathIntegrator::extend(const Scene& scene, const Hit& first, const ShadingP
       const Color Le = scene.environmentLe(ray.d);
       if (!isBlack(Le)) {
         const float w = bs.delta ? 1.0f : powerHeuristic(bs.pdf, scene.environmentPdf(ray.d));
-        L += beta * Le * w;
+        path.addEmitted(L, beta * Le * w);
       }
       return;
     }
     const Color Le = Scene::emitted(hit, sp->wo);
     if (!isBlack(Le)) {
       const float w = bs.delta ? 1.0f : powerHeuristic(bs.pdf, scene.lightPdf(prevP, hit));
-      L += beta * Le * w;
+      path.addEmitted(L, beta * Le * w);
     }
   }
 }

@@ -28,17 +28,22 @@ struct ShadingPoint {
 };
 
 // Traces a camera path segment by segment: counts each ray, adds up the
-// distance travelled, and records the features of the first non-specular hit.
+// distance travelled, records the features of the first hit that is not
+// near-specular, and routes light that reaches the camera through
+// (near-)specular vertices alone into the sample's emission AOV.
 class CameraPath {
  public:
   CameraPath(PathSample& out, uint64_t& rays) : out_(out), rays_(rays) {}
   // The shading point of the next hit, or nullopt on a miss.
   std::optional<ShadingPoint> trace(const Scene& scene, const Ray& ray, Hit& hit) {
     ++rays_;
+    specularBefore_ = specularThrough_;
     if (!scene.intersect(ray, hit)) return std::nullopt;
     travelled_ += hit.t;
     ShadingPoint sp(hit, ray.d);
-    if (!featuresDone_ && !sp.bsdf->isDelta()) {
+    const bool nearSpecular = sp.bsdf->isNearSpecular();
+    specularThrough_ = specularThrough_ && nearSpecular;
+    if (!featuresDone_ && !nearSpecular) {
       out_.albedo = sp.bsdf->albedo(sp.woLocal, sp.uv);
       out_.normal = hit.ns;
       out_.depth = travelled_;
@@ -52,8 +57,20 @@ class CameraPath {
   std::optional<ShadingPoint> traceOrEscape(const Scene& scene, const Ray& ray, Hit& hit,
                                             const Color& beta) {
     auto sp = trace(scene, ray, hit);
-    if (!sp) out_.L += beta * scene.environmentLe(ray.d);
+    if (!sp) addEmitted(out_.L, beta * scene.environmentLe(ray.d));
     return sp;
+  }
+  // Adds `c` to L: light from the emitter just hit (or the environment just
+  // escaped to), emission when every vertex before it was near-specular.
+  void addEmitted(Color& L, const Color& c) {
+    L += c;
+    if (specularBefore_) out_.emission += c;
+  }
+  // Adds `c` to L: light gathered at the latest vertex (a light sample),
+  // emission when that vertex and every one before it were near-specular.
+  void addGathered(Color& L, const Color& c) {
+    L += c;
+    if (specularThrough_) out_.emission += c;
   }
 
  private:
@@ -61,6 +78,8 @@ class CameraPath {
   uint64_t& rays_;
   float travelled_ = 0;
   bool featuresDone_ = false;
+  // Every vertex before the latest, and every vertex so far, near-specular.
+  bool specularBefore_ = true, specularThrough_ = true;
 };
 
 // What a camera path carries from vertex to vertex.

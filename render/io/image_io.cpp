@@ -135,7 +135,11 @@ const std::vector<FilmChannel>& filmChannels() {
       const char** comps;
     };
     const char* none[1] = {""};
-    const Feature features[] = {{"albedo", 3, 3, rgb}, {"N", 6, 3, xyz}, {"Z", 9, 1, none}};
+    const Feature features[] = {{"albedo", 3, 3, rgb},
+                                {"N", 6, 3, xyz},
+                                {"Z", 9, 1, none},
+                                {"emission", kEmissionValue, 3, rgb},
+                                {"rest", kRestValue, 3, rgb}};
     for (const Feature& f : features) {
       const std::string base = f.name;
       auto nm = [&](const std::string& layer, int c) {
@@ -337,8 +341,10 @@ void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
 
 void writeSamplesDeepEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
   if (!film.keepsSamples()) throw Error(path, 0, "the film kept no samples to write");
-  const std::vector<std::string> names = {"R",   "G",   "B",   "albedo.R", "albedo.G",   "albedo.B",
-                                          "N.X", "N.Y", "N.Z", "Z",        "sampleIndex"};
+  const std::vector<std::string> names = {
+      "R",          "G",      "B",      "albedo.R", "albedo.G",   "albedo.B",
+      "N.X",        "N.Y",    "N.Z",    "Z",        "emission.R", "emission.G",
+      "emission.B", "rest.R", "rest.G", "rest.B",   "sampleIndex"};
   const int w = film.width(), h = film.height(), nc = int(names.size());
   OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
   spec.deep = true;

@@ -1,0 +1,147 @@
+// The emission AOV and the filters' bypass of it: the AOV holds the lights
+// and their mirror images and nothing else, every integrator writes the same
+// expectation, the identity filter gives back the colour, and no filter takes
+// a sub-pixel light's energy.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "reconstruct/filters/filter.h"
+#include "reconstruct/filters/filter_io.h"
+#include "render/film/film.h"
+#include "render/io/image_io.h"
+#include "render/scene/scene.h"
+#include "tests/render_helpers.h"
+#include "tests/stats.h"
+
+namespace kiln::test {
+namespace {
+
+std::unique_ptr<Scene> emissionScene(int res) {
+  SceneOverrides ov;
+  ov.defines = {{"res", std::to_string(res)}};
+  return Scene::load(std::string(KILN_SOURCE_DIR) + "/tests/scenes/emission.xml", ov);
+}
+
+double sum3(const PixelStats& p, int first) {
+  return p.mean[size_t(first)] + p.mean[size_t(first + 1)] + p.mean[size_t(first + 2)];
+}
+
+// Deterministic: the light's interior pixels are emission alone, the wall
+// seen directly is none of it, the mirror sphere shows the light's image in
+// it and the rough sphere's highlight is not in it; emission never exceeds
+// the colour, and colour = emission + rest.
+TEST(Emission, IsTheLightsAndTheirMirrorImagesOnly) {
+  auto scene = emissionScene(32);
+  const Film film = renderScene(*scene, "path", 64, 0, 3);
+  int lightOnly = 0, mirrorImage = 0;
+  for (int y = 0; y < film.height(); ++y)
+    for (int x = 0; x < film.width(); ++x) {
+      const PixelStats p = film.pixel(x, y);
+      const double L = sum3(p, 0), E = sum3(p, kEmissionValue), R = sum3(p, kRestValue);
+      EXPECT_LE(E, L * (1 + 1e-6) + 1e-9) << x << "," << y;
+      EXPECT_NEAR(L, E + R, 1e-6 * (1 + L)) << x << "," << y;
+      if (y >= 28) {
+        EXPECT_EQ(E, 0.0) << "the bottom rows see the wall alone: " << x << "," << y;
+      }
+      if (L > 50 && p.varianceOfMean(0) == 0) {
+        EXPECT_EQ(E, L) << "a pixel inside the light: " << x << "," << y;
+        ++lightOnly;
+      }
+      // The mirror sphere's pixels (x 16..22, y 11..19 at 32^2) that hold
+      // emission show the light through one delta bounce.
+      if (x >= 16 && x <= 22 && y >= 11 && y <= 19 && E > 0.5) ++mirrorImage;
+    }
+  EXPECT_GT(lightOnly, 3);
+  EXPECT_GT(mirrorImage, 0);
+  // The rough sphere (alpha 0.3: shading, not an image): no emission.
+  for (int y = 13; y <= 18; ++y)
+    for (int x = 6; x <= 10; ++x) {
+      EXPECT_EQ(sum3(film.pixel(x, y), kEmissionValue), 0.0) << x << "," << y;
+    }
+}
+
+// Every unbiased integrator's emission has the same expectation as path
+// tracing's: the image sums agree within their standard errors (two-sided,
+// family-wise level 1e-3 over the integrators). Metropolis's samples are
+// correlated, so its film variance bounds nothing; it is held to the
+// deterministic checks: emission within the colour, all of it inside the
+// light, none where the wall is seen alone.
+TEST(Emission, EveryIntegratorWritesTheSameExpectation) {
+  auto scene = emissionScene(16);
+  auto sumAndVar = [](const Film& f) {
+    double m = 0, v = 0;
+    for (int y = 0; y < f.height(); ++y)
+      for (int x = 0; x < f.width(); ++x) {
+        const PixelStats p = f.pixel(x, y);
+        for (int c = 0; c < 3; ++c) {
+          m += p.mean[size_t(kEmissionValue + c)];
+          v += p.varianceOfMean(kEmissionValue + c);
+        }
+      }
+    return std::pair<double, double>{m, v};
+  };
+  const Film path = renderScene(*scene, "path", 1024, 0, 11);
+  const auto [mPath, vPath] = sumAndVar(path);
+  ASSERT_GT(mPath, 0);
+  const std::vector<std::string> unbiased = {"nee", "bsdf", "bdpt", "emit-reflect"};
+  const double z = normalCritical(sidak(1e-3, unbiased.size()));
+  for (const std::string& name : unbiased) {
+    const auto [m, v] = sumAndVar(renderScene(*scene, name, 1024, 0, 12));
+    const double d = (m - mPath) / std::sqrt(v + vPath);
+    std::printf("emission sum %s %.4f against path %.4f: z %.2f\n", name.c_str(), m, mPath, d);
+    EXPECT_LT(std::abs(d), z) << name;
+  }
+  for (const char* name : {"pssmlt", "mmlt"}) {
+    const Film f = renderScene(*scene, name, 64, 0, 13);
+    for (int y = 0; y < f.height(); ++y)
+      for (int x = 0; x < f.width(); ++x) {
+        const PixelStats p = f.pixel(x, y), q = path.pixel(x, y);
+        const double L = sum3(p, 0), E = sum3(p, kEmissionValue);
+        EXPECT_LE(E, L * (1 + 1e-6) + 1e-9) << name << " " << x << "," << y;
+        if (sum3(q, 0) > 50 && q.varianceOfMean(0) == 0) {
+          EXPECT_EQ(E, L) << name << ": inside the light " << x << "," << y;
+        }
+        if (y >= 14) {
+          EXPECT_EQ(E, 0.0) << name << ": the wall alone " << x << "," << y;
+        }
+      }
+  }
+}
+
+// With the identity filter the emission added back to the filtered rest is
+// the colour, up to float rounding.
+TEST(Emission, IdentityFilterGivesBackTheColour) {
+  auto scene = emissionScene(32);
+  const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 5), {});
+  const FilterResult r = runFilter(img, "box", {"fireflies=0"}, "input");
+  const RGBImage in = rgbOf(img, "input"), out = rgbOf(r.color);
+  for (size_t i = 0; i < in.rgb.size(); ++i)
+    EXPECT_NEAR(out.rgb[i], in.rgb[i], 1e-5f * (1 + in.rgb[i])) << i;
+}
+
+// A light of radiance 3000 far smaller than a pixel, hit by about 1 sample in
+// 16: every filter keeps its energy (the 6 x 6 pixels around it hold within
+// 2% of the input's luminance).
+TEST(Emission, SubPixelLightKeepsItsEnergyThroughEveryFilter) {
+  auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/tests/scenes/sub-pixel-light.xml");
+  const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 7), {});
+  const RGBImage in = rgbOf(img, "input");
+  auto energy = [](const RGBImage& im) {
+    double e = 0;
+    for (int y = 13; y <= 18; ++y)
+      for (int x = 13; x <= 18; ++x)
+        e += 0.2126 * im.at(x, y, 0) + 0.7152 * im.at(x, y, 1) + 0.0722 * im.at(x, y, 2);
+    return e;
+  };
+  const double inputEnergy = energy(in);
+  ASSERT_GT(inputEnergy, 10) << "the light was not hit";
+  for (const std::string& name : filterNames()) {
+    const RGBImage out = rgbOf(runFilter(img, name, {}, "input").color);
+    EXPECT_NEAR(energy(out) / inputEnergy, 1.0, 0.02) << name;
+  }
+}
+
+}  // namespace
+}  // namespace kiln::test
