@@ -34,6 +34,47 @@ std::unique_ptr<Scene> mixedScene(const SceneOverrides& ov = {}) {
   return Scene::load(std::string(KILN_SOURCE_DIR) + "/tests/scenes/bdpt-mixed.xml", ov);
 }
 
+// A camera walk of `want` hits by BSDF sampling from `ray`; fewer when it
+// escapes or a lobe cannot be sampled.
+std::vector<PathVertexInput> cameraWalk(const Scene& scene, Ray ray, int want, Sampler& sampler) {
+  std::vector<PathVertexInput> hits;
+  while (int(hits.size()) < want) {
+    Hit hit;
+    if (!scene.intersect(ray, hit)) break;
+    const ShadingPoint sp(hit, ray.d);
+    PathVertexInput v{hit.p, hit.ng, hit.ns, sp.bsdf, nullptr, false};
+    BSDFSample bs;
+    const float uLobe = sampler.get1D();
+    if (int(hits.size()) + 1 < want) {
+      if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler.get2D(), bs, hit.uv)) break;
+      v.delta = bs.delta;
+    }
+    hits.push_back(v);
+    if (int(hits.size()) == want) break;
+    ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
+  }
+  return hits;
+}
+
+// Only paths that carry light: a density that is zero because the light
+// faces away or a BSDF does not scatter that way comes with zero
+// throughput, and the integrator (like pbrt) does not tell such zeros from
+// delta lobes'.
+bool carriesLight(const std::vector<PathVertexInput>& path) {
+  const int n = int(path.size());
+  if (!(dot(path[0].ng, path[1].p - path[0].p) > 0)) return false;
+  for (int i = 1; i + 1 < n; ++i) {
+    if (path[i].delta) continue;
+    const Frame f(path[i].ns);
+    const Vec3 wo = f.toLocal(normalize(path[i + 1].p - path[i].p));
+    const Vec3 wi = f.toLocal(normalize(path[i - 1].p - path[i].p));
+    if (isBlack(path[i].bsdf->eval(wo, wi)) || !(path[i].bsdf->pdf(wo, wi) > 0) ||
+        !(path[i].bsdf->pdf(wi, wo) > 0))
+      return false;
+  }
+  return true;
+}
+
 TEST(Bdpt, MisWeightsOfEveryStrategySumToOne) {
   auto scene = mixedScene();
   auto sampler = createSampler("independent", 7, 1);
@@ -45,25 +86,9 @@ TEST(Bdpt, MisWeightsOfEveryStrategySumToOne) {
     const Vec2 u = sampler->get2D();
     const float fx = u.x * float(scene->width()), fy = u.y * float(scene->height());
     const FilmSample film{int(fx), int(fy), fx, fy};
-    Ray ray = cam.generateRay(fx, fy);
-    // A camera walk of 1 to 5 hits, by BSDF sampling.
-    std::vector<PathVertexInput> hits;
     const int want = 1 + int(trial % 5);
-    while (int(hits.size()) < want) {
-      Hit hit;
-      if (!scene->intersect(ray, hit)) break;
-      const ShadingPoint sp(hit, ray.d);
-      PathVertexInput v{hit.p, hit.ng, hit.ns, sp.bsdf, nullptr, false};
-      BSDFSample bs;
-      const float uLobe = sampler->get1D();
-      if (int(hits.size()) + 1 < want) {
-        if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler->get2D(), bs, hit.uv)) break;
-        v.delta = bs.delta;
-      }
-      hits.push_back(v);
-      if (int(hits.size()) == want) break;
-      ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
-    }
+    const std::vector<PathVertexInput> hits =
+        cameraWalk(*scene, cam.generateRay(fx, fy), want, *sampler);
     if (int(hits.size()) < want || hits.back().bsdf->isDelta()) continue;
     // Close it on the light.
     EmissionSample es;
@@ -73,21 +98,8 @@ TEST(Bdpt, MisWeightsOfEveryStrategySumToOne) {
     std::vector<PathVertexInput> path{{es.p, es.n, es.n, nullptr, es.light, false}};
     for (auto it = hits.rbegin(); it != hits.rend(); ++it) path.push_back(*it);
     path.push_back({cam.position(), cam.viewAxis(), cam.viewAxis(), nullptr, nullptr, false});
+    if (!carriesLight(path)) continue;
     const int n = int(path.size());
-    // Only paths that carry light: a density that is zero because the light
-    // faces away or a BSDF does not scatter that way comes with zero
-    // throughput, and the integrator (like pbrt) does not tell such zeros
-    // from delta lobes'.
-    bool carries = dot(es.n, path[1].p - es.p) > 0;
-    for (int i = 1; i + 1 < n && carries; ++i) {
-      if (path[i].delta) continue;
-      const Frame f(path[i].ns);
-      const Vec3 wo = f.toLocal(normalize(path[i + 1].p - path[i].p));
-      const Vec3 wi = f.toLocal(normalize(path[i - 1].p - path[i].p));
-      carries = !isBlack(path[i].bsdf->eval(wo, wi)) && path[i].bsdf->pdf(wo, wi) > 0 &&
-                path[i].bsdf->pdf(wi, wo) > 0;
-    }
-    if (!carries) continue;
     const std::vector<double> reference = misWeightsOfPath(*scene, path, film);
     double sum = 0;
     for (int s = 0; s < n; ++s) {
@@ -224,6 +236,42 @@ TEST(Bdpt, RefusesSampleMaps) {
 // for all three: mmlt needs a finite max_depth.
 // With a pilot (relative-error importance) b is E[L w], not the image's
 // mean, so only the block check applies and no bootstrap is drawn for it.
+// The image's mean luminance and the variance of that mean, channels treated
+// as independent (an upper bound: they are positively correlated).
+std::pair<double, double> meanLuminance(const Film& f) {
+  double mean = 0, var = 0;
+  const double P = double(f.width()) * f.height();
+  const double lr = 0.2126, lg = 0.7152, lb = 0.0722;
+  for (int y = 0; y < f.height(); ++y)
+    for (int x = 0; x < f.width(); ++x) {
+      const PixelStats s = f.pixel(x, y);
+      mean += double(luminance(Color(float(s.mean[0]), float(s.mean[1]), float(s.mean[2])))) / P;
+      var += (lr * lr * s.varianceOfMean(0) + lg * lg * s.varianceOfMean(1) +
+              lb * lb * s.varianceOfMean(2)) /
+             (P * P);
+    }
+  return {mean, var};
+}
+
+// Each 8 x 8 block's sum in `m` against `p`'s, within 10%; the worst ratio's
+// distance from 1.
+double worstBlockRatio(const Film& m, const Film& p) {
+  double worst = 0;
+  for (int by = 0; by < m.height(); by += 8)
+    for (int bx = 0; bx < m.width(); bx += 8) {
+      double sm = 0, sp = 0;
+      for (int y = by; y < by + 8; ++y)
+        for (int x = bx; x < bx + 8; ++x)
+          for (int c = 0; c < 3; ++c) {
+            sm += m.pixel(x, y).mean[c];
+            sp += p.pixel(x, y).mean[c];
+          }
+      worst = std::max(worst, std::abs(sm / sp - 1));
+      EXPECT_NEAR(sm / sp, 1.0, 0.10) << "block " << bx << "," << by;
+    }
+  return worst;
+}
+
 void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0) {
   SceneOverrides ov;
   ov.defines = {{"resx", "32"}, {"resy", "32"}, {"max_depth", "8"}};
@@ -233,20 +281,7 @@ void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0)
   auto& mlt = dynamic_cast<MetropolisIntegrator&>(*integrator);
   mlt.pilotSpp = pilot;
   const Film p = renderScene(*scene, "path", 2048, 0, 2);
-  double meanP = 0, varP = 0;
-  const double P = 32.0 * 32.0;
-  for (int y = 0; y < 32; ++y)
-    for (int x = 0; x < 32; ++x) {
-      const PixelStats s = p.pixel(x, y);
-      const Color m(float(s.mean[0]), float(s.mean[1]), float(s.mean[2]));
-      meanP += double(luminance(m)) / P;
-      // Var of the luminance of the mean, channels treated as independent
-      // (an upper bound: they are positively correlated).
-      const double lr = 0.2126, lg = 0.7152, lb = 0.0722;
-      varP += (lr * lr * s.varianceOfMean(0) + lg * lg * s.varianceOfMean(1) +
-               lb * lb * s.varianceOfMean(2)) /
-              (P * P);
-    }
+  const auto [meanP, varP] = meanLuminance(p);
   if (pilot == 0) {
     double seB = 0;
     const double b = mlt.bootstrap(*scene, 3, 200000, &seB);
@@ -262,6 +297,7 @@ void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0)
   opt.spp = spp;
   const RenderStats st = renderFilm(*scene, *integrator, *sampler, m, opt);
   double meanM = 0;
+  const double P = 32.0 * 32.0;
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 32; ++x) {
       const PixelStats s = m.pixel(x, y);
@@ -282,20 +318,7 @@ void checkMetropolisAgainstPath(const std::string& name, int spp, int pilot = 0)
     std::printf("%s (pilot %d spp) image luminance %.5f, path's %.5f\n", name.c_str(), pilot, meanM,
                 meanP);
   }
-  double worst = 0;
-  for (int by = 0; by < 32; by += 8)
-    for (int bx = 0; bx < 32; bx += 8) {
-      double sm = 0, sp = 0;
-      for (int y = by; y < by + 8; ++y)
-        for (int x = bx; x < bx + 8; ++x)
-          for (int c = 0; c < 3; ++c) {
-            sm += m.pixel(x, y).mean[c];
-            sp += p.pixel(x, y).mean[c];
-          }
-      worst = std::max(worst, std::abs(sm / sp - 1));
-      EXPECT_NEAR(sm / sp, 1.0, 0.10) << "block " << bx << "," << by;
-    }
-  std::printf("%s worst 8x8 block against path: %.3f\n", name.c_str(), worst);
+  std::printf("%s worst 8x8 block against path: %.3f\n", name.c_str(), worstBlockRatio(m, p));
 }
 
 TEST(Pssmlt, ImageMeanMatchesPathAndBlocksFollowIt) {

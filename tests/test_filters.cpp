@@ -468,6 +468,36 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
   }
 }
 
+// Pearson correlation of a filter's estimated squared error (per pixel, the
+// mean over channels) with the true squared error averaged over 5x5 pixels.
+double estimateCorrelation(const RGBImage& out, const RGBImage& ref, const Plane& error) {
+  const int w = out.width, h = out.height;
+  std::vector<double> est, tru;
+  for (int y = 2; y < h - 2; ++y)
+    for (int x = 2; x < w - 2; ++x) {
+      double e = 0, t = 0;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx)
+          for (int c = 0; c < 3; ++c) {
+            const double d = out.at(x + dx, y + dy, c) - ref.at(x + dx, y + dy, c);
+            t += d * d;
+          }
+      for (int c = 0; c < 3; ++c) e += error.at(x, y, c);
+      est.push_back(e / 3);
+      tru.push_back(t / 75);
+    }
+  double me = 0, mt = 0;
+  for (size_t i = 0; i < est.size(); ++i) me += est[i], mt += tru[i];
+  me /= double(est.size()), mt /= double(tru.size());
+  double se = 0, st = 0, sc = 0;
+  for (size_t i = 0; i < est.size(); ++i) {
+    se += (est[i] - me) * (est[i] - me);
+    st += (tru[i] - mt) * (tru[i] - mt);
+    sc += (est[i] - me) * (tru[i] - mt);
+  }
+  return sc / std::sqrt(se * st);
+}
+
 // The shared Cornell box at 128x128, 16 spp, against our own 1024-spp render:
 // each filter must lower relMSE by a stated factor, and its error estimate must
 // correlate with its true squared error (both over 5x5 pixels, Pearson r).
@@ -493,32 +523,7 @@ TEST(CornellFilters, LowerRelMSEAndEstimateTheirError) {
     const FilterResult r = runFilter(img, name, {}, "noisy");
     const RGBImage out = rgbOf(r.color);
     const double rel = relMSE(out, ref);
-    // Pearson correlation of estimated and true squared error (5x5 means).
-    const int w = out.width, h = out.height;
-    std::vector<double> est, tru;
-    for (int y = 2; y < h - 2; ++y)
-      for (int x = 2; x < w - 2; ++x) {
-        double e = 0, t = 0;
-        for (int dy = -2; dy <= 2; ++dy)
-          for (int dx = -2; dx <= 2; ++dx)
-            for (int c = 0; c < 3; ++c) {
-              const double d = out.at(x + dx, y + dy, c) - ref.at(x + dx, y + dy, c);
-              t += d * d;
-            }
-        for (int c = 0; c < 3; ++c) e += r.error.at(x, y, c);
-        est.push_back(e / 3);
-        tru.push_back(t / 75);
-      }
-    double me = 0, mt = 0;
-    for (size_t i = 0; i < est.size(); ++i) me += est[i], mt += tru[i];
-    me /= double(est.size()), mt /= double(tru.size());
-    double se = 0, st = 0, sc = 0;
-    for (size_t i = 0; i < est.size(); ++i) {
-      se += (est[i] - me) * (est[i] - me);
-      st += (tru[i] - mt) * (tru[i] - mt);
-      sc += (est[i] - me) * (tru[i] - mt);
-    }
-    const double corr = sc / std::sqrt(se * st);
+    const double corr = estimateCorrelation(out, ref, r.error);
     std::printf("cornell 128^2 16spp %-9s relMSE %.4g -> %.4g (%.1fx), error-estimate r = %.2f\n",
                 name.c_str(), input, rel, input / rel, corr);
     EXPECT_LT(rel, input / minFactor) << name;

@@ -14,8 +14,6 @@ class BoxFilter final : public ReconstructionFilter {
   std::string name() const override { return "box"; }
 
  protected:
-  // The identity leaves the emission as it is too.
-  bool smoothsEmission() const override { return false; }
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
 };

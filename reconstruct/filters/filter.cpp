@@ -120,38 +120,6 @@ void ReconstructionFilter::splitEmission() {
     inputs_.erase(n);
 }
 
-// The emission back onto the output, and its error onto the estimate. Where
-// the filter smooths it, NL-means guided by the emission itself, with 3 x 3
-// patches in a 7 x 7 window (a light's structure is sharp and small),
-// averages only pixels whose neighbourhoods look alike: along a light's edge
-// the coverage noise falls, while a light a pixel or two wide has no like
-// patch near it and keeps its value and energy. Not dual-buffer: the half
-// that missed a sub-pixel light would guide the other's hit away. A wider
-// window lets a noisy rim pixel match the light's exact interior and biases it.
-// The emission's error is taken as its variance of the mean (what the
-// unsmoothed emission would have; smoothing only lowers it), over the 5 x 5
-// pixels the dual-buffer estimates cover.
-void ReconstructionFilter::addEmissionBack() {
-  Plane e = emission_;
-  if (smoothsEmission() && !emissionVariance_.empty()) {
-    auto nl = createFilter("nlmeans");
-    nl->setInput("color", emission_);
-    nl->setInput("variance", emissionVariance_);
-    nl->setParameter("radius", 3);
-    nl->setParameter("patch", 1);
-    nl->commit();
-    nl->execute();
-    e = nl->output();
-  }
-  for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += e.data[i];
-  if (emissionVariance_.empty()) return;
-  const Plane err = boxBlur(emissionVariance_, 2);
-  for (size_t i = 0; i < error_.data.size(); ++i) {
-    error_.data[i] += err.data[i];
-    selection_.data[i] += err.data[i];
-  }
-}
-
 namespace {
 // The firefly bound of sanitise() for each value of one buffer (a half holds
 // n/2 samples and its mean has variance 2 var): INFINITY where the value is
@@ -318,7 +286,19 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
       error_.data[i] += r2;
       selection_.data[i] += r2;
     }
-  if (!emission_.empty()) addEmissionBack();
+  if (!emission_.empty()) {
+    for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += emission_.data[i];
+    // The unfiltered emission's error is its variance of the mean; smoothed
+    // over the 5 x 5 pixels the dual-buffer estimates cover, as one pixel's
+    // squared error is as noisy as the variance is large.
+    if (!emissionVariance_.empty()) {
+      const Plane ev = boxBlur(emissionVariance_, 2);
+      for (size_t i = 0; i < error_.data.size(); ++i) {
+        error_.data[i] += ev.data[i];
+        selection_.data[i] += ev.data[i];
+      }
+    }
+  }
   if (progress) progress(1.0);
   return !cancelled;
 }

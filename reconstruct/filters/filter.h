@@ -67,12 +67,6 @@ class ReconstructionFilter {
   virtual double defaultFireflies() const { return 0; }
 
  protected:
-  // Whether the emission split off the colour is smoothed on its own (by
-  // NL-means guided by itself) before it is added back.
-  virtual bool smoothsEmission() const { return true; }
-
- public:
- protected:
   // Filters `color` (with its `variance` of the mean) into `out`. Features
   // come from inputs(). Called on the full image and on each half buffer.
   virtual void filter(const Plane& color, const Plane& variance, Plane& out,
@@ -91,16 +85,14 @@ class ReconstructionFilter {
 
  private:
   void splitEmission();
-  void addEmissionBack();
   void sanitise();
   void clampFireflies();
   void estimateError(const ProgressCallback& progress);
   std::map<std::string, Plane> inputs_;
   std::map<std::string, double> params_;
   Plane output_, error_, selection_;
-  // Split off by commit(), added back by execute().
-  Plane emission_, emissionVariance_;
-  Plane removed_;  // what the firefly clamp took from the colour
+  Plane emission_, emissionVariance_;  // split off by commit(), added back by execute()
+  Plane removed_;                      // what the firefly clamp took from the colour
   std::vector<std::string> warnings_;
   bool committed_ = false;
   double outputSeconds_ = 0;
