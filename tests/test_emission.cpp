@@ -7,6 +7,8 @@
 #include <cmath>
 #include <string>
 
+#include "cache/integrator_ic.h"
+#include "cache/priming.h"
 #include "reconstruct/filters/filter.h"
 #include "reconstruct/filters/filter_io.h"
 #include "render/film/film.h"
@@ -62,8 +64,8 @@ TEST(Emission, IsTheLightsAndTheirMirrorImagesOnly) {
     }
 }
 
-// Every unbiased integrator's emission has the same expectation as path
-// tracing's: the image sums agree within their standard errors (two-sided,
+// Every unbiased integrator's emission (and the irradiance cache's) has the
+// same expectation as path tracing's: the image sums agree within their standard errors (two-sided,
 // family-wise level 1e-3 over the integrators). Metropolis's samples are
 // correlated, so its film variance bounds nothing; it is held to the
 // deterministic checks: emission within the colour, all of it inside the
@@ -85,10 +87,22 @@ TEST(Emission, EveryIntegratorWritesTheSameExpectation) {
   const Film path = renderScene(*scene, "path", 1024, 0, 11);
   const auto [mPath, vPath] = sumAndVar(path);
   ASSERT_GT(mPath, 0);
-  const std::vector<std::string> unbiased = {"nee", "bsdf", "bdpt", "emit-reflect"};
+  // The irradiance cache biases only what it interpolates, at diffuse hits;
+  // the emission it leaves to path tracing's estimators.
+  auto ic = createCacheIntegrator(scene->integratorNode());
+  auto cache =
+      std::make_shared<IrradianceCache>(CacheSettings{}, scene->bounds().lo, scene->bounds().hi);
+  PrimingOptions prime;
+  prime.seed = 3;
+  primeCache(*scene, ic->path(), *cache, prime);
+  cache->freeze();
+  ic->setCache(cache);
+  const std::vector<std::string> unbiased = {"nee", "bsdf", "bdpt", "emit-reflect", "naive", "ic"};
   const double z = normalCritical(sidak(1e-3, unbiased.size()));
   for (const std::string& name : unbiased) {
-    const auto [m, v] = sumAndVar(renderScene(*scene, name, 1024, 0, 12));
+    const Film f = name == "ic" ? renderWith(*scene, *ic, "independent", 1024, 12, 0)
+                                : renderScene(*scene, name, 1024, 0, 12);
+    const auto [m, v] = sumAndVar(f);
     const double d = (m - mPath) / std::sqrt(v + vPath);
     std::printf("emission sum %s %.4f against path %.4f: z %.2f\n", name.c_str(), m, mPath, d);
     EXPECT_LT(std::abs(d), z) << name;
