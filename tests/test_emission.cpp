@@ -153,6 +153,8 @@ TEST(Emission, SubPixelLightKeepsItsEnergyThroughEveryFilter) {
   ASSERT_GT(inputEnergy, 10) << "the light was not hit";
   for (const std::string& name : filterNames()) {
     const RGBImage out = rgbOf(runFilter(img, name, {}, "input").color);
+    std::printf("sub-pixel light energy through %s: %.4f of the input's\n", name.c_str(),
+                energy(out) / inputEnergy);
     EXPECT_NEAR(energy(out) / inputEnergy, 1.0, 0.02) << name;
   }
 }

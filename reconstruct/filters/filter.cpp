@@ -102,14 +102,17 @@ void ReconstructionFilter::commit() {
 void ReconstructionFilter::splitEmission() {
   emission_ = emissionVariance_ = Plane();
   if (!hasInput("emission") || !hasInput("restVariance")) return;
+  // Halves without the emission's own would stay whole beside a colour
+  // that is not: then nothing is split.
+  const bool halves = hasInput("halfA") && hasInput("halfB");
+  if (halves && !(hasInput("emissionHalfA") && hasInput("emissionHalfB"))) return;
   emission_ = std::move(inputs_["emission"]);
   auto subtract = [&](const char* from, const Plane& e) {
     for (size_t i = 0; i < e.data.size(); ++i)
       inputs_[from].data[i] = std::max(0.0f, inputs_[from].data[i] - e.data[i]);
   };
   subtract("color", emission_);
-  if (hasInput("halfA") && hasInput("halfB") && hasInput("emissionHalfA") &&
-      hasInput("emissionHalfB")) {
+  if (halves) {
     subtract("halfA", inputs_["emissionHalfA"]);
     subtract("halfB", inputs_["emissionHalfB"]);
   }
@@ -243,10 +246,12 @@ void ReconstructionFilter::clampFireflies() {
     bb = fireflyBounds(inputs_["halfB"], V, spp, true, k);
   }
   removed_ = Plane(C.width, C.height, 3);
+  float* A = halves ? inputs_["halfA"].data.data() : nullptr;
+  float* B = halves ? inputs_["halfB"].data.data() : nullptr;
   size_t clamped = 0;
   for (size_t i = 0; i < C.data.size(); ++i) {
-    float* a = halves ? &inputs_["halfA"].data[i] : nullptr;
-    float* b = halves ? &inputs_["halfB"].data[i] : nullptr;
+    float* a = halves ? A + i : nullptr;
+    float* b = halves ? B + i : nullptr;
     if (halves && C.data[i] > bc.data[i] && *a > ba.data[i] && *b > bb.data[i]) continue;
     if (C.data[i] > bc.data[i]) {
       removed_.data[i] = C.data[i] - bc.data[i];

@@ -454,7 +454,7 @@ void connectToCamera(const Context& ctx, const std::vector<Vertex>& light,
       const double wgt = misWeight(pc, light, camera, s, 1, nullptr);
       const Color c = base * float(f * wgt);
       splats.push_back({uint32_t(py) * uint32_t(scene.width()) + uint32_t(px), c,
-                        throughSpecularOnly(light, camera, s, 1) ? c : Color(0)});
+                        !isBlack(c) && throughSpecularOnly(light, camera, s, 1) ? c : Color(0)});
     }
 }
 
@@ -553,7 +553,7 @@ PathSample BidirectionalIntegrator::sampleWithFilter(
       if (s > nL && !(s == 1 && t >= 2)) continue;
       const Color c = connect(ctx, light, camera, s, t, streams.connect, splats, rays);
       out.L += c;
-      if (throughSpecularOnly(light, camera, s, t)) out.emission += c;
+      if (!isBlack(c) && throughSpecularOnly(light, camera, s, t)) out.emission += c;
     }
   return out;
 }
@@ -582,7 +582,7 @@ PathSample BidirectionalIntegrator::sampleStrategy(const Scene& scene, const Ray
     if (sub.light.size() != size_t(s)) return out;
   }
   out.L = connect(ctx, sub.light, sub.camera, s, t, streams.connect, splats, rays);
-  if (throughSpecularOnly(sub.light, sub.camera, s, t)) out.emission = out.L;
+  if (!isBlack(out.L) && throughSpecularOnly(sub.light, sub.camera, s, t)) out.emission = out.L;
   return out;
 }
 
