@@ -48,12 +48,6 @@ double relmseAt(const Curve& c, double t) {
   return NAN;
 }
 
-std::string sceneLabel(const std::string& path) {
-  const std::filesystem::path p(path);
-  const std::string stem = p.stem().string();
-  return stem == "scene" ? p.parent_path().filename().string() : stem;
-}
-
 std::string formatted(const char* fmt, double v) {
   if (!std::isfinite(v)) return "-";
   char buf[64];
@@ -197,8 +191,8 @@ void curvesPlot(const std::vector<Curve>& curves, std::ostringstream& html) {
 void matrixReport(const BenchMatrixArgs& a, const std::string& scenePath, const RGBImage& ref,
                   std::vector<Curve>& curves, const std::ostringstream& html) {
   ReportData d;
-  d.title = "kiln bench matrix: " + sceneLabel(scenePath) + " at " + std::to_string(a.spps.back()) +
-            " spp";
+  d.title = "kiln bench matrix: " + sceneNameOf(scenePath) + " at " +
+            std::to_string(a.spps.back()) + " spp";
   d.reference = ref;
   d.metricNames = {"relmse", "psnr", "ssim"};
   for (Curve& c : curves) {
@@ -207,7 +201,7 @@ void matrixReport(const BenchMatrixArgs& a, const std::string& scenePath, const 
         {c.name, c.last, p.seconds, p.spp, {p.relmse, psnr(c.last, ref), ssim(c.last, ref)}});
   }
   d.extraHtml = html.str();
-  const std::string dir = (std::filesystem::path(a.report) / sceneLabel(scenePath)).string();
+  const std::string dir = (std::filesystem::path(a.report) / sceneNameOf(scenePath)).string();
   writeReport(dir, d);
   std::printf("wrote %s/index.html\n", dir.c_str());
 }

@@ -1,5 +1,6 @@
 # Figures for people: the HTML comparison report and SVG plots.
 add_library(kiln_report STATIC
+  difference_crops.cpp
   report_html.cpp
   svg_plot.cpp
 )

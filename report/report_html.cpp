@@ -65,6 +65,11 @@ const W = KILN.width, H = KILN.height, ref = decode(KILN.reference);
 const imgs = KILN.images.map(m => Object.assign({}, m, {px: decode(m.data)}));
 const all = [{name: "reference", px: ref, isRef: true}].concat(imgs);
 const fit = Math.min(320 / W, 320 / H);
+// Panes take the image's aspect ratio, so a wide image fills its pane.
+function sizeBox(box, k) {
+  box.style.width = Math.round(k * W * fit) + "px";
+  box.style.height = Math.round(k * H * fit) + "px";
+}
 const view = {s: fit, tx: 0, ty: 0};
 let exposure = 0, errScale = -2, picks = [0, 1], turn = 0, flipShow = 0;
 function srgb(v) {
@@ -115,12 +120,13 @@ all.forEach((m, i) => {
   div.className = "panel";
   const title = document.createElement("div");
   title.className = "title";
-  title.textContent = m.isRef ? "reference" :
+  title.textContent = m.isRef ? "reference (whole image)" :
       m.name + " \u2014 " + (m.seconds == null ? "?" : m.seconds.toFixed(2)) + " s, " +
-      (m.spp == null ? "?" : m.spp) + " spp" + (m.relmse == null ? "" : ", relMSE " + m.relmse.toPrecision(3));
+      (m.spp == null ? "?" : m.spp) + " spp, whole-image relMSE " + (m.relmse == null ? "?" : m.relmse.toPrecision(3));
   div.appendChild(title);
   const box = document.createElement("div");
   box.className = "box";
+  sizeBox(box, 1);
   const c = makeCanvas();
   box.appendChild(c);
   div.appendChild(box);
@@ -139,16 +145,19 @@ all.forEach((m, i) => {
 const flipCanvas = makeCanvas();
 const flipBox = document.getElementById("flipbox");
 flipBox.appendChild(flipCanvas);
-attachView(flipBox, -1);
+sizeBox(flipBox, 2);
+attachView(flipBox, -1, 2);
+// The flip pane is twice the size of the others and shows the same view.
 function applyView() {
-  const t = "translate(" + view.tx + "px," + view.ty + "px) scale(" + view.s + ")";
-  document.querySelectorAll("canvas.view").forEach(c => c.style.transform = t);
+  const t = k => "translate(" + k * view.tx + "px," + k * view.ty + "px) scale(" + k * view.s + ")";
+  document.querySelectorAll("canvas.view").forEach(c => c.style.transform = t(c === flipCanvas ? 2 : 1));
 }
-function attachView(box, index) {
+// k: the pane's scale against the others (its mouse moves count 1/k).
+function attachView(box, index, k = 1) {
   let drag = null, moved = false;
   box.addEventListener("wheel", ev => {
     ev.preventDefault();
-    const r = box.getBoundingClientRect(), mx = ev.clientX - r.left, my = ev.clientY - r.top;
+    const r = box.getBoundingClientRect(), mx = (ev.clientX - r.left) / k, my = (ev.clientY - r.top) / k;
     const f = Math.exp(-ev.deltaY * 0.0015), s = Math.max(0.25, Math.min(64, view.s * f));
     view.tx = mx - (mx - view.tx) * s / view.s;
     view.ty = my - (my - view.ty) * s / view.s;
@@ -158,8 +167,8 @@ function attachView(box, index) {
   box.addEventListener("mousedown", ev => { drag = [ev.clientX, ev.clientY]; moved = false; });
   window.addEventListener("mousemove", ev => {
     if (!drag) return;
-    view.tx += ev.clientX - drag[0];
-    view.ty += ev.clientY - drag[1];
+    view.tx += (ev.clientX - drag[0]) / k;
+    view.ty += (ev.clientY - drag[1]) / k;
     moved = moved || Math.abs(ev.clientX - drag[0]) + Math.abs(ev.clientY - drag[1]) > 0;
     drag = [ev.clientX, ev.clientY];
     applyView();
@@ -192,25 +201,34 @@ document.getElementById("autoflip").addEventListener("change", ev => {
   if (timer) clearInterval(timer);
   timer = ev.target.checked ? setInterval(flip, 700) : null;
 });
+// Each crop enlarged, one row per crop; a crop's labels give its own relMSE.
 function drawCrops() {
   const crops = document.getElementById("crops");
   crops.innerHTML = "";
-  if (!KILN.crop) return;
-  const [x, y, w, h] = KILN.crop, z = Math.max(1, Math.floor(256 / Math.max(w, h)));
-  panels.forEach(p => {
-    const d = document.createElement("div");
-    d.className = "crop";
-    const c = document.createElement("canvas");
-    c.width = w * z;
-    c.height = h * z;
-    const ctx = c.getContext("2d");
-    ctx.imageSmoothingEnabled = false;
-    ctx.drawImage(p.c, x, y, w, h, 0, 0, w * z, h * z);
-    const t = document.createElement("div");
-    t.textContent = p.m.name;
-    d.appendChild(t);
-    d.appendChild(c);
-    crops.appendChild(d);
+  KILN.crops.forEach(cr => {
+    const row = document.createElement("div");
+    const head = document.createElement("div");
+    head.className = "crophead";
+    head.textContent = cr.label + ": pixels " + cr.x + "," + cr.y + ", " + cr.w + "\u00d7" + cr.h;
+    row.appendChild(head);
+    const z = Math.max(1, Math.floor(192 / Math.max(cr.w, cr.h)));
+    panels.forEach((p, i) => {
+      const d = document.createElement("div");
+      d.className = "crop";
+      const c = document.createElement("canvas");
+      c.width = cr.w * z;
+      c.height = cr.h * z;
+      const ctx = c.getContext("2d");
+      ctx.imageSmoothingEnabled = false;
+      ctx.drawImage(p.c, cr.x, cr.y, cr.w, cr.h, 0, 0, cr.w * z, cr.h * z);
+      const t = document.createElement("div");
+      t.textContent = p.m.isRef ? "reference (crop)" :
+          p.m.name + ": crop relMSE " + (cr.relmse[i - 1] == null ? "?" : cr.relmse[i - 1].toPrecision(3));
+      d.appendChild(t);
+      d.appendChild(c);
+      row.appendChild(d);
+    });
+    crops.appendChild(row);
   });
 }
 function drawAll() {
@@ -247,10 +265,10 @@ body { font-family: sans-serif; margin: 16px; background: #fafafa; color: #222; 
 .panel { border: 2px solid transparent; padding: 4px; background: #fff; }
 .panel.picked { border-color: #1f77b4; }
 .title { font-size: 12px; margin-bottom: 4px; max-width: 400px; }
-.box { width: 320px; height: 320px; overflow: hidden; position: relative; cursor: grab;
+.box { overflow: hidden; position: relative; cursor: grab;
        background: #333; margin-bottom: 4px; }
 canvas.view { transform-origin: 0 0; image-rendering: pixelated; position: absolute; left: 0; top: 0; }
-#flipbox { width: 640px; height: 640px; }
+.crophead { font-size: 13px; margin: 8px 0 2px; }
 .crop { display: inline-block; margin: 4px; font-size: 12px; }
 .crop canvas { image-rendering: pixelated; display: block; }
 table { border-collapse: collapse; font-size: 13px; } td, th { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
@@ -259,19 +277,51 @@ td:first-child, th:first-child { text-align: left; }
 
 }  // namespace
 
-void writeReport(const std::string& dir, const ReportData& d) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (!std::filesystem::is_directory(dir))
-    throw Error(dir, 0, "cannot create the report folder: " + ec.message());
-  const int w = d.reference.width, h = d.reference.height;
-  for (const ReportImage& im : d.images)
-    if (im.image.width != w || im.image.height != h)
-      throw Error(im.name, 0, "does not match the reference's size in the report");
-  int relIndex = -1;
-  for (size_t k = 0; k < d.metricNames.size(); ++k)
-    if (d.metricNames[k] == "relmse") relIndex = int(k);
+namespace {
 
+struct ShownCrop {
+  CropWindow at;
+  std::string label;
+  std::vector<double> relmse;  // per image, on the crop
+};
+
+// The user's crop, then the windows where the images differ most.
+std::vector<ShownCrop> shownCrops(const ReportData& d) {
+  std::vector<CropWindow> windows;
+  std::vector<std::string> labels;
+  if (d.userCrop.w > 0) windows.push_back(d.userCrop), labels.push_back("--crop");
+  std::vector<const RGBImage*> images;
+  for (const ReportImage& im : d.images) images.push_back(&im.image);
+  const int side = defaultCropSide(d.reference.width, d.reference.height);
+  int k = 0;
+  for (const CropWindow& c : largestDifferences(d.reference, images, d.differenceCrops, side))
+    windows.push_back(c), labels.push_back("largest difference " + std::to_string(++k));
+  std::vector<ShownCrop> out;
+  for (size_t i = 0; i < windows.size(); ++i) {
+    const CropWindow& c = windows[i];
+    ShownCrop s{c, labels[i], {}};
+    const RGBImage r = crop(d.reference, c.x, c.y, c.w, c.h);
+    for (const ReportImage& im : d.images)
+      s.relmse.push_back(relMSE(crop(im.image, c.x, c.y, c.w, c.h), r));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::string cropsJson(const std::vector<ShownCrop>& crops) {
+  std::ostringstream o;
+  o << "[";
+  for (size_t i = 0; i < crops.size(); ++i) {
+    const ShownCrop& c = crops[i];
+    o << (i ? ",\n" : "") << "{x: " << c.at.x << ", y: " << c.at.y << ", w: " << c.at.w
+      << ", h: " << c.at.h << ", label: " << jsString(c.label) << ", relmse: [";
+    for (size_t k = 0; k < c.relmse.size(); ++k) o << (k ? ", " : "") << number(c.relmse[k]);
+    o << "]}";
+  }
+  return o.str() + "]";
+}
+
+std::string pageHead(const ReportData& d) {
   std::ostringstream o;
   o << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" << escapeXml(d.title)
     << "</title><style>" << kStyle << "</style></head><body>\n<h1>" << escapeXml(d.title)
@@ -283,12 +333,20 @@ void writeReport(const std::string& dir, const ReportData& d) {
        "id=\"reset\">reset view</button></div>\n<div id=\"status\">loading</div>\n<div "
        "id=\"grid\"></div>\n<h2>Flip</h2><div><button id=\"flipbutton\">flip A/B</button> "
        "<label><input type=\"checkbox\" id=\"autoflip\"> flip every 0.7 s</label> <span "
-       "id=\"fliplabel\"></span></div><div class=\"box\" id=\"flipbox\"></div>\n";
-  if (d.cropW > 0)
-    o << "<h2>Crop " << d.cropX << "," << d.cropY << " " << d.cropW << "&times;" << d.cropH
-      << "</h2>";
-  o << "<div id=\"crops\"></div>\n<h2>Metrics</h2>\n<table><tr><th>image</th><th>seconds</th>"
-       "<th>spp</th>";
+       "id=\"fliplabel\"></span></div><div class=\"box\" id=\"flipbox\"></div>\n"
+       "<h2>Crops</h2><div>Enlarged; each label's relMSE is the crop's own.</div>"
+       "<div id=\"crops\"></div>\n";
+  return o.str();
+}
+
+void metricsTable(std::ostringstream& o, const ReportData& d) {
+  o << "<h2>Metrics, ";
+  if (d.metricsOnCrop)
+    o << "on the crop " << d.userCrop.x << "," << d.userCrop.y << " " << d.userCrop.w << "&times;"
+      << d.userCrop.h << " only";
+  else
+    o << "whole image";
+  o << "</h2>\n<table><tr><th>image</th><th>seconds</th><th>spp</th>";
   for (const auto& m : d.metricNames) o << "<th>" << escapeXml(m) << "</th>";
   o << "</tr>\n";
   for (const ReportImage& im : d.images) {
@@ -298,32 +356,58 @@ void writeReport(const std::string& dir, const ReportData& d) {
     o << "</tr>\n";
   }
   o << "</table>\n" << d.extraHtml << "\n";
-  // The plot people look at first: each image's error against its time.
+}
+
+// The plot people look at first: each image's whole-image error against its time.
+void timePlot(std::ostringstream& o, const ReportData& d, const std::vector<double>& whole) {
   std::vector<std::string> labels;
   std::vector<double> xs, ys;
-  for (const ReportImage& im : d.images)
-    if (relIndex >= 0 && std::isfinite(im.seconds) && im.seconds > 0 &&
-        im.metrics[size_t(relIndex)] > 0) {
-      labels.push_back(im.name);
-      xs.push_back(im.seconds);
-      ys.push_back(im.metrics[size_t(relIndex)]);
+  for (size_t i = 0; i < d.images.size(); ++i)
+    if (std::isfinite(d.images[i].seconds) && d.images[i].seconds > 0 && whole[i] > 0) {
+      labels.push_back(d.images[i].name);
+      xs.push_back(d.images[i].seconds);
+      ys.push_back(whole[i]);
     }
   if (!xs.empty())
-    o << "<h2>relMSE against seconds</h2>\n"
+    o << "<h2>Whole-image relMSE against seconds</h2>\n"
       << logLogScatterSVG(labels, xs, ys, "seconds", "relMSE") << "\n";
-  o << "<script>\nconst KILN = {width: " << w << ", height: " << h << ", crop: ";
-  if (d.cropW > 0)
-    o << "[" << d.cropX << "," << d.cropY << "," << d.cropW << "," << d.cropH << "]";
-  else
-    o << "null";
-  o << ",\nreference: \"" << base64(d.reference.rgb.data(), d.reference.rgb.size() * 4)
-    << "\",\nimages: [\n";
+}
+
+}  // namespace
+
+std::string sceneNameOf(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string stem = p.stem().string();
+  const std::string folder = p.parent_path().filename().string();
+  for (const char* generic : {"scene", "reference", "ref", "TungstenRender"})
+    if (stem == generic && !folder.empty()) return folder;
+  return stem;
+}
+
+void writeReport(const std::string& dir, const ReportData& d) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir))
+    throw Error(dir, 0, "cannot create the report folder: " + ec.message());
+  const int w = d.reference.width, h = d.reference.height;
+  for (const ReportImage& im : d.images)
+    if (im.image.width != w || im.image.height != h)
+      throw Error(im.name, 0, "does not match the reference's size in the report");
+  std::vector<double> whole;
+  for (const ReportImage& im : d.images) whole.push_back(relMSE(im.image, d.reference));
+
+  std::ostringstream o;
+  o << pageHead(d);
+  metricsTable(o, d);
+  timePlot(o, d, whole);
+  o << "<script>\nconst KILN = {width: " << w << ", height: " << h
+    << ", crops: " << cropsJson(shownCrops(d)) << ",\nreference: \""
+    << base64(d.reference.rgb.data(), d.reference.rgb.size() * 4) << "\",\nimages: [\n";
   for (size_t i = 0; i < d.images.size(); ++i) {
     const ReportImage& im = d.images[i];
     o << "{name: " << jsString(im.name) << ", seconds: " << number(im.seconds)
-      << ", spp: " << number(im.spp)
-      << ", relmse: " << (relIndex >= 0 ? number(im.metrics[size_t(relIndex)]) : "null")
-      << ", data: \"" << base64(im.image.rgb.data(), im.image.rgb.size() * 4) << "\"}"
+      << ", spp: " << number(im.spp) << ", relmse: " << number(whole[i]) << ", data: \""
+      << base64(im.image.rgb.data(), im.image.rgb.size() * 4) << "\"}"
       << (i + 1 < d.images.size() ? ",\n" : "\n");
   }
   o << "]};\n" << kScript << "</script>\n</body></html>\n";

@@ -1,11 +1,15 @@
 // `kiln compare --report`: the HTML page opens in headless Chromium (Debian's
 // `chromium`, installed by tools/setup) with no console message, every image
-// drawn, and a screenshot saved as a test artefact (build/test-artifacts/).
+// drawn in a pane of its aspect ratio, whole-image and crop figures labelled
+// as such, the scene's name as the title, and a screenshot saved as a test
+// artefact (build/test-artifacts/). The automatic crops find planted errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "report/difference_crops.h"
+#include "report/report_html.h"
 #include "tests/cli_helpers.h"
 
 namespace kiln::test {
@@ -18,8 +22,60 @@ std::string readFile(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+RGBImage constantImage(int w, int h, float v) {
+  RGBImage im;
+  im.width = w;
+  im.height = h;
+  im.rgb.assign(size_t(w) * h * 3, v);
+  return im;
+}
+
+void addBlock(RGBImage& im, int x0, int y0, int side, float dv) {
+  for (int y = y0; y < y0 + side; ++y)
+    for (int x = x0; x < x0 + side; ++x)
+      for (int c = 0; c < 3; ++c) im.rgb[(size_t(y) * im.width + x) * 3 + size_t(c)] += dv;
+}
+
+TEST(DifferenceCrops, FindEachImagesPlantedErrorWithoutOverlap) {
+  const RGBImage ref = constantImage(96, 64, 0.5f);
+  // a: small errors everywhere and one bright blob; b: ten times the
+  // background error and a blob of its own. Each image's error is judged
+  // against its own mean, so b's noise does not hide a's blob.
+  RGBImage a = ref, b = ref;
+  for (size_t i = 0; i < a.rgb.size(); ++i) {
+    a.rgb[i] += (i % 7 == 0) ? 0.01f : 0.f;
+    b.rgb[i] += (i % 5 == 0) ? 0.1f : 0.f;
+  }
+  addBlock(a, 70, 40, 4, 2.0f);
+  addBlock(b, 10, 8, 4, 6.0f);
+  const auto crops = cli::largestDifferences(ref, {&a, &b}, 3, 8);
+  ASSERT_EQ(crops.size(), 3u);
+  auto covers = [](const cli::CropWindow& c, int x, int y) {
+    return c.x <= x && x + 4 <= c.x + c.w && c.y <= y && y + 4 <= c.y + c.h;
+  };
+  EXPECT_TRUE(covers(crops[0], 70, 40) || covers(crops[0], 10, 8));
+  EXPECT_TRUE(covers(crops[1], 70, 40) || covers(crops[1], 10, 8));
+  EXPECT_FALSE(covers(crops[0], 70, 40) && covers(crops[1], 70, 40));
+  for (size_t i = 0; i < crops.size(); ++i)
+    for (size_t j = i + 1; j < crops.size(); ++j)
+      EXPECT_TRUE(crops[i].x + 8 <= crops[j].x || crops[j].x + 8 <= crops[i].x ||
+                  crops[i].y + 8 <= crops[j].y || crops[j].y + 8 <= crops[i].y);
+  // Identical images have nothing to show.
+  EXPECT_TRUE(cli::largestDifferences(ref, {&ref}, 3, 8).empty());
+  EXPECT_EQ(cli::defaultCropSide(256, 144), 18);
+  EXPECT_EQ(cli::defaultCropSide(32, 32), 8);
+  EXPECT_EQ(cli::defaultCropSide(4, 40), 4);
+}
+
+TEST(ReportTitle, NamesTheSceneNotThePath) {
+  EXPECT_EQ(cli::sceneNameOf("/a/b/veach-mis/scene.xml"), "veach-mis");
+  EXPECT_EQ(cli::sceneNameOf("../shared/scenes/cornell-box/TungstenRender.exr"), "cornell-box");
+  EXPECT_EQ(cli::sceneNameOf("/tmp/x/my-render.exr"), "my-render");
+}
+
 TEST_F(Cli, ReportOpensInHeadlessChromium) {
-  const std::string scene = cornell + " -D resx=32 -D resy=32 -q";
+  // A wide image: its panes must be wide too.
+  const std::string scene = cornell + " -D resx=48 -D resy=24 -q";
   const std::string ref = out("ref.exr"), noisy = out("noisy.exr"), filtered = out("f.exr");
   ASSERT_EQ(kiln("render " + scene + " --spp 256 -o " + ref).code, 0);
   ASSERT_EQ(kiln("render " + scene + " --spp 4 -o " + noisy).code, 0);
@@ -45,6 +101,14 @@ TEST_F(Cli, ReportOpensInHeadlessChromium) {
   EXPECT_NE(html.find("id=\"status\">loaded 3 images<"), std::string::npos)
       << "the page did not draw every image:\n"
       << html.substr(0, 2000);
+  EXPECT_NE(html.find("<h1>kiln compare: cornell-box</h1>"), std::string::npos);
+  EXPECT_NE(html.find("width: 320px; height: 160px;"), std::string::npos)
+      << "a 48x24 image's pane is not 2:1";
+  EXPECT_NE(html.find("whole-image relMSE"), std::string::npos);
+  EXPECT_NE(html.find("Metrics, on the crop 4,4 12"), std::string::npos);
+  EXPECT_NE(html.find("--crop: pixels 4,4, 12"), std::string::npos);
+  EXPECT_NE(html.find("largest difference 1: pixels"), std::string::npos);
+  EXPECT_NE(html.find(": crop relMSE "), std::string::npos);
   // Chromium prints every console message (log, warning, error, uncaught
   // exception) as a CONSOLE line; the page logs nothing when it works.
   EXPECT_EQ(messages.find("CONSOLE"), std::string::npos) << messages;

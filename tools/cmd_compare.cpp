@@ -42,6 +42,7 @@ struct Row {
   std::vector<double> values;
   size_t nonFinite;
   RGBImage image, reference;  // uncropped, for the report
+  std::string scene;          // the scene file that rendered it, if it says
 };
 
 // The metric names of every --metric (comma-separated lists too), each
@@ -106,7 +107,8 @@ Row measure(const std::string& path, const RGBImage& ref, const std::vector<std:
   const Image img = readImage(path);
   RGBImage x = rgbOf(img, path);
   RGBImage r = referenceFor(ref, x, path);
-  Row row{path, 0, metaNumber(img, "kiln:spp"), {}, 0, {}, {}};
+  Row row{path, 0, metaNumber(img, "kiln:spp"), {}, 0, {}, {}, {}};
+  if (auto it = img.metadata.find("kiln:scene"); it != img.metadata.end()) row.scene = it->second;
   if (keepImages) {
     row.image = x;
     row.reference = r;
@@ -174,14 +176,25 @@ std::string jsonOf(const std::string& ref, const std::vector<Row>& rows,
   return o.str();
 }
 
-void writeCompareReport(const CompareArgs& a, std::vector<Row>& rows,
+// The report's title names the scene: the one the reference says rendered it,
+// else the images', else the reference file's.
+std::string sceneTitle(const Image& ref, const std::string& refPath, const std::vector<Row>& rows) {
+  if (auto it = ref.metadata.find("kiln:scene"); it != ref.metadata.end())
+    return sceneNameOf(it->second);
+  for (const Row& r : rows)
+    if (!r.scene.empty()) return sceneNameOf(r.scene);
+  return sceneNameOf(refPath);
+}
+
+void writeCompareReport(const CompareArgs& a, const std::string& title, std::vector<Row>& rows,
                         const std::vector<std::string>& metrics, const Crop& c) {
   ReportData d;
-  d.title = "kiln compare: " + a.ref;
+  d.title = "kiln compare: " + title;
   d.reference = rows.front().reference;
   d.metricNames = metrics;
   if (c.active) {
-    d.cropX = c.x, d.cropY = c.y, d.cropW = c.w, d.cropH = c.h;
+    d.userCrop = {c.x, c.y, c.w, c.h};
+    d.metricsOnCrop = true;
   }
   for (Row& r : rows) {
     if (r.reference.width != d.reference.width)
@@ -196,14 +209,15 @@ void runCompare(const CompareArgs& a) {
   const std::vector<std::string> metrics = metricsOf(a);
   checkOutputs(a);
   const Crop c = cropOf(a.crop);
-  const RGBImage ref = rgbOf(readImage(a.ref), a.ref);
+  const Image refImage = readImage(a.ref);
+  const RGBImage ref = rgbOf(refImage, a.ref);
   std::vector<Row> rows;
   for (const std::string& path : a.images)
     rows.push_back(measure(path, ref, metrics, c, !a.report.empty()));
   printTable(rows, metrics);
   if (!a.csv.empty()) writeTextFile(a.csv, csvOf(rows, metrics));
   if (!a.json.empty()) writeTextFile(a.json, jsonOf(a.ref, rows, metrics));
-  if (!a.report.empty()) writeCompareReport(a, rows, metrics, c);
+  if (!a.report.empty()) writeCompareReport(a, sceneTitle(refImage, a.ref, rows), rows, metrics, c);
 }
 
 }  // namespace
@@ -222,9 +236,11 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--csv", args->csv, "Also write the table as CSV here");
   cmd->add_option("--json", args->json, "Also write the table as JSON here");
   cmd->add_option("--report", args->report,
-                  "Write a self-contained HTML report into this folder: images side by side "
-                  "with synchronised zoom/pan, flip, exposure, error maps, crops, the table and "
-                  "a relMSE-against-seconds plot");
+                  "Write a self-contained HTML report into this folder, titled with the "
+                  "scene's name: images side by side in panes of their aspect ratio with "
+                  "synchronised zoom/pan, flip, exposure, error maps, enlarged crops (--crop's "
+                  "and the three windows where the images differ most from the reference, each "
+                  "labelled with its own relMSE), the table and a relMSE-against-seconds plot");
   cmd->callback([args] { runCompare(*args); });
 }
 
