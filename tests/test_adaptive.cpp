@@ -1,5 +1,6 @@
 // Adaptive sampling: the allocation policy on synthetic error maps (budget
-// met exactly, samples follow the error, minimum and maximum per pixel), the
+// met exactly, samples follow the error, a missed pixel beside a hit is not
+// starved, pooling, minimum, maximum and growth per pass), the
 // film's EXR round trip that continuing a render relies on, and the CLI's
 // fused and staged runs (bitwise the same, whatever the thread count), with
 // bad sample maps as clear errors.
@@ -69,6 +70,62 @@ TEST(Allocation, SendsMostSamplesToTheBadRegion) {
   EXPECT_GT(double(inside) / double(sum(add)), 0.5);
   // The rest still reach the minimum, ceil(sqrt(8)) = 3 (they had 4).
   for (size_t i = 0; i < add.size(); ++i) EXPECT_GE(current[i] + add[i], 3u);
+}
+
+// A pixel whose first samples all missed what its neighbour saw has no
+// observed error at all; the smoothing and dilation must still send it
+// samples (issue 22: zero observed variance is not zero error).
+TEST(Allocation, AMissedRegionBesideAHitGetsSamples) {
+  const int w = 64, h = 64;
+  // Errors spread over two decades, as a render's are.
+  Plane e(w, h, 1);
+  for (size_t i = 0; i < e.data.size(); ++i)
+    e.data[i] = float(std::pow(10.0, -4 + 2 * toUnitFloat(hash4(5, i, 0, 0))));
+  for (int y = 30; y < 33; ++y)
+    for (int x = 30; x < 33; ++x) e.at(x, y, 0) = 0.f;  // missed: no variance
+  e.at(29, 29, 0) = 1.f;                                // the neighbour that hit
+  const std::vector<uint32_t> current(size_t(w) * h, 8);
+  const uint32_t mean = 8;  // the average pixel's new samples
+  const auto add = allocateSamples(e, current, 16, {});
+  for (int y = 30; y < 33; ++y)
+    for (int x = 30; x < 33; ++x) EXPECT_GT(add[size_t(y) * w + x], mean) << x << "," << y;
+  // Without the prior the error clamp makes the hit one more noisy pixel,
+  // and the missed ones get less than the average.
+  AllocationOptions noPrior;
+  noPrior.missedPrior = false;
+  EXPECT_LT(allocateSamples(e, current, 16, noPrior)[size_t(31) * w + 31], mean);
+}
+
+TEST(Allocation, PoolingJudgesAPixelByItsTile) {
+  Plane e(8, 8, 1, 1e-4f);
+  e.at(1, 1, 0) = 1.f;  // one of the top-left 4x4 tile's 16 pixels
+  AllocationOptions opt;
+  opt.pool = 4;
+  opt.smooth = 0;
+  opt.dilate = 0;
+  opt.clampQuantile = 1;
+  const Plane p = prepareErrorMap(e, opt);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) EXPECT_EQ(p.at(x, y, 0), x < 4 && y < 4 ? 1.f : 1e-4f);
+}
+
+TEST(Allocation, GrowthPerPassIsCapped) {
+  Plane e(16, 16, 1, 1e-4f);
+  e.at(5, 5, 0) = 1.f;
+  const std::vector<uint32_t> current(256, 8);
+  AllocationOptions opt;
+  opt.clampQuantile = 1;
+  opt.maxGrowth = 3;
+  const auto add = allocateSamples(e, current, 16, opt);
+  EXPECT_EQ(sum(add), 256u * 8);
+  uint32_t most = 0;
+  for (uint32_t a : add) most = std::max(most, 8 + a);
+  EXPECT_EQ(most, 24u);  // 3x its 8
+  opt.maxGrowth = 0;
+  EXPECT_GT(8 + allocateSamples(e, current, 16, opt)[5 * 16 + 5], 24u);  // uncapped
+  // A cap below the average's growth gives way to it: the budget is met.
+  opt.maxGrowth = 1.5;
+  EXPECT_EQ(sum(allocateSamples(e, current, 16, opt)), 256u * 8);
 }
 
 TEST(Allocation, MinimumGrowsWithTheBudgetAndMaximumHolds) {

@@ -55,6 +55,14 @@ void addAdaptiveOptions(CLI::App* cmd, AdaptiveArgs& a, bool withFilter) {
                   "Every pixel gets at least this times the average spp (default 0; the minimum "
                   "is never below sqrt of the average)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--max-growth", a.settings.allocation.maxGrowth,
+                  "In one pass no pixel's count grows more than this many times, or the "
+                  "average's growth when that is larger (default 0: no cap)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--pool", a.settings.allocation.pool,
+                  "Tiles of this many pixels square take their 95th-percentile error before "
+                  "smoothing (default 0: off)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--smooth", a.settings.allocation.smooth,
                   "Radius in pixels of the box blur on the error map (default 2)")
       ->check(CLI::Range(0, 64));

@@ -14,6 +14,26 @@ uint32_t minimumSpp(double targetSpp, double minFraction) {
   return uint32_t(std::max(std::ceil(std::sqrt(t)), std::floor(minFraction * t)));
 }
 
+namespace {
+
+// Every pixel of a tile takes the tile's 95th-percentile error: a pixel whose
+// few samples happened to agree is judged by its neighbours.
+void poolTiles(Plane& e, int t) {
+  std::vector<float> v;
+  for (int ty = 0; ty < e.height; ty += t)
+    for (int tx = 0; tx < e.width; tx += t) {
+      v.clear();
+      for (int y = ty; y < std::min(e.height, ty + t); ++y)
+        for (int x = tx; x < std::min(e.width, tx + t); ++x) v.push_back(e.at(x, y, 0));
+      const size_t k = std::min(v.size() - 1, size_t(0.95 * double(v.size())));
+      std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+      for (int y = ty; y < std::min(e.height, ty + t); ++y)
+        for (int x = tx; x < std::min(e.width, tx + t); ++x) e.at(x, y, 0) = v[k];
+    }
+}
+
+}  // namespace
+
 Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt) {
   if (error.channels != 1) throw Error("the error map must have one channel");
   Plane e = error;
@@ -26,6 +46,7 @@ Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt) {
     const float cap = sorted[k];
     for (float& v : e.data) v = std::min(v, cap);
   }
+  if (opt.pool > 1) poolTiles(e, opt.pool);
   cv::Mat m(e.height, e.width, CV_32F, e.data.data());
   if (opt.smooth > 0) {
     cv::Mat out;
@@ -43,6 +64,26 @@ Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt) {
     out.copyTo(m);
   }
   return e;
+}
+
+Plane missedEventPrior(const Plane& error, const std::vector<uint32_t>& current, int radius) {
+  Plane out = error;
+  const int W = error.width, H = error.height;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (error.at(x, y, 0) != 0.f) continue;
+      const double ni = std::max<uint32_t>(current[size_t(y) * W + x], 1);
+      double prior = 0;
+      for (int yy = std::max(0, y - radius); yy <= std::min(H - 1, y + radius); ++yy)
+        for (int xx = std::max(0, x - radius); xx <= std::min(W - 1, x + radius); ++xx) {
+          const double e = error.at(xx, yy, 0);
+          if (!std::isfinite(e) || e <= 0) continue;
+          const double nj = std::max<uint32_t>(current[size_t(yy) * W + xx], 1);
+          prior = std::max(prior, 3.0 * e * (nj / ni) * (nj / ni));
+        }
+      out.at(x, y, 0) = float(prior);
+    }
+  return out;
 }
 
 namespace {
@@ -86,7 +127,11 @@ PixelBounds pixelBounds(const Plane& error, const std::vector<uint32_t>& current
   };
   while (m > 0 && floorTotal(m) > target) --m;
   const double hiCap = std::ceil(opt.maxFactor * targetSpp);
-  const Plane e = prepareErrorMap(error, opt);
+  const uint64_t have = std::accumulate(current.begin(), current.end(), uint64_t(0));
+  const double growth =
+      opt.maxGrowth > 0 && have > 0 ? std::max(opt.maxGrowth, double(target) / double(have)) : 0;
+  const Plane e = prepareErrorMap(
+      opt.missedPrior ? missedEventPrior(error, current, std::max(1, opt.smooth)) : error, opt);
   PixelBounds b{std::vector<double>(P), std::vector<double>(P), std::vector<double>(P)};
   double wmax = 0;
   for (size_t i = 0; i < P; ++i) {
@@ -94,7 +139,7 @@ PixelBounds pixelBounds(const Plane& error, const std::vector<uint32_t>& current
     b.weight[i] = std::sqrt(std::max(0.0, double(e.data[i])) * n);
     wmax = std::max(wmax, b.weight[i]);
     b.lo[i] = double(std::max<uint64_t>(current[i], m));
-    b.hi[i] = std::max(b.lo[i], hiCap);
+    b.hi[i] = std::max(b.lo[i], growth > 0 ? std::min(hiCap, std::ceil(growth * n)) : hiCap);
   }
   // Pixels with no estimated error still share what is left, a little.
   const double floorWeight = wmax > 0 ? 1e-6 * wmax : 1.0;

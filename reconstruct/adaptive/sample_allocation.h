@@ -30,11 +30,23 @@ struct AllocationOptions {
   int smooth = 2;               // radius of the box blur on the error map
   int dilate = 1;               // radius of the max filter on the error map
   double clampQuantile = 0.99;  // errors above this quantile are clamped to it
+  int pool = 0;                 // tiles of pool x pool take their 95th-percentile error (0: off)
+  bool missedPrior = true;      // see missedEventPrior
+  double maxGrowth = 0;         // per pass: a pixel's count grows at most this times (0: off)
 };
 
 // The minimum spp every pixel reaches when the image's average reaches
 // `targetSpp`: the larger of ceil(sqrt(targetSpp)) and minFraction * targetSpp.
 uint32_t minimumSpp(double targetSpp, double minFraction);
+
+// Zero observed error is not zero error: a pixel whose n_i samples all agreed
+// may have missed an event a neighbour j saw. A neighbour's error e_j from
+// one deviating sample of its n_j is about V^2 / n_j^2 (V the event's size,
+// relative); with a hit rate up to 3 / n_i (the rule of three: 95% confidence
+// after n_i misses) the missed pixel's error is up to 3 V^2 / n_i^2. Pixels
+// with an estimate of exactly zero take the largest such bound over the
+// neighbours within `radius`; every other pixel keeps its own.
+Plane missedEventPrior(const Plane& error, const std::vector<uint32_t>& current, int radius);
 
 // The error map as allocation uses it: clamped, box-blurred (the estimate is
 // itself noisy, and sampling by noise is worse than sampling uniformly), then
