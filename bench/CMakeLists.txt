@@ -3,6 +3,7 @@
 add_library(kiln_bench STATIC
   bench_adaptive.cpp
   bench_cache.cpp
+  bench_consistency.cpp
   bench_filters.cpp
   bench_integrators.cpp
   bench_matrix.cpp

@@ -61,6 +61,15 @@ struct BenchFiltersArgs : BenchSceneArgs {
 };
 void runBenchFilters(const BenchFiltersArgs& a);
 
+struct BenchConsistencyArgs {
+  std::string scene;
+  std::vector<std::string> defines;
+  std::vector<int> spps = {16, 32, 64, 128, 256, 512, 1024};
+  uint64_t seed = 11;
+  int threads = 0;
+};
+void runBenchConsistency(const BenchConsistencyArgs& a);
+
 struct BenchAdaptiveArgs : BenchSceneArgs {
   std::string filter = "auto", svg;
   std::vector<int> spps = {4, 16, 64};

@@ -10,6 +10,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -241,6 +242,23 @@ TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {
   const CliResult bad = kiln("bench rays " + cornell + " --record " + out("no/such/dir/x.md"));
   EXPECT_NE(bad.code, 0);
   EXPECT_EQ(bad.output.find("ratio b/a"), std::string::npos) << bad.output;
+}
+
+// The consistency bench reports every filter with a verdict, and refuses
+// budgets out of order before rendering anything.
+TEST_F(Cli, BenchConsistencyGivesEveryFilterAVerdict) {
+  const std::string scene = std::string(KILN_SOURCE_DIR) + "/data/hard-features.xml";
+  const CliResult r = kiln("bench consistency " + scene + " -D res=16 --spp 4,8 --threads 2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"})
+    EXPECT_NE(r.output.find(std::string(f) + " " + std::string(10 - std::strlen(f), ' ') +
+                            "whole image: "),
+              std::string::npos)
+        << f << "\n"
+        << r.output;
+  const CliResult bad = kiln("bench consistency " + scene + " -D res=16 --spp 8,4");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("ascending"), std::string::npos) << bad.output;
 }
 
 }  // namespace

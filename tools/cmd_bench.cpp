@@ -75,6 +75,20 @@ void addBenchFilters(CLI::App* bench) {
   flt->callback(recorded(flt, [fargs] { runBenchFilters(*fargs); }));
 }
 
+void addBenchConsistency(CLI::App* bench) {
+  const auto [con, cargs] = addCommand<BenchConsistencyArgs>(
+      *bench, "consistency",
+      "Whether every filter tends to its input as the samples grow: the scene at each --spp "
+      "(one seed), each filter's distance (relMSE) to its own input on the whole image and on "
+      "the highest-spp input's brightest 0.5% of pixels, the energy it keeps there, and whether "
+      "the distances shrink at every step");
+  addSceneOptions(con, cargs->scene, cargs->defines);
+  addThreadsOption(con, cargs->threads);
+  addSppListOption(con, cargs->spps, "Budgets, ascending (default 16,32,64,128,256,512,1024)");
+  con->add_option("--seed", cargs->seed, "Seed of every render (default 11)");
+  con->callback(recorded(con, [cargs] { runBenchConsistency(*cargs); }));
+}
+
 void addBenchAdaptive(CLI::App* bench) {
   const auto [ada, aargs] = addCommand<BenchAdaptiveArgs>(
       *bench, "adaptive",
@@ -167,6 +181,7 @@ void addBenchCommand(CLI::App& app) {
   addBenchSamplers(bench);
   addBenchFilters(bench);
   addBenchAdaptive(bench);
+  addBenchConsistency(bench);
   addBenchCache(bench);
   addBenchIntegrators(bench);
   addBenchMatrix(bench);
