@@ -5,6 +5,7 @@ add_executable(kiln_tests
   test_bdpt.cpp
   test_bsdf.cpp
   test_checkpoint.cpp
+  test_closed_form.cpp
   test_cli.cpp
   test_corpus.cpp
   test_cornell.cpp

@@ -151,6 +151,22 @@ float TriangleMesh::pdfToward(const Vec3& ref, const Hit& onShape) const {
 // ---------------------------------------------------------------- Sphere
 
 namespace {
+// The cone of directions from a point outside a sphere that see it, in
+// double and as 1 - cos(theta_max) = sin^2 / (1 + cos): exact for any r/d,
+// where cos(theta_max) in float is 1 below r/d = 1.7e-4 (an infinite pdf)
+// and keeps few digits above it.
+struct SphereCone {
+  double sinMax, oneMinusCosMax;
+  SphereCone(const Vec3& toCentre, float r) {
+    const double d2 = double(toCentre.x) * toCentre.x + double(toCentre.y) * toCentre.y +
+                      double(toCentre.z) * toCentre.z;
+    const double sin2 = std::min(1.0, double(r) * r / d2);
+    sinMax = std::sqrt(sin2);
+    oneMinusCosMax = sin2 / (1 + std::sqrt(1 - sin2));
+  }
+  float pdf() const { return float(1 / (2 * kPi * oneMinusCosMax)); }
+};
+
 // A point re-projected onto the sphere as c + r n is within a few ulps of |p|
 // (pbrt's gamma(5) bound).
 Vec3 sphereError(const Vec3& p) {
@@ -214,21 +230,23 @@ bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) cons
     return std::isfinite(out.pdf);
   }
   // Outside: uniform over the cone of directions that see the sphere.
-  const float d = std::sqrt(d2);
-  const float sin2Max = r_ * r_ / d2;
-  const float cosMax = std::sqrt(std::max(0.0f, 1 - sin2Max));
-  const Frame frame(toC / d);
-  const Vec3 wl = squareToUniformCone(u, cosMax);
-  const Vec3 w = frame.toWorld(wl);
-  // Nearest intersection of ref + t w with the sphere, clamped at grazing rays.
-  const float b = dot(toC, w);
-  const float disc = std::max(0.0f, b * b - (d2 - r_ * r_));
-  const float t = b - std::sqrt(disc);
-  const Vec3 n = normalize(ref + w * t - c_);
+  const SphereCone cone(toC, r_);
+  const double omc = double(u.x) * cone.oneMinusCosMax;  // 1 - cos(theta), uniform
+  const double cosT = 1 - omc, sin2T = omc * (2 - omc);
+  // The angle at the centre between the direction to ref and the point seen
+  // at angle theta from ref, from the law of sines (the point on the near
+  // side): stable for any r/d, where intersecting the ray loses r^2 next to d^2.
+  const double cosA = sin2T / cone.sinMax +
+                      cosT * std::sqrt(std::max(0.0, 1 - sin2T / (cone.sinMax * cone.sinMax)));
+  const double sinA = std::sqrt(std::max(0.0, 1 - cosA * cosA));
+  const double phi = 2 * kPi * double(u.y);
+  const Frame frame(-toC / std::sqrt(d2));
+  const Vec3 n = normalize(frame.toWorld(Vec3(float(sinA * std::cos(phi)),
+                                              float(sinA * std::sin(phi)), float(cosA))));
   out.p = c_ + n * r_;
   out.pError = sphereError(out.p);
   out.n = flip_ ? -n : n;
-  out.pdf = uniformConePdf(cosMax);
+  out.pdf = cone.pdf();
   return std::isfinite(out.pdf) && out.pdf > 0;
 }
 
@@ -242,8 +260,7 @@ float Sphere::pdfToward(const Vec3& ref, const Hit& onShape) const {
     if (!(cosL > 0)) return 0;
     return dist2 / (cosL * area());
   }
-  const float cosMax = std::sqrt(std::max(0.0f, 1 - r_ * r_ / d2));
-  return uniformConePdf(cosMax);
+  return SphereCone(toC, r_).pdf();
 }
 
 // ---------------------------------------------------------------- factory

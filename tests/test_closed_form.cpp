@@ -1,0 +1,86 @@
+// The hard-case corpus: scenes whose answer is known in closed form, swept
+// over the ranges where floating point gives way (issue 24), each z-tested
+// for every integrator that can render it and every sampler.
+//
+// Significance: each case compares the image mean with its answer at 4
+// standard errors of the mean (two-sided level 6.3e-5 per case) plus a
+// relative 1e-5 for float rounding, which matters only where the samples are
+// nearly all alike and the standard error nearly zero.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "render/film/film.h"
+#include "tests/render_helpers.h"
+
+namespace kiln::test {
+namespace {
+
+struct Estimate {
+  double mean = 0, sigma = 0;
+};
+
+// The mean of every pixel's green channel and its standard error.
+Estimate imageMean(const Film& f) {
+  Estimate e;
+  double var = 0;
+  const double n = double(f.width()) * f.height();
+  for (int y = 0; y < f.height(); ++y)
+    for (int x = 0; x < f.width(); ++x) {
+      e.mean += f.pixel(x, y).mean[1] / n;
+      var += f.pixel(x, y).varianceOfMean(1) / (n * n);
+    }
+  e.sigma = std::sqrt(var);
+  return e;
+}
+
+void expectAnswer(const Film& f, double answer, const std::string& what) {
+  ASSERT_EQ(f.rejectedSamples(), 0u) << what;
+  const Estimate e = imageMean(f);
+  std::printf("%-48s %.6g (answer %.6g, sigma %.2g)\n", what.c_str(), e.mean, answer, e.sigma);
+  EXPECT_NEAR(e.mean, answer, 4 * e.sigma + 1e-5 * answer) << what;
+}
+
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+// A diffuse floor (albedo 0.5) seen straight down through a 2-degree view, a
+// black sphere light of radius r centred d = 10 above it. Over the floor
+// under it the irradiance is pi L sin^2(theta_max) cos(beta) exactly, so
+// the floor's radiance is 0.5 L (r/d)^2 to within cos(beta) > 1 - 4e-7; L
+// is chosen to make it 1.
+std::string sphereOverFloor(double ratio) {
+  const double d = 10, r = d * ratio, L = 1 / (0.5 * ratio * ratio);
+  return R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="3"/></integrator>
+<sensor type="perspective"><float name="fov" value="2"/>
+<transform name="to_world"><lookat origin="0,0,0.5" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><transform name="to_world"><scale value="1000"/></transform>
+<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+<shape type="sphere"><point name="center" x="0" y="0" z=")" +
+         num(d) + R"("/><float name="radius" value=")" + num(r) + R"("/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+<emitter type="area"><rgb name="radiance" value=")" +
+         num(L) + R"("/></emitter></shape></scene>)";
+}
+
+TEST(ClosedForm, SphereLightsOfAnySizeLightTheFloorExactly) {
+  for (double ratio : {1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 1e-2, 0.1, 0.5, 0.9}) {
+    auto scene = sceneFromString(sphereOverFloor(ratio));
+    for (const char* integrator : {"path", "nee", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 16, 0, 3), 1.0,
+                   std::string(integrator) + ", r/d = " + num(ratio));
+    for (const char* sampler : {"stratified", "lhs", "sobol"})
+      expectAnswer(renderScene(*scene, "path", 16, 0, 3, sampler), 1.0,
+                   std::string("path with ") + sampler + ", r/d = " + num(ratio));
+  }
+}
+
+}  // namespace
+}  // namespace kiln::test
