@@ -14,6 +14,7 @@ void addStats(RenderStats& sum, const RenderStats& s) {
   sum.samples += s.samples;
   sum.rays += s.rays;
   sum.rejected += s.rejected;
+  sum.outOfRange += s.outOfRange;
   sum.stoppedEarly = sum.stoppedEarly || s.stoppedEarly;
 }
 

@@ -197,9 +197,11 @@ TEST(Bdpt, PolygonLightMatchesLambertsFormula) {
         for (int i = 0; i < 16; ++i) {
           const Ray r = scene->camera().generateRay(float(x) + (float(i) + 0.5f) / 16,
                                                     float(y) + (float(j) + 0.5f) / 16);
-          const double t = -double(r.o.z) / double(r.d.z);
-          E += lambertIrradiance({r.o.x + t * r.d.x, r.o.y + t * r.d.y, 0}, {0, 0, 1}, corners) /
-               256;
+          // The scene renders camera-relative; the formula is in the world.
+          const Transform& shift = scene->worldShift();
+          const D3 o = {r.o.x - shift.m[0][3], r.o.y - shift.m[1][3], r.o.z - shift.m[2][3]};
+          const double t = -o[2] / double(r.d.z);
+          E += lambertIrradiance({o[0] + t * r.d.x, o[1] + t * r.d.y, 0}, {0, 0, 1}, corners) / 256;
         }
       const PixelStats p = film.pixel(x, y);
       for (int c = 0; c < 3; ++c) {

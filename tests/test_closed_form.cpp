@@ -82,5 +82,60 @@ TEST(ClosedForm, SphereLightsOfAnySizeLightTheFloorExactly) {
   }
 }
 
+// A camera inside a closed diffuse sphere (albedo 0.5) that emits Le inward:
+// every pixel sees Le / (1 - 0.5) = 2 Le. The sphere has radius 2 * scale,
+// its centre at (offset, offset, offset); the camera's clipping planes scale
+// with it (Mitsuba's defaults, 0.01 and 1e4, would clip a scene of another
+// size, as they should).
+std::string insideSphere(double offset, double scale, double Le) {
+  auto at = [&](double x, double y, double z) {
+    return num(offset + x * scale) + "," + num(offset + y * scale) + "," + num(offset + z * scale);
+  };
+  return R"(<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="100"/>
+<float name="near_clip" value=")" +
+         num(1e-3 * scale) + R"("/><float name="far_clip" value=")" + num(1e3 * scale) + R"("/>
+<transform name="to_world"><lookat origin=")" +
+         at(0.3, -0.2, 0.1) + R"(" target=")" + at(1, 1, 1) + R"("/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+<rfilter type="box"/></film></sensor>
+<shape type="sphere"><point name="center" x=")" +
+         num(offset) + R"(" y=")" + num(offset) + R"(" z=")" + num(offset) +
+         R"("/><float name="radius" value=")" + num(2 * scale) + R"("/>
+<boolean name="flip_normals" value="true"/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+<emitter type="area"><rgb name="radiance" value=")" +
+         num(Le) + R"("/></emitter></shape></scene>)";
+}
+
+// The film resolves 2^-33 absolutely (film.h); a mean is off by at most that.
+constexpr double kFilmResolution = 0x1p-33;
+
+TEST(ClosedForm, AnyRadianceFromTinyToHugeRendersExactly) {
+  for (double Le : {1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9, 5e11}) {
+    auto scene = sceneFromString(insideSphere(0, 1, Le));
+    for (const char* integrator : {"path", "bdpt"}) {
+      const Film f = renderScene(*scene, integrator, 64, 0, 5);
+      const Estimate e = imageMean(f);
+      const std::string what = std::string(integrator) + ", Le = " + num(Le);
+      std::printf("%-48s %.6g (answer %.6g, sigma %.2g)\n", what.c_str(), e.mean, 2 * Le, e.sigma);
+      ASSERT_EQ(f.rejectedSamples(), 0u) << what;
+      EXPECT_NEAR(e.mean, 2 * Le, 4 * e.sigma + 1e-5 * 2 * Le + kFilmResolution) << what;
+    }
+  }
+}
+
+TEST(ClosedForm, FarFromTheOriginAndAtAnyScaleNoLightLeaks) {
+  for (double offset : {0.0, 1e2, 1e4, 1e5, 1e6})
+    for (const char* integrator : {"path", "bdpt"})
+      expectAnswer(
+          renderScene(*sceneFromString(insideSphere(offset, 1, 0.5)), integrator, 64, 0, 9), 1.0,
+          std::string(integrator) + ", offset " + num(offset));
+  for (double scale : {1e-5, 1e-4, 1e-2, 1e2, 1e4, 1e5})
+    for (const char* integrator : {"path", "bdpt"})
+      expectAnswer(renderScene(*sceneFromString(insideSphere(0, scale, 0.5)), integrator, 64, 0, 9),
+                   1.0, std::string(integrator) + ", scale " + num(scale));
+}
+
 }  // namespace
 }  // namespace kiln::test

@@ -93,7 +93,8 @@ TEST(Film, SumsGiveTwoPassStatisticsForNegativeAndLargeValues) {
   for (uint64_t i = 0; i < 301; ++i) {
     PathSample s = sampleValue(i);
     s.normal = Vec3(-0.5f - float(i % 7) * 0.01f, float(i % 3) - 1.0f, 0.25f);
-    s.L.z = i % 50 == 0 ? 5e8f : 1e-6f;  // fireflies below the 2^30 limit
+    // Fireflies of either sign up to the film's 2^51 limit among tiny values.
+    s.L.z = i % 50 == 0 ? 2e15f : i % 50 == 25 ? -1e14f : 1e-6f;
     film.add(0, 0, i, s);
     v.push_back(double(s.L.z));
   }
@@ -111,9 +112,18 @@ TEST(Film, SumsGiveTwoPassStatisticsForNegativeAndLargeValues) {
     EXPECT_NEAR(q.m2[k], p.m2[k], 1e-9 * std::abs(p.m2[k]) + 1e-9);
   }
   PathSample huge = sampleValue(0);
-  huge.L.x = 2e9f;  // beyond the fixed point's range: dropped and counted
+  huge.L.x = 3e15f;  // beyond the fixed point's range: dropped and counted apart
   EXPECT_FALSE(film.add(0, 0, 301, huge));
   EXPECT_EQ(film.rejected(0, 0), 1u);
+  EXPECT_EQ(film.outOfRangeSamples(), 1u);
+  PathSample bad = sampleValue(0);
+  bad.albedo.y = std::nanf("");
+  EXPECT_FALSE(film.add(0, 0, 302, bad));
+  EXPECT_EQ(film.rejected(0, 0), 2u);
+  EXPECT_EQ(film.outOfRangeSamples(), 1u);
+  // A film copied or merged carries the count.
+  const Film copy = film;
+  EXPECT_EQ(copy.outOfRangeSamples(), 1u);
 }
 
 TEST(Film, HalvesSplitEveryAlignedBlockEvenly) {

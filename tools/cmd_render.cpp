@@ -24,6 +24,14 @@ struct RenderArgs {
   bool quiet = false;
 };
 
+// Finite samples too bright for the film (kFilmValueLimit) are counted apart
+// from NaN/Inf: a scene problem, not an integrator's.
+std::string outOfRangeNote(uint64_t n) {
+  if (n == 0) return "";
+  return ", " + std::to_string(n) +
+         " samples beyond +-2^51 dropped (radiance too large for the film)";
+}
+
 void printSummary(const RenderRequest& r, const RenderReport& rep) {
   const RenderStats& st = rep.stats;
   if (!rep.filter.empty())
@@ -31,10 +39,11 @@ void printSummary(const RenderRequest& r, const RenderReport& rep) {
   const double secs = std::max(st.seconds, 1e-9);
   std::printf(
       "kiln render: %dx%d, %.4g spp%s, %s, %.2f s, %.3g samples/s, %.3g rays/s, %llu NaN/Inf "
-      "samples dropped -> %s\n",
+      "samples dropped%s -> %s\n",
       rep.width, rep.height, rep.averageSpp, st.stoppedEarly ? " (stopped early)" : "",
       rep.integrator.c_str(), st.seconds, double(st.samples) / secs, double(st.rays) / secs,
-      (unsigned long long)st.rejected, r.output.c_str());
+      (unsigned long long)(st.rejected - st.outOfRange), outOfRangeNote(st.outOfRange).c_str(),
+      r.output.c_str());
   if (st.mltNormalisation > 0) {
     const std::string what = st.mltPilotSpp > 0 ? "the mean of L w, w from a " +
                                                       std::to_string(st.mltPilotSpp) + "-spp pilot"

@@ -12,9 +12,10 @@ namespace {
 constexpr double kTwo32 = 4294967296.0;
 constexpr double kTwo64 = kTwo32 * kTwo32;
 
-// v * 2^32 rounded to the nearest integer; |v| <= 2^30, so it fits 63 bits.
-int64_t toFixed(float v) {
-  return std::llrint(double(v) * kTwo32);
+// v * 2^32 rounded to the nearest integer; |v| <= 2^51, so it fits 84 bits
+// (exact in double: a float's 24 bits times a power of two, rounded once).
+Int128 toFixed(float v) {
+  return Int128(std::nearbyint(double(v) * kTwo32));
 }
 
 // Adds v * 2^64 (a carry into the upper two words).
@@ -30,11 +31,22 @@ UInt192 negate(UInt192 x) {
   return x;
 }
 
-// a * n for a < 2^128, n < 2^32.
-UInt192 multiply(UInt128 a, uint32_t n) {
+// q^2 for q < 2^95, as (hi 2^64 + lo)^2 = lo^2 + 2 lo hi 2^64 + hi^2 2^128.
+UInt192 square(UInt128 q) {
+  const uint64_t lo = uint64_t(q), hi = uint64_t(q >> 64);
   UInt192 r;
-  r.add(UInt128(uint64_t(a)) * n);
-  addShifted64(r, UInt128(uint64_t(a >> 64)) * n);
+  r.add(UInt128(lo) * lo);
+  addShifted64(r, 2 * UInt128(lo) * hi);
+  r.w[2] += hi * hi;
+  return r;
+}
+
+// a * n for a < 2^160, n < 2^32.
+UInt192 multiply(const UInt192& a, uint32_t n) {
+  UInt192 r;
+  r.add(UInt128(a.w[0]) * n);
+  addShifted64(r, UInt128(a.w[1]) * n);
+  r.w[2] += a.w[2] * n;
   return r;
 }
 
@@ -75,7 +87,7 @@ double meanOf(Int128 s, uint32_t n) {
 UInt192 squaresAboutMean(const UInt192& sumSq, Int128 a, Int128 r, uint32_t n) {
   const UInt128 ua = UInt128(a < 0 ? -a : a);
   UInt192 d = sumSq;
-  d.add(negate(multiply(ua * ua, n)));
+  d.add(negate(multiply(square(ua), n)));
   const Int128 t = 2 * a * r;
   UInt192 tw;
   tw.add(UInt128(t < 0 ? -t : t));
@@ -100,11 +112,10 @@ void PixelSums::add(const std::array<float, kSampleValues>& v, int half) {
   ++n;
   ++(half == 0 ? nA : nB);
   for (int k = 0; k < kSampleValues; ++k) {
-    const int64_t q = toFixed(v[k]);
+    const Int128 q = toFixed(v[k]);
     sum[k] += q;
     if (half == 0) sumA[k] += q;
-    const UInt128 uq = UInt128(q < 0 ? -q : q);
-    sumSq[k].add(uq * uq);
+    sumSq[k].add(square(UInt128(q < 0 ? -q : q)));
   }
 }
 
@@ -177,11 +188,16 @@ bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
                                               s.albedo.y,   s.albedo.z, s.normal.x,   s.normal.y,
                                               s.normal.z,   s.depth,    s.emission.x, s.emission.y,
                                               s.emission.z, rest.x,     rest.y,       rest.z};
-  for (float f : v)
-    if (!(std::fabs(f) <= kFilmValueLimit)) {  // also NaN
-      ++rejected_[i];
-      return false;
-    }
+  bool finite = true, inRange = true;
+  for (float f : v) {
+    finite = finite && std::isfinite(f);
+    inRange = inRange && std::fabs(f) <= kFilmValueLimit;
+  }
+  if (!finite || !inRange) {
+    ++rejected_[i];
+    if (finite) outOfRange_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
   px_[i].add(v, halfOfSample(sampleIndex));
   if (keep_) stored_[i].push_back({v, sampleIndex});
   return true;
@@ -218,6 +234,7 @@ Film mergeFilms(const std::vector<const Film*>& parts, const std::vector<std::st
   const bool keep =
       std::all_of(parts.begin(), parts.end(), [](const Film* f) { return f->keepsSamples(); });
   Film out(p0.width(), p0.height(), keep);
+  for (const Film* f : parts) out.outOfRange_ += f->outOfRangeSamples();
   struct Range {
     uint64_t first, end;
     size_t part;

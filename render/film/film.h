@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,11 +30,13 @@ namespace kiln {
 inline constexpr int kSampleValues = 16;
 inline constexpr int kEmissionValue = 10, kRestValue = 13;
 
-// Fixed point of the sums: a value v is stored as round(v * 2^32). A sample
-// with any value beyond +-2^30 (or NaN/Inf) is dropped and counted, so that a
-// square fits 124 bits and 2^24 squares fit the 192-bit sum.
+// Fixed point of the sums: a value v is stored as round(v * 2^32), so the
+// film resolves 2^-33 (1.2e-10) absolutely. A sample with any value beyond
+// +-2^51 (2.25e15; radiance 1e12 is well inside) is dropped and counted apart
+// from NaN/Inf, so that a fixed-point value fits 84 bits, its square 166, and
+// 2^24 squares the 192-bit sum.
 inline constexpr int kFixedPointBits = 32;
-inline constexpr double kFilmValueLimit = double(1 << 30);
+inline constexpr double kFilmValueLimit = 0x1p51;
 
 // The most samples one pixel holds: what the EXR's float spp channel counts
 // exactly.
@@ -80,7 +83,7 @@ class Film {
   int width() const { return w_; }
   int height() const { return h_; }
   // Returns false (and counts it) when the sample holds a NaN, an Inf or a
-  // value beyond kFilmValueLimit.
+  // value beyond kFilmValueLimit (counted in outOfRangeSamples too).
   bool add(int x, int y, uint64_t sampleIndex, const PathSample& s);
 
   PixelStats pixel(int x, int y) const { return statsOf(sums(x, y)); }
@@ -100,6 +103,9 @@ class Film {
   // Restores a pixel's state (a film read back from a file).
   void setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_t first = 0);
   uint64_t rejectedSamples() const;
+  // Of the rejected samples, those dropped for a finite value beyond
+  // kFilmValueLimit (this film's own adds and merges; not kept by files).
+  uint64_t outOfRangeSamples() const { return outOfRange_.load(); }
   uint64_t totalSamples() const;
   // Samples taken over all pixels, kept or dropped.
   uint64_t takenSamples() const { return totalSamples() + rejectedSamples(); }
@@ -129,6 +135,15 @@ class Film {
   std::vector<uint32_t> rejected_;  // per pixel, so threads never share a counter
   std::vector<uint64_t> first_;     // empty while every pixel starts at 0
   std::vector<std::vector<StoredSample>> stored_;
+  // Rare enough that threads may share it; copied as its value.
+  struct Counter : std::atomic<uint64_t> {
+    Counter() : std::atomic<uint64_t>(0) {}
+    Counter(const Counter& o) : std::atomic<uint64_t>(o.load()) {}
+    Counter& operator=(const Counter& o) {
+      store(o.load());
+      return *this;
+    }
+  } outOfRange_;
 };
 
 // The film of all `parts`' samples: per pixel, the parts' ranges sorted by

@@ -23,6 +23,7 @@ RenderLoop::RenderLoop(const RenderOptions& opt, const Film& film)
       tilesX_((film.width() + kTileSize - 1) / kTileSize),
       tilesY_((film.height() + kTileSize - 1) / kTileSize),
       rejectedBefore_(film.rejectedSamples()),
+      outOfRangeBefore_(film.outOfRangeSamples()),
       arena_(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic) {}
 
 double RenderLoop::elapsed() const {
@@ -56,6 +57,7 @@ RenderStats RenderLoop::finish(const Film& film, uint64_t samples, int completed
   stats.completedSpp = completed;
   stats.stoppedEarly = stats.stoppedEarly || completed < asked;
   stats.rejected = film.rejectedSamples() - rejectedBefore_;
+  stats.outOfRange = film.outOfRangeSamples() - outOfRangeBefore_;
   return stats;
 }
 

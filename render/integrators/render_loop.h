@@ -83,7 +83,7 @@ class RenderLoop {
   const RenderOptions& opt_;
   const std::chrono::steady_clock::time_point start_;
   const int width_, height_, tilesX_, tilesY_;
-  const uint64_t rejectedBefore_;
+  const uint64_t rejectedBefore_, outOfRangeBefore_;
   std::atomic<bool> stop_{false};
   tbb::task_arena arena_;
   std::unique_ptr<Progress> progress_;

@@ -36,7 +36,8 @@ struct RenderStats {
   double seconds = 0;
   uint64_t samples = 0;
   uint64_t rays = 0;
-  uint64_t rejected = 0;  // NaN/Inf samples dropped
+  uint64_t rejected = 0;    // samples dropped: NaN/Inf, or beyond the film's range
+  uint64_t outOfRange = 0;  // of those, finite values beyond kFilmValueLimit
   int completedSpp = 0;   // samples every pixel received (of those asked for it)
   bool stoppedEarly = false;
   // Metropolis only: the normalisation b (the image's mean luminance) that

@@ -98,10 +98,16 @@ void Scene::build(const SceneDescription& d, const SceneOverrides& ov) {
 // Shapes, BSDFs, the environment and the integrator; returns the sensor.
 const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOverrides& ov) {
   const PluginNode& root = *d.root;
+  for (auto& c : root.children)
+    if (c->tag == "sensor") {
+      const Transform toWorld = c->getTransform("to_world");
+      worldShift_ = Transform::translate(-toWorld.m[0][3], -toWorld.m[1][3], -toWorld.m[2][3]);
+      break;
+    }
   std::shared_ptr<PluginNode> sensorNode;
   for (auto& c : root.children) {
     if (c->tag == "shape") {
-      shapes_.push_back(createShape(*c, d.directory, stats_));
+      shapes_.push_back(createShape(*c, d.directory, stats_, worldShift_));
     } else if (c->tag == "sensor") {
       if (sensorNode) c->fail("Kiln renders one sensor; remove the others");
       sensorNode = c;
@@ -185,8 +191,8 @@ void Scene::readCamera(const PluginNode& sensor) {
   const float nearClip = float(sensor.getFloat("near_clip", 1e-2));
   const float farClip = float(sensor.getFloat("far_clip", 1e4));
   if (!(nearClip > 0) || !(farClip > nearClip)) sensor.fail("need 0 < near_clip < far_clip");
-  camera_ = PerspectiveCamera(sensor.getTransform("to_world"), fov, axis, width_, height_, nearClip,
-                              farClip);
+  camera_ = PerspectiveCamera(worldShift_ * sensor.getTransform("to_world"), fov, axis, width_,
+                              height_, nearClip, farClip);
   sensor.checkAllRead();
 }
 

@@ -80,6 +80,9 @@ class Scene {
   const std::vector<std::string>& warnings() const { return warnings_; }
   size_t degenerateTriangles() const { return stats_.degenerateTriangles; }
   const std::string& file() const { return file_; }
+  // Every position the scene gives (camera, shapes, hits) is the world's
+  // moved by this (camera-relative rendering; see worldShift_).
+  const Transform& worldShift() const { return worldShift_; }
   RTCScene embreeScene() const { return rtcScene_; }
 
  private:
@@ -100,6 +103,11 @@ class Scene {
   std::vector<float> lightCdf_;  // running sum of the lights' power
   std::unique_ptr<Environment> env_;
   PerspectiveCamera camera_;
+  // Camera-relative rendering: the world is moved (in double, before any
+  // position is rounded to float) so the camera sits at the origin, where
+  // float positions are finest; a scene 1e5 from the origin then renders as
+  // exactly as one at it. Every stage sees only the moved world.
+  Transform worldShift_;
   PixelFilter filter_;
   int width_ = 768, height_ = 576, spp_ = 4;
   uint64_t samplerSeed_ = 0;

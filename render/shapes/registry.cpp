@@ -53,8 +53,8 @@ const PluginTable<ShapeFactory>& shapeTable() {
 }
 
 std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
-                                   ShapeStats& stats) {
-  const ShapeContext ctx{directory, node.getTransform("to_world"),
+                                   ShapeStats& stats, const Transform& worldShift) {
+  const ShapeContext ctx{directory, worldShift * node.getTransform("to_world"),
                          node.getBool("flip_normals", false), stats};
   std::shared_ptr<Shape> shape =
       shapeTable().find(node.type, node.file, node.line).create(node, ctx);

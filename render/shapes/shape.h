@@ -143,9 +143,10 @@ std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& 
 // The shape table (shapes/registry.cpp).
 using ShapeFactory = std::shared_ptr<Shape> (*)(const PluginNode& node, const ShapeContext& ctx);
 const PluginTable<ShapeFactory>& shapeTable();
-// Builds a shape (and its BSDF and area emitter) from its XML node. Relative
-// file names resolve against `directory`.
+// Builds a shape (and its BSDF and area emitter) from its XML node, its
+// to_world preceded by `worldShift` (the scene's camera-relative move).
+// Relative file names resolve against `directory`.
 std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
-                                   ShapeStats& stats);
+                                   ShapeStats& stats, const Transform& worldShift = Transform());
 
 }  // namespace kiln
