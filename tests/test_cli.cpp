@@ -9,6 +9,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -259,6 +260,64 @@ TEST_F(Cli, BenchConsistencyGivesEveryFilterAVerdict) {
   const CliResult bad = kiln("bench consistency " + scene + " -D res=16 --spp 8,4");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("ascending"), std::string::npos) << bad.output;
+}
+
+// Every stage reads an EXR holding NaN, Inf and negative values without
+// writing a non-finite pixel: the filters and the adaptive estimates replace
+// them by 0 with a warning, compare counts them in an image and refuses them
+// in the reference, and continuing a render refuses the file.
+TEST_F(Cli, NoStageWritesANonFinitePixelFromBadInput) {
+  const std::string good = out("good.exr"), bad = out("bad.exr");
+  ASSERT_EQ(kiln("render " + cornell + " -D resx=16 -D resy=16 --spp 4 -q -o " + good).code, 0);
+  Image img = readImage(good);
+  auto set = [&](const char* ch, int x, int y, float v) {
+    img.data[(size_t(y) * img.width + x) * img.channels.size() + size_t(img.channel(ch))] = v;
+  };
+  set("R", 1, 1, std::nanf(""));
+  set("G", 4, 4, INFINITY);
+  set("B", 6, 2, -1.f);
+  set("variance.R", 2, 5, std::nanf(""));
+  set("halfA.G", 3, 3, -INFINITY);
+  set("emission.B", 7, 7, std::nanf(""));
+  RenderMetadata meta;
+  for (const auto& [k, v] : img.metadata) meta.strings[k] = v;
+  writeImageEXR(img.data, img.width, img.height, img.channels, bad, meta);
+  auto expectFinite = [](const std::string& path) {
+    const Image o = readImage(path);
+    for (size_t i = 0; i < o.data.size(); ++i)
+      ASSERT_TRUE(std::isfinite(o.data[i]))
+          << path << ": channel " << o.channels[i % o.channels.size()];
+  };
+  for (const char* f : {"box", "gaussian", "bilateral", "nlmeans", "atrous", "nfor", "auto"}) {
+    const std::string o = out(std::string("f-") + f + ".exr");
+    const CliResult r = kiln("reconstruct " + bad + " --filter " + f + " -q -o " + o);
+    ASSERT_EQ(r.code, 0) << f << "\n" << r.output;
+    EXPECT_NE(r.output.find("NaN, infinite or negative input values were replaced by 0"),
+              std::string::npos)
+        << f << "\n"
+        << r.output;
+    expectFinite(o);
+  }
+  for (const char* e : {"variance", "halves", "filtered"}) {
+    const std::string m = out(std::string("map-") + e + ".exr");
+    const CliResult r = kiln("adapt " + bad + " --budget 8 --adaptive-error " + e + " -o " + m);
+    ASSERT_EQ(r.code, 0) << e << "\n" << r.output;
+    EXPECT_NE(r.output.find("replaced by 0"), std::string::npos) << e << "\n" << r.output;
+    expectFinite(m);
+  }
+  const CliResult asImage = kiln("compare --ref " + good + " " + bad);
+  EXPECT_EQ(asImage.code, 0) << asImage.output;
+  EXPECT_NE(asImage.output.find("non-finite values, counted as"), std::string::npos);
+  const CliResult asRef = kiln("compare --ref " + bad + " " + good);
+  EXPECT_NE(asRef.code, 0);
+  EXPECT_NE(asRef.output.find("the reference has 2 NaN or infinite values"), std::string::npos)
+      << asRef.output;
+  const CliResult resumed =
+      kiln("render " + cornell + " -D resx=16 -D resy=16 --spp 4 --accumulate " + bad + " -o " +
+           out("acc.exr"));
+  EXPECT_NE(resumed.code, 0);
+  EXPECT_NE(resumed.output.find("the file is corrupt"), std::string::npos) << resumed.output;
+  EXPECT_FALSE(fs::exists(out("acc.exr")));
 }
 
 }  // namespace

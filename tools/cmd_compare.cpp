@@ -211,6 +211,13 @@ void runCompare(const CompareArgs& a) {
   const Crop c = cropOf(a.crop);
   const Image refImage = readImage(a.ref);
   const RGBImage ref = rgbOf(refImage, a.ref);
+  size_t badRef = 0;
+  for (float v : ref.rgb) badRef += !std::isfinite(v);
+  if (badRef)
+    throw Error(a.ref, 0,
+                "the reference has " + std::to_string(badRef) +
+                    " NaN or infinite values in R, G, B; every metric would be meaningless. "
+                    "Use a finite reference");
   std::vector<Row> rows;
   for (const std::string& path : a.images)
     rows.push_back(measure(path, ref, metrics, c, !a.report.empty()));

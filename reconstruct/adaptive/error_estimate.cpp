@@ -1,6 +1,7 @@
 #include "reconstruct/adaptive/error_estimate.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/filters/plane_ops.h"
@@ -13,13 +14,20 @@ namespace {
 
 constexpr double kRelEps = 0.01;  // relMSE's epsilon (DESIGN.md)
 
+// The channels, with NaN, infinite and negative values replaced by 0 and
+// counted in `bad` (the filters treat their inputs alike).
 Plane need(const Image& img, const std::vector<std::string>& names, const std::string& what,
-           const std::string& estimator, const std::string& path) {
+           const std::string& estimator, const std::string& path, size_t& bad) {
   Plane p;
   if (!planeFromImage(img, names, p))
     throw Error(path, 0,
                 "has no " + what + " channels, which the '" + estimator +
                     "' error estimate needs; render it with kiln render");
+  for (float& v : p.data)
+    if (!(v >= 0 && std::isfinite(v))) {
+      v = 0;
+      ++bad;
+    }
   return p;
 }
 
@@ -65,17 +73,25 @@ PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estim
     out.warnings = std::move(r.warnings);
     return out;
   }
-  const Plane color = need(img, {"R", "G", "B"}, "R/G/B", estimator, path);
+  size_t bad = 0;
+  const Plane color = need(img, {"R", "G", "B"}, "R/G/B", estimator, path, bad);
   const Plane smooth = boxBlur(color, 1);
+  auto warnBad = [&] {
+    if (bad)
+      out.warnings.push_back(std::to_string(bad) +
+                             " NaN, infinite or negative input values were replaced by 0");
+  };
   if (estimator == "variance") {
-    out.error = relative(
-        need(img, {"variance.R", "variance.G", "variance.B"}, "variance.R/G/B", estimator, path),
-        smooth);
+    out.error = relative(need(img, {"variance.R", "variance.G", "variance.B"}, "variance.R/G/B",
+                              estimator, path, bad),
+                         smooth);
+    warnBad();
     return out;
   }
   // "halves"
-  const Plane a = need(img, {"halfA.R", "halfA.G", "halfA.B"}, "halfA.R/G/B", estimator, path);
-  const Plane b = need(img, {"halfB.R", "halfB.G", "halfB.B"}, "halfB.R/G/B", estimator, path);
+  const Plane a = need(img, {"halfA.R", "halfA.G", "halfA.B"}, "halfA.R/G/B", estimator, path, bad);
+  const Plane b = need(img, {"halfB.R", "halfB.G", "halfB.B"}, "halfB.R/G/B", estimator, path, bad);
+  warnBad();
   Plane d(a.width, a.height, a.channels);
   for (size_t i = 0; i < d.data.size(); ++i) {
     const double diff = double(a.data[i]) - b.data[i];

@@ -88,8 +88,10 @@ void ReconstructionFilter::commit() {
   for (auto& [k, d] : known)
     if (!params_.count(k)) params_[k] = d;
   if (param("fireflies") < 0) throw Error("fireflies must be 0 (off) or a positive k");
-  splitEmission();
   sanitise();
+  splitEmission();
+  prepareHalves();
+  clampFireflies();
   committed_ = true;
 }
 
@@ -176,26 +178,27 @@ Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool hal
 }
 }  // namespace
 
-// Non-finite or negative radiance would poison every weighted sum: replaced by
-// 0 (negative) or by 0 with an infinite variance (non-finite, so variance-aware
-// weights ignore the pixel), and reported.
+// Non-finite values, and negative ones where only a normal may be negative,
+// would poison every weighted sum: in every input (the emission and the
+// halves too, before the emission is split off) they are replaced by 0 and
+// counted in a warning.
 void ReconstructionFilter::sanitise() {
   size_t bad = 0;
-  for (const char* n : {"color", "halfA", "halfB", "variance", "albedo", "normal", "depth"}) {
-    if (!hasInput(n)) continue;
-    for (float& v : inputs_[n].data) {
-      if (!std::isfinite(v)) {
-        v = 0;
-        ++bad;
-      } else if (v < 0 && std::string(n) != "normal") {
+  for (auto& [n, plane] : inputs_) {
+    const bool signedValues = n == "normal" || n == "normalHalfA" || n == "normalHalfB";
+    for (float& v : plane.data)
+      if (!std::isfinite(v) || (v < 0 && !signedValues)) {
         v = 0;
         ++bad;
       }
-    }
   }
   if (bad)
     warnings_.push_back(std::to_string(bad) +
                         " NaN, infinite or negative input values were replaced by 0");
+}
+
+// A pixel with no variance has halves that tell nothing apart (below).
+void ReconstructionFilter::prepareHalves() {
   // A pixel with no variance (fewer than 2 samples, or every sample alike)
   // has halves that carry no independent estimate: at 1 spp one half is
   // empty, and filtering the halves separately would halve its energy. They
@@ -219,7 +222,6 @@ void ReconstructionFilter::sanitise() {
                           " pixels have no variance estimate (fewer than 2 samples?); their "
                           "halves were set to their colour, so they count as noise-free");
   }
-  clampFireflies();
 }
 
 // Firefly treatment: a pixel with a non-zero variance, brighter than the

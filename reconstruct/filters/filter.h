@@ -86,6 +86,7 @@ class ReconstructionFilter {
  private:
   void splitEmission();
   void sanitise();
+  void prepareHalves();
   void clampFireflies();
   void estimateError(const ProgressCallback& progress);
   std::map<std::string, Plane> inputs_;

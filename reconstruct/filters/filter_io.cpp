@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "render/core/error.h"
@@ -143,6 +144,10 @@ void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
   Image out = img;
   setChannels(out, {"R", "G", "B"}, color);
   setChannels(out, {"error.R", "error.G", "error.B"}, error);
+  // The input's other channels pass through; the non-finite values among
+  // them (the filter replaced and reported them) do not.
+  for (float& v : out.data)
+    if (!std::isfinite(v)) v = 0;
   RenderMetadata md;
   for (const auto& [k, v] : img.metadata)
     if (k.rfind("kiln:", 0) == 0) md.strings[k] = v;

@@ -262,6 +262,14 @@ Film filmFromImage(const Image& img, const std::string& path) {
           throw Error(path, 0,
                       "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " +
                           ch.name + " = " + std::to_string(v) + "; the file is corrupt");
+        // Beyond the film's range its sums cannot hold the value (film.h).
+        const double limit =
+            ch.s == Stat::Var ? kFilmValueLimit * kFilmValueLimit : kFilmValueLimit;
+        if (std::abs(v) > limit)
+          throw Error(path, 0,
+                      "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " +
+                          ch.name + " = " + std::to_string(v) +
+                          ", beyond the film's range of +-2^51; it cannot be continued");
         switch (ch.s) {
           case Stat::Mean:
             p.mean[ch.k] = v;
