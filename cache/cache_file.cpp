@@ -6,6 +6,7 @@
 #include "render/core/binary_io.h"
 #include "render/core/error.h"
 #include "render/io/image_io.h"
+#include "render/scene/scene_sources.h"
 
 namespace kiln {
 
@@ -24,7 +25,7 @@ static_assert(sizeof(IrradianceRecord) == 30 * 4 && sizeof(Vec3) == 12 &&
 uint64_t sceneIdentity(const std::string& scenePath,
                        const std::map<std::string, std::string>& defines, int width, int height,
                        int maxDepth) {
-  uint64_t h = fnv1a(readBinaryFile(scenePath, "scene file"));
+  uint64_t h = sourcesHash(sceneSources(scenePath, defines));
   for (const auto& [k, v] : defines) h = fnv1a(k + "=" + v + ";", h);
   return fnv1a(
       std::to_string(width) + "x" + std::to_string(height) + "d" + std::to_string(maxDepth), h);
@@ -115,7 +116,9 @@ void checkCacheMatches(const CacheFileInfo& file, const CacheFileInfo& now,
   if (file.maxDepth != now.maxDepth)
     stale("max_depth " + std::to_string(file.maxDepth) + ", not " + std::to_string(now.maxDepth));
   if (file.sceneIdentity != now.sceneIdentity)
-    stale("another scene file or other -D parameters (the scene's identity differs)");
+    stale(
+        "another scene, other -D parameters, or other contents of a file the scene reads "
+        "(the scene's identity covers the XML and every mesh, image and texture it names)");
 }
 
 }  // namespace kiln

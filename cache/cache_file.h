@@ -26,9 +26,9 @@ struct CacheFileInfo {
   uint64_t seed = 0;
 };
 
-// What a cache depends on: the scene file's bytes, the -D parameters, the
-// resolution (the pixel clamp) and max_depth. Files the scene references
-// (OBJ meshes, textures) are not hashed.
+// What a cache (or a checkpoint) depends on: the bytes of the scene file and
+// of every file it names (scene_sources.h), the -D parameters, the
+// resolution (the pixel clamp) and max_depth.
 uint64_t sceneIdentity(const std::string& scenePath,
                        const std::map<std::string, std::string>& defines, int width, int height,
                        int maxDepth);

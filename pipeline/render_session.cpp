@@ -19,6 +19,7 @@
 #include "render/film/sample_map.h"
 #include "render/integrators/renderer.h"
 #include "render/io/image_io.h"
+#include "render/scene/scene_sources.h"
 
 namespace kiln {
 
@@ -127,6 +128,7 @@ class RenderSession {
   void loadScene();
   void makeIntegrator();
   void continueFrom(const std::string& path, const FilmOrigin& o);
+  void refuseOtherSources(const std::string& path, const Image& img) const;
   void makeFilm();
   void newFilm();
   void checkSampleMap();
@@ -146,6 +148,7 @@ class RenderSession {
   AdaptiveSettings adaptive_;
   SampleMap map_;
   std::unique_ptr<Scene> scene_;
+  std::vector<SourceFile> sources_;  // what the scene is made of, for stale inputs
   std::unique_ptr<Integrator> integrator_;
   IrradianceCacheIntegrator* ic_ = nullptr;
   int w_ = 0, h_ = 0;
@@ -184,6 +187,7 @@ void RenderSession::loadScene() {
   ov.rfilter = r_.rfilter;
   ov.integrator = r_.integrator;
   scene_ = Scene::load(r_.scene, ov);
+  sources_ = sceneSources(r_.scene, r_.defines);
   for (const std::string& w : scene_->warnings()) warn(w);
   if (scene_->degenerateTriangles() > 0)
     warn(r_.scene + ": skipped " + std::to_string(scene_->degenerateTriangles()) +
@@ -225,6 +229,19 @@ void RenderSession::continueFrom(const std::string& path, const FilmOrigin& o) {
   patternSpp_ = o.samplerSpp;
 }
 
+// A film made from other scene contents (an OBJ edited since, say) is not
+// continued: its samples would mix two scenes. Files from before Kiln
+// recorded kiln:sources are taken as they are.
+void RenderSession::refuseOtherSources(const std::string& path, const Image& img) const {
+  auto it = img.metadata.find("kiln:sources");
+  if (it == img.metadata.end()) return;
+  const std::string changed = sourcesChanged(parseManifest(it->second), sources_);
+  if (!changed.empty())
+    throw Error(path, 0,
+                "was rendered from other contents of the scene: " + changed +
+                    " since; render it again rather than continue it");
+}
+
 void RenderSession::makeFilm() {
   auto sizeError = [&](const std::string& path, int fw, int fh) {
     if (fw != w_ || fh != h_)
@@ -247,6 +264,16 @@ void RenderSession::makeFilm() {
     sizeError(r_.resume, c.film.width(), c.film.height());
     continueFrom(r_.resume, {c.info.sampler, c.info.integrator, c.info.seed, c.info.patternSpp,
                              double(c.info.maxDepth)});
+    if (c.info.sceneIdentity !=
+        sceneIdentity(r_.scene, r_.defines, w_, h_, integrator_->maxDepth)) {
+      // The EXR written beside the checkpoint names what changed, if it can.
+      const std::string exr = r_.resume.substr(0, r_.resume.size() - 5);
+      if (r_.resume.size() > 5 && std::filesystem::exists(exr))
+        refuseOtherSources(r_.resume, readImage(exr));
+      throw Error(r_.resume, 0,
+                  "was made from another scene, other -D parameters or other contents of a file "
+                  "the scene reads; render again rather than resume");
+    }
     targetSpp_ = r_.spp > 0 ? r_.spp : c.info.targetSpp;
     film_ = std::move(c.film);
     remaining_.resize(size_t(w_) * h_);
@@ -258,6 +285,7 @@ void RenderSession::makeFilm() {
   } else if (!r_.accumulate.empty()) {
     const Image prior = readImage(r_.accumulate);
     sizeError(r_.accumulate, prior.width, prior.height);
+    refuseOtherSources(r_.accumulate, prior);
     continueFrom(r_.accumulate, originOf(prior, r_.accumulate));
     LoadedFilm loaded = loadFilm(prior, r_.accumulate, false);
     film_ = std::move(loaded.film);
@@ -354,6 +382,7 @@ RenderMetadata RenderSession::metadataOf(const Film& f, double seconds) const {
   meta.strings["filter"] = "none";
   meta.strings["version"] = KILN_VERSION;
   meta.strings["scene"] = std::filesystem::absolute(r_.scene).string();
+  meta.strings["sources"] = sourcesManifest(sources_);
   if (!part_.empty()) meta.strings["part"] = part_;
   if (shard_.active && r_.sampleMap.empty()) {
     meta.numbers["samplesFrom"] = double(shard_.from);

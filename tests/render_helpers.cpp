@@ -135,6 +135,12 @@ std::string sharedPath(const std::string& rel) {
   return std::string(KILN_SHARED_DIR) + "/" + rel;
 }
 
+std::string sharedMissing(const std::string& path) {
+  return path +
+         " is missing: the tests read the shared scenes and references from ../shared "
+         "beside the checkout; put that folder (or a link to it) there";
+}
+
 std::string polygonLightScene(const std::string& head) {
   return R"(<scene version="3.0.0">
 )" + head +

@@ -29,6 +29,9 @@ std::string furnaceScene(double albedo, double emit, int maxDepth,
 // e, at size x size pixels: L = e / (1 - a) everywhere.
 std::string insideSphereScene(double albedo, double emit, int size);
 std::string sharedPath(const std::string& rel);  // under ../shared
+// The failure message of a test whose shared scene is missing: the tests
+// need ../shared beside the checkout and say so rather than skip.
+std::string sharedMissing(const std::string& path);
 
 // For comparisons against a full-resolution reference box-downsampled by f:
 // the variance of the f x f block mean at block (x, y), channel c, estimated

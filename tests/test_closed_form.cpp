@@ -137,5 +137,42 @@ TEST(ClosedForm, FarFromTheOriginAndAtAnyScaleNoLightLeaks) {
                    1.0, std::string(integrator) + ", scale " + num(scale));
 }
 
+// The emitting sphere again with `inner` (shapes, XML) inside it, and the
+// integrator's max_depth.
+std::string insideSphereWith(const std::string& inner, double albedo, int maxDepth) {
+  return R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value=")" +
+         std::to_string(maxDepth) + R"("/></integrator>
+<sensor type="perspective"><float name="fov" value="100"/>
+<transform name="to_world"><lookat origin="0.3,-0.2,0.1" target="1,1,1"/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+<rfilter type="box"/></film></sensor>
+<shape type="sphere"><float name="radius" value="2"/><boolean name="flip_normals" value="true"/>
+<bsdf type="diffuse"><rgb name="reflectance" value=")" +
+         num(albedo) + R"("/></bsdf>
+<emitter type="area"><rgb name="radiance" value="0.5"/></emitter></shape>)" +
+         inner + "</scene>";
+}
+
+// A dielectric of IOR 1 reflects nothing and bends nothing: a glass sphere
+// of it in the emitting sphere leaves every pixel at 1.
+TEST(ClosedForm, ADielectricOfIndexOneIsInvisible) {
+  const std::string glass =
+      R"(<shape type="sphere"><point name="center" x="0.6" y="0.5" z="0.6"/><float name="radius" value="0.4"/>
+<bsdf type="dielectric"><float name="int_ior" value="1"/><float name="ext_ior" value="1"/></bsdf></shape>)";
+  auto scene = sceneFromString(insideSphereWith(glass, 0.5, -1));
+  for (const char* integrator : {"path", "bdpt"})
+    expectAnswer(renderScene(*scene, integrator, 64, 0, 2), 1.0,
+                 std::string(integrator) + ", IOR 1 glass sphere");
+}
+
+// Albedo 0.99 to depth 10000: the answer 0.5 (1 - 0.99^10000) / 0.01 is 50
+// to 1e-42; paths are 100 bounces long on average and some thousands.
+TEST(ClosedForm, DepthTenThousand) {
+  auto scene = sceneFromString(insideSphereWith("", 0.99, 10000));
+  for (const char* integrator : {"path", "nee"})
+    expectAnswer(renderScene(*scene, integrator, 64, 0, 4), 50.0,
+                 std::string(integrator) + ", albedo 0.99, max_depth 10000");
+}
+
 }  // namespace
 }  // namespace kiln::test

@@ -24,7 +24,7 @@ namespace {
 TEST(CornellBox, MatchesTheTungstenReference) {
   const std::string scenePath = sharedPath("scenes/cornell-box/scene.xml");
   const std::string refPath = sharedPath("scenes/cornell-box/TungstenRender.exr");
-  if (!std::filesystem::exists(scenePath)) GTEST_SKIP() << "no " << scenePath;
+  ASSERT_TRUE(std::filesystem::exists(scenePath)) << sharedMissing(scenePath);
   SceneOverrides ov;
   ov.defines = {{"resx", "64"}, {"resy", "64"}};
   ov.rfilter = "box";

@@ -26,7 +26,7 @@ class Determinism : public testing::TestWithParam<std::string> {};
 
 TEST_P(Determinism, IdenticalForOneAndTwoThreads) {
   SceneOverrides ov;
-  ov.defines = {{"resx", "40"}, {"resy", "24"}};
+  ov.defines = {{"resx", "40"}, {"resy", "24"}, {"max_depth", "8"}};  // mmlt needs a depth
   auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/data/cornell-box.xml", ov);
   const Film one = renderScene(*scene, GetParam(), 8, 1, 3);
   const Film two = renderScene(*scene, GetParam(), 8, 2, 3);
@@ -36,7 +36,8 @@ TEST_P(Determinism, IdenticalForOneAndTwoThreads) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, Determinism,
-                         testing::Values("naive", "emit-reflect", "bsdf", "nee", "path"),
+                         testing::Values("naive", "emit-reflect", "bsdf", "nee", "path", "bdpt",
+                                         "pssmlt", "mmlt"),
                          integratorParamName);
 
 }  // namespace

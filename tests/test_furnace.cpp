@@ -104,7 +104,15 @@ INSTANTIATE_TEST_SUITE_P(
         // The lecture's roulette: below weight 0.1, continue with probability w/0.1.
         FurnaceCase{"bsdf", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"},
         FurnaceCase{"path", 0.8, -1, 16384, R"(<string name="rr_mode" value="threshold"/>)"},
-        FurnaceCase{"bdpt", 0.5, -1, 4096}, FurnaceCase{"bdpt", 0.5, 3, 1024}),
+        FurnaceCase{"bdpt", 0.5, -1, 4096}, FurnaceCase{"bdpt", 0.5, 3, 1024},
+        // Every sampler, with and without a depth limit.
+        FurnaceCase{"path", 0.5, -1, 4096, "", "stratified"},
+        FurnaceCase{"path", 0.5, -1, 4096, "", "lhs"},
+        FurnaceCase{"path", 0.5, -1, 4096, "", "sobol"},
+        FurnaceCase{"path", 0.5, 3, 1024, "", "stratified"},
+        FurnaceCase{"path", 0.5, 3, 1024, "", "lhs"},
+        FurnaceCase{"path", 0.5, 3, 1024, "", "sobol"},
+        FurnaceCase{"bdpt", 0.5, -1, 1024, "", "sobol"}),
     caseName);
 
 // Rays leave surfaces robustly far from the origin too: the same furnace,

@@ -178,7 +178,8 @@ TEST(HardCases, BidirFirefliesThroughEveryFilterStayFiniteAndDoNotSpread) {
   // and no filter makes more "hot" pixels than its input had, a hot pixel
   // being brighter than 4x the 3x3-blurred reference plus 0.1 (luminance): a
   // firefly smeared into a blotch turns one hot pixel into many.
-  if (!fs::exists(sharedPath("scenes/veach-bidir/scene.xml"))) GTEST_SKIP() << "no ../shared";
+  ASSERT_TRUE(fs::exists(sharedPath("scenes/veach-bidir/scene.xml")))
+      << sharedMissing(sharedPath("scenes/veach-bidir/scene.xml"));
   SceneOverrides ov;
   ov.defines = {{"resx", "128"}, {"resy", "128"}, {"max_depth", "6"}};
   ov.rfilter = "box";

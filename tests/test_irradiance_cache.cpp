@@ -348,7 +348,7 @@ TEST_F(CacheFile, BuildThenRenderReusesItAndAStaleOneIsAnError) {
 TEST(IrradianceCache, ErrorFallsAsTheBudgetGrows) {
   const std::string scenePath = sharedPath("scenes/cornell-box/scene.xml");
   const std::string refPath = sharedPath("scenes/cornell-box/TungstenRender.exr");
-  if (!fs::exists(scenePath)) GTEST_SKIP() << "no " << scenePath;
+  ASSERT_TRUE(fs::exists(scenePath)) << sharedMissing(scenePath);
   SceneOverrides ov;
   ov.defines = {{"resx", "64"}, {"resy", "64"}};
   ov.rfilter = "box";

@@ -145,17 +145,17 @@ void expectVeachMisMatches(const std::string& integrator, int spp) {
 // subpaths, so the per-pixel noise sums slightly understate a region's noise;
 // the 1% allowance covers that.
 TEST(VeachMis, BdptMatchesTheReferenceAtDepth2) {
-  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  ASSERT_TRUE(haveShared()) << sharedMissing(sharedPath("scenes/veach-mis/scene.xml"));
   expectVeachMisMatches("bdpt", 256);
 }
 
 TEST(VeachMis, MatchesTheReferenceAtDepth2) {
-  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  ASSERT_TRUE(haveShared()) << sharedMissing(sharedPath("scenes/veach-mis/scene.xml"));
   expectVeachMisMatches("path", 1024);
 }
 
 TEST(VeachBidir, MatchesTheReferenceAtDepth6) {
-  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  ASSERT_TRUE(haveShared()) << sharedMissing(sharedPath("scenes/veach-mis/scene.xml"));
   const int w = 128, h = 128;
   Comparison c = compare("veach-bidir", w, h, 6, 512);
   // The reference holds specular fireflies inside the glass egg (and ours at
@@ -221,7 +221,7 @@ void expectDeeperIsBrighter(const std::string& scene, int w, int h, int shallow)
 }
 
 TEST(RealScenes, Depth65IsNeverDarker) {
-  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  ASSERT_TRUE(haveShared()) << sharedMissing(sharedPath("scenes/veach-mis/scene.xml"));
   expectDeeperIsBrighter("veach-mis", 64, 36, 2);
   expectDeeperIsBrighter("veach-bidir", 48, 48, 6);
 }
@@ -232,7 +232,7 @@ TEST(RealScenes, Depth65IsNeverDarker) {
 // in relMSE against the reference (a chosen margin; measured here: 0.0039 vs
 // path's 0.21 at equal time, 54x).
 TEST(VeachBidir, BdptBeatsPathAtEqualTime) {
-  if (!haveShared()) GTEST_SKIP() << "no ../shared/scenes";
+  ASSERT_TRUE(haveShared()) << sharedMissing(sharedPath("scenes/veach-mis/scene.xml"));
   SceneOverrides ov;
   ov.defines = {{"resx", "128"}, {"resy", "128"}, {"max_depth", "6"}};
   ov.rfilter = "box";

@@ -11,6 +11,7 @@
 #include "reconstruct/filters/filter_io.h"
 #include "render/core/error.h"
 #include "render/io/image_io.h"
+#include "render/scene/scene_sources.h"
 #include "tools/commands.h"
 #include "tools/option_groups.h"
 
@@ -45,6 +46,20 @@ void checkSameRender(const CheckpointInfo& a, const CheckpointInfo& b, const std
                 "was rendered from another scene file, other -D parameters or another "
                 "resolution than " +
                     pa + " (the scene identity differs); merge only shards of one render");
+}
+
+// Shards rendered from other contents of the scene's files are named by the
+// file that differs (their kiln:sources); the identity check below catches
+// the rest.
+void checkSameSources(const Image& a, const Image& b, const std::string& pa,
+                      const std::string& pb) {
+  auto ia = a.metadata.find("kiln:sources"), ib = b.metadata.find("kiln:sources");
+  if (ia == a.metadata.end() || ib == b.metadata.end()) return;
+  const std::string changed = sourcesChanged(parseManifest(ia->second), parseManifest(ib->second));
+  if (!changed.empty())
+    throw Error(pb, 0,
+                "was rendered from other contents of the scene than " + pa + ": " + changed +
+                    "; merge only shards of one render");
 }
 
 double number(const Image& img, const std::string& key, double fallback) {
@@ -127,6 +142,7 @@ void runMerge(const MergeArgs& a) {
   for (const std::string& p : a.parts) {
     images.push_back(readImage(p));
     films.push_back(loadFilm(images.back(), p, true));
+    checkSameSources(images[0], images.back(), a.parts[0], p);
     checkSameRender(films[0].info, films.back().info, a.parts[0], p);
   }
   std::vector<const Film*> parts;
