@@ -27,7 +27,7 @@ const std::vector<ParameterSpec> kShared = {
      "light, -1 = unlimited)"},
     {"rr_depth", "integer", "5", ">= 1", "bounces before throughput Russian roulette starts"},
     {"rr_mode", "string", "throughput", "throughput, threshold",
-     "throughput: continue with probability min(max(weight), 0.95) (Mitsuba); threshold: "
+     "throughput: continue with probability min(max(weight), 1) (pbrt-v4); threshold: "
      "continue with probability weight/rr_threshold once max(weight) < rr_threshold"},
     {"rr_threshold", "float", "0.1", "> 0", "the threshold rule's weight"}};
 
