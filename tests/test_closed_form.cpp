@@ -137,6 +137,16 @@ TEST(ClosedForm, FarFromTheOriginAndAtAnyScaleNoLightLeaks) {
                    1.0, std::string(integrator) + ", scale " + num(scale));
 }
 
+// Long paths at small and large scales, with enough samples to see 0.1%:
+// the roulette of bdpt's light subpaths once judged a throughput that scales
+// with the light's area density and cut them short at small scales (0.998
+// at scale 1e-4, 8 standard errors dark).
+TEST(ClosedForm, BdptIsExactAtAnyScaleToLongPaths) {
+  for (double scale : {1e-4, 1.0, 1e4})
+    expectAnswer(renderScene(*sceneFromString(insideSphere(0, scale, 0.5)), "bdpt", 1024, 0, 6),
+                 1.0, "bdpt 1024 spp, scale " + num(scale));
+}
+
 // The emitting sphere again with `inner` (shapes, XML) inside it, and the
 // integrator's max_depth.
 std::string insideSphereWith(const std::string& inner, double albedo, int maxDepth) {

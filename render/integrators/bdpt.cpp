@@ -51,7 +51,7 @@ double cameraPdfDir(const Context& c, const Vec3& d) {
   float fx, fy;
   if (!c.cam.project(c.cam.position() + d, fx, fy)) return 0;
   const float f =
-      c.filter.density(Vec2(fx - (float(c.film.x) + 0.5f), fy - (float(c.film.y) + 0.5f)));
+      c.filter.density(Vec2{fx - (float(c.film.x) + 0.5f), fy - (float(c.film.y) + 0.5f)});
   return double(f) / (double(c.cam.filmPlaneArea()) * cosT * cosT * cosT);
 }
 
@@ -156,7 +156,7 @@ Vertex environmentVertex(const Context& c, const Ray& ray, const Color& beta, do
 // Samples the BSDF at the path's last vertex `cur` (hit `hit`): the next
 // ray, the throughput and the densities both ways (the reverse one onto the
 // vertex before). False when the path ends.
-bool scatterAt(const RussianRoulette& rr, const Hit& hit, Sampler& sampler,
+bool scatterAt(const RussianRoulette& rr, float rrScale, const Hit& hit, Sampler& sampler,
                std::vector<Vertex>& path, bool importance, Color& beta, double& pdfDir, Ray& ray) {
   Vertex& cur = path.back();
   const Vec3 woL = cur.frame.toLocal(cur.wo);
@@ -177,7 +177,8 @@ bool scatterAt(const RussianRoulette& rr, const Hit& hit, Sampler& sampler,
   Vertex& prev = path[path.size() - 2];
   prev.pdfRev = toArea(pdfRevDir, cur.p, prev);
   beta *= w;
-  if (isBlack(beta) || !rr.survive(beta, int(path.size()) - 1, sampler.get1D())) return false;
+  if (isBlack(beta) || !rr.survive(beta, int(path.size()) - 1, sampler.get1D(), rrScale))
+    return false;
   ray = spawnRay(hit, wi);
   return true;
 }
@@ -189,6 +190,11 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
                 PathSample* features, uint64_t& rays) {
   float travelled = 0;
   bool featuresDone = features == nullptr;
+  // Roulette judges the throughput against the subpath's start: a light
+  // subpath's beta carries Le over the light's area density, so its size
+  // depends on the scene's scale and brightness, not on what the walk lost.
+  const float start = maxComponent(beta);
+  const float rrScale = start > 0 && std::isfinite(start) ? start : 1.0f;
   while (path.size() < maxVertices) {
     Hit hit;
     ++rays;
@@ -211,7 +217,7 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
       featuresDone = true;
     }
     if (path.size() >= maxVertices) return;
-    if (!scatterAt(rr, hit, sampler, path, importance, beta, pdfDir, ray)) return;
+    if (!scatterAt(rr, rrScale, hit, sampler, path, importance, beta, pdfDir, ray)) return;
   }
 }
 
@@ -447,7 +453,7 @@ void connectToCamera(const Context& ctx, const std::vector<Vertex>& light,
   const int y0 = int(std::floor(fy - 0.5f - rad)), y1 = int(std::floor(fy - 0.5f + rad));
   for (int py = std::max(0, y0); py <= std::min(scene.height() - 1, y1 + 1); ++py)
     for (int px = std::max(0, x0); px <= std::min(scene.width() - 1, x1 + 1); ++px) {
-      const float f = ctx.filter.density(Vec2(fx - (float(px) + 0.5f), fy - (float(py) + 0.5f)));
+      const float f = ctx.filter.density(Vec2{fx - (float(px) + 0.5f), fy - (float(py) + 0.5f)});
       if (!(f > 0)) continue;
       Context pc = ctx;
       pc.film = {px, py, fx, fy};

@@ -4,8 +4,8 @@
 
 namespace kiln {
 
-bool RussianRoulette::survive(Color& beta, int bounces, float u) const {
-  const float m = maxComponent(beta);
+bool RussianRoulette::survive(Color& beta, int bounces, float u, float reference) const {
+  const float m = maxComponent(beta) / reference;
   float q = 1;
   if (mode == Mode::Throughput) {
     if (bounces < depth) return true;

@@ -37,8 +37,9 @@ struct RussianRoulette {
   int depth = 5;           // Throughput: applies from this many bounces on
   float threshold = 0.1f;  // Threshold: applies when max(weight) < threshold
   // Returns false when the path ends; on survival divides beta by the
-  // survival probability, so the estimator stays unbiased.
-  bool survive(Color& beta, int bounces, float u) const;
+  // survival probability, so the estimator stays unbiased. The weight judged
+  // is beta / `reference` (a subpath's starting throughput, where it is not 1).
+  bool survive(Color& beta, int bounces, float u, float reference = 1) const;
 };
 
 // Every integrator renders a whole film through render(); the three ways
