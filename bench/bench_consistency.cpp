@@ -52,12 +52,14 @@ void runBenchConsistency(const BenchConsistencyArgs& a) {
   Progress progress("bench consistency", a.spps.size() * (1 + filters.size()),
                     Progress::stderrIsTerminal());
   std::vector<Image> inputs;
+  std::vector<RGBImage> inputRGB;
   for (int spp : a.spps) {
     inputs.push_back(filmToImage(
         renderWith(*scene, scene->integratorType(), "independent", spp, a.seed, a.threads), {}));
+    inputRGB.push_back(rgbOf(inputs.back(), a.scene));
     progress.advance(1);
   }
-  const std::vector<unsigned char> bright = regionMasks(rgbOf(inputs.back(), a.scene)).bright;
+  const std::vector<unsigned char> bright = regionMasks(inputRGB.back()).bright;
   std::printf("scene %s, %dx%d, seed %llu; each filter against its own input\n", a.scene.c_str(),
               scene->width(), scene->height(), static_cast<unsigned long long>(a.seed));
   std::printf("%-10s %6s %12s %14s %12s\n", "filter", "spp", "distance", "bright dist.",
@@ -65,7 +67,7 @@ void runBenchConsistency(const BenchConsistencyArgs& a) {
   for (const std::string& f : filters) {
     std::vector<Row> rows;
     for (size_t i = 0; i < a.spps.size(); ++i) {
-      const RGBImage in = rgbOf(inputs[i], a.scene);
+      const RGBImage& in = inputRGB[i];
       const RGBImage out = rgbOf(runFilter(inputs[i], f, {}, a.scene).color);
       rows.push_back({relMSE(out, in), relMSE(out, in, bright), keptEnergy(out, in, bright)});
       std::printf("%-10s %6d %12.4g %14.4g %12.4f\n", f.c_str(), a.spps[i], rows.back().whole,

@@ -6,7 +6,6 @@
 #include "render/core/binary_io.h"
 #include "render/core/error.h"
 #include "render/io/image_io.h"
-#include "render/scene/scene_sources.h"
 
 namespace kiln {
 
@@ -25,7 +24,13 @@ static_assert(sizeof(IrradianceRecord) == 30 * 4 && sizeof(Vec3) == 12 &&
 uint64_t sceneIdentity(const std::string& scenePath,
                        const std::map<std::string, std::string>& defines, int width, int height,
                        int maxDepth) {
-  uint64_t h = sourcesHash(sceneSources(scenePath, defines));
+  return sceneIdentity(sceneSources(scenePath, defines), defines, width, height, maxDepth);
+}
+
+uint64_t sceneIdentity(const std::vector<SourceFile>& sources,
+                       const std::map<std::string, std::string>& defines, int width, int height,
+                       int maxDepth) {
+  uint64_t h = sourcesHash(sources);
   for (const auto& [k, v] : defines) h = fnv1a(k + "=" + v + ";", h);
   return fnv1a(
       std::to_string(width) + "x" + std::to_string(height) + "d" + std::to_string(maxDepth), h);

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "cache/irradiance_cache.h"
+#include "render/scene/scene_sources.h"
 
 namespace kiln {
 
@@ -30,6 +31,10 @@ struct CacheFileInfo {
 // of every file it names (scene_sources.h), the -D parameters, the
 // resolution (the pixel clamp) and max_depth.
 uint64_t sceneIdentity(const std::string& scenePath,
+                       const std::map<std::string, std::string>& defines, int width, int height,
+                       int maxDepth);
+// The same from the scene's sources already read (sceneSources).
+uint64_t sceneIdentity(const std::vector<SourceFile>& sources,
                        const std::map<std::string, std::string>& defines, int width, int height,
                        int maxDepth);
 

@@ -265,11 +265,14 @@ void RenderSession::makeFilm() {
     continueFrom(r_.resume, {c.info.sampler, c.info.integrator, c.info.seed, c.info.patternSpp,
                              double(c.info.maxDepth)});
     if (c.info.sceneIdentity !=
-        sceneIdentity(r_.scene, r_.defines, w_, h_, integrator_->maxDepth)) {
-      // The EXR written beside the checkpoint names what changed, if it can.
-      const std::string exr = r_.resume.substr(0, r_.resume.size() - 5);
-      if (r_.resume.size() > 5 && std::filesystem::exists(exr))
-        refuseOtherSources(r_.resume, readImage(exr));
+        sceneIdentity(sources_, r_.defines, w_, h_, integrator_->maxDepth)) {
+      // The EXR a checkpoint is written beside (OUT.ckpt's OUT) names what
+      // changed, if it is there.
+      const std::string suffix = ".ckpt", &ck = r_.resume;
+      if (ck.size() > suffix.size() && ck.ends_with(suffix)) {
+        const std::string exr = ck.substr(0, ck.size() - suffix.size());
+        if (std::filesystem::exists(exr)) refuseOtherSources(ck, readImage(exr));
+      }
       throw Error(r_.resume, 0,
                   "was made from another scene, other -D parameters or other contents of a file "
                   "the scene reads; render again rather than resume");
@@ -427,7 +430,7 @@ void RenderSession::render() {
                      sampler_->name(),
                      integrator_->name(),
                      std::filesystem::absolute(r_.scene).string(),
-                     sceneIdentity(r_.scene, r_.defines, w_, h_, integrator_->maxDepth),
+                     sceneIdentity(sources_, r_.defines, w_, h_, integrator_->maxDepth),
                      accumulatedExact_ && part_.empty() ? "accumulated" : part_};
   renderStart_ = std::chrono::steady_clock::now();
   const RenderOptions opt = renderOptions();

@@ -1,7 +1,6 @@
 #include "report/difference_crops.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "render/core/error.h"
 
@@ -14,12 +13,7 @@ std::vector<double> pixelError(const RGBImage& x, const RGBImage& ref) {
   std::vector<double> e(size_t(ref.width) * ref.height, 0.0);
   for (size_t i = 0; i < e.size(); ++i) {
     double s = 0;
-    for (int c = 0; c < 3; ++c) {
-      const double r = ref.rgb[3 * i + size_t(c)], v = x.rgb[3 * i + size_t(c)];
-      // A non-finite pixel is an error as large as relMSE counts it.
-      const double d2 = std::isfinite(v) ? (v - r) * (v - r) : r * r + 1e6;
-      s += d2 / (r * r + 0.01);
-    }
+    for (size_t c = 0; c < 3; ++c) s += relativeSquaredError(x.rgb[3 * i + c], ref.rgb[3 * i + c]);
     e[i] = s / 3;
   }
   return e;

@@ -135,6 +135,14 @@ std::string sharedPath(const std::string& rel) {
   return std::string(KILN_SHARED_DIR) + "/" + rel;
 }
 
+RGBImage constantImage(int w, int h, float v) {
+  RGBImage img;
+  img.width = w;
+  img.height = h;
+  img.rgb.assign(size_t(w) * h * 3, v);
+  return img;
+}
+
 std::string sharedMissing(const std::string& path) {
   return path +
          " is missing: the tests read the shared scenes and references from ../shared "

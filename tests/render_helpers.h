@@ -29,6 +29,8 @@ std::string furnaceScene(double albedo, double emit, int maxDepth,
 // e, at size x size pixels: L = e / (1 - a) everywhere.
 std::string insideSphereScene(double albedo, double emit, int size);
 std::string sharedPath(const std::string& rel);  // under ../shared
+// A w x h image of the value v in every channel.
+RGBImage constantImage(int w, int h, float v);
 // The failure message of a test whose shared scene is missing: the tests
 // need ../shared beside the checkout and say so rather than skip.
 std::string sharedMissing(const std::string& path);

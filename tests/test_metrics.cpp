@@ -8,20 +8,13 @@
 #include "reconstruct/metrics/regions.h"
 #include "render/core/error.h"
 #include "render/core/hash.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {
 
-RGBImage constant(int w, int h, float v) {
-  RGBImage img;
-  img.width = w;
-  img.height = h;
-  img.rgb.assign(size_t(w) * h * 3, v);
-  return img;
-}
-
 TEST(Metrics, IdenticalImagesHaveZeroError) {
-  RGBImage a = constant(16, 12, 0.3f);
+  RGBImage a = constantImage(16, 12, 0.3f);
   for (size_t i = 0; i < a.rgb.size(); ++i) a.rgb[i] = 0.01f * float(i % 37);
   EXPECT_EQ(relMSE(a, a), 0);
   EXPECT_EQ(mse(a, a), 0);
@@ -41,12 +34,12 @@ TEST(Flip, BlackAgainstWhiteIsTheRemappedHyABDistance) {
   // Hunt-adjusted HyAB(green, blue) = 203.302, cmax = 203.302^0.7 = 41.276,
   // 100^0.7 = 25.119 > 0.4 cmax, so dE = 0.95 + (25.119 - 16.510) /
   // (41.276 - 16.510) * 0.05 = 0.96738.
-  const std::vector<float> m = ldrFlipMap(constant(24, 24, 1.0f), constant(24, 24, 0.0f));
+  const std::vector<float> m = ldrFlipMap(constantImage(24, 24, 1.0f), constantImage(24, 24, 0.0f));
   for (float v : m) EXPECT_NEAR(v, 0.96738, 2e-4);
 }
 
 TEST(Flip, GrowsWithNoiseAndIsSymmetricInSize) {
-  RGBImage ref = constant(48, 32, 0.5f);
+  RGBImage ref = constantImage(48, 32, 0.5f);
   for (int y = 0; y < 32; ++y)
     for (int x = 24; x < 48; ++x)
       for (int c = 0; c < 3; ++c) ref.rgb[(size_t(y) * 48 + x) * 3 + c] = 2.0f;  // an edge
@@ -62,11 +55,12 @@ TEST(Flip, GrowsWithNoiseAndIsSymmetricInSize) {
   EXPECT_LT(f1, f2);
   EXPECT_LT(f2, f3);
   EXPECT_LE(f3, 1.0);
-  EXPECT_THROW(hdrFlip(constant(4, 4, 1), constant(5, 4, 1)), Error);
+  EXPECT_THROW(hdrFlip(constantImage(4, 4, 1), constantImage(5, 4, 1)), Error);
 }
 
 TEST(Metrics, KnownOffsetAndScale) {
-  const RGBImage r = constant(8, 8, 0.5f), off = constant(8, 8, 0.6f), twice = constant(8, 8, 1.0f);
+  const RGBImage r = constantImage(8, 8, 0.5f), off = constantImage(8, 8, 0.6f),
+                 twice = constantImage(8, 8, 1.0f);
   EXPECT_NEAR(mse(off, r), 0.01, 1e-7);
   EXPECT_NEAR(metricByName("rmse", off, r), 0.1, 1e-6);
   EXPECT_NEAR(mae(off, r), 0.1, 1e-6);
@@ -78,7 +72,7 @@ TEST(Metrics, KnownOffsetAndScale) {
   const double d = srgb(0.6) - srgb(0.5);
   EXPECT_NEAR(psnr(off, r), 10 * std::log10(1 / (d * d)), 1e-4);
   // Values above 1 clip: 2 and 3 look the same.
-  EXPECT_TRUE(std::isinf(psnr(constant(4, 4, 2), constant(4, 4, 3))));
+  EXPECT_TRUE(std::isinf(psnr(constantImage(4, 4, 2), constantImage(4, 4, 3))));
   // SSIM of constant images: only the luminance term, (2ab + C1)/(a^2 + b^2 + C1).
   const double a = srgb(double(0.6f));  // grey: luminance = the channel value
   const double b = srgb(0.5);
@@ -86,13 +80,13 @@ TEST(Metrics, KnownOffsetAndScale) {
 }
 
 TEST(Metrics, NonFiniteValuesAndMismatchesAreHandled) {
-  RGBImage x = constant(4, 4, 0.5f);
+  RGBImage x = constantImage(4, 4, 0.5f);
   x.rgb[5] = NAN;
   x.rgb[7] = INFINITY;
   for (const auto& m : metricNames())
-    EXPECT_TRUE(std::isfinite(metricByName(m, x, constant(4, 4, 0.4f)))) << m;
-  EXPECT_THROW(mse(constant(4, 4, 0), constant(4, 5, 0)), Error);
-  EXPECT_THROW(ssim(constant(4, 4, 0), constant(5, 4, 0)), Error);
+    EXPECT_TRUE(std::isfinite(metricByName(m, x, constantImage(4, 4, 0.4f)))) << m;
+  EXPECT_THROW(mse(constantImage(4, 4, 0), constantImage(4, 5, 0)), Error);
+  EXPECT_THROW(ssim(constantImage(4, 4, 0), constantImage(5, 4, 0)), Error);
   EXPECT_THROW(metricByName("nope", x, x), Error);
   EXPECT_THROW(crop(x, 2, 2, 3, 1), Error);
   EXPECT_EQ(crop(x, 1, 1, 2, 2).width, 2);
@@ -102,7 +96,7 @@ TEST(Metrics, NonFiniteValuesAndMismatchesAreHandled) {
 // neighbourhood are the bright mask, a step of 4x contrast is an edge, the
 // rest is the rest; halving the bright pixels' energy keeps half of it.
 TEST(Regions, BrightEdgesAndRestFromTheReference) {
-  RGBImage ref = constant(20, 20, 0.2f);
+  RGBImage ref = constantImage(20, 20, 0.2f);
   for (int c = 0; c < 3; ++c) ref.rgb[(size_t(5) * 20 + 5) * 3 + c] = 100.0f;
   for (int y = 0; y < 20; ++y)
     for (int x = 15; x < 20; ++x)

@@ -11,6 +11,7 @@
 #include "report/difference_crops.h"
 #include "report/report_html.h"
 #include "tests/cli_helpers.h"
+#include "tests/render_helpers.h"
 
 namespace kiln::test {
 namespace {
@@ -20,14 +21,6 @@ namespace fs = std::filesystem;
 std::string readFile(const fs::path& p) {
   std::ifstream in(p);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-RGBImage constantImage(int w, int h, float v) {
-  RGBImage im;
-  im.width = w;
-  im.height = h;
-  im.rgb.assign(size_t(w) * h * 3, v);
-  return im;
 }
 
 void addBlock(RGBImage& im, int x0, int y0, int side, float dv) {

@@ -54,11 +54,12 @@ TEST(Warp, UniformSphereFitsItsPdf) {
 
 TEST(Warp, ConeFitsItsPdf) {
   const float cosMax = 0.8f;
-  EXPECT_GT(
-      warpPValue(
-          1000000, 0, [&](Vec2 u) { return squareToUniformCone(u, cosMax); },
-          [&](const Vec3& d) { return d.z >= cosMax ? double(uniformConePdf(cosMax)) : 0.0; }),
-      1e-3);
+  EXPECT_GT(warpPValue(
+                1000000, 0, [&](Vec2 u) { return squareToUniformCone(u, 1.0 - cosMax); },
+                [&](const Vec3& d) {
+                  return d.z >= cosMax ? double(uniformConePdf(1.0 - cosMax)) : 0.0;
+                }),
+            1e-3);
 }
 
 // The test must be able to fail: a cosine sampler checked against the uniform

@@ -1,7 +1,6 @@
 #include "reconstruct/adaptive/error_estimate.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/filters/plane_ops.h"
@@ -23,11 +22,7 @@ Plane need(const Image& img, const std::vector<std::string>& names, const std::s
     throw Error(path, 0,
                 "has no " + what + " channels, which the '" + estimator +
                     "' error estimate needs; render it with kiln render");
-  for (float& v : p.data)
-    if (!(v >= 0 && std::isfinite(v))) {
-      v = 0;
-      ++bad;
-    }
+  bad += zeroInvalidValues(p);
   return p;
 }
 
@@ -77,9 +72,7 @@ PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estim
   const Plane color = need(img, {"R", "G", "B"}, "R/G/B", estimator, path, bad);
   const Plane smooth = boxBlur(color, 1);
   auto warnBad = [&] {
-    if (bad)
-      out.warnings.push_back(std::to_string(bad) +
-                             " NaN, infinite or negative input values were replaced by 0");
+    if (bad) out.warnings.push_back(invalidInputWarning(bad));
   };
   if (estimator == "variance") {
     out.error = relative(need(img, {"variance.R", "variance.G", "variance.B"}, "variance.R/G/B",

@@ -116,7 +116,7 @@ struct PixelBounds {
 };
 
 PixelBounds pixelBounds(const Plane& error, const std::vector<uint32_t>& current, double targetSpp,
-                        uint64_t target, const AllocationOptions& opt) {
+                        uint64_t target, uint64_t have, const AllocationOptions& opt) {
   const size_t P = current.size();
   // The minimum, lowered until the budget can afford it.
   uint64_t m = minimumSpp(targetSpp, opt.minFraction);
@@ -127,7 +127,6 @@ PixelBounds pixelBounds(const Plane& error, const std::vector<uint32_t>& current
   };
   while (m > 0 && floorTotal(m) > target) --m;
   const double hiCap = std::ceil(opt.maxFactor * targetSpp);
-  const uint64_t have = std::accumulate(current.begin(), current.end(), uint64_t(0));
   const double growth =
       opt.maxGrowth > 0 && have > 0 ? std::max(opt.maxGrowth, double(target) / double(have)) : 0;
   const Plane e = prepareErrorMap(
@@ -202,7 +201,7 @@ std::vector<uint32_t> allocateSamples(const Plane& error, const std::vector<uint
   const uint64_t target = uint64_t(std::llround(targetSpp * double(P)));
   const uint64_t have = std::accumulate(current.begin(), current.end(), uint64_t(0));
   if (have >= target || P == 0) return std::vector<uint32_t>(P, 0);
-  const PixelBounds b = pixelBounds(error, current, targetSpp, target, opt);
+  const PixelBounds b = pixelBounds(error, current, targetSpp, target, have, opt);
   return roundToTarget(b, scaleForTarget(b, target), current, target);
 }
 

@@ -48,9 +48,9 @@ uint32_t minimumSpp(double targetSpp, double minFraction);
 // neighbours within `radius`; every other pixel keeps its own.
 Plane missedEventPrior(const Plane& error, const std::vector<uint32_t>& current, int radius);
 
-// The error map as allocation uses it: clamped, box-blurred (the estimate is
-// itself noisy, and sampling by noise is worse than sampling uniformly), then
-// dilated (OpenCV).
+// The error map as allocation uses it: clamped, pooled over tiles when asked,
+// box-blurred (the estimate is itself noisy, and sampling by noise is worse
+// than sampling uniformly), then dilated (OpenCV).
 Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt);
 
 // Samples to add per pixel so the average spp reaches `targetSpp`: sums to

@@ -126,7 +126,7 @@ void ReconstructionFilter::splitEmission() {
 }
 
 namespace {
-// The firefly bound of sanitise() for each value of one buffer (a half holds
+// The firefly bound of clampFireflies() for each value of one buffer (a half holds
 // n/2 samples and its mean has variance 2 var): INFINITY where the value is
 // no outlier.
 Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool half, double k) {
@@ -184,20 +184,11 @@ Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool hal
 // counted in a warning.
 void ReconstructionFilter::sanitise() {
   size_t bad = 0;
-  for (auto& [n, plane] : inputs_) {
-    const bool signedValues = n == "normal" || n == "normalHalfA" || n == "normalHalfB";
-    for (float& v : plane.data)
-      if (!std::isfinite(v) || (v < 0 && !signedValues)) {
-        v = 0;
-        ++bad;
-      }
-  }
-  if (bad)
-    warnings_.push_back(std::to_string(bad) +
-                        " NaN, infinite or negative input values were replaced by 0");
+  for (auto& [n, plane] : inputs_)
+    bad += zeroInvalidValues(plane, n == "normal" || n == "normalHalfA" || n == "normalHalfB");
+  if (bad) warnings_.push_back(invalidInputWarning(bad));
 }
 
-// A pixel with no variance has halves that tell nothing apart (below).
 void ReconstructionFilter::prepareHalves() {
   // A pixel with no variance (fewer than 2 samples, or every sample alike)
   // has halves that carry no independent estimate: at 1 spp one half is

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace kiln {
 
@@ -29,6 +30,20 @@ Plane boxBlur(const Plane& p, int r) {
       }
   });
   return out;
+}
+
+size_t zeroInvalidValues(Plane& p, bool signedValues) {
+  size_t bad = 0;
+  for (float& v : p.data)
+    if (!std::isfinite(v) || (v < 0 && !signedValues)) {
+      v = 0;
+      ++bad;
+    }
+  return bad;
+}
+
+std::string invalidInputWarning(size_t count) {
+  return std::to_string(count) + " NaN, infinite or negative input values were replaced by 0";
 }
 
 Plane halfVariance(const Plane& variance) {

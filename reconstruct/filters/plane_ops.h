@@ -5,6 +5,7 @@
 #include <array>
 #include <bit>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "reconstruct/filters/plane.h"
@@ -14,6 +15,12 @@ namespace kiln {
 // Mean over the (2r+1)^2 window of each pixel, per channel, counting only the
 // pixels inside the image (so borders are not darkened). Separable.
 Plane boxBlur(const Plane& p, int r);
+
+// Replaces NaN, infinite and (unless `signedValues`, as a normal's are)
+// negative values by 0: they would poison every weighted sum. Returns how
+// many; invalidInputWarning says so for the user.
+size_t zeroInvalidValues(Plane& p, bool signedValues = false);
+std::string invalidInputWarning(size_t count);
 
 // The variance of a half buffer's mean: it holds half the samples, so twice
 // the variance of the full mean.

@@ -82,9 +82,7 @@ double relMSE(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned
   for (size_t p = 0; p < size_t(x.width) * x.height; ++p) {
     if (!mask.empty() && !mask[p]) continue;
     for (int c = 0; c < 3; ++c) {
-      const double r = ref.rgb[p * 3 + c], v = x.rgb[p * 3 + c];
-      const double denom = r * r + 0.01;
-      sum += std::isfinite(v) ? (v - r) * (v - r) / denom : (r * r + 1e6) / denom;
+      sum += relativeSquaredError(x.rgb[p * 3 + c], ref.rgb[p * 3 + c]);
       ++n;
     }
   }

@@ -2,6 +2,7 @@
 // They work on images alone, never on renderer internals.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "reconstruct/filters/plane.h"
@@ -33,6 +34,12 @@ RGBImage boxDownsample(const RGBImage& img, int factor);
 // pixels where mask is non-zero (all when mask is empty). Non-finite x counts
 // as an error of (r^2 + 1e6): large, finite, and visible.
 double relMSE(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});
+// One value's term of relMSE: (x - r)^2 / (r^2 + 0.01), or the large, finite
+// (r^2 + 1e6) / (r^2 + 0.01) for a non-finite x.
+inline double relativeSquaredError(double x, double r) {
+  const double denom = r * r + 0.01;
+  return std::isfinite(x) ? (x - r) * (x - r) / denom : (r * r + 1e6) / denom;
+}
 
 // Mean squared error over pixels and channels (mask as for relMSE).
 double mse(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned char>& mask = {});

@@ -36,15 +36,15 @@ Vec3 squareToUniformSphere(Vec2 u) {
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
-Vec3 squareToUniformCone(Vec2 u, float cosThetaMax) {
-  const float z = 1 - u.x * (1 - cosThetaMax);
-  const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+Vec3 squareToUniformCone(Vec2 u, double oneMinusCosThetaMax) {
+  const double omc = double(u.x) * oneMinusCosThetaMax;
+  const float r = float(std::sqrt(std::max(0.0, omc * (2 - omc))));
   const float phi = 2 * kPi * u.y;
-  return {r * std::cos(phi), r * std::sin(phi), z};
+  return {r * std::cos(phi), r * std::sin(phi), float(1 - omc)};
 }
 
-float uniformConePdf(float cosThetaMax) {
-  return 1 / (2 * kPi * (1 - cosThetaMax));
+float uniformConePdf(double oneMinusCosThetaMax) {
+  return float(1 / (2 * kPi * oneMinusCosThetaMax));
 }
 
 Vec2 squareToUniformTriangle(Vec2 u) {

@@ -24,9 +24,10 @@ inline float uniformSpherePdf() {
   return kInv4Pi;
 }
 
-// Uniform over the cone of directions within acos(cosThetaMax) of +z.
-Vec3 squareToUniformCone(Vec2 u, float cosThetaMax);
-float uniformConePdf(float cosThetaMax);
+// Uniform over the cone of directions within theta_max of +z, given as
+// 1 - cos(theta_max): in float, cos(theta_max) of a narrow cone rounds to 1.
+Vec3 squareToUniformCone(Vec2 u, double oneMinusCosThetaMax);
+float uniformConePdf(double oneMinusCosThetaMax);
 
 // Barycentrics (b1, b2) uniform over a triangle.
 Vec2 squareToUniformTriangle(Vec2 u);

@@ -14,8 +14,11 @@ constexpr double kTwo64 = kTwo32 * kTwo32;
 
 // v * 2^32 rounded to the nearest integer; |v| <= 2^51, so it fits 84 bits
 // (exact in double: a float's 24 bits times a power of two, rounded once).
+// Every ordinary value fits 64 bits, where the rounding is one instruction.
 Int128 toFixed(float v) {
-  return Int128(std::nearbyint(double(v) * kTwo32));
+  const double s = double(v) * kTwo32;
+  if (std::fabs(s) < 0x1p62) return std::llrint(s);
+  return Int128(std::nearbyint(s));
 }
 
 // Adds v * 2^64 (a carry into the upper two words).
@@ -36,6 +39,7 @@ UInt192 square(UInt128 q) {
   const uint64_t lo = uint64_t(q), hi = uint64_t(q >> 64);
   UInt192 r;
   r.add(UInt128(lo) * lo);
+  if (hi == 0) return r;  // every ordinary value
   addShifted64(r, 2 * UInt128(lo) * hi);
   r.w[2] += hi * hi;
   return r;

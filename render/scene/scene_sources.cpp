@@ -2,22 +2,23 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "render/core/binary_io.h"
+#include "render/core/error.h"
 #include "render/scene/scene_xml.h"
 
 namespace kiln {
 
 namespace {
 
+// 0 for a file that cannot be read: the scene's own load reports it.
 uint64_t hashOfFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return 0;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return fnv1a(s.str());
+  try {
+    return fnv1a(readBinaryFile(path.string(), "file"));
+  } catch (const Error&) {
+    return 0;
+  }
 }
 
 void collect(const PluginNode& node, const std::string& directory, std::vector<SourceFile>& out) {

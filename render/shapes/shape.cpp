@@ -164,7 +164,6 @@ struct SphereCone {
     sinMax = std::sqrt(sin2);
     oneMinusCosMax = sin2 / (1 + std::sqrt(1 - sin2));
   }
-  float pdf() const { return float(1 / (2 * kPi * oneMinusCosMax)); }
 };
 
 // A point re-projected onto the sphere as c + r n is within a few ulps of |p|
@@ -241,12 +240,12 @@ bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) cons
   const double sinA = std::sqrt(std::max(0.0, 1 - cosA * cosA));
   const double phi = 2 * kPi * double(u.y);
   const Frame frame(-toC / std::sqrt(d2));
-  const Vec3 n = normalize(frame.toWorld(Vec3(float(sinA * std::cos(phi)),
-                                              float(sinA * std::sin(phi)), float(cosA))));
+  const Vec3 n = normalize(
+      frame.toWorld(Vec3(float(sinA * std::cos(phi)), float(sinA * std::sin(phi)), float(cosA))));
   out.p = c_ + n * r_;
   out.pError = sphereError(out.p);
   out.n = flip_ ? -n : n;
-  out.pdf = cone.pdf();
+  out.pdf = uniformConePdf(cone.oneMinusCosMax);
   return std::isfinite(out.pdf) && out.pdf > 0;
 }
 
@@ -260,7 +259,7 @@ float Sphere::pdfToward(const Vec3& ref, const Hit& onShape) const {
     if (!(cosL > 0)) return 0;
     return dist2 / (cosL * area());
   }
-  return SphereCone(toC, r_).pdf();
+  return uniformConePdf(SphereCone(toC, r_).oneMinusCosMax);
 }
 
 // ---------------------------------------------------------------- factory
