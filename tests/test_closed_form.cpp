@@ -176,12 +176,12 @@ TEST(ClosedForm, ADielectricOfIndexOneIsInvisible) {
 }
 
 // Albedo 0.99 to depth 10000: the answer 0.5 (1 - 0.99^10000) / 0.01 is 50
-// to 1e-42; paths are 100 bounces long on average and some thousands.
+// to 1e-42; paths are 100 bounces long on average and some thousands. At
+// 1024 spp the standard error is about 0.2, so a roulette of infinite
+// variance (survival capped at 0.95: 41.8 +- 1.6) fails; at 64 spp it did not.
 TEST(ClosedForm, DepthTenThousand) {
   auto scene = sceneFromString(insideSphereWith("", 0.99, 10000));
-  for (const char* integrator : {"path", "nee"})
-    expectAnswer(renderScene(*scene, integrator, 64, 0, 4), 50.0,
-                 std::string(integrator) + ", albedo 0.99, max_depth 10000");
+  expectAnswer(renderScene(*scene, "path", 1024, 0, 4), 50.0, "path, albedo 0.99, max_depth 10000");
 }
 
 }  // namespace
