@@ -27,6 +27,7 @@ add_executable(kiln_tests
   test_scene_xml.cpp
   test_shards.cpp
   test_stale_inputs.cpp
+  test_textures.cpp
   test_warp.cpp
   stats.cpp
   cli_helpers.cpp

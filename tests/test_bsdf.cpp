@@ -10,6 +10,7 @@
 #include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/fresnel.h"
 #include "render/bsdfs/plastic.h"
+#include "render/bsdfs/rough_plastic.h"
 #include "render/core/hash.h"
 #include "tests/direction_chi2.h"
 #include "tests/stats.h"
@@ -238,6 +239,126 @@ TEST(Plastic, SamplingFitsThePdfAndConservesEnergy) {
     }
     EXPECT_LE(albedo.mean, 1 + normalCritical(2e-3) * std::sqrt(albedo.varianceOfMean()))
         << "theta " << theta;
+  }
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Roughplastic: its sampling against its pdf (chi-squared at 1e-3 per case),
+// weight = eval / pdf, reciprocity of eval / cos, and energy (a white base's
+// albedo at most 1, one-sided z at 1e-3, and equal to eval's quadrature
+// within 4 sigma plus the rule's error), over both distributions, alpha
+// 0.05-0.8, linear and nonlinear, incident angles 5-85 degrees.
+// int eval(wo, wi) dwi (channel 0) by the midpoint rule on n cosines x 2n
+// azimuths (dw = dcos dphi).
+double hemisphereIntegral(const BSDF& b, const Vec3& wo, int n) {
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double mu = (i + 0.5) / n, s = std::sqrt(1 - mu * mu);
+    for (int j = 0; j < 2 * n; ++j) {
+      const double phi = M_PI * (j + 0.5) / n;
+      sum += b.eval(wo, Vec3(float(s * std::cos(phi)), float(s * std::sin(phi)), float(mu))).x;
+    }
+  }
+  return sum * (1.0 / n) * (M_PI / n);
+}
+
+class RoughPlastic : public testing::TestWithParam<RoughCase> {
+ protected:
+  RoughPlasticBSDF bsdf(Color diffuse, bool nonlinear) const {
+    return RoughPlasticBSDF(Microfacet(GetParam().type, GetParam().alpha), 1.5f,
+                            std::make_shared<ConstantTexture>(diffuse), nullptr, nonlinear);
+  }
+};
+
+TEST_P(RoughPlastic, SamplingFitsThePdf) {
+  const RoughPlasticBSDF bo = bsdf(Color(0.8f, 0.5f, 0.2f), false);
+  const BSDF& b = bo;
+  const Vec3 wo = fromAngle(GetParam().theta);
+  DirectionChi2 t;
+  t.zMin = 0;
+  t.subdiv = 48;
+  int dof = 0;
+  const double p = t.pValue(
+      300000,
+      [&](size_t i, Vec3& d) {
+        BSDFSample s;
+        if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) return false;
+        d = s.wi;
+        return true;
+      },
+      [&](const Vec3& d) { return double(b.pdf(wo, d)); }, &dof);
+  EXPECT_GT(p, 1e-3) << "dof " << dof;
+}
+
+TEST_P(RoughPlastic, WeightIsEvalOverPdfReciprocalAndAtMostOne) {
+  for (bool nonlinear : {false, true}) {
+    const RoughPlasticBSDF bo = bsdf(Color(1), nonlinear);
+    const BSDF& b = bo;
+    const Vec3 wo = fromAngle(GetParam().theta);
+    Welford albedo;
+    for (size_t i = 0; i < 40000; ++i) {
+      BSDFSample s;
+      if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) {
+        albedo.add(0);
+        continue;
+      }
+      const Color f = b.eval(wo, s.wi);
+      const float pdf = b.pdf(wo, s.wi);
+      ASSERT_GT(pdf, 0);
+      EXPECT_NEAR(pdf, s.pdf, 1e-4f * pdf);
+      EXPECT_NEAR(f.x / pdf, s.weight.x, 1e-3f * s.weight.x + 1e-6f);
+      const float fwd = f.x / s.wi.z, rev = b.eval(s.wi, wo).x / wo.z;
+      EXPECT_NEAR(fwd, rev, 1e-3f * fwd + 1e-6f);
+      albedo.add(s.weight.x);
+    }
+    EXPECT_LE(albedo.mean, 1 + normalCritical(1e-3) * std::sqrt(albedo.varianceOfMean()))
+        << (nonlinear ? "nonlinear" : "linear");
+    // The same albedo by quadrature of eval over (cos theta, phi), at two
+    // resolutions whose difference bounds the rule's error: the sampling's
+    // mean must agree within that plus 4 sigma.
+    const double q1 = hemisphereIntegral(b, wo, 200), q2 = hemisphereIntegral(b, wo, 400);
+    EXPECT_NEAR(albedo.mean, q2, 4 * std::sqrt(albedo.varianceOfMean()) + std::abs(q2 - q1))
+        << (nonlinear ? "nonlinear" : "linear");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, RoughPlastic,
+                         testing::Values(RoughCase{Microfacet::Type::Beckmann, 0.05f, 10},
+                                         RoughCase{Microfacet::Type::Beckmann, 0.3f, 60},
+                                         RoughCase{Microfacet::Type::Beckmann, 0.8f, 85},
+                                         RoughCase{Microfacet::Type::GGX, 0.05f, 45},
+                                         RoughCase{Microfacet::Type::GGX, 0.1f, 5},
+                                         RoughCase{Microfacet::Type::GGX, 0.3f, 75},
+                                         RoughCase{Microfacet::Type::GGX, 0.8f, 30}),
+                         [](const testing::TestParamInfo<RoughCase>& i) {
+                           return std::string(i.param.type == Microfacet::Type::GGX ? "ggx"
+                                                                                    : "beckmann") +
+                                  "_a" + std::to_string(int(i.param.alpha * 100)) + "_theta" +
+                                  std::to_string(int(i.param.theta));
+                         });
+
+// As alpha goes to 0 the coating's integrals go to the smooth interface's:
+// T(mu) = 1 - F(mu) and R_int to the hemispherical average of the internal
+// Fresnel reflectance, 2 int F(mu, 1/eta) mu dmu (here by a fine midpoint
+// rule; the table's 64-point mean is the tolerance's main term).
+TEST(RoughPlasticCoating, NearlySmoothCoatingIsFresnel) {
+  const float eta = 1.5f;
+  for (auto type : {Microfacet::Type::Beckmann, Microfacet::Type::GGX}) {
+    const auto c = roughCoating(Microfacet(type, 1e-3f), eta);
+    for (float mu : {0.05f, 0.3f, 0.6f, 0.9f, 1.0f})
+      EXPECT_NEAR(c->transmittanceAt(mu), 1 - fresnelDielectric(mu, eta).F, 2e-3f) << mu;
+    double r = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+      const float mu = (float(i) + 0.5f) / n;
+      r += 2 * fresnelDielectric(mu, 1 / eta).F * mu / n;
+    }
+    EXPECT_NEAR(c->internalReflectance, r, 0.02) << int(type);
   }
 }
 

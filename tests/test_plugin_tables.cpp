@@ -14,6 +14,7 @@
 #include "render/core/plugin_table.h"
 #include "render/film/rfilter.h"
 #include "render/integrators/integrator.h"
+#include "render/io/image_io.h"
 #include "render/lights/environment.h"
 #include "render/samplers/sampler.h"
 #include "render/scene/scene_xml.h"
@@ -107,6 +108,10 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
   for (const auto& e : bsdfTable().entries()) {
     auto n = node("bsdf", e.doc.name);
     if (e.doc.name == "twosided") n->children.push_back(node("bsdf", "diffuse"));
+    if (e.doc.name == "bumpmap") {
+      n->children.push_back(node("bsdf", "diffuse"));
+      n->children.push_back(node("texture", "checkerboard"));
+    }
     if (e.doc.name == "roughconductor") {
       for (const char* name : {"alpha_u", "alpha_v"}) {
         n->props.push_back({});
@@ -134,8 +139,16 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
     createShape(*n, dir, stats);
     expectDocumented(e.doc, *n);
   }
+  const std::string png = dir + "/texels.png";
+  writeRGBPNG(std::vector<float>(12, 0.5f), 2, 2, png);
   for (const auto& e : textureTable().entries()) {
     auto n = node("texture", e.doc.name);
+    if (e.doc.name == "bitmap") {
+      n->props.push_back({});
+      n->props.back().name = "filename";
+      n->props.back().kind = Property::Kind::String;
+      n->props.back().text = png;
+    }
     createTexture(*n);
     expectDocumented(e.doc, *n);
   }

@@ -264,5 +264,43 @@ TEST(VeachBidir, BdptBeatsPathAtEqualTime) {
   EXPECT_LT(rel[1], pathAtEqualTime / 4);
 }
 
+// Wig42's staircase (774 OBJ files, ten JPEG textures, roughplastic,
+// bumpmap) loads unmodified: every shape but the 20 whose triangles are all
+// degenerate, one area light, a warning naming the left-out ones; a small
+// render is finite everywhere and lit, and the wood floor's albedo (the
+// JPEG decoded and mapped) differs from pixel to pixel, where an untextured
+// BSDF's albedo would be one constant.
+TEST(Staircase, LoadsUnmodifiedAndRenders) {
+  const std::string path = sharedPath("scenes/staircase/scene.xml");
+  ASSERT_TRUE(std::filesystem::exists(path)) << sharedMissing(path);
+  SceneOverrides ov;
+  ov.defines = {{"resx", "36"}, {"resy", "64"}};
+  auto s = Scene::load(path, ov);
+  EXPECT_EQ(s->shapes().size(), 774u - 20u + 1u);
+  EXPECT_EQ(s->lightCount(), 1u);
+  bool warned = false;
+  for (const std::string& w : s->warnings())
+    warned |=
+        w.find("left out 20 shape(s) whose triangles are all degenerate") != std::string::npos;
+  EXPECT_TRUE(warned);
+  const Film film = renderScene(*s, "path", 8);
+  double sum = 0, lo = INFINITY, hi = 0;
+  for (int y = 0; y < film.height(); ++y)
+    for (int x = 0; x < film.width(); ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double v = film.pixel(x, y).mean[size_t(c)];
+        ASSERT_TRUE(std::isfinite(v) && v >= 0) << x << " " << y;
+        sum += v;
+      }
+  EXPECT_GT(sum, 0);
+  // The floor fills the bottom rows; albedo.R is sample value 3.
+  for (int x = 4; x < 32; ++x) {
+    const double v = film.pixel(x, 60).mean[3];
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  EXPECT_GT(hi, lo * 1.1);
+}
+
 }  // namespace
 }  // namespace kiln::test

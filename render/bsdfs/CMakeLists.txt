@@ -1,9 +1,11 @@
 add_library(kiln_render_bsdfs OBJECT
   bsdf.cpp
+  bump_map.cpp
   conductor.cpp
   dielectric.cpp
   fresnel.cpp
   microfacet.cpp
   plastic.cpp
   registry.cpp
+  rough_plastic.cpp
 )

@@ -2,6 +2,7 @@
 
 #include "render/core/warp.h"
 #include "render/scene/scene_xml.h"
+#include "render/shapes/shape.h"
 
 namespace kiln {
 
@@ -46,6 +47,10 @@ bool TwoSidedBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, 
   if (!back_->sample(flipZ(wo), uLobe, u, out, uv)) return false;
   out.wi = flipZ(out.wi);
   return true;
+}
+
+void TwoSidedBSDF::perturbNormal(Hit& hit, const Vec3& wo) const {
+  (dot(wo, hit.ns) >= 0 ? front_ : back_)->perturbNormal(hit, wo);
 }
 
 Color TwoSidedBSDF::albedo(const Vec3& wo, Vec2 uv) const {

@@ -13,6 +13,7 @@
 namespace kiln {
 
 class PluginNode;
+struct Hit;
 
 struct BSDFSample {
   Vec3 wi;
@@ -38,6 +39,12 @@ class BSDF {
     (void)wo;
     (void)wi;
     return 1;
+  }
+  // Bump and normal maps replace hit.ns here, once per hit, before any
+  // integrator builds its shading frame; `wo` points back along the ray.
+  virtual void perturbNormal(Hit& hit, const Vec3& wo) const {
+    (void)hit;
+    (void)wo;
   }
   // True when every lobe is a Dirac delta.
   virtual bool isDelta() const { return false; }
@@ -92,6 +99,7 @@ class TwoSidedBSDF final : public BSDF {
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
+  void perturbNormal(Hit& hit, const Vec3& wo) const override;
   bool isDelta() const override { return front_->isDelta() && back_->isDelta(); }
   bool isDiffuse() const override { return front_->isDiffuse() && back_->isDiffuse(); }
   bool isNearSpecular() const override {

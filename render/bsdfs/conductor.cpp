@@ -70,28 +70,7 @@ std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough) {
   if (!rough) {
     result = std::make_shared<SmoothConductorBSDF>(eta, k, spec);
   } else {
-    const std::string d = node.getString("distribution", "beckmann");
-    Microfacet::Type type;
-    if (d == "beckmann")
-      type = Microfacet::Type::Beckmann;
-    else if (d == "ggx")
-      type = Microfacet::Type::GGX;
-    else
-      node.fail("distribution must be beckmann or ggx, not \"" + d + "\"");
-    float alpha = float(node.getFloat("alpha", 0.1));
-    if (node.has("alpha_u") || node.has("alpha_v")) {
-      const float au = float(node.getFloat("alpha_u", alpha)),
-                  av = float(node.getFloat("alpha_v", alpha));
-      if (au != av) node.fail("anisotropic roughness (alpha_u != alpha_v) is not supported");
-      alpha = au;
-    }
-    if (!(alpha > 0) || alpha > 4)
-      node.fail("alpha must lie in (0, 4]; got " + std::to_string(alpha));
-    if (!node.getBool("sample_visible", true))
-      node.fail("sample_visible=false is not supported: Kiln always samples visible normals");
-    // Below ~1e-4 the lobe is narrower than float directions resolve.
-    result = std::make_shared<RoughConductorBSDF>(Microfacet(type, std::max(alpha, 1e-4f)), eta, k,
-                                                  spec);
+    result = std::make_shared<RoughConductorBSDF>(readMicrofacet(node), eta, k, spec);
   }
   return result;
 }

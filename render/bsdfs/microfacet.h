@@ -7,6 +7,8 @@
 
 namespace kiln {
 
+class PluginNode;
+
 class Microfacet {
  public:
   enum class Type { Beckmann, GGX };
@@ -29,5 +31,10 @@ class Microfacet {
   Type type_;
   float alpha_;
 };
+
+// The distribution a rough BSDF's node names: `distribution` (beckmann, the
+// default, or ggx), isotropic `alpha` (or equal alpha_u and alpha_v) in
+// (0, 4], `sample_visible` true. Rejects anything else with the node's line.
+Microfacet readMicrofacet(const PluginNode& node);
 
 }  // namespace kiln

@@ -2,9 +2,11 @@
 #include <memory>
 
 #include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/bump_map.h"
 #include "render/bsdfs/conductor.h"
 #include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/plastic.h"
+#include "render/bsdfs/rough_plastic.h"
 #include "render/scene/scene_xml.h"
 
 namespace kiln {
@@ -21,19 +23,26 @@ const std::vector<ParameterSpec> kConductorParameters = {
     {"k", "rgb", "1", ">= 0", "imaginary part (absorption) of the index of refraction"},
     kSpecularReflectance};
 
-std::vector<ParameterSpec> roughConductorParameters() {
-  return withParameters(
-      kConductorParameters,
-      {{"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
-       {"alpha", "float", "0.1", "(0, 4]", "roughness (the distribution's width)"},
-       {"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"},
-       {"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"},
-       {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"}});
-}
+const std::vector<ParameterSpec> kMicrofacetParameters = {
+    {"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
+    {"alpha", "float", "0.1", "(0, 4]", "roughness (the distribution's width)"},
+    {"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"},
+    {"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"},
+    {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"}};
 
 ParameterSpec ior(const std::string& name, const std::string& def, const std::string& what) {
   return {name, "float or medium name", def, "> 0",
           "index of refraction " + what + " (a number or a name such as bk7, water, air)"};
+}
+
+// What plastic and roughplastic share.
+std::vector<ParameterSpec> plasticParameters(const std::string& specularType) {
+  return {ior("int_ior", "polypropylene", "of the coating"),
+          ior("ext_ior", "air", "outside"),
+          {"diffuse_reflectance", "rgb or texture", "0.5", "[0, 1]", "the base's albedo"},
+          {"specular_reflectance", specularType, "1", ">= 0", "scales the specular reflection"},
+          {"nonlinear", "boolean", "false", "",
+           "account for the base's internal scattering colour shift (Mitsuba's nonlinear)"}};
 }
 
 }  // namespace
@@ -50,7 +59,7 @@ const PluginTable<BSDFFactory>& bsdfTable() {
           {{"conductor", "a smooth mirror with complex-IOR Fresnel", kConductorParameters},
            [](const PluginNode& node) { return createConductor(node, false); }},
           {{"roughconductor", "Beckmann or GGX microfacets over a conductor",
-            roughConductorParameters()},
+            withParameters(kConductorParameters, kMicrofacetParameters)},
            [](const PluginNode& node) { return createConductor(node, true); }},
           {{"dielectric",
             "smooth Fresnel reflection and refraction",
@@ -59,15 +68,23 @@ const PluginTable<BSDFFactory>& bsdfTable() {
              kSpecularReflectance,
              {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}}},
            createDielectric},
-          {{"plastic",
-            "a dielectric coating (delta reflection) over a diffuse base",
-            {ior("int_ior", "polypropylene", "of the coating"),
-             ior("ext_ior", "air", "outside"),
-             {"diffuse_reflectance", "rgb or texture", "0.5", "[0, 1]", "the base's albedo"},
-             kSpecularReflectance,
-             {"nonlinear", "boolean", "false", "",
-              "account for the base's internal scattering colour shift (Mitsuba's nonlinear)"}}},
+          {{"plastic", "a dielectric coating (delta reflection) over a diffuse base",
+            plasticParameters("rgb")},
            createPlastic},
+          {{"bumpmap",
+            "the nested BSDF shaded with the normal a height texture implies",
+            {{"(texture)", "texture", "", "one nested texture", "the height field (luminance)"},
+             {"(bsdf)", "bsdf", "", "one nested BSDF", "what is bumped"},
+             {"scale", "float", "1", "", "multiplies the height's gradient"},
+             {"use_shadowing_function", "boolean", "true", "",
+              "accepted; Kiln does not soften the shadow terminator"},
+             {"flip_invalid_normals", "boolean", "true", "true",
+              "mirror normals the ray would see from behind"}}},
+           createBumpMap},
+          {{"roughplastic",
+            "a rough dielectric coating (Beckmann or GGX microfacets) over a diffuse base",
+            withParameters(plasticParameters("rgb or texture"), kMicrofacetParameters)},
+           createRoughPlastic},
       });
   return table;
 }

@@ -107,7 +107,8 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
   std::shared_ptr<PluginNode> sensorNode;
   for (auto& c : root.children) {
     if (c->tag == "shape") {
-      shapes_.push_back(createShape(*c, d.directory, stats_, worldShift_));
+      auto shape = createShape(*c, d.directory, stats_, worldShift_);
+      if (shape->area() > 0) shapes_.push_back(std::move(shape));
     } else if (c->tag == "sensor") {
       if (sensorNode) c->fail("Kiln renders one sensor; remove the others");
       sensorNode = c;
@@ -122,6 +123,13 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
     } else {
       c->fail("<" + c->tag + "> is not supported at the top level of a scene");
     }
+  }
+  if (stats_.emptyShapes > 0) {
+    std::string first = stats_.firstEmpty;
+    if (first.size() >= 2) first.resize(first.size() - 2);  // where()'s ": "
+    warnings_.push_back(Error::where(d.file, 0) + "left out " + std::to_string(stats_.emptyShapes) +
+                        " shape(s) whose triangles are all degenerate (the first at " + first +
+                        ")");
   }
   if (!sensorNode) root.fail("the scene has no <sensor>; add a perspective sensor");
   if (!integratorNode_) {
@@ -252,6 +260,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
   hit.shape = geomToShape_[rh.hit.geomID];
   hit.prim = rh.hit.primID;
   hit.shape->completeHit(ray, rh.hit, hit);
+  hit.shape->bsdf->perturbNormal(hit, -ray.d);
   return true;
 }
 

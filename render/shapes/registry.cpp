@@ -71,6 +71,8 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
       c->fail("<" + c->tag + "> cannot be nested in a shape");
     }
   }
+  if (shape->isEmitter() && !(shape->area() > 0))
+    node.fail("an emitting shape needs at least one non-degenerate triangle");
   // Mitsuba's default material.
   if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
   node.checkAllRead();

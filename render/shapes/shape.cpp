@@ -85,6 +85,25 @@ void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const
   }
 }
 
+void TriangleMesh::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
+  const uint32_t i0 = indices_[3 * hit.prim], i1 = indices_[3 * hit.prim + 1],
+                 i2 = indices_[3 * hit.prim + 2];
+  // Without uvs the parametrisation is the barycentric one completeHit uses.
+  const Vec2 t0 = uv_.empty() ? Vec2{0, 0} : uv_[i0], t1 = uv_.empty() ? Vec2{1, 0} : uv_[i1],
+             t2 = uv_.empty() ? Vec2{0, 1} : uv_[i2];
+  const Vec2 d02{t0.x - t2.x, t0.y - t2.y}, d12{t1.x - t2.x, t1.y - t2.y};
+  const Vec3 p02 = p_[i0] - p_[i2], p12 = p_[i1] - p_[i2];
+  const float det = d02.x * d12.y - d02.y * d12.x;
+  if (std::abs(det) > 1e-20f) {
+    dpdu = (p02 * d12.y - p12 * d02.y) / det;
+    dpdv = (p12 * d02.x - p02 * d12.x) / det;
+    if (isFinite(dpdu) && isFinite(dpdv) && length(cross(dpdu, dpdv)) > 0) return;
+  }
+  const Frame f(hit.ns);
+  dpdu = f.s;
+  dpdv = f.t;
+}
+
 void TriangleMesh::markParallelograms() {
   parallelograms_ = skipped == 0 && triangleCount() % 2 == 0;
   for (size_t t = 0; parallelograms_ && t < triangleCount(); t += 2)
@@ -194,6 +213,21 @@ void Sphere::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
   hit.ng = hit.ns = flip_ ? -n : n;
   hit.uv = {std::atan2(n.y, n.x) * kInv2Pi + 0.5f,
             std::acos(std::clamp(n.z, -1.0f, 1.0f)) * kInvPi};
+}
+
+void Sphere::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
+  // Of completeHit's mapping u = phi / 2pi + 1/2, v = theta / pi.
+  const Vec3 n = normalize(hit.p - c_);
+  const float sinT = std::sqrt(n.x * n.x + n.y * n.y);
+  if (sinT < 1e-6f) {
+    const Frame f(n);
+    dpdu = f.s;
+    dpdv = f.t;
+    return;
+  }
+  const float cosP = n.x / sinT, sinP = n.y / sinT;
+  dpdu = Vec3(-n.y, n.x, 0) * (2 * kPi * r_);
+  dpdv = Vec3(n.z * cosP, n.z * sinP, -sinT) * (kPi * r_);
 }
 
 Bounds Sphere::bounds() const {
@@ -368,7 +402,8 @@ std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string&
 std::shared_ptr<Shape> finishMesh(const PluginNode& node, std::shared_ptr<TriangleMesh> mesh,
                                   const ShapeContext& ctx) {
   ctx.stats.degenerateTriangles += mesh->skipped;
-  if (mesh->triangleCount() == 0) node.fail("the shape has no non-degenerate triangles");
+  if (mesh->triangleCount() == 0 && ctx.stats.emptyShapes++ == 0)
+    ctx.stats.firstEmpty = Error::where(node.file, node.line);
   return mesh;
 }
 

@@ -60,6 +60,9 @@ class Shape {
   virtual unsigned attach(RTCDevice device, RTCScene scene) const = 0;
   // Fills p, normals and uv from Embree's hit record.
   virtual void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const = 0;
+  // dp/du and dp/dv at a completed hit (for bump mapping); where the uv
+  // parametrisation degenerates, any two vectors spanning the tangent plane.
+  virtual void tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const = 0;
   virtual float area() const = 0;
   virtual Bounds bounds() const = 0;
   virtual bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const = 0;
@@ -82,6 +85,7 @@ class TriangleMesh final : public Shape {
                std::vector<uint32_t> indices, bool flipNormals, bool faceNormals);
   unsigned attach(RTCDevice device, RTCScene scene) const override;
   void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
+  void tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const override;
   float area() const override { return totalArea_; }
   Bounds bounds() const override { return bounds_; }
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
@@ -112,6 +116,7 @@ class Sphere final : public Shape {
       : c_(center), r_(radius), flip_(flipNormals) {}
   unsigned attach(RTCDevice device, RTCScene scene) const override;
   void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
+  void tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const override;
   float area() const override { return 4 * kPi * r_ * r_; }
   Bounds bounds() const override;
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
@@ -126,6 +131,10 @@ class Sphere final : public Shape {
 
 struct ShapeStats {
   size_t degenerateTriangles = 0;
+  // Meshes whose every triangle is degenerate: loaded (Mitsuba renders such
+  // files as nothing) but left out of the scene.
+  size_t emptyShapes = 0;
+  std::string firstEmpty;  // "FILE:LINE" of the first
 };
 
 // What every shape's factory is given beside its node.

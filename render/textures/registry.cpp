@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "render/scene/scene_xml.h"
+#include "render/textures/bitmap.h"
 #include "render/textures/texture.h"
 
 namespace kiln {
@@ -16,6 +17,15 @@ const PluginTable<TextureFactory>& textureTable() {
              {"color1", "rgb", "0.2", "", "the second colour"},
              {"to_uv", "transform", "identity", "", "maps the shape's uv before the pattern"}}},
            createCheckerboard},
+          {{"bitmap",
+            "an image file (PNG, JPEG, EXR, HDR, ...) through OpenImageIO",
+            {{"filename", "string", "", "an image file", "relative to the scene file"},
+             {"filter_type", "string", "bilinear", "bilinear, nearest", "texel interpolation"},
+             {"wrap_mode", "string", "repeat", "repeat, mirror, clamp", "beyond [0, 1]"},
+             {"raw", "boolean", "false", "",
+              "use integer images' values as they are (no sRGB decoding)"},
+             {"to_uv", "transform", "identity", "", "maps the shape's uv before the lookup"}}},
+           createBitmap},
       });
   return table;
 }

@@ -1,6 +1,7 @@
 // Textures for BSDF parameters: a constant colour, Mitsuba's `checkerboard`
-// (color0, color1, to_uv). A parameter given as a nested <texture name="...">
-// or as an <rgb>/<float> property reads the same way through readTexture.
+// (color0, color1, to_uv) and `bitmap` (textures/bitmap.h). A parameter given
+// as a nested <texture name="..."> or as an <rgb>/<float> property reads the
+// same way through readTexture.
 #pragma once
 
 #include <memory>
@@ -21,6 +22,15 @@ class Texture {
   // The largest value in any channel, anywhere (for validation).
   virtual float maxValue() const = 0;
   virtual float minValue() const = 0;
+  // The average over the texture's domain and channels (the sampling
+  // weights of plastic-like BSDFs use it, as Mitsuba does).
+  virtual float meanValue() const = 0;
+  // d luminance / d(u, v), for bump mapping; zero where the texture is
+  // piecewise constant.
+  virtual Vec2 gradient(Vec2 uv) const {
+    (void)uv;
+    return {};
+  }
 };
 
 class ConstantTexture final : public Texture {
@@ -29,6 +39,7 @@ class ConstantTexture final : public Texture {
   Color eval(Vec2) const override { return c_; }
   float maxValue() const override { return maxComponent(c_); }
   float minValue() const override { return minComponent(c_); }
+  float meanValue() const override { return (c_.x + c_.y + c_.z) / 3; }
 
  private:
   Color c_;
@@ -42,6 +53,7 @@ class CheckerboardTexture final : public Texture {
   Color eval(Vec2 uv) const override;
   float maxValue() const override { return std::max(maxComponent(c0_), maxComponent(c1_)); }
   float minValue() const override { return std::min(minComponent(c0_), minComponent(c1_)); }
+  float meanValue() const override { return (c0_.x + c0_.y + c0_.z + c1_.x + c1_.y + c1_.z) / 6; }
 
  private:
   Color c0_, c1_;

@@ -1,0 +1,182 @@
+#include "render/textures/bitmap.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "render/core/error.h"
+#include "render/scene/scene_xml.h"
+
+namespace kiln {
+
+namespace {
+
+float srgbToLinear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+int wrapIndex(int i, int n, BitmapTexture::Wrap mode) {
+  switch (mode) {
+    case BitmapTexture::Wrap::Repeat:
+      i %= n;
+      return i < 0 ? i + n : i;
+    case BitmapTexture::Wrap::Mirror: {
+      int j = i % (2 * n);
+      if (j < 0) j += 2 * n;
+      return j < n ? j : 2 * n - 1 - j;
+    }
+    case BitmapTexture::Wrap::Clamp:
+      break;
+  }
+  return std::clamp(i, 0, n - 1);
+}
+
+std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw Error(path + ": cannot read the image (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.width > (1 << 16) ||
+      spec.height > (1 << 16))
+    throw Error(path + ": the image's size " + std::to_string(spec.width) + "x" +
+                std::to_string(spec.height) + " is not one Kiln reads (1 to 65536 per side)");
+  const int nc = spec.nchannels;
+  std::vector<float> data(size_t(spec.width) * spec.height * nc);
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()))
+    throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
+  // Integer images hold display-referred (sRGB) values; float images are linear.
+  const bool srgb = !raw && (spec.format.basetype == OIIO::TypeDesc::UINT8 ||
+                             spec.format.basetype == OIIO::TypeDesc::UINT16);
+  auto t = std::make_shared<Texels>();
+  t->width = spec.width;
+  t->height = spec.height;
+  t->rgb.resize(size_t(spec.width) * spec.height);
+  // Grey (and grey+alpha) images give every channel the grey; alpha is dropped.
+  const bool grey = nc < 3;
+  double sum[3] = {0, 0, 0};
+  for (size_t i = 0; i < t->rgb.size(); ++i) {
+    Color c;
+    for (int k = 0; k < 3; ++k) {
+      float v = data[i * nc + (grey ? 0 : k)];
+      if (!std::isfinite(v))
+        throw Error(path + ": texel (" + std::to_string(i % spec.width) + ", " +
+                    std::to_string(i / spec.width) + ") is not a finite number");
+      c[k] = srgb ? srgbToLinear(v) : v;
+      sum[k] += c[k];
+    }
+    t->rgb[i] = c;
+    t->lo = vmin(t->lo, c);
+    t->hi = vmax(t->hi, c);
+  }
+  const double n = double(t->rgb.size());
+  t->mean = Color(float(sum[0] / n), float(sum[1] / n), float(sum[2] / n));
+  return t;
+}
+
+}  // namespace
+
+std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto stamp = fs::last_write_time(path, ec);
+  if (ec) throw Error(path + ": cannot read the image (" + ec.message() + ")");
+  // Keyed by what identifies the decoded content; a file rewritten in the
+  // same process is decoded again.
+  const std::string key = fs::absolute(path).lexically_normal().string() + (raw ? "|raw|" : "|") +
+                          std::to_string(size) + "|" +
+                          std::to_string(stamp.time_since_epoch().count());
+  static std::mutex mutex;
+  static std::map<std::string, std::weak_ptr<const Texels>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto hit = cache[key].lock()) return hit;
+  std::shared_ptr<const Texels> t = decode(path, raw);
+  cache[key] = t;
+  return t;
+}
+
+BitmapTexture::BitmapTexture(std::shared_ptr<const Texels> texels, Filter filter, Wrap wrap,
+                             Transform toUV)
+    : t_(std::move(texels)), filter_(filter), wrap_(wrap), toUV_(toUV) {}
+
+const Color& BitmapTexture::texel(int x, int y) const {
+  x = wrapIndex(x, t_->width, wrap_);
+  y = wrapIndex(y, t_->height, wrap_);
+  return t_->rgb[size_t(y) * t_->width + x];
+}
+
+void BitmapTexture::footprint(Vec2 st, int& x0, int& y0, float& fx, float& fy) const {
+  const float px = st.x * float(t_->width) - 0.5f, py = st.y * float(t_->height) - 0.5f;
+  const float flx = std::floor(px), fly = std::floor(py);
+  x0 = int(std::clamp(flx, -2e9f, 2e9f));
+  y0 = int(std::clamp(fly, -2e9f, 2e9f));
+  fx = px - flx;
+  fy = py - fly;
+}
+
+Color BitmapTexture::eval(Vec2 uv) const {
+  const Vec3 s = toUV_.point(Vec3(uv.x, uv.y, 0));
+  if (!std::isfinite(s.x) || !std::isfinite(s.y)) return Color(0);
+  if (filter_ == Filter::Nearest) {
+    const float px = std::floor(s.x * float(t_->width)), py = std::floor(s.y * float(t_->height));
+    return texel(int(std::clamp(px, -2e9f, 2e9f)), int(std::clamp(py, -2e9f, 2e9f)));
+  }
+  int x0, y0;
+  float fx, fy;
+  footprint({s.x, s.y}, x0, y0, fx, fy);
+  return (texel(x0, y0) * (1 - fx) + texel(x0 + 1, y0) * fx) * (1 - fy) +
+         (texel(x0, y0 + 1) * (1 - fx) + texel(x0 + 1, y0 + 1) * fx) * fy;
+}
+
+Vec2 BitmapTexture::gradient(Vec2 uv) const {
+  // A nearest lookup is flat almost everywhere.
+  if (filter_ == Filter::Nearest) return {};
+  const Vec3 s = toUV_.point(Vec3(uv.x, uv.y, 0));
+  if (!std::isfinite(s.x) || !std::isfinite(s.y)) return {};
+  int x0, y0;
+  float fx, fy;
+  footprint({s.x, s.y}, x0, y0, fx, fy);
+  const float f00 = luminance(texel(x0, y0)), f10 = luminance(texel(x0 + 1, y0));
+  const float f01 = luminance(texel(x0, y0 + 1)), f11 = luminance(texel(x0 + 1, y0 + 1));
+  // Per texel step, then per unit of (transformed) uv, then through to_uv.
+  const float dx = ((1 - fy) * (f10 - f00) + fy * (f11 - f01)) * float(t_->width);
+  const float dy = ((1 - fx) * (f01 - f00) + fx * (f11 - f10)) * float(t_->height);
+  const Vec3 du = toUV_.vector(Vec3(1, 0, 0)), dv = toUV_.vector(Vec3(0, 1, 0));
+  return {dx * du.x + dy * du.y, dx * dv.x + dy * dv.y};
+}
+
+std::shared_ptr<Texture> createBitmap(const PluginNode& node) {
+  namespace fs = std::filesystem;
+  const Property* fp = node.find("filename");
+  if (!fp) node.fail("a bitmap texture needs <string name=\"filename\" value=\"...\"/>");
+  if (fp->kind != Property::Kind::String) node.fail(*fp, "must be a <string>");
+  fs::path path = fp->text;
+  if (path.is_relative()) path = fs::path(node.file).parent_path() / path;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    node.fail(*fp,
+              "image file " + path.string() + " not found (paths are relative to the scene file)");
+  const std::string f = node.getString("filter_type", "bilinear");
+  if (f != "bilinear" && f != "nearest")
+    node.fail("filter_type must be bilinear or nearest, not \"" + f + "\"");
+  const std::string w = node.getString("wrap_mode", "repeat");
+  if (w != "repeat" && w != "mirror" && w != "clamp")
+    node.fail("wrap_mode must be repeat, mirror or clamp, not \"" + w + "\"");
+  const bool raw = node.getBool("raw", false);
+  std::shared_ptr<const Texels> texels;
+  try {
+    texels = loadTexels(path.string(), raw);
+  } catch (const Error& e) {
+    node.fail(*fp, e.what());
+  }
+  return std::make_shared<BitmapTexture>(
+      texels, f == "nearest" ? BitmapTexture::Filter::Nearest : BitmapTexture::Filter::Bilinear,
+      w == "repeat"   ? BitmapTexture::Wrap::Repeat
+      : w == "mirror" ? BitmapTexture::Wrap::Mirror
+                      : BitmapTexture::Wrap::Clamp,
+      node.getTransform("to_uv"));
+}
+
+}  // namespace kiln

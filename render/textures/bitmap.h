@@ -1,0 +1,54 @@
+// Mitsuba 3's `bitmap` texture: an image file read through OpenImageIO (PNG,
+// JPEG, EXR, HDR, ...) looked up at the surface's uv after `to_uv`. Row 0 is
+// the image's top row at v = 0 (the OBJ loader's flip_tex_coords makes the
+// usual bottom-left origin). 8-bit and 16-bit integer images are sRGB-encoded
+// and decoded to linear per texel unless `raw`; float images are linear.
+// `filter_type` bilinear (texel centres at (i + 1/2) / res) or nearest;
+// `wrap_mode` repeat, mirror or clamp. A file is decoded once per process
+// and shared by every texture that reads it with the same decoding.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/textures/texture.h"
+
+namespace kiln {
+
+// Decoded texels: linear RGB, row-major from the top.
+struct Texels {
+  int width = 0, height = 0;
+  std::vector<Color> rgb;
+  Color lo{INFINITY}, hi{-INFINITY}, mean{0};
+};
+
+class BitmapTexture final : public Texture {
+ public:
+  enum class Filter { Nearest, Bilinear };
+  enum class Wrap { Repeat, Mirror, Clamp };
+  BitmapTexture(std::shared_ptr<const Texels> texels, Filter filter, Wrap wrap, Transform toUV);
+  Color eval(Vec2 uv) const override;
+  Vec2 gradient(Vec2 uv) const override;
+  float maxValue() const override { return maxComponent(t_->hi); }
+  float minValue() const override { return minComponent(t_->lo); }
+  float meanValue() const override { return (t_->mean.x + t_->mean.y + t_->mean.z) / 3; }
+
+ private:
+  // Texel (x, y) after the wrap mode.
+  const Color& texel(int x, int y) const;
+  // The four texels around uv (after to_uv) and the bilinear weights.
+  void footprint(Vec2 st, int& x0, int& y0, float& fx, float& fy) const;
+  std::shared_ptr<const Texels> t_;
+  Filter filter_;
+  Wrap wrap_;
+  Transform toUV_;
+};
+
+// Reads and decodes `path` (or returns the copy already decoded); throws
+// kiln::Error naming the file when it cannot be read.
+std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw);
+
+std::shared_ptr<Texture> createBitmap(const PluginNode& node);
+
+}  // namespace kiln

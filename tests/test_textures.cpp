@@ -1,0 +1,228 @@
+// Bitmap textures and bump mapping: a checker image reproduces Mitsuba's
+// procedural checkerboard exactly (lookups and a whole render, bitwise);
+// bilinear interpolation, wrap modes, sRGB decoding and the luminance
+// gradient against their definitions; a bump map's shading normal against
+// the closed form on a plane; a flat bump map changes nothing. All
+// deterministic: exact or to float rounding, no statistical tolerance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "render/core/hash.h"
+#include "render/io/image_io.h"
+#include "render/shapes/shape.h"
+#include "render/textures/bitmap.h"
+#include "tests/render_helpers.h"
+
+namespace kiln::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tempFile(const std::string& name) {
+  return (fs::path(testing::TempDir()) / name).string();
+}
+
+// A w x h linear RGB EXR whose texel (x, y) is f(x, y).
+std::string writeTexture(const std::string& name, int w, int h,
+                         const std::function<Color(int, int)>& f) {
+  std::vector<float> data;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const Color c = f(x, y);
+      data.insert(data.end(), {c.x, c.y, c.z});
+    }
+  const std::string path = tempFile(name);
+  writeImageEXR(data, w, h, {"R", "G", "B"}, path, {});
+  return path;
+}
+
+const Color kC0(0.8f, 0.3f, 0.1f), kC1(0.05f, 0.4f, 0.7f);
+
+// Mitsuba's checkerboard is color0 where frac(u) > 1/2 and frac(v) > 1/2
+// agree: texels (0, 0) and (1, 1) of a 2 x 2 image.
+std::string checkerImage() {
+  return writeTexture("checker.exr", 2, 2, [](int x, int y) { return x == y ? kC0 : kC1; });
+}
+
+float rnd(size_t i, int k) {
+  return toUnitFloat(hash4(91, i, uint64_t(k), 0));
+}
+
+TEST(BitmapTexture, ACheckerImageIsTheCheckerboardAtEveryLookup) {
+  const Transform toUV = Transform::scale(3, 5, 1);
+  CheckerboardTexture procedural(kC0, kC1, toUV);
+  BitmapTexture image(loadTexels(checkerImage(), false), BitmapTexture::Filter::Nearest,
+                      BitmapTexture::Wrap::Repeat, toUV);
+  for (size_t i = 0; i < 20000; ++i) {
+    const Vec2 uv{4 * rnd(i, 0) - 2, 4 * rnd(i, 1) - 2};
+    const Color a = procedural.eval(uv), b = image.eval(uv);
+    ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z) << uv.x << " " << uv.y;
+  }
+  EXPECT_FLOAT_EQ(image.meanValue(), procedural.meanValue());
+}
+
+std::string texturedFloor(const std::string& texture) {
+  return R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="3"/></integrator>
+<sensor type="perspective"><float name="fov" value="60"/>
+<transform name="to_world"><lookat origin="0,-1.5,1.2" target="0,0,0" up="0,0,1"/></transform>
+<film type="hdrfilm"><integer name="width" value="24"/><integer name="height" value="24"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><transform name="to_world"><scale value="2"/></transform>
+<bsdf type="diffuse">)" +
+         texture + R"(</bsdf></shape>
+<shape type="sphere"><point name="center" x="0.5" y="0.3" z="2"/><float name="radius" value="0.3"/>
+<emitter type="area"><rgb name="radiance" value="20"/></emitter></shape></scene>)";
+}
+
+TEST(BitmapTexture, ACheckerImageRendersTheCheckerboardBitwise) {
+  const std::string to = R"(<transform name="to_uv"><scale x="4" y="4"/></transform>)";
+  auto procedural = sceneFromString(texturedFloor(
+      R"(<texture name="reflectance" type="checkerboard"><rgb name="color0" value="0.8, 0.3, 0.1"/>
+<rgb name="color1" value="0.05, 0.4, 0.7"/>)" +
+      to + "</texture>"));
+  auto image = sceneFromString(texturedFloor(
+      R"(<texture name="reflectance" type="bitmap"><string name="filename" value=")" +
+      checkerImage() + R"("/><string name="filter_type" value="nearest"/>)" + to + "</texture>"));
+  const Film a = renderScene(*procedural, "path", 4, 2, 3),
+             b = renderScene(*image, "path", 4, 2, 3);
+  double total = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const PixelStats pa = a.pixel(x, y), pb = b.pixel(x, y);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(pa.mean[size_t(c)], pb.mean[size_t(c)]) << x << " " << y;
+      total += pa.mean[0];
+    }
+  EXPECT_GT(total, 0);  // the floor is lit: the comparison compared something
+}
+
+TEST(BitmapTexture, BilinearWrapModesAndGradient) {
+  // A 4 x 2 grey ramp along x: texel x holds 0.1 + 0.2 x (luminance alike).
+  auto texels = loadTexels(
+      writeTexture("ramp.exr", 4, 2, [](int x, int) { return Color(0.1f + 0.2f * x); }), false);
+  using W = BitmapTexture::Wrap;
+  BitmapTexture repeat(texels, BitmapTexture::Filter::Bilinear, W::Repeat, Transform());
+  BitmapTexture mirror(texels, BitmapTexture::Filter::Bilinear, W::Mirror, Transform());
+  BitmapTexture clamp(texels, BitmapTexture::Filter::Bilinear, W::Clamp, Transform());
+  // Texel centres are at (x + 1/2) / 4; halfway between two, the average.
+  for (int x = 0; x < 4; ++x)
+    EXPECT_NEAR(clamp.eval({(x + 0.5f) / 4, 0.3f}).x, 0.1f + 0.2f * x, 1e-6f);
+  EXPECT_NEAR(clamp.eval({0.25f, 0.7f}).y, 0.2f, 1e-6f);
+  // Inside the ramp the gradient is 0.2 per texel = 0.8 per unit u, none in v.
+  for (float u : {0.2f, 0.4f, 0.55f, 0.8f}) {
+    const Vec2 g = clamp.gradient({u, 0.5f});
+    EXPECT_NEAR(g.x, 0.8f, 1e-5f);
+    EXPECT_NEAR(g.y, 0.0f, 1e-6f);
+  }
+  // Beyond [0, 1]: repeat shifts by one, mirror reflects, clamp holds the edge.
+  for (float u : {0.1f, 0.3f, 0.6f, 0.95f}) {
+    EXPECT_NEAR(repeat.eval({u + 1, 0.5f}).x, repeat.eval({u, 0.5f}).x, 1e-6f);
+    EXPECT_NEAR(repeat.eval({u - 3, 0.5f}).x, repeat.eval({u, 0.5f}).x, 1e-5f);
+    EXPECT_NEAR(mirror.eval({2 - u, 0.5f}).x, mirror.eval({u, 0.5f}).x, 1e-5f);
+    EXPECT_NEAR(clamp.eval({1 + u, 0.5f}).x, 0.7f, 1e-6f);
+    EXPECT_NEAR(clamp.eval({-u, 0.5f}).x, 0.1f, 1e-6f);
+  }
+  // Repeat interpolates across the seam between the last texel and the first.
+  EXPECT_NEAR(repeat.eval({1.0f, 0.5f}).x, 0.5f * (0.7f + 0.1f), 1e-6f);
+}
+
+TEST(BitmapTexture, EightBitImagesAreDecodedFromSRGBUnlessRaw) {
+  const std::string png = tempFile("grey.png");
+  // writeRGBPNG sRGB-encodes linear 0.5 to 8 bits: 188.
+  writeRGBPNG(std::vector<float>(3 * 4, 0.5f), 2, 2, png);
+  const auto decoded = loadTexels(png, false), raw = loadTexels(png, true);
+  const float v = 188 / 255.0f;
+  EXPECT_NEAR(raw->rgb[0].x, v, 1e-6f);
+  EXPECT_NEAR(decoded->rgb[0].x, std::pow((v + 0.055f) / 1.055f, 2.4f), 1e-6f);
+  EXPECT_NEAR(decoded->rgb[0].x, 0.5f, 0.005f);
+  // Decoded once: a second texture of the same file shares the texels.
+  EXPECT_EQ(loadTexels(png, false).get(), decoded.get());
+}
+
+TEST(BitmapTexture, AMissingOrUnreadableFileIsAClearError) {
+  const std::string xml = texturedFloor(
+      R"(<texture name="reflectance" type="bitmap"><string name="filename" value="/nonexistent/wood.jpg"/></texture>)");
+  try {
+    sceneFromString(xml);
+    FAIL() << "a missing image loaded";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("/nonexistent/wood.jpg"), std::string::npos) << m;
+    EXPECT_NE(m.find("not found"), std::string::npos) << m;
+  }
+  const std::string junk = tempFile("junk.png");
+  { std::ofstream(junk) << "not an image"; }
+  try {
+    sceneFromString(texturedFloor(
+        R"(<texture name="reflectance" type="bitmap"><string name="filename" value=")" + junk +
+        R"("/></texture>)"));
+    FAIL() << "a damaged image loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(junk), std::string::npos) << e.what();
+  }
+}
+
+std::string bumpedPlane(const std::string& texture, double scale) {
+  return R"(<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="40"/>
+<transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><bsdf type="bumpmap"><float name="scale" value=")" +
+         std::to_string(scale) + R"("/>)" + texture +
+         R"(<bsdf type="diffuse"/></bsdf></shape>
+<shape type="sphere"><point name="center" x="0" y="0" z="4"/><float name="radius" value="0.5"/>
+<emitter type="area"><rgb name="radiance" value="10"/></emitter></shape></scene>)";
+}
+
+// The rectangle spans [-1, 1]^2 at z = 0 with uv = ((x + 1) / 2, (y + 1) / 2):
+// dp/du = (2, 0, 0), dp/dv = (0, 2, 0), n = (0, 0, 1). A height whose
+// gradient is (g, 0) gives the bumped normal cross((2, 0, g), (0, 2, 0)) ~
+// (-g, 0, 2).
+TEST(BumpMap, ARampTiltsThePlanesNormalAsItsGradientSays) {
+  const std::string ramp =
+      writeTexture("bump.exr", 4, 2, [](int x, int) { return Color(0.1f + 0.2f * x); });
+  for (double scale : {0.5, 2.0, -1.0}) {
+    auto scene = sceneFromString(bumpedPlane(
+        R"(<texture type="bitmap"><string name="filename" value=")" + ramp + R"("/></texture>)",
+        scale));
+    const float g = float(0.8 * scale);
+    const Vec3 expected = normalize(Vec3(-g, 0, 2));
+    // Rays straight down onto x in the ramp's interior (camera-relative
+    // world: the rectangle sits 3 below the camera).
+    for (float x : {-0.5f, -0.1f, 0.3f, 0.6f}) {
+      Ray ray;
+      ray.o = Vec3(x, 0.2f, 0);
+      ray.d = Vec3(0, 0, -1);
+      ray.tmax = 10;
+      Hit hit;
+      ASSERT_TRUE(scene->intersect(ray, hit));
+      EXPECT_NEAR(hit.ns.x, expected.x, 1e-5f) << scale << " " << x;
+      EXPECT_NEAR(hit.ns.y, expected.y, 1e-5f);
+      EXPECT_NEAR(hit.ns.z, expected.z, 1e-5f);
+      EXPECT_EQ(hit.ng.z, 1.0f);
+    }
+  }
+}
+
+TEST(BumpMap, AFlatHeightChangesNothing) {
+  auto flat = sceneFromString(bumpedPlane(R"(<texture type="checkerboard"/>)", 3));
+  auto plain = sceneFromString(R"(<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="40"/>
+<transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><bsdf type="diffuse"/></shape>
+<shape type="sphere"><point name="center" x="0" y="0" z="4"/><float name="radius" value="0.5"/>
+<emitter type="area"><rgb name="radiance" value="10"/></emitter></shape></scene>)");
+  const Film a = renderScene(*flat, "path", 4, 2, 1), b = renderScene(*plain, "path", 4, 2, 1);
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x)
+      ASSERT_EQ(a.pixel(x, y).mean[0], b.pixel(x, y).mean[0]) << x << " " << y;
+}
+
+}  // namespace
+}  // namespace kiln::test
