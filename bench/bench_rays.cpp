@@ -62,7 +62,10 @@ void runBenchRays(const BenchRaysArgs& a) {
   ov.defines = parseDefines(a.defines);
   ov.spp = a.spp;
   ov.integrator = "path";
+  const auto loadStart = std::chrono::steady_clock::now();
   auto scene = Scene::load(a.scene, ov);
+  const double loadSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loadStart).count();
   auto integrator = createIntegrator("path", scene->integratorNode());
   auto sampler = createSampler("independent", 0, scene->spp());
 
@@ -80,6 +83,11 @@ void runBenchRays(const BenchRaysArgs& a) {
 
   std::printf("scene: %s (%dx%d, %d spp, path, max_depth %d)\n", a.scene.c_str(), scene->width(),
               scene->height(), scene->spp(), integrator->maxDepth);
+  size_t triangles = 0;
+  for (const auto& sh : scene->shapes())
+    if (auto* m = dynamic_cast<const TriangleMesh*>(sh.get())) triangles += m->triangleCount();
+  std::printf("load: %.2f s (%zu shapes, %zu triangles; BVH build %.2f s of it)\n", loadSeconds,
+              scene->shapes().size(), triangles, scene->bvhSeconds());
   std::printf("threads: %d\n", a.threads > 0 ? a.threads : tbb::this_task_arena::max_concurrency());
   std::printf("(a) embree rtcIntersect1, incoherent: %10.3f M rays/s (%lld rays)\n", raw / 1e6,
               (long long)a.rays);

@@ -135,9 +135,9 @@ TEST(BitmapTexture, EightBitImagesAreDecodedFromSRGBUnlessRaw) {
   writeRGBPNG(std::vector<float>(3 * 4, 0.5f), 2, 2, png);
   const auto decoded = loadTexels(png, false), raw = loadTexels(png, true);
   const float v = 188 / 255.0f;
-  EXPECT_NEAR(raw->rgb[0].x, v, 1e-6f);
-  EXPECT_NEAR(decoded->rgb[0].x, std::pow((v + 0.055f) / 1.055f, 2.4f), 1e-6f);
-  EXPECT_NEAR(decoded->rgb[0].x, 0.5f, 0.005f);
+  EXPECT_NEAR(raw->at(0).x, v, 1e-6f);
+  EXPECT_NEAR(decoded->at(0).x, std::pow((v + 0.055f) / 1.055f, 2.4f), 1e-6f);
+  EXPECT_NEAR(decoded->at(0).x, 0.5f, 0.005f);
   // Decoded once: a second texture of the same file shares the texels.
   EXPECT_EQ(loadTexels(png, false).get(), decoded.get());
 }

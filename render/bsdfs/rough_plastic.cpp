@@ -39,13 +39,19 @@ void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
   }
 }
 
+struct Rule {
+  std::vector<double> x, w;
+  explicit Rule(int n) { gaussLegendre(n, x, w); }
+};
+
 // The coating's reflectance (reflect) or transmittance (!reflect) for light
 // arriving along wi, over the visible normals: E[F G1(wr)] or
 // E[(1 - F) G1(wt)], by an n x n Gauss-Legendre rule over the sample square.
 double coatingIntegral(const Microfacet& dist, const Vec3& wi, float eta, bool reflect) {
-  const int n = eta > 1 ? 32 : 128;
-  std::vector<double> x, w;
-  gaussLegendre(n, x, w);
+  static const Rule coarse(32), fine(128);
+  const Rule& rule = eta > 1 ? coarse : fine;
+  const std::vector<double>&x = rule.x, &w = rule.w;
+  const int n = int(x.size());
   double sum = 0;
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {

@@ -1,6 +1,7 @@
 #include "render/scene/scene.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -116,7 +117,9 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
       if (integratorNode_) c->fail("the scene declares a second integrator");
       integratorNode_ = c;
     } else if (c->tag == "bsdf") {
-      createBSDF(*c);  // validates definitions that are only referenced later
+      // Validates definitions that are only referenced later, and keeps them
+      // alive so that what they decoded (textures) is shared, not redone.
+      definitions_.push_back(createBSDF(*c));
     } else if (c->tag == "emitter") {
       if (env_) c->fail("the scene already has an environment emitter; Kiln takes one");
       env_ = createEnvironment(*c, d.directory);
@@ -217,7 +220,9 @@ void Scene::buildEmbree() {
     geomToShape_[id] = s.get();
     bounds_.extend(s->bounds());
   }
+  const auto bvhStart = std::chrono::steady_clock::now();
   rtcCommitScene(rtcScene_);
+  bvhSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - bvhStart).count();
 }
 
 void Scene::chooseLightsByPower() {

@@ -78,6 +78,8 @@ class Scene {
   size_t lightCount() const { return lights_.size(); }
   Bounds bounds() const { return bounds_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
+  // Wall time of Embree's BVH build (rtcCommitScene) at load.
+  double bvhSeconds() const { return bvhSeconds_; }
   size_t degenerateTriangles() const { return stats_.degenerateTriangles; }
   const std::string& file() const { return file_; }
   // Every position the scene gives (camera, shapes, hits) is the world's
@@ -98,6 +100,8 @@ class Scene {
   RTCDevice device_ = nullptr;
   RTCScene rtcScene_ = nullptr;
   std::vector<std::shared_ptr<Shape>> shapes_;
+  std::vector<std::shared_ptr<BSDF>> definitions_;
+  double bvhSeconds_ = 0;  // top-level <bsdf> elements
   std::vector<const Shape*> geomToShape_;
   std::vector<const Light*> lights_;
   std::vector<float> lightCdf_;  // running sum of the lights' power

@@ -2,6 +2,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -34,6 +35,17 @@ int wrapIndex(int i, int n, BitmapTexture::Wrap mode) {
   return std::clamp(i, 0, n - 1);
 }
 
+// Linear values of the 256 byte values, sRGB-decoded or not.
+const std::array<float, 256>& byteTable(bool srgb) {
+  static const auto make = [](bool decode) {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) t[size_t(i)] = decode ? srgbToLinear(i / 255.0f) : i / 255.0f;
+    return t;
+  };
+  static const std::array<float, 256> encoded = make(true), linear = make(false);
+  return srgb ? encoded : linear;
+}
+
 std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw Error(path + ": cannot read the image (" + OIIO::geterror() + ")");
@@ -42,36 +54,49 @@ std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
       spec.height > (1 << 16))
     throw Error(path + ": the image's size " + std::to_string(spec.width) + "x" +
                 std::to_string(spec.height) + " is not one Kiln reads (1 to 65536 per side)");
-  const int nc = spec.nchannels;
-  std::vector<float> data(size_t(spec.width) * spec.height * nc);
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()))
-    throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
-  // Integer images hold display-referred (sRGB) values; float images are linear.
-  const bool srgb = !raw && (spec.format.basetype == OIIO::TypeDesc::UINT8 ||
-                             spec.format.basetype == OIIO::TypeDesc::UINT16);
   auto t = std::make_shared<Texels>();
   t->width = spec.width;
   t->height = spec.height;
-  t->rgb.resize(size_t(spec.width) * spec.height);
-  // Grey (and grey+alpha) images give every channel the grey; alpha is dropped.
-  const bool grey = nc < 3;
-  double sum[3] = {0, 0, 0};
-  for (size_t i = 0; i < t->rgb.size(); ++i) {
-    Color c;
-    for (int k = 0; k < 3; ++k) {
-      float v = data[i * nc + (grey ? 0 : k)];
+  // Grey (and grey+alpha) images keep one channel; alpha is dropped.
+  t->channels = spec.nchannels < 3 ? 1 : 3;
+  const int nc = spec.nchannels, keep = t->channels;
+  const size_t count = size_t(spec.width) * spec.height;
+  // Integer images hold display-referred (sRGB) values; float images are linear.
+  const bool is8 = spec.format.basetype == OIIO::TypeDesc::UINT8;
+  const bool is16 = spec.format.basetype == OIIO::TypeDesc::UINT16;
+  const bool srgb = !raw && (is8 || is16);
+  const auto compact = [&](auto& all, auto& out) {
+    out.resize(count * size_t(keep));
+    for (size_t i = 0; i < count; ++i)
+      for (int k = 0; k < keep; ++k) out[i * keep + k] = all[i * nc + k];
+  };
+  if (is8) {
+    std::vector<uint8_t> all(count * nc);
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, all.data()))
+      throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
+    compact(all, t->bytes);
+    t->srgb = srgb;
+  } else {
+    std::vector<float> all(count * nc);
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, all.data()))
+      throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
+    compact(all, t->values);
+    for (size_t i = 0; i < t->values.size(); ++i) {
+      float& v = t->values[i];
       if (!std::isfinite(v))
-        throw Error(path + ": texel (" + std::to_string(i % spec.width) + ", " +
-                    std::to_string(i / spec.width) + ") is not a finite number");
-      c[k] = srgb ? srgbToLinear(v) : v;
-      sum[k] += c[k];
+        throw Error(path + ": texel (" + std::to_string(i / keep % spec.width) + ", " +
+                    std::to_string(i / keep / spec.width) + ") is not a finite number");
+      if (srgb) v = srgbToLinear(v);
     }
-    t->rgb[i] = c;
+  }
+  double sum[3] = {0, 0, 0};
+  for (size_t i = 0; i < count; ++i) {
+    const Color c = t->at(i);
+    for (int k = 0; k < 3; ++k) sum[k] += c[k];
     t->lo = vmin(t->lo, c);
     t->hi = vmax(t->hi, c);
   }
-  const double n = double(t->rgb.size());
-  t->mean = Color(float(sum[0] / n), float(sum[1] / n), float(sum[2] / n));
+  t->mean = Color(float(sum[0] / count), float(sum[1] / count), float(sum[2] / count));
   return t;
 }
 
@@ -97,14 +122,25 @@ std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw) {
   return t;
 }
 
+Color Texels::at(size_t i) const {
+  if (!bytes.empty()) {
+    const auto& table = byteTable(srgb);
+    if (channels == 1) return Color(table[bytes[i]]);
+    const uint8_t* b = &bytes[3 * i];
+    return Color(table[b[0]], table[b[1]], table[b[2]]);
+  }
+  if (channels == 1) return Color(values[i]);
+  return Color(values[3 * i], values[3 * i + 1], values[3 * i + 2]);
+}
+
 BitmapTexture::BitmapTexture(std::shared_ptr<const Texels> texels, Filter filter, Wrap wrap,
                              Transform toUV)
     : t_(std::move(texels)), filter_(filter), wrap_(wrap), toUV_(toUV) {}
 
-const Color& BitmapTexture::texel(int x, int y) const {
+Color BitmapTexture::texel(int x, int y) const {
   x = wrapIndex(x, t_->width, wrap_);
   y = wrapIndex(y, t_->height, wrap_);
-  return t_->rgb[size_t(y) * t_->width + x];
+  return t_->at(size_t(y) * t_->width + x);
 }
 
 void BitmapTexture::footprint(Vec2 st, int& x0, int& y0, float& fx, float& fy) const {

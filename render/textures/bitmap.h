@@ -8,6 +8,7 @@
 // and shared by every texture that reads it with the same decoding.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,11 +17,16 @@
 
 namespace kiln {
 
-// Decoded texels: linear RGB, row-major from the top.
+// An image's texels: 8-bit images as their bytes (decoded through a
+// 256-entry table on lookup, as Mitsuba stores them), others as linear
+// floats; one channel (grey) or three, row-major from the top.
 struct Texels {
-  int width = 0, height = 0;
-  std::vector<Color> rgb;
+  int width = 0, height = 0, channels = 3;
+  std::vector<uint8_t> bytes;  // 8-bit images
+  std::vector<float> values;   // everything else, already linear
+  bool srgb = false;           // bytes are sRGB-encoded
   Color lo{INFINITY}, hi{-INFINITY}, mean{0};
+  Color at(size_t i) const;
 };
 
 class BitmapTexture final : public Texture {
@@ -36,7 +42,7 @@ class BitmapTexture final : public Texture {
 
  private:
   // Texel (x, y) after the wrap mode.
-  const Color& texel(int x, int y) const;
+  Color texel(int x, int y) const;
   // The four texels around uv (after to_uv) and the bilinear weights.
   void footprint(Vec2 st, int& x0, int& y0, float& fx, float& fy) const;
   std::shared_ptr<const Texels> t_;
