@@ -2,9 +2,16 @@
 // that name the file and line.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <map>
+
 #include "render/bsdfs/bsdf.h"
 #include "render/core/error.h"
+#include "render/lights/area.h"
+#include "render/scene/scene_sources.h"
 #include "render/scene/scene_xml.h"
+#include "render/shapes/shape.h"
 #include "tests/render_helpers.h"
 
 namespace kiln::test {
@@ -170,6 +177,108 @@ TEST(SceneXml, CheckerboardTextureAsReflectance) {
   expectError(
       R"(<scene version="3.0.0"><bsdf type="diffuse"><rgb name="reflectance" value="1.5"/></bsdf></scene>)",
       {"reflectance must lie in [0, 1]"});
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder under the test temp dir holding `files` (path -> text).
+std::string writeTree(const std::string& name, const std::map<std::string, std::string>& files) {
+  const fs::path root = fs::path(testing::TempDir()) / name;
+  fs::remove_all(root);
+  for (const auto& [rel, text] : files) {
+    fs::create_directories((root / rel).parent_path());
+    std::ofstream(root / rel) << text;
+  }
+  return root.string();
+}
+
+const std::string kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+// <include> merges the included scene's children where it stands: their ids
+// are visible to what follows, their relative file names start at their own
+// folder, -D parameters reach into them; <path> puts a folder first on the
+// search path of every later file name.
+TEST(SceneXml, IncludeAndPathResolveAsMitsubaDoes) {
+  const std::string root = writeTree(
+      "include_tree",
+      {{"parts/materials.xml",
+        R"(<scene version="3.0.0"><bsdf type="diffuse" id="grey"><rgb name="reflectance" value="$albedo"/></bsdf>
+<shape type="obj"><string name="filename" value="mesh/own.obj"/><ref id="grey"/></shape></scene>)"},
+       {"parts/mesh/own.obj", kTriangle},
+       {"library/far.obj", kTriangle},
+       {"scene.xml", R"(<scene version="3.0.0"><default name="albedo" value="0.25"/>
+<path value="library"/>
+)" + kSensor + R"(
+<include filename="parts/materials.xml"/>
+<shape type="obj"><string name="filename" value="far.obj"/><ref id="grey"/></shape>
+</scene>)"}});
+  SceneOverrides ov;
+  ov.defines = {{"albedo", "0.5"}};
+  auto s = Scene::load(root + "/scene.xml", ov);
+  ASSERT_EQ(s->shapes().size(), 2u);
+  for (const auto& shape : s->shapes()) EXPECT_NEAR(shape->bsdf->albedo({0, 0, 1}).x, 0.5f, 1e-6f);
+  // The included file is one of the scene's sources: changing it changes
+  // the scene's identity (what caches and checkpoints are checked against).
+  const auto before = sourcesHash(sceneSources(root + "/scene.xml", ov.defines));
+  std::ofstream(root + "/parts/materials.xml", std::ios::app) << "\n";
+  EXPECT_NE(sourcesHash(sceneSources(root + "/scene.xml", ov.defines)), before);
+}
+
+TEST(SceneXml, MissingIncludesAndFilesNameTheSearchPath) {
+  const std::string root = writeTree(
+      "include_errors",
+      {{"lib/.keep", ""},
+       {"missing.xml", "<scene version=\"3.0.0\">\n<path value=\"lib\"/>\n" + kSensor +
+                           "\n<include filename=\"nope.xml\"/></scene>"},
+       {"missing-mesh.xml",
+        "<scene version=\"3.0.0\">\n<path value=\"lib\"/>\n" + kSensor +
+            "\n<shape type=\"obj\"><string name=\"filename\" value=\"gone.obj\"/></shape></scene>"},
+       {"bad-path.xml",
+        "<scene version=\"3.0.0\">\n<path value=\"nowhere\"/>" + kSensor + "</scene>"},
+       {"self.xml", "<scene version=\"3.0.0\">\n<include filename=\"self.xml\"/></scene>"}});
+  auto expectLoadError = [&](const std::string& file, std::initializer_list<std::string> parts) {
+    try {
+      Scene::load(root + "/" + file, {});
+      ADD_FAILURE() << file << " loaded";
+    } catch (const Error& e) {
+      for (const std::string& p : parts)
+        EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    }
+  };
+  expectLoadError("missing.xml",
+                  {"missing.xml:5:", "included file nope.xml not found", root + "/lib", root});
+  expectLoadError("missing-mesh.xml",
+                  {"missing-mesh.xml:5:", "mesh file gone.obj not found", root + "/lib"});
+  expectLoadError("bad-path.xml", {"bad-path.xml:2:", "<path>", "nowhere", "not found"});
+  expectLoadError("self.xml", {"self.xml:2:", "nest deeper than 16"});
+}
+
+// A uniform <spectrum> is its value in every channel of a reflectance and,
+// for emitted radiance, the value times the sRGB of XYZ (1, 1, 1), as
+// Mitsuba 3's RGB variants read it; wavelength lists are a clear error.
+TEST(SceneXml, UniformSpectraReadAsMitsubasRGBVariants) {
+  auto s = Scene::fromString(R"(<scene version="3.0.0">)" + kSensor + R"(
+<shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance" value="0.4"/></bsdf>
+<emitter type="area"><spectrum name="radiance" value="2"/></emitter></shape></scene>)",
+                             ".");
+  const auto& shape = *s->shapes().at(0);
+  const Color a = shape.bsdf->albedo({0, 0, 1});
+  EXPECT_EQ(a.x, 0.4f);
+  EXPECT_EQ(a.z, 0.4f);
+  const Color L = shape.areaLight->radiance();
+  EXPECT_NEAR(L.x, 2 * 1.204794, 1e-5);
+  EXPECT_NEAR(L.y, 2 * 0.948291, 1e-5);
+  EXPECT_NEAR(L.z, 2 * 0.908916, 1e-5);
+  expectError(R"(<scene version="3.0.0">)" + kSensor + R"(
+<shape type="rectangle"><bsdf type="diffuse">
+<spectrum name="reflectance" value="400:0.1, 700:0.5"/></bsdf></shape></scene>)",
+              {"<string>:4:", "wavelength:value spectra are not supported", "<rgb"});
 }
 
 }  // namespace

@@ -137,17 +137,14 @@ float EnvironmentMap::pdf(const Vec3& dir) const {
 }
 
 std::unique_ptr<Environment> createConstantEnvironment(const PluginNode& node, const std::string&) {
-  const Color L = node.getRGB("radiance", Color(1));
+  const Color L = node.getRadiance("radiance", Color(1));
   if (!isFinite(L) || minComponent(L) < 0) node.fail("radiance must be finite and non-negative");
   return std::make_unique<ConstantEnvironment>(L);
 }
 
 std::unique_ptr<Environment> createEnvironmentMap(const PluginNode& node, const std::string& dir) {
+  const std::filesystem::path path = node.filePath("filename", "environment map", dir);
   const Property* fp = node.find("filename");
-  if (!fp || fp->kind != Property::Kind::String)
-    node.fail("an envmap needs <string name=\"filename\" value=\"...\"/>");
-  std::filesystem::path path = fp->text;
-  if (path.is_relative()) path = std::filesystem::path(dir) / path;
   const float scale = float(node.getFloat("scale", 1.0));
   if (!(scale >= 0) || !std::isfinite(scale)) node.fail("scale must be finite and non-negative");
   Image img;

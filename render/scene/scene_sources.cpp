@@ -24,7 +24,7 @@ uint64_t hashOfFile(const std::filesystem::path& path) {
 void collect(const PluginNode& node, const std::string& directory, std::vector<SourceFile>& out) {
   for (const Property& p : node.props)
     if (p.name == "filename" && p.kind == Property::Kind::String) {
-      std::filesystem::path path = p.text;
+      std::filesystem::path path = p.resolved.empty() ? p.text : p.resolved;
       if (path.is_relative()) path = std::filesystem::path(directory) / path;
       bool seen = false;
       for (const SourceFile& f : out) seen = seen || f.name == p.text;
@@ -47,6 +47,11 @@ std::vector<SourceFile> sceneSources(const std::string& scenePath,
   out.push_back({std::filesystem::path(scenePath).filename().string(),
                  fnv1a(readBinaryFile(scenePath, "scene file"))});
   const SceneDescription d = parseSceneFile(scenePath, defines);
+  for (const auto& [written, found] : d.includes) {
+    bool seen = false;
+    for (const SourceFile& f : out) seen = seen || f.name == written;
+    if (!seen) out.push_back({written, fnv1a(readBinaryFile(found, "included scene file"))});
+  }
   collect(*d.root, d.directory, out);
   return out;
 }

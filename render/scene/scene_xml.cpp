@@ -119,6 +119,16 @@ Color PluginNode::getRGB(const std::string& n, const Color& def) const {
   return require(n, Property::Kind::RGB).vec;
 }
 
+Color PluginNode::getRadiance(const std::string& n, const Color& def) const {
+  const Color c = getRGB(n, def);
+  const Property* p = find(n);
+  if (!p || !p->uniformSpectrum) return c;
+  // Row sums of Mitsuba's XYZ -> linear sRGB matrix.
+  const Color white(3.240479f - 1.537150f - 0.498535f, -0.969256f + 1.875991f + 0.041556f,
+                    0.055648f - 0.204043f + 1.057311f);
+  return c * white;
+}
+
 Vec3 PluginNode::getPoint(const std::string& n, const Vec3& def) const {
   if (!has(n)) return def;
   return require(n, Property::Kind::Point).vec;
@@ -132,6 +142,25 @@ Vec3 PluginNode::getVector(const std::string& n, const Vec3& def) const {
 Transform PluginNode::getTransform(const std::string& n) const {
   if (!has(n)) return Transform();
   return require(n, Property::Kind::Transform).transform;
+}
+
+std::string PluginNode::filePath(const std::string& n, const std::string& what,
+                                 const std::string& fallbackDir) const {
+  namespace fs = std::filesystem;
+  const Property* p = find(n);
+  if (!p) fail(what + " needs <string name=\"" + n + "\" value=\"...\"/>");
+  if (p->kind != Property::Kind::String) fail(*p, "must be a <string>");
+  if (p->resolved.empty() && p->searched.empty()) {
+    fs::path path = p->text;
+    if (path.is_relative()) path = fs::path(fallbackDir) / path;
+    std::error_code ec;
+    if (fs::exists(path, ec)) return path.string();
+    fail(*p, what + " " + p->text + " not found (searched " + fallbackDir + ")");
+  }
+  if (p->resolved.empty())
+    fail(*p, what + " " + p->text + " not found (searched " +
+                 (p->searched.empty() ? std::string("nowhere") : p->searched) + ")");
+  return p->resolved;
 }
 
 std::vector<std::shared_ptr<PluginNode>> PluginNode::childrenWithTag(const std::string& t) const {
@@ -159,15 +188,123 @@ void PluginNode::checkAllRead() const {
 
 namespace {
 
-struct Parser {
-  std::string file;
-  std::string directory;
-  std::string buffer;
-  std::vector<size_t> lineStarts;
+// What the scene's files share: parameters, ids, the search path and the
+// files included so far.
+struct ParseState {
   std::map<std::string, std::string> params;
   std::map<std::string, std::string> overrides;
   std::set<std::string> usedParams;
   std::map<std::string, std::shared_ptr<PluginNode>> ids;
+  std::vector<std::string> searchPath;  // highest priority first
+  std::vector<std::string> includeChain;
+  std::vector<std::pair<std::string, std::string>> includes;
+};
+
+// Includes deeper than this are a cycle or a mistake.
+constexpr size_t kMaxIncludeDepth = 16;
+
+struct Parser {
+  ParseState& st;
+  std::string file;
+  std::string directory;
+  std::string buffer;
+  std::vector<size_t> lineStarts;
+  std::map<std::string, std::string>& params = st.params;
+  std::map<std::string, std::string>& overrides = st.overrides;
+  std::set<std::string>& usedParams = st.usedParams;
+  std::map<std::string, std::shared_ptr<PluginNode>>& ids = st.ids;
+
+  explicit Parser(ParseState& state) : st(state) {}
+
+  // `name` on the search path: the first directory holding it, or "".
+  std::string resolve(const std::string& name) const {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::path(name).is_absolute()) return fs::exists(name, ec) ? name : "";
+    for (const std::string& dir : st.searchPath) {
+      const fs::path p = fs::path(dir) / name;
+      if (fs::exists(p, ec)) return p.lexically_normal().string();
+    }
+    return "";
+  }
+  std::string searched() const {
+    std::string s;
+    std::set<std::string> listed;
+    for (const std::string& dir : st.searchPath)
+      if (listed.insert(dir).second) s += (s.empty() ? "" : ", ") + dir;
+    return s;
+  }
+
+  // <spectrum name="n" value="v">: a uniform spectrum. Wavelength:value
+  // lists and spectrum files need the CIE tables Kiln does not ship.
+  Property spectrum(const pugi::xml_node& c) {
+    checkAttributes(c, {"name", "value", "filename"});
+    Property p;
+    p.line = lineOf(c);
+    p.name = attr(c, "name");
+    if (c.attribute("filename"))
+      fail(c,
+           "<spectrum filename=...> is not supported: Kiln renders in RGB without the CIE "
+           "tables; give <rgb name=\"" +
+               p.name + "\" value=\"r, g, b\"/> instead");
+    const std::string v = attr(c, "value");
+    if (v.find(':') != std::string::npos)
+      fail(c,
+           "wavelength:value spectra are not supported: Kiln renders in RGB without the CIE "
+           "tables; give <rgb name=\"" +
+               p.name + "\" value=\"r, g, b\"/> or a single value instead");
+    const auto values = numbers(c, v);
+    if (values.size() != 1) fail(c, "a <spectrum> value is one number (a uniform spectrum)");
+    p.kind = Property::Kind::RGB;
+    p.vec = Vec3(float(values[0]));
+    p.uniformSpectrum = true;
+    return p;
+  }
+
+  // <path value="DIR">: DIR (relative to this XML's folder) goes first on the
+  // search path, as Mitsuba's file resolver prepends it.
+  void addSearchPath(const pugi::xml_node& c) {
+    namespace fs = std::filesystem;
+    checkAttributes(c, {"value"});
+    fs::path dir = attr(c, "value");
+    if (dir.is_relative()) dir = fs::path(directory) / dir;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      fail(c, "<path>: folder " + dir.string() + " not found (relative paths start at " +
+                  directory + ")");
+    st.searchPath.insert(st.searchPath.begin(), dir.lexically_normal().string());
+  }
+
+  // <include filename="FILE">: FILE's <scene> children, read as if written
+  // here. FILE is looked for beside this XML first, then on the search path.
+  void include(const pugi::xml_node& c, PluginNode& owner) {
+    namespace fs = std::filesystem;
+    checkAttributes(c, {"filename", "name"});
+    const std::string name = attr(c, "filename");
+    st.searchPath.insert(st.searchPath.begin(), directory);
+    const std::string found = resolve(name);
+    const std::string where = searched();
+    st.searchPath.erase(st.searchPath.begin());
+    if (found.empty()) fail(c, "included file " + name + " not found (searched " + where + ")");
+    if (st.includeChain.size() >= kMaxIncludeDepth)
+      fail(c, "includes nest deeper than " + std::to_string(kMaxIncludeDepth) +
+                  " files (does a file include itself?)");
+    std::ifstream in(found, std::ios::binary);
+    if (!in) fail(c, "cannot open the included file " + found);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    st.includes.push_back({name, found});
+    st.includeChain.push_back(found);
+    Parser sub(st);
+    sub.file = found;
+    sub.directory = fs::path(found).parent_path().string();
+    if (sub.directory.empty()) sub.directory = ".";
+    // The included file's own folder is searched first while it is read.
+    st.searchPath.insert(st.searchPath.begin(), sub.directory);
+    sub.includeInto(ss.str(), owner);
+    st.searchPath.erase(std::find(st.searchPath.begin(), st.searchPath.end(), sub.directory));
+    st.includeChain.pop_back();
+  }
 
   int lineOf(const pugi::xml_node& n) const {
     const ptrdiff_t off = n.offset_debug();
@@ -393,7 +530,19 @@ struct Parser {
         owner.children.push_back(it->second);
         continue;
       }
-      if (tag == "include" || tag == "spectrum" || tag == "path" || tag == "alias") {
+      if (tag == "include") {
+        include(c, owner);
+        continue;
+      }
+      if (tag == "path") {
+        addSearchPath(c);
+        continue;
+      }
+      if (tag == "spectrum") {
+        addProperty(owner, c, spectrum(c));
+        continue;
+      }
+      if (tag == "alias") {
         fail(c,
              "<" + tag + "> is not supported by Kiln (`kiln list` shows the plugins Kiln reads)");
       }
@@ -419,6 +568,10 @@ struct Parser {
         checkAttributes(c, {"name", "value"});
         p.kind = Property::Kind::String;
         p.text = attr(c, "value");
+        if (p.name == "filename") {
+          p.resolved = resolve(p.text);
+          p.searched = searched();
+        }
       } else if (tag == "rgb") {
         checkAttributes(c, {"name", "value"});
         p.kind = Property::Kind::RGB;
@@ -438,13 +591,12 @@ struct Parser {
     }
   }
 
-  SceneDescription run(const std::string& xml) {
+  // Parses `xml` into doc and returns its <scene> element.
+  pugi::xml_node load(const std::string& xml, pugi::xml_document& doc) {
     buffer = xml;
     lineStarts.push_back(0);
     for (size_t i = 0; i < buffer.size(); ++i)
       if (buffer[i] == '\n') lineStarts.push_back(i + 1);
-
-    pugi::xml_document doc;
     pugi::xml_parse_result res =
         doc.load_buffer(buffer.data(), buffer.size(), pugi::parse_default | pugi::parse_comments);
     if (!res) {
@@ -457,15 +609,35 @@ struct Parser {
     for (pugi::xml_node top : doc.children())
       if (top.type() == pugi::node_element && std::string(top.name()) != "scene")
         fail(top, "only one top-level <scene> element is allowed");
+    for (pugi::xml_attribute a : root.attributes())
+      if (std::string(a.name()) != "version")
+        fail(root, std::string("<scene> has an unsupported attribute \"") + a.name() + "\"");
+    readDefaults(root);
+    return root;
+  }
 
-    params = overrides;
+  // <default>s give values to parameters not set already (by -D or an
+  // including file).
+  void readDefaults(const pugi::xml_node& root) {
     for (pugi::xml_node d : root.children("default")) {
       checkAttributes(d, {"name", "value"});
       pugi::xml_attribute na = d.attribute("name"), va = d.attribute("value");
       if (!na || !va) fail(d, "<default> needs name and value attributes");
       if (!params.count(na.value())) params[na.value()] = va.value();
     }
+  }
 
+  // An included file: its scene's children join `owner`.
+  void includeInto(const std::string& xml, PluginNode& owner) {
+    pugi::xml_document doc;
+    body(load(xml, doc), owner);
+  }
+
+  SceneDescription run(const std::string& xml) {
+    params = overrides;
+    st.searchPath = {directory};
+    pugi::xml_document doc;
+    pugi::xml_node root = load(xml, doc);
     SceneDescription desc;
     desc.file = file;
     desc.directory = directory;
@@ -474,11 +646,9 @@ struct Parser {
     node->type = "scene";
     node->file = file;
     node->line = lineOf(root);
-    for (pugi::xml_attribute a : root.attributes())
-      if (std::string(a.name()) != "version")
-        fail(root, std::string("<scene> has an unsupported attribute \"") + a.name() + "\"");
     body(root, *node);
     desc.root = node;
+    desc.includes = st.includes;
     desc.parameters = params;
     for (auto& [k, v] : overrides)
       if (!usedParams.count(k))
@@ -494,7 +664,8 @@ struct Parser {
 SceneDescription parseSceneString(const std::string& xml, const std::string& nameForErrors,
                                   const std::string& directory,
                                   const std::map<std::string, std::string>& overrides) {
-  Parser p;
+  ParseState state;
+  Parser p(state);
   p.file = nameForErrors;
   p.directory = directory;
   p.overrides = overrides;

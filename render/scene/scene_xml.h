@@ -1,6 +1,7 @@
 // Reads the subset of Mitsuba 3's scene XML that real scenes use into a tree of
-// plugin nodes with typed properties. Every property remembers its line and
-// whether a plugin read it, so unread parameters can be reported by name.
+// plugin nodes with typed properties, <include>d files merged in where they
+// are included and every "filename" resolved on the <path> search path. Every property remembers
+// its line and whether a plugin read it, so unread parameters can be reported by name.
 #pragma once
 
 #include <map>
@@ -20,7 +21,13 @@ struct Property {
   double number = 0;  // Float, Integer
   bool boolean = false;
   std::string text;  // String
-  Vec3 vec;          // RGB, Point, Vector
+  // For a string named "filename": the file it names, found on the scene's
+  // search path when it was read ("" when found nowhere), and that path.
+  std::string resolved, searched;
+  // An RGB that came from a uniform <spectrum value="v">: v in every channel
+  // for reflectances; emitted radiance reads it as Mitsuba's RGB variants do.
+  bool uniformSpectrum = false;
+  Vec3 vec;  // RGB, Point, Vector
   Transform transform;
   int line = 0;
   mutable bool used = false;
@@ -47,9 +54,22 @@ class PluginNode {
   bool getBool(const std::string& n, bool def) const;
   std::string getString(const std::string& n, const std::string& def) const;
   Color getRGB(const std::string& n, const Color& def) const;
+  // An emitter's radiance: as getRGB, except that a uniform <spectrum> v is
+  // v times the sRGB of CIE XYZ (1, 1, 1), which is what Mitsuba's RGB
+  // variants use so that they match its spectral ones (sRGB's white is D65,
+  // not the equal-energy spectrum).
+  Color getRadiance(const std::string& n, const Color& def) const;
   Vec3 getPoint(const std::string& n, const Vec3& def) const;
   Vec3 getVector(const std::string& n, const Vec3& def) const;
   Transform getTransform(const std::string& n) const;  // identity when absent
+  // The file named by the required string property `n` (a mesh, an image),
+  // found on the scene's search path: the directories of <path> elements,
+  // latest first, then the including XML's and the scene's directories.
+  // A node not made by the parser (no search path recorded) looks in
+  // `fallbackDir`. Fails naming the file, what it is for and every
+  // directory searched.
+  std::string filePath(const std::string& n, const std::string& what,
+                       const std::string& fallbackDir) const;
   bool has(const std::string& n) const;
 
   // Marks a property read without using it; returns it (or nullptr).
@@ -77,6 +97,8 @@ class PluginNode {
 struct SceneDescription {
   std::string file;  // path of the XML, as given
   std::string directory;
+  // Every file <include>d, as written in its element and as found.
+  std::vector<std::pair<std::string, std::string>> includes;
   std::shared_ptr<PluginNode> root;               // tag "scene"
   std::map<std::string, std::string> parameters;  // after defaults and -D
 };

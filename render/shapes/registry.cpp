@@ -26,7 +26,7 @@ const std::vector<ParameterSpec> kMeshFileParameters = {
 // An area emitter nested in a shape; one that emits nothing is no light.
 void readAreaEmitter(const PluginNode& c, Shape& shape) {
   if (c.type != "area") c.fail("only \"area\" emitters can be attached to a shape");
-  const Color radiance = c.getRGB("radiance", Color(1));
+  const Color radiance = c.getRadiance("radiance", Color(1));
   if (!isFinite(radiance) || minComponent(radiance) < 0)
     c.fail("radiance must be finite and non-negative");
   for (auto& cc : c.children) cc->fail("an area emitter takes no nested plugins here");

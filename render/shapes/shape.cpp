@@ -336,14 +336,8 @@ std::shared_ptr<TriangleMesh> makeCube(const Transform& T, bool flip) {
 std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string& directory,
                                       const Transform& T, bool flip) {
   namespace fs = std::filesystem;
+  const fs::path path = node.filePath("filename", "mesh file", directory);
   const Property* fp = node.find("filename");
-  if (!fp) node.fail("an obj shape needs <string name=\"filename\" value=\"...\"/>");
-  if (fp->kind != Property::Kind::String) node.fail(*fp, "must be a <string>");
-  fs::path path = fp->text;
-  if (path.is_relative()) path = fs::path(directory) / path;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    node.fail(*fp, "mesh file " + path.string() + " not found (paths are relative to the scene)");
   const bool faceNormals = node.getBool("face_normals", false);
   const bool flipTex = node.getBool("flip_tex_coords", true);
 

@@ -185,15 +185,9 @@ Vec2 BitmapTexture::gradient(Vec2 uv) const {
 
 std::shared_ptr<Texture> createBitmap(const PluginNode& node) {
   namespace fs = std::filesystem;
+  const fs::path path =
+      node.filePath("filename", "image file", fs::path(node.file).parent_path().string());
   const Property* fp = node.find("filename");
-  if (!fp) node.fail("a bitmap texture needs <string name=\"filename\" value=\"...\"/>");
-  if (fp->kind != Property::Kind::String) node.fail(*fp, "must be a <string>");
-  fs::path path = fp->text;
-  if (path.is_relative()) path = fs::path(node.file).parent_path() / path;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    node.fail(*fp,
-              "image file " + path.string() + " not found (paths are relative to the scene file)");
   const std::string f = node.getString("filter_type", "bilinear");
   if (f != "bilinear" && f != "nearest")
     node.fail("filter_type must be bilinear or nearest, not \"" + f + "\"");
