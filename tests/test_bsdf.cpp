@@ -11,8 +11,10 @@
 #include "render/bsdfs/fresnel.h"
 #include "render/bsdfs/plastic.h"
 #include "render/bsdfs/rough_plastic.h"
+#include "render/bsdfs/thin_dielectric.h"
 #include "render/core/hash.h"
 #include "tests/direction_chi2.h"
+#include "tests/render_helpers.h"
 #include "tests/stats.h"
 
 namespace kiln::test {
@@ -359,6 +361,68 @@ TEST(RoughPlasticCoating, NearlySmoothCoatingIsFresnel) {
       r += 2 * fresnelDielectric(mu, 1 / eta).F * mu / n;
     }
     EXPECT_NEAR(c->internalReflectance, r, 0.02) << int(type);
+  }
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Thindielectric: reflection chosen with the sheet's R = 2F / (1 + F)
+// (binomial z-test at 1e-3 over 4 angles x 2 sides, Sidak), mirror and
+// straight-through directions, weights 1 for a white sheet.
+TEST(ThinDielectric, ReflectsTwoFOverOnePlusFAndPassesTheRest) {
+  ThinDielectricBSDF bo(1.5f, Color(1), Color(1));
+  const BSDF& b = bo;
+  const double zc = normalCritical(sidak(1e-3, 8));
+  for (float side : {1.0f, -1.0f})
+    for (float theta : {0.0f, 40.0f, 70.0f, 88.0f}) {
+      Vec3 wo = fromAngle(theta);
+      wo.z *= side;
+      const float F = fresnelDielectric(std::abs(wo.z), 1.5f).F, R = 2 * F / (1 + F);
+      EXPECT_NEAR(bo.reflectance(wo.z), R, 1e-6f);
+      const int n = 40000;
+      int reflected = 0;
+      for (int i = 0; i < n; ++i) {
+        BSDFSample s;
+        ASSERT_TRUE(b.sample(wo, rnd(size_t(i), 0), {0, 0}, s));
+        EXPECT_TRUE(s.delta);
+        EXPECT_EQ(s.weight.x, 1.0f);
+        if (s.wi.z * wo.z > 0) {
+          ++reflected;
+          EXPECT_EQ(s.wi.x, -wo.x);
+        } else {
+          EXPECT_EQ(s.wi.x, -wo.x);
+          EXPECT_EQ(s.wi.z, -wo.z);
+        }
+      }
+      const double sd = std::sqrt(R * (1 - R) / n);
+      EXPECT_LT(std::abs(double(reflected) / n - R) / sd, zc) << theta << " " << side;
+    }
+}
+
+// A lossless sheet inside a uniformly emitting sphere reflects and passes
+// light that is 1 from every direction: every pixel is exactly 1 (each
+// path's one choice sees radiance 1 with weight 1), for every integrator
+// that renders delta BSDFs.
+TEST(ThinDielectric, ALosslessSheetInAUniformLightFieldIsInvisible) {
+  auto scene = sceneFromString(R"(<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="60"/>
+<transform name="to_world"><lookat origin="0,0,0" target="0,0,-1" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><transform name="to_world"><scale value="5"/><translate z="-1"/></transform>
+<bsdf type="thindielectric"/></shape>
+<shape type="sphere"><float name="radius" value="10"/><boolean name="flip_normals" value="true"/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+<emitter type="area"><rgb name="radiance" value="1"/></emitter></shape></scene>)");
+  for (const char* integrator : {"path", "nee", "bdpt"}) {
+    const Film film = renderScene(*scene, integrator, 16, 2, 5);
+    for (int y = 0; y < film.height(); ++y)
+      for (int x = 0; x < film.width(); ++x)
+        ASSERT_NEAR(film.pixel(x, y).mean[0], 1.0, 1e-4) << integrator << " " << x << " " << y;
   }
 }
 

@@ -8,4 +8,5 @@ add_library(kiln_render_bsdfs OBJECT
   plastic.cpp
   registry.cpp
   rough_plastic.cpp
+  thin_dielectric.cpp
 )

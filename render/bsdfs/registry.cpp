@@ -7,6 +7,7 @@
 #include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/plastic.h"
 #include "render/bsdfs/rough_plastic.h"
+#include "render/bsdfs/thin_dielectric.h"
 #include "render/scene/scene_xml.h"
 
 namespace kiln {
@@ -68,6 +69,13 @@ const PluginTable<BSDFFactory>& bsdfTable() {
              kSpecularReflectance,
              {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}}},
            createDielectric},
+          {{"thindielectric",
+            "a thin dielectric sheet: Fresnel reflection, straight transmission",
+            {ior("int_ior", "bk7", "of the sheet"),
+             ior("ext_ior", "air", "outside"),
+             kSpecularReflectance,
+             {"specular_transmittance", "rgb", "1", ">= 0", "scales the transmission"}}},
+           createThinDielectric},
           {{"plastic", "a dielectric coating (delta reflection) over a diffuse base",
             plasticParameters("rgb")},
            createPlastic},
