@@ -172,6 +172,14 @@ TEST(Bdpt, AgreesWithPathOnTheCornellBox) {
   expectAgreesWithPath(*scene, 512, 4096);
 }
 
+// Rough glass, rough plastic and a thin pane: BSDFs that transmit without a
+// delta lobe, where light sampling must reach through the surface.
+TEST(Bdpt, AgreesWithPathThroughRoughGlass) {
+  auto scene =
+      Scene::load(std::string(KILN_SOURCE_DIR) + "/tests/scenes/rough-materials.xml", {});
+  expectAgreesWithPath(*scene, 1024, 4096);
+}
+
 // A rectangular light over a diffuse plane seen from between them: each
 // pixel's expected value is rho / pi times Lambert's irradiance averaged over
 // the pixel's footprint (a 16 x 16 quadrature; box filter). Light tracing

@@ -10,6 +10,7 @@
 #include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/fresnel.h"
 #include "render/bsdfs/plastic.h"
+#include "render/bsdfs/rough_dielectric.h"
 #include "render/bsdfs/rough_plastic.h"
 #include "render/bsdfs/thin_dielectric.h"
 #include "render/core/hash.h"
@@ -424,6 +425,128 @@ TEST(ThinDielectric, ALosslessSheetInAUniformLightFieldIsInvisible) {
       for (int x = 0; x < film.width(); ++x)
         ASSERT_NEAR(film.pixel(x, y).mean[0], 1.0, 1e-4) << integrator << " " << x << " " << y;
   }
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Roughdielectric from both sides: sampling against its pdf over the whole
+// sphere (chi-squared at 1e-3 per case), weight = eval / pdf, reflection
+// reciprocal; the importance-transport weight (weight x adjointScale) at
+// most 1 per sample, since a sample loses only to masking.
+struct RoughGlassCase {
+  Microfacet::Type type;
+  float alpha, theta, side;
+};
+
+void PrintTo(const RoughGlassCase& c, std::ostream* os) {
+  *os << (c.type == Microfacet::Type::GGX ? "ggx" : "beckmann") << " alpha=" << c.alpha
+      << " theta=" << c.theta << (c.side > 0 ? " outside" : " inside");
+}
+
+class RoughDielectric : public testing::TestWithParam<RoughGlassCase> {
+ protected:
+  RoughDielectricBSDF bsdf() const {
+    return RoughDielectricBSDF(Microfacet(GetParam().type, GetParam().alpha), 1.5f, Color(1),
+                               Color(1));
+  }
+  Vec3 wo() const {
+    Vec3 w = fromAngle(GetParam().theta);
+    w.z *= GetParam().side;
+    return w;
+  }
+};
+
+TEST_P(RoughDielectric, SamplingFitsThePdf) {
+  const RoughDielectricBSDF bo = bsdf();
+  const BSDF& b = bo;
+  const Vec3 w = wo();
+  DirectionChi2 t;
+  t.subdiv = 32;
+  int dof = 0;
+  const double p = t.pValue(
+      300000,
+      [&](size_t i, Vec3& d) {
+        BSDFSample s;
+        if (!b.sample(w, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) return false;
+        d = s.wi;
+        return true;
+      },
+      [&](const Vec3& d) { return double(b.pdf(w, d)); }, &dof);
+  EXPECT_GT(p, 1e-3) << "dof " << dof;
+}
+
+TEST_P(RoughDielectric, WeightIsEvalOverPdf) {
+  const RoughDielectricBSDF bo = bsdf();
+  const BSDF& b = bo;
+  const Vec3 w = wo();
+  for (size_t i = 0; i < 20000; ++i) {
+    BSDFSample s;
+    if (!b.sample(w, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) continue;
+    const float pdf = b.pdf(w, s.wi);
+    ASSERT_GT(pdf, 0);
+    EXPECT_NEAR(pdf, s.pdf, 2e-3f * pdf);
+    const float f = b.eval(w, s.wi).x;
+    EXPECT_NEAR(f / pdf, s.weight.x, 2e-3f * s.weight.x + 1e-6f);
+    EXPECT_LE(s.weight.x * b.adjointScale(w, s.wi), 1 + 1e-5f);
+    if (s.wi.z * w.z > 0) {
+      const float rev = b.eval(s.wi, w).x / std::abs(w.z);
+      EXPECT_NEAR(f / std::abs(s.wi.z), rev, 1e-3f * rev + 1e-6f);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, RoughDielectric,
+                         testing::Values(RoughGlassCase{Microfacet::Type::GGX, 0.1f, 30, 1},
+                                         RoughGlassCase{Microfacet::Type::GGX, 0.4f, 70, 1},
+                                         RoughGlassCase{Microfacet::Type::GGX, 0.2f, 20, -1},
+                                         RoughGlassCase{Microfacet::Type::GGX, 0.5f, 50, -1},
+                                         RoughGlassCase{Microfacet::Type::Beckmann, 0.1f, 60, 1},
+                                         RoughGlassCase{Microfacet::Type::Beckmann, 0.3f, 10, -1},
+                                         RoughGlassCase{Microfacet::Type::Beckmann, 0.6f, 45, 1}),
+                         [](const testing::TestParamInfo<RoughGlassCase>& i) {
+                           return std::string(i.param.type == Microfacet::Type::GGX ? "ggx"
+                                                                                    : "beckmann") +
+                                  "_a" + std::to_string(int(i.param.alpha * 100)) + "_theta" +
+                                  std::to_string(int(i.param.theta)) +
+                                  (i.param.side > 0 ? "_out" : "_in");
+                         });
+
+// As alpha goes to 0 it becomes the smooth dielectric: reflection with
+// probability F(theta) (binomial z-test at 1e-3 over 6 cases, Sidak) and
+// refraction along Snell's direction (Beckmann, whose normals' tail is
+// Gaussian: at alpha 1e-4 none strays 2e-3 from the macro-normal).
+TEST(RoughDielectricLimit, NearlySmoothIsTheSmoothDielectric) {
+  RoughDielectricBSDF bo(Microfacet(Microfacet::Type::Beckmann, 1e-4f), 1.5f, Color(1), Color(1));
+  const BSDF& b = bo;
+  const double zc = normalCritical(sidak(1e-3, 6));
+  for (float side : {1.0f, -1.0f})
+    for (float theta : {10.0f, 35.0f, 60.0f}) {
+      Vec3 wo = fromAngle(theta);
+      wo.z *= side;
+      const DielectricFresnel f = fresnelDielectric(wo.z, 1.5f);
+      const int n = 40000;
+      int reflected = 0;
+      for (int i = 0; i < n; ++i) {
+        BSDFSample s;
+        if (!b.sample(wo, rnd(size_t(i), 0), {rnd(size_t(i), 1), rnd(size_t(i), 2)}, s)) continue;
+        if (s.wi.z * wo.z > 0) {
+          ++reflected;
+        } else {
+          const float sinI = std::sqrt(1 - wo.z * wo.z), sinT = std::sqrt(1 - s.wi.z * s.wi.z);
+          EXPECT_NEAR(sinI, sinT * f.etaIT, 2e-3f);
+        }
+      }
+      if (f.F < 1) {
+        const double sd = std::sqrt(f.F * (1 - f.F) / n);
+        EXPECT_LT(std::abs(double(reflected) / n - f.F) / sd, zc) << theta << " " << side;
+      } else {
+        EXPECT_EQ(reflected, n);
+      }
+    }
 }
 
 }  // namespace

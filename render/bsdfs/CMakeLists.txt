@@ -7,6 +7,7 @@ add_library(kiln_render_bsdfs OBJECT
   microfacet.cpp
   plastic.cpp
   registry.cpp
+  rough_dielectric.cpp
   rough_plastic.cpp
   thin_dielectric.cpp
 )

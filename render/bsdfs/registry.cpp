@@ -6,6 +6,7 @@
 #include "render/bsdfs/conductor.h"
 #include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/plastic.h"
+#include "render/bsdfs/rough_dielectric.h"
 #include "render/bsdfs/rough_plastic.h"
 #include "render/bsdfs/thin_dielectric.h"
 #include "render/scene/scene_xml.h"
@@ -69,6 +70,16 @@ const PluginTable<BSDFFactory>& bsdfTable() {
              kSpecularReflectance,
              {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}}},
            createDielectric},
+          {{"roughdielectric",
+            "Beckmann or GGX microfacets over a dielectric interface: rough reflection and "
+            "refraction",
+            withParameters(
+                {ior("int_ior", "bk7", "inside"),
+                 ior("ext_ior", "air", "outside"),
+                 kSpecularReflectance,
+                 {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}},
+                kMicrofacetParameters)},
+           createRoughDielectric},
           {{"thindielectric",
             "a thin dielectric sheet: Fresnel reflection, straight transmission",
             {ior("int_ior", "bk7", "of the sheet"),

@@ -144,8 +144,11 @@ inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint
   const Vec3 wiLocal = sp.frame.toLocal(wi);
   const Color f = sp.bsdf->eval(sp.woLocal, wiLocal, sp.uv);
   if (isBlack(f)) return Color(0);
-  // Shading normals must not let light in from below the geometric surface.
-  if (dot(wi, hit.ng) * dot(sp.wo, hit.ng) <= 0) return Color(0);
+  // Shading normals must not let light through the geometric surface: each
+  // direction's side of it must be its side of the shading frame (light
+  // that crosses both, as through rough glass, is transmission).
+  if (dot(wi, hit.ng) * wiLocal.z <= 0 || dot(sp.wo, hit.ng) * sp.woLocal.z <= 0)
+    return Color(0);
   ++rays;
   const bool blocked = ls.infinite
                            ? scene.occludedToward(hit.p, hit.ng, hit.pError, wi)
