@@ -283,3 +283,39 @@ TEST(SceneXml, UniformSpectraReadAsMitsubasRGBVariants) {
 
 }  // namespace
 }  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Mitsuba's moment wrapper renders its nested integrator; Mitsuba's direct
+// is Kiln's path tracer at max_depth 2, sample for sample.
+TEST(SceneXml, MomentAndDirectIntegratorsAsMitsubaDefinesThem) {
+  const std::string body = R"(<sensor type="perspective"><float name="fov" value="60"/>
+<transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+<shape type="rectangle"><bsdf type="diffuse"/></shape>
+<shape type="sphere"><point name="center" x="1" y="1" z="1.5"/><float name="radius" value="0.5"/>
+<emitter type="area"><rgb name="radiance" value="5"/></emitter></shape></scene>)";
+  auto direct = Scene::fromString(R"(<scene version="3.0.0"><integrator type="moment">
+<integrator type="direct"><integer name="emitter_samples" value="4"/></integrator></integrator>)" +
+                                      body,
+                                  ".");
+  EXPECT_EQ(direct->integratorType(), "direct");
+  auto path = Scene::fromString(
+      R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="2"/></integrator>)" +
+          body,
+      ".");
+  const Film a = renderScene(*direct, "direct", 8, 2, 3), b = renderScene(*path, "path", 8, 2, 3);
+  double total = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      ASSERT_EQ(a.pixel(x, y).mean[0], b.pixel(x, y).mean[0]) << x << " " << y;
+      total += a.pixel(x, y).mean[0];
+    }
+  EXPECT_GT(total, 0);
+  expectError(R"(<scene version="3.0.0"><integrator type="moment"/>)" + body,
+              {"moment needs exactly one nested <integrator>"});
+}
+
+}  // namespace
+}  // namespace kiln::test

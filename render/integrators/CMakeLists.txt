@@ -1,6 +1,7 @@
 add_library(kiln_render_integrators OBJECT
   bdpt.cpp
   bsdf_sampling.cpp
+  direct.cpp
   emit_reflect.cpp
   integrator.cpp
   mlt.cpp

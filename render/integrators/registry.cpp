@@ -4,6 +4,7 @@
 
 #include "render/integrators/bdpt.h"
 #include "render/integrators/bsdf_sampling.h"
+#include "render/integrators/direct.h"
 #include "render/integrators/emit_reflect.h"
 #include "render/integrators/integrator.h"
 #include "render/integrators/mlt.h"
@@ -64,6 +65,17 @@ const PluginTable<IntegratorFactory>& integratorTable() {
            make<NEEIntegrator>},
           {{"path", "light and BSDF sampling combined by MIS (power heuristic)", withShared({})},
            make<PathIntegrator>},
+          {{"direct",
+            "Mitsuba's direct: one light and one BSDF sample combined by MIS, direct light only "
+            "(max_depth is always 2)",
+            withShared(
+                {{"emitter_samples", "integer", "1", ">= 0",
+                  "accepted; Kiln takes one light sample per sample"},
+                 {"bsdf_samples", "integer", "1", ">= 0", "accepted; Kiln takes one BSDF sample"},
+                 {"shading_samples", "integer", "1", ">= 0",
+                  "accepted (sets both above in Mitsuba)"},
+                 {"hide_emitters", "boolean", "false", "false", "emitters are always visible"}})},
+           createDirectIntegrator},
           {{"bdpt", "Veach's bidirectional path tracer, every strategy MIS-weighted",
             withShared({})},
            make<BidirectionalIntegrator>},

@@ -116,6 +116,14 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
     } else if (c->tag == "integrator") {
       if (integratorNode_) c->fail("the scene declares a second integrator");
       integratorNode_ = c;
+      // Mitsuba's moment integrator renders its nested one and adds the
+      // moments as AOVs: Kiln's EXR always carries them (the variances).
+      if (c->type == "moment") {
+        auto nested = c->childrenWithTag("integrator");
+        if (nested.size() != 1 || c->children.size() != 1)
+          c->fail("moment needs exactly one nested <integrator> (Kiln renders one)");
+        integratorNode_ = nested[0];
+      }
     } else if (c->tag == "bsdf") {
       // Validates definitions that are only referenced later, and keeps them
       // alive so that what they decoded (textures) is shared, not redone.
