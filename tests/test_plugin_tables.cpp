@@ -108,9 +108,10 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
   for (const auto& e : bsdfTable().entries()) {
     auto n = node("bsdf", e.doc.name);
     if (e.doc.name == "twosided") n->children.push_back(node("bsdf", "diffuse"));
-    if (e.doc.name == "bumpmap") {
+    if (e.doc.name == "bumpmap" || e.doc.name == "normalmap") {
       n->children.push_back(node("bsdf", "diffuse"));
       n->children.push_back(node("texture", "checkerboard"));
+      n->children.back()->name = "normalmap";
     }
     if (e.doc.name == "roughconductor") {
       for (const char* name : {"alpha_u", "alpha_v"}) {

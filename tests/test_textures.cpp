@@ -224,5 +224,40 @@ TEST(BumpMap, AFlatHeightChangesNothing) {
       ASSERT_EQ(a.pixel(x, y).mean[0], b.pixel(x, y).mean[0]) << x << " " << y;
 }
 
+// A normal map's rgb is (n + 1) / 2 along (s, t, n) = (dp/du, n x s, n):
+// on the rectangle (0.75, 0.5, 0.9) is the normal (0.5, 0, 0.8) normalised,
+// whichever the ray; (0.5, 0.5, 1), the unperturbed normal, changes nothing.
+TEST(NormalMap, TheTexturesNormalInTheShadingFrame) {
+  auto mapped = [](const std::string& rgb) {
+    return R"(<texture name="normalmap" type="checkerboard"><rgb name="color0" value=")" + rgb +
+           R"("/><rgb name="color1" value=")" + rgb + R"("/></texture>)";
+  };
+  auto planeWith = [&](const std::string& rgb) {
+    std::string xml = bumpedPlane(mapped(rgb), 1);
+    const std::string from = R"(<bsdf type="bumpmap"><float name="scale" value="1.000000"/>)";
+    xml.replace(xml.find(from), from.size(), R"(<bsdf type="normalmap">)");
+    return sceneFromString(xml);
+  };
+  auto tilted = planeWith("0.75, 0.5, 0.9");
+  const Vec3 expected = normalize(Vec3(0.5f, 0, 0.8f));
+  for (float x : {-0.5f, 0.0f, 0.7f}) {
+    Ray ray;
+    ray.o = Vec3(x, -0.3f, 0);
+    ray.d = Vec3(0, 0, -1);
+    ray.tmax = 10;
+    Hit hit;
+    ASSERT_TRUE(tilted->intersect(ray, hit));
+    EXPECT_NEAR(hit.ns.x, expected.x, 1e-5f);
+    EXPECT_NEAR(hit.ns.y, expected.y, 1e-5f);
+    EXPECT_NEAR(hit.ns.z, expected.z, 1e-5f);
+  }
+  auto flat = planeWith("0.5, 0.5, 1");
+  auto plain = sceneFromString(bumpedPlane(R"(<texture type="checkerboard"/>)", 0));
+  const Film a = renderScene(*flat, "path", 4, 2, 1), b = renderScene(*plain, "path", 4, 2, 1);
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x)
+      ASSERT_EQ(a.pixel(x, y).mean[0], b.pixel(x, y).mean[0]) << x << " " << y;
+}
+
 }  // namespace
 }  // namespace kiln::test

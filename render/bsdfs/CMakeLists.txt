@@ -5,6 +5,8 @@ add_library(kiln_render_bsdfs OBJECT
   dielectric.cpp
   fresnel.cpp
   microfacet.cpp
+  normal_map.cpp
+  perturbed_normal.cpp
   plastic.cpp
   registry.cpp
   rough_dielectric.cpp

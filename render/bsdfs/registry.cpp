@@ -5,6 +5,7 @@
 #include "render/bsdfs/bump_map.h"
 #include "render/bsdfs/conductor.h"
 #include "render/bsdfs/dielectric.h"
+#include "render/bsdfs/normal_map.h"
 #include "render/bsdfs/plastic.h"
 #include "render/bsdfs/rough_dielectric.h"
 #include "render/bsdfs/rough_plastic.h"
@@ -24,6 +25,12 @@ const std::vector<ParameterSpec> kConductorParameters = {
     {"eta", "rgb", "0", ">= 0", "real part of the complex index of refraction"},
     {"k", "rgb", "1", ">= 0", "imaginary part (absorption) of the index of refraction"},
     kSpecularReflectance};
+
+const std::vector<ParameterSpec> kPerturbedNormalParameters = {
+    {"use_shadowing_function", "boolean", "true", "",
+     "accepted; Kiln does not soften the shadow terminator"},
+    {"flip_invalid_normals", "boolean", "true", "true",
+     "mirror normals the ray would see from behind"}};
 
 const std::vector<ParameterSpec> kMicrofacetParameters = {
     {"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
@@ -90,16 +97,20 @@ const PluginTable<BSDFFactory>& bsdfTable() {
           {{"plastic", "a dielectric coating (delta reflection) over a diffuse base",
             plasticParameters("rgb")},
            createPlastic},
-          {{"bumpmap",
-            "the nested BSDF shaded with the normal a height texture implies",
-            {{"(texture)", "texture", "", "one nested texture", "the height field (luminance)"},
-             {"(bsdf)", "bsdf", "", "one nested BSDF", "what is bumped"},
-             {"scale", "float", "1", "", "multiplies the height's gradient"},
-             {"use_shadowing_function", "boolean", "true", "",
-              "accepted; Kiln does not soften the shadow terminator"},
-             {"flip_invalid_normals", "boolean", "true", "true",
-              "mirror normals the ray would see from behind"}}},
+          {{"bumpmap", "the nested BSDF shaded with the normal a height texture implies",
+            withParameters(
+                {{"(texture)", "texture", "", "one nested texture", "the height field (luminance)"},
+                 {"(bsdf)", "bsdf", "", "one nested BSDF", "what is bumped"},
+                 {"scale", "float", "1", "", "multiplies the height's gradient"}},
+                kPerturbedNormalParameters)},
            createBumpMap},
+          {{"normalmap",
+            "the nested BSDF shaded with the tangent-space normal an RGB texture holds",
+            withParameters({{"normalmap", "texture", "", "a raw bitmap",
+                             "rgb = (n + 1) / 2 in the shading frame (s along dp/du)"},
+                            {"(bsdf)", "bsdf", "", "one nested BSDF", "what is shaded"}},
+                           kPerturbedNormalParameters)},
+           createNormalMap},
           {{"roughplastic",
             "a rough dielectric coating (Beckmann or GGX microfacets) over a diffuse base",
             withParameters(plasticParameters("rgb or texture"), kMicrofacetParameters)},

@@ -1,0 +1,32 @@
+#include "render/bsdfs/normal_map.h"
+
+#include "render/scene/scene_xml.h"
+#include "render/shapes/shape.h"
+
+namespace kiln {
+
+void NormalMapBSDF::perturbNormal(Hit& hit, const Vec3& wo) const {
+  Vec3 dpdu, dpdv;
+  hit.shape->tangents(hit, dpdu, dpdv);
+  const Vec3 n = hit.ns;
+  Vec3 s = dpdu - n * dot(n, dpdu);
+  const float len = length(s);
+  s = len > 0 && std::isfinite(len) ? s / len : Frame(n).s;
+  const Vec3 t = cross(n, s);
+  const Color c = normals_->eval(hit.uv);
+  replaceNormal(hit, wo, s * (2 * c.x - 1) + t * (2 * c.y - 1) + n * (2 * c.z - 1));
+}
+
+std::shared_ptr<BSDF> createNormalMap(const PluginNode& node) {
+  auto bsdfs = node.childrenWithTag("bsdf");
+  std::shared_ptr<PluginNode> texture;
+  for (auto& c : node.children)
+    if (c->tag == "texture" && c->name == "normalmap") texture = c;
+  if (bsdfs.size() != 1 || !texture || node.children.size() != 2)
+    node.fail(
+        "normalmap needs one nested <bsdf> and one <texture name=\"normalmap\"> (a raw bitmap)");
+  readPerturbedNormalFlags(node);
+  return std::make_shared<NormalMapBSDF>(createBSDF(*bsdfs[0]), createTexture(*texture));
+}
+
+}  // namespace kiln
