@@ -21,6 +21,7 @@ add_executable(kiln_tests
   test_light_sampling.cpp
   test_metrics.cpp
   test_plugin_tables.cpp
+  test_ply.cpp
   test_real_scenes.cpp
   test_report.cpp
   test_sampler.cpp

@@ -127,14 +127,18 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
   {
     std::ofstream obj(dir + "/tri.obj");
     obj << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    std::ofstream ply(dir + "/tri.ply");
+    ply << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+           "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   }
   for (const auto& e : shapeTable().entries()) {
     auto n = node("shape", e.doc.name);
-    if (e.doc.name == "obj") {
+    if (e.doc.name == "obj" || e.doc.name == "ply") {
       n->props.push_back({});
       n->props.back().name = "filename";
       n->props.back().kind = Property::Kind::String;
-      n->props.back().text = "tri.obj";
+      n->props.back().text = "tri." + e.doc.name;
     }
     ShapeStats stats;
     createShape(*n, dir, stats);

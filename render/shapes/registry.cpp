@@ -48,6 +48,13 @@ const PluginTable<ShapeFactory>& shapeTable() {
                         {"radius", "float", "1", "> 0", "the radius before to_world"}})},
            createSphere},
           {{"obj", "a Wavefront OBJ triangle mesh", withShared(kMeshFileParameters)}, createObj},
+          {{"ply", "a Stanford PLY triangle mesh (ASCII or binary)",
+            withShared(
+                {{"filename", "string", "(required)", "", "the mesh file"},
+                 {"face_normals", "boolean", "false", "", "ignore the file's vertex normals"},
+                 {"flip_tex_coords", "boolean", "false", "",
+                  "v -> 1 - v on the texture coordinates"}})},
+           createPly},
       });
   return table;
 }

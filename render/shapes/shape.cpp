@@ -7,6 +7,7 @@
 #include "render/core/error.h"
 #include "render/core/warp.h"
 #include "render/scene/scene_xml.h"
+#include "render/shapes/ply_reader.h"
 
 namespace kiln {
 
@@ -417,6 +418,34 @@ std::shared_ptr<Shape> createCube(const PluginNode& node, const ShapeContext& ct
 
 std::shared_ptr<Shape> createObj(const PluginNode& node, const ShapeContext& ctx) {
   return finishMesh(node, loadObj(node, ctx.directory, ctx.toWorld, ctx.flip), ctx);
+}
+
+std::shared_ptr<Shape> createPly(const PluginNode& node, const ShapeContext& ctx) {
+  const std::string path = node.filePath("filename", "mesh file", ctx.directory);
+  const bool faceNormals = node.getBool("face_normals", false);
+  // Mitsuba's PLY reader, unlike its OBJ reader, keeps v as it is by default.
+  const bool flipTex = node.getBool("flip_tex_coords", false);
+  PlyMesh ply;
+  try {
+    ply = readPly(path);
+  } catch (const Error& e) {
+    node.fail(*node.find("filename"), e.what());
+  }
+  for (Vec3& p : ply.positions) p = ctx.toWorld.point(p);
+  for (Vec3& n : ply.normals) {
+    n = ctx.toWorld.normal(n);
+    const float l = length(n);
+    n = l > 0 ? n / l : Vec3(0);
+  }
+  if (flipTex)
+    for (Vec2& t : ply.uvs) t.y = 1 - t.y;
+  if (faceNormals) ply.normals.clear();
+  const bool noNormals = ply.normals.empty();
+  return finishMesh(node,
+                    std::make_shared<TriangleMesh>(std::move(ply.positions), std::move(ply.normals),
+                                                   std::move(ply.uvs), std::move(ply.triangles),
+                                                   ctx.flip, noNormals),
+                    ctx);
 }
 
 std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx) {

@@ -1,4 +1,4 @@
-// Geometry: Mitsuba's `rectangle`, `cube` and `obj` become triangle meshes
+// Geometry: Mitsuba's `rectangle`, `cube`, `obj` and `ply` become triangle meshes
 // (exact: they are flat-faced), `sphere` is analytic. Each shape can carry an
 // area light (lights/area.h), so it also knows how to sample points on itself
 // as seen from a point.
@@ -148,6 +148,7 @@ std::shared_ptr<Shape> createRectangle(const PluginNode& node, const ShapeContex
 std::shared_ptr<Shape> createCube(const PluginNode& node, const ShapeContext& ctx);
 std::shared_ptr<Shape> createObj(const PluginNode& node, const ShapeContext& ctx);
 std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx);
+std::shared_ptr<Shape> createPly(const PluginNode& node, const ShapeContext& ctx);
 
 // The shape table (shapes/registry.cpp).
 using ShapeFactory = std::shared_ptr<Shape> (*)(const PluginNode& node, const ShapeContext& ctx);
