@@ -299,10 +299,12 @@ struct Parser {
     sub.file = found;
     sub.directory = fs::path(found).parent_path().string();
     if (sub.directory.empty()) sub.directory = ".";
-    // The included file's own folder is searched first while it is read.
+    // The included file's own folder is searched first while it is read;
+    // its <path>s, like Mitsuba's, end with it.
+    const std::vector<std::string> outer = st.searchPath;
     st.searchPath.insert(st.searchPath.begin(), sub.directory);
     sub.includeInto(ss.str(), owner);
-    st.searchPath.erase(std::find(st.searchPath.begin(), st.searchPath.end(), sub.directory));
+    st.searchPath = outer;
     st.includeChain.pop_back();
   }
 
