@@ -125,6 +125,15 @@ TEST(Ply, DamagedFilesAreClearErrors) {
   expectPlyError(noFaces, {"bad.ply", "holds no faces"});
 }
 
+// An element without properties holds no bytes, whatever its count: it is
+// skipped at once (a fuzzer's input once spent minutes counting 1e17 of them;
+// tests/corpus/fuzz-slow-ply.ply).
+TEST(Ply, AnElementWithoutPropertiesIsSkippedAtOnce) {
+  std::string s = ascii();
+  s.replace(s.find("element vertex 5"), 16, "element junk 99999999999999999\nelement vertex 5");
+  EXPECT_EQ(parsePly(s, "junk.ply").triangles.size(), 9u);
+}
+
 // Through a scene: to_world moves the points, the normals are the file's
 // (turned by to_world), the uvs are kept as written (flip_tex_coords false).
 TEST(Ply, AShapeLoadsWithItsNormalsAndUVs) {

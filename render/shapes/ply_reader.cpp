@@ -290,7 +290,7 @@ PlyMesh parsePly(const std::string& bytes, const std::string& name) {
             for (size_t j = 2; j < poly.size(); ++j)
               mesh.triangles.insert(mesh.triangles.end(), {poly[0], poly[j - 1], poly[j]});
         }
-    } else {
+    } else if (!e.props.empty()) {  // an element without properties holds no bytes
       for (uint64_t i = 0; i < e.count; ++i)
         for (const Property& p : e.props) {
           if (!p.list) {
