@@ -82,6 +82,35 @@ TEST(ClosedForm, SphereLightsOfAnySizeLightTheFloorExactly) {
   }
 }
 
+// The same floor under a disk light of radius R facing it from h = 10 above:
+// on the axis the irradiance is pi L R^2 / (h^2 + R^2) exactly (it changes
+// by less than 1e-6 relative over the 2-degree view), so the floor's
+// radiance is 0.5 L R^2 / (h^2 + R^2); L is chosen to make it 1.
+TEST(ClosedForm, DiskLightsLightTheFloorExactly) {
+  for (double ratio : {1e-3, 1e-2, 0.3, 2.0}) {
+    const double h = 10, R = h * ratio, L = (h * h + R * R) / (0.5 * R * R);
+    auto scene = sceneFromString(
+        R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="3"/></integrator>
+<sensor type="perspective"><float name="fov" value="2"/>
+<transform name="to_world"><lookat origin="0,0,0.5" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><transform name="to_world"><scale value="1000"/></transform>
+<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+<shape type="disk"><transform name="to_world"><scale value=")" +
+        num(R) + R"("/><rotate x="1" angle="180"/><translate z=")" + num(h) + R"("/></transform>
+<emitter type="area"><rgb name="radiance" value=")" +
+        num(L) + R"("/></emitter></shape></scene>)");
+    // Uniform area sampling of a large disk is noisy: more samples there.
+    const int spp = ratio < 0.1 ? 16 : 1024;
+    for (const char* integrator : {"path", "nee", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, spp, 0, 3), 1.0,
+                   std::string(integrator) + ", disk R/h = " + num(ratio));
+    expectAnswer(renderScene(*scene, "path", spp, 0, 3, "sobol"), 1.0,
+                 "path with sobol, disk R/h = " + num(ratio));
+  }
+}
+
 // A camera inside a closed diffuse sphere (albedo 0.5) that emits Le inward:
 // every pixel sees Le / (1 - 0.5) = 2 Le. The sphere has radius 2 * scale,
 // its centre at (offset, offset, offset); the camera's clipping planes scale

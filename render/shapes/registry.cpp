@@ -47,6 +47,8 @@ const PluginTable<ShapeFactory>& shapeTable() {
             withShared({{"center", "point", "0, 0, 0", "", "the centre before to_world"},
                         {"radius", "float", "1", "> 0", "the radius before to_world"}})},
            createSphere},
+          {{"disk", "an analytic disk: the unit disk in z = 0, facing +z", withShared({})},
+           createDisk},
           {{"obj", "a Wavefront OBJ triangle mesh", withShared(kMeshFileParameters)}, createObj},
           {{"ply", "a Stanford PLY triangle mesh (ASCII or binary)",
             withShared(

@@ -231,6 +231,88 @@ void Sphere::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
   dpdv = Vec3(n.z * cosP, n.z * sinP, -sinT) * (kPi * r_);
 }
 
+Disk::Disk(Vec3 center, Vec3 axisX, Vec3 axisY, float radius, bool flipNormals)
+    : c_(center), s_(normalize(axisX)), t_(normalize(axisY)), r_(radius) {
+  n_ = normalize(cross(s_, t_));
+  if (flipNormals) n_ = -n_;
+}
+
+unsigned Disk::attach(RTCDevice device, RTCScene scene) const {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+  v[0] = c_.x, v[1] = c_.y, v[2] = c_.z, v[3] = r_;
+  auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_NORMAL, 0,
+                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float), 1));
+  n[0] = n_.x, n[1] = n_.y, n[2] = n_.z;
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+  return id;
+}
+
+void Disk::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
+  Vec3 p = ray.o + ray.d * hit.t;
+  // Onto the plane, so that the spawn offset starts from the surface.
+  p = p - n_ * dot(p - c_, n_);
+  hit.p = p;
+  hit.pError = sphereError(p) + sphereError(c_);
+  hit.ng = hit.ns = n_;
+  const Vec3 d = p - c_;
+  const float x = dot(d, s_) / r_, y = dot(d, t_) / r_;
+  float v = std::atan2(y, x) * kInv2Pi;
+  if (v < 0) v += 1;
+  hit.uv = {std::sqrt(x * x + y * y), v};
+}
+
+void Disk::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
+  const Vec3 d = hit.p - c_;
+  const float x = dot(d, s_), y = dot(d, t_), r = std::sqrt(x * x + y * y);
+  if (!(r > 0)) {
+    dpdu = s_ * r_;
+    dpdv = t_ * r_;
+    return;
+  }
+  dpdu = (s_ * x + t_ * y) * (r_ / r);
+  dpdv = (t_ * x - s_ * y) * (2 * kPi);
+}
+
+Bounds Disk::bounds() const {
+  const Vec3 e(r_ * std::sqrt(std::max(0.0f, 1 - n_.x * n_.x)),
+               r_ * std::sqrt(std::max(0.0f, 1 - n_.y * n_.y)),
+               r_ * std::sqrt(std::max(0.0f, 1 - n_.z * n_.z)));
+  Bounds b;
+  b.extend(c_ - e);
+  b.extend(c_ + e);
+  return b;
+}
+
+bool Disk::sampleArea(float, Vec2 u, ShapeSample& out) const {
+  const Vec2 q = squareToUniformDiskConcentric(u);
+  out.p = c_ + (s_ * q.x + t_ * q.y) * r_;
+  out.pError = sphereError(out.p) + sphereError(c_);
+  out.n = n_;
+  out.pdf = 1 / area();
+  return true;
+}
+
+bool Disk::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
+  if (!sampleArea(uSelect, u, out)) return false;
+  const Vec3 d = out.p - ref;
+  const float dist2 = lengthSquared(d);
+  const float cosL = std::abs(dot(out.n, d)) / std::sqrt(dist2);
+  if (!(cosL > 0)) return false;
+  out.pdf = dist2 / (cosL * area());
+  return std::isfinite(out.pdf);
+}
+
+float Disk::pdfToward(const Vec3& ref, const Hit& onShape) const {
+  const Vec3 d = onShape.p - ref;
+  const float dist2 = lengthSquared(d);
+  const float cosL = std::abs(dot(n_, d)) / std::sqrt(dist2);
+  return cosL > 0 ? dist2 / (cosL * area()) : 0;
+}
+
 Bounds Sphere::bounds() const {
   Bounds b;
   b.extend(c_ - Vec3(r_));
@@ -446,6 +528,17 @@ std::shared_ptr<Shape> createPly(const PluginNode& node, const ShapeContext& ctx
                                                    std::move(ply.uvs), std::move(ply.triangles),
                                                    ctx.flip, noNormals),
                     ctx);
+}
+
+std::shared_ptr<Shape> createDisk(const PluginNode& node, const ShapeContext& ctx) {
+  const Vec3 c = ctx.toWorld.point(Vec3(0)), ax = ctx.toWorld.vector(Vec3(1, 0, 0)),
+             ay = ctx.toWorld.vector(Vec3(0, 1, 0));
+  const float rx = length(ax), ry = length(ay);
+  if (!(rx > 0) || std::abs(rx - ry) > 1e-5f * rx || std::abs(dot(ax, ay)) > 1e-5f * rx * ry)
+    node.fail(
+        "Kiln's disk is circular: to_world must scale its x and y alike and keep them "
+        "orthogonal (use an obj or ply mesh for an ellipse)");
+  return std::make_shared<Disk>(c, ax, ay, rx, ctx.flip);
 }
 
 std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx) {

@@ -1,5 +1,5 @@
 // Geometry: Mitsuba's `rectangle`, `cube`, `obj` and `ply` become triangle meshes
-// (exact: they are flat-faced), `sphere` is analytic. Each shape can carry an
+// (exact: they are flat-faced), `sphere` and `disk` are analytic. Each shape can carry an
 // area light (lights/area.h), so it also knows how to sample points on itself
 // as seen from a point.
 #pragma once
@@ -129,6 +129,26 @@ class Sphere final : public Shape {
   bool flip_;
 };
 
+// Mitsuba's `disk`: the unit disk in z = 0 facing +z, placed by to_world
+// (which must keep it circular: equal, orthogonal x and y axes), analytic
+// through Embree's oriented discs. uv = (r, phi / 2pi) as Mitsuba's.
+class Disk final : public Shape {
+ public:
+  Disk(Vec3 center, Vec3 axisX, Vec3 axisY, float radius, bool flipNormals);
+  unsigned attach(RTCDevice device, RTCScene scene) const override;
+  void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
+  void tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const override;
+  float area() const override { return kPi * r_ * r_; }
+  Bounds bounds() const override;
+  bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
+  bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
+  float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+
+ private:
+  Vec3 c_, s_, t_, n_;  // centre, unit in-plane axes, unit normal (flip applied)
+  float r_;
+};
+
 struct ShapeStats {
   size_t degenerateTriangles = 0;
   // Meshes whose every triangle is degenerate: loaded (Mitsuba renders such
@@ -149,6 +169,7 @@ std::shared_ptr<Shape> createCube(const PluginNode& node, const ShapeContext& ct
 std::shared_ptr<Shape> createObj(const PluginNode& node, const ShapeContext& ctx);
 std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx);
 std::shared_ptr<Shape> createPly(const PluginNode& node, const ShapeContext& ctx);
+std::shared_ptr<Shape> createDisk(const PluginNode& node, const ShapeContext& ctx);
 
 // The shape table (shapes/registry.cpp).
 using ShapeFactory = std::shared_ptr<Shape> (*)(const PluginNode& node, const ShapeContext& ctx);
