@@ -259,5 +259,49 @@ TEST(NormalMap, TheTexturesNormalInTheShadingFrame) {
       ASSERT_EQ(a.pixel(x, y).mean[0], b.pixel(x, y).mean[0]) << x << " " << y;
 }
 
+// Every specular tint may be a texture: a checkerboard tint scales each
+// lobe by the colour of the square the uv falls in (the same sample at
+// (1/4, 1/4), color0, and (3/4, 1/4), color1, differs by exactly their
+// ratio).
+TEST(TexturedTints, EverySpecularTintFollowsItsTexture) {
+  const Color c0(0.9f, 0.5f, 0.25f), c1(0.3f, 0.6f, 0.8f);
+  auto tint = [](const std::string& name) {
+    return R"(<texture name=")" + name +
+           R"(" type="checkerboard"><rgb name="color0" value="0.9, 0.5, 0.25"/>
+<rgb name="color1" value="0.3, 0.6, 0.8"/></texture>)";
+  };
+  struct Case {
+    std::string bsdf;
+    float uLobe;
+  };
+  const std::vector<Case> cases = {
+      {R"(<bsdf type="conductor">)" + tint("specular_reflectance") + "</bsdf>", 0.5f},
+      {R"(<bsdf type="roughconductor"><float name="alpha" value="0.3"/>)" +
+           tint("specular_reflectance") + "</bsdf>",
+       0.5f},
+      {R"(<bsdf type="dielectric">)" + tint("specular_reflectance") + "</bsdf>", 0.0f},
+      {R"(<bsdf type="dielectric">)" + tint("specular_transmittance") + "</bsdf>", 0.99f},
+      {R"(<bsdf type="thindielectric">)" + tint("specular_transmittance") + "</bsdf>", 0.99f},
+      {R"(<bsdf type="roughdielectric"><float name="alpha" value="0.2"/>)" +
+           tint("specular_reflectance") + "</bsdf>",
+       0.0f},
+      {R"(<bsdf type="roughdielectric"><float name="alpha" value="0.2"/>)" +
+           tint("specular_transmittance") + "</bsdf>",
+       0.99f},
+      {R"(<bsdf type="plastic">)" + tint("specular_reflectance") + "</bsdf>", 0.0f}};
+  for (const Case& c : cases) {
+    auto scene = sceneFromString(R"(<scene version="3.0.0"><sensor type="perspective"/>
+<shape type="rectangle">)" + c.bsdf +
+                                 "</shape></scene>");
+    const BSDF& b = *scene->shapes().at(0)->bsdf;
+    const Vec3 wo = normalize(Vec3(0.3f, 0.1f, 0.9f));
+    BSDFSample s0, s1;
+    ASSERT_TRUE(b.sample(wo, c.uLobe, {0.3f, 0.6f}, s0, {0.25f, 0.25f})) << c.bsdf;
+    ASSERT_TRUE(b.sample(wo, c.uLobe, {0.3f, 0.6f}, s1, {0.75f, 0.25f})) << c.bsdf;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(s1.weight[k] / s0.weight[k], c1[k] / c0[k], 1e-5f) << c.bsdf << " channel " << k;
+  }
+}
+
 }  // namespace
 }  // namespace kiln::test

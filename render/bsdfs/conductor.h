@@ -10,18 +10,24 @@ namespace kiln {
 
 class SmoothConductorBSDF final : public DeltaBSDF {
  public:
-  SmoothConductorBSDF(Color eta, Color k, Color specular) : eta_(eta), k_(k), spec_(specular) {}
+  SmoothConductorBSDF(Color eta, Color k, std::shared_ptr<Texture> specular)
+      : eta_(eta), k_(k), spec_(std::move(specular)) {}
+  SmoothConductorBSDF(Color eta, Color k, Color specular)
+      : SmoothConductorBSDF(eta, k, std::make_shared<ConstantTexture>(specular)) {}
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
 
  private:
-  Color eta_, k_, spec_;
+  Color eta_, k_;
+  std::shared_ptr<Texture> spec_;
 };
 
 class RoughConductorBSDF final : public BSDF {
  public:
+  RoughConductorBSDF(Microfacet dist, Color eta, Color k, std::shared_ptr<Texture> specular)
+      : dist_(dist), eta_(eta), k_(k), spec_(std::move(specular)) {}
   RoughConductorBSDF(Microfacet dist, Color eta, Color k, Color specular)
-      : dist_(dist), eta_(eta), k_(k), spec_(specular) {}
+      : RoughConductorBSDF(dist, eta, k, std::make_shared<ConstantTexture>(specular)) {}
   Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
@@ -30,7 +36,8 @@ class RoughConductorBSDF final : public BSDF {
 
  private:
   Microfacet dist_;
-  Color eta_, k_, spec_;
+  Color eta_, k_;
+  std::shared_ptr<Texture> spec_;
 };
 
 std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough);

@@ -7,18 +7,18 @@
 
 namespace kiln {
 
-bool DielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2, BSDFSample& out, Vec2) const {
+bool DielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2, BSDFSample& out, Vec2 uv) const {
   const DielectricFresnel f = fresnelDielectric(wo.z, eta_);
   out.delta = true;
   if (uLobe < f.F) {
     out.wi = Vec3(-wo.x, -wo.y, wo.z);
-    out.weight = r_;
+    out.weight = tints_.reflect->eval(uv);
     out.pdf = f.F;
     return true;
   }
   // Snell's law; cosThetaT already lies on the far side.
   out.wi = Vec3(-wo.x * f.etaTI, -wo.y * f.etaTI, f.cosThetaT);
-  out.weight = t_ * (f.etaTI * f.etaTI);
+  out.weight = tints_.transmit->eval(uv) * (f.etaTI * f.etaTI);
   out.pdf = 1 - f.F;
   return true;
 }
@@ -58,14 +58,15 @@ float readIOR(const PluginNode& node, const std::string& name, const std::string
   return v;
 }
 
+DielectricTints readDielectricTints(const PluginNode& node, const std::string& what) {
+  allowOnlyTextures(node, {"specular_reflectance", "specular_transmittance"}, what);
+  return DielectricTints(readNonNegativeTexture(node, "specular_reflectance", Color(1)),
+                         readNonNegativeTexture(node, "specular_transmittance", Color(1)));
+}
+
 std::shared_ptr<BSDF> createDielectric(const PluginNode& node) {
-  for (auto& c : node.children) c->fail("a dielectric takes no nested plugins here");
   const float in = readIOR(node, "int_ior", "bk7"), ext = readIOR(node, "ext_ior", "air");
-  const Color r = node.getRGB("specular_reflectance", Color(1));
-  const Color t = node.getRGB("specular_transmittance", Color(1));
-  if (minComponent(r) < 0 || minComponent(t) < 0)
-    node.fail("specular_reflectance and specular_transmittance must be non-negative");
-  return std::make_shared<DielectricBSDF>(in / ext, r, t);
+  return std::make_shared<DielectricBSDF>(in / ext, readDielectricTints(node, "a dielectric"));
 }
 
 float DielectricBSDF::adjointScale(const Vec3& wo, const Vec3& wi) const {

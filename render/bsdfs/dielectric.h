@@ -7,9 +7,25 @@
 
 namespace kiln {
 
+// specular_reflectance and specular_transmittance, colours or textures,
+// which every dielectric takes.
+struct DielectricTints {
+  std::shared_ptr<Texture> reflect, transmit;
+  DielectricTints(Color r, Color t)
+      : reflect(std::make_shared<ConstantTexture>(r)),
+        transmit(std::make_shared<ConstantTexture>(t)) {}
+  DielectricTints(std::shared_ptr<Texture> r, std::shared_ptr<Texture> t)
+      : reflect(std::move(r)), transmit(std::move(t)) {}
+};
+// Reads them, allowing no nested plugin but their textures (`what` names
+// the plugin for the message).
+DielectricTints readDielectricTints(const PluginNode& node, const std::string& what);
+
 class DielectricBSDF final : public DeltaBSDF {
  public:
-  DielectricBSDF(float eta, Color reflect, Color transmit) : eta_(eta), r_(reflect), t_(transmit) {}
+  DielectricBSDF(float eta, DielectricTints tints) : eta_(eta), tints_(std::move(tints)) {}
+  DielectricBSDF(float eta, Color reflect, Color transmit)
+      : DielectricBSDF(eta, DielectricTints(reflect, transmit)) {}
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3&, Vec2) const override { return Color(1); }
   float adjointScale(const Vec3& wo, const Vec3& wi) const override;
@@ -17,7 +33,7 @@ class DielectricBSDF final : public DeltaBSDF {
 
  private:
   float eta_;  // interior over exterior
-  Color r_, t_;
+  DielectricTints tints_;
 };
 
 // An IOR given as a number or by one of Mitsuba's names (vacuum, air, water,

@@ -13,15 +13,15 @@ float fresnelDiffuseReflectance(float eta) {
   return 0.919317f - 3.4793f * i + 6.75335f * i2 - 7.80989f * i3 + 4.98554f * i4 - 1.36881f * i5;
 }
 
-PlasticBSDF::PlasticBSDF(std::shared_ptr<Texture> diffuse, Color specular, float eta,
-                         bool nonlinear)
+PlasticBSDF::PlasticBSDF(std::shared_ptr<Texture> diffuse, std::shared_ptr<Texture> specular,
+                         float eta, bool nonlinear)
     : diffuse_(std::move(diffuse)),
-      specular_(specular),
+      specular_(std::move(specular)),
       eta_(eta),
       invEta2_(1 / (eta * eta)),
       fdrInt_(fresnelDiffuseReflectance(1 / eta)),
       nonlinear_(nonlinear) {
-  const float s = (specular.x + specular.y + specular.z) / 3;
+  const float s = specular_->meanValue();
   const float d = 0.5f * (diffuse_->minValue() + diffuse_->maxValue());
   specularWeight_ = s + d > 0 ? s / (s + d) : 0.5f;
 }
@@ -50,7 +50,7 @@ bool PlasticBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, V
   const float ps = specularProbability(wo.z);
   if (uLobe < ps) {
     out.wi = Vec3(-wo.x, -wo.y, wo.z);
-    out.weight = specular_ * (fresnelDielectric(wo.z, eta_).F / ps);
+    out.weight = specular_->eval(uv) * (fresnelDielectric(wo.z, eta_).F / ps);
     out.pdf = ps;
     out.delta = true;
     return true;
@@ -71,11 +71,8 @@ std::shared_ptr<BSDF> createPlastic(const PluginNode& node) {
   const float in = readIOR(node, "int_ior", "polypropylene"), ext = readIOR(node, "ext_ior", "air");
   auto d = readTexture(node, "diffuse_reflectance", Color(0.5f));
   if (d->minValue() < 0 || d->maxValue() > 1) node.fail("diffuse_reflectance must lie in [0, 1]");
-  const Color s = node.getRGB("specular_reflectance", Color(1));
-  if (minComponent(s) < 0) node.fail("specular_reflectance must be non-negative");
-  for (auto& c : node.children)
-    if (!(c->tag == "texture" && c->name == "diffuse_reflectance"))
-      c->fail("plastic takes only a diffuse_reflectance texture");
+  const auto s = readNonNegativeTexture(node, "specular_reflectance", Color(1));
+  allowOnlyTextures(node, {"diffuse_reflectance", "specular_reflectance"}, "plastic");
   return std::make_shared<PlasticBSDF>(d, s, in / ext, node.getBool("nonlinear", false));
 }
 

@@ -13,7 +13,11 @@ namespace kiln {
 
 class PlasticBSDF final : public BSDF {
  public:
-  PlasticBSDF(std::shared_ptr<Texture> diffuse, Color specular, float eta, bool nonlinear);
+  PlasticBSDF(std::shared_ptr<Texture> diffuse, std::shared_ptr<Texture> specular, float eta,
+              bool nonlinear);
+  PlasticBSDF(std::shared_ptr<Texture> diffuse, Color specular, float eta, bool nonlinear)
+      : PlasticBSDF(std::move(diffuse), std::make_shared<ConstantTexture>(specular), eta,
+                    nonlinear) {}
   Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
@@ -22,7 +26,7 @@ class PlasticBSDF final : public BSDF {
  private:
   float specularProbability(float cosO) const;
   std::shared_ptr<Texture> diffuse_;
-  Color specular_;
+  std::shared_ptr<Texture> specular_;
   float eta_, invEta2_, fdrInt_, specularWeight_;
   bool nonlinear_;
 };

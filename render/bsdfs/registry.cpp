@@ -16,7 +16,7 @@ namespace kiln {
 
 namespace {
 
-const ParameterSpec kSpecularReflectance = {"specular_reflectance", "rgb", "1", ">= 0",
+const ParameterSpec kSpecularReflectance = {"specular_reflectance", "rgb or texture", "1", ">= 0",
                                             "scales the specular reflection"};
 
 const std::vector<ParameterSpec> kConductorParameters = {
@@ -75,27 +75,27 @@ const PluginTable<BSDFFactory>& bsdfTable() {
             {ior("int_ior", "bk7", "inside"),
              ior("ext_ior", "air", "outside"),
              kSpecularReflectance,
-             {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}}},
+             {"specular_transmittance", "rgb or texture", "1", ">= 0", "scales the refraction"}}},
            createDielectric},
           {{"roughdielectric",
             "Beckmann or GGX microfacets over a dielectric interface: rough reflection and "
             "refraction",
-            withParameters(
-                {ior("int_ior", "bk7", "inside"),
-                 ior("ext_ior", "air", "outside"),
-                 kSpecularReflectance,
-                 {"specular_transmittance", "rgb", "1", ">= 0", "scales the refraction"}},
-                kMicrofacetParameters)},
+            withParameters({ior("int_ior", "bk7", "inside"),
+                            ior("ext_ior", "air", "outside"),
+                            kSpecularReflectance,
+                            {"specular_transmittance", "rgb or texture", "1", ">= 0",
+                             "scales the refraction"}},
+                           kMicrofacetParameters)},
            createRoughDielectric},
           {{"thindielectric",
             "a thin dielectric sheet: Fresnel reflection, straight transmission",
             {ior("int_ior", "bk7", "of the sheet"),
              ior("ext_ior", "air", "outside"),
              kSpecularReflectance,
-             {"specular_transmittance", "rgb", "1", ">= 0", "scales the transmission"}}},
+             {"specular_transmittance", "rgb or texture", "1", ">= 0", "scales the transmission"}}},
            createThinDielectric},
           {{"plastic", "a dielectric coating (delta reflection) over a diffuse base",
-            plasticParameters("rgb")},
+            plasticParameters("rgb or texture")},
            createPlastic},
           {{"bumpmap", "the nested BSDF shaded with the normal a height texture implies",
             withParameters(

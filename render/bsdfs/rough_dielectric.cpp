@@ -28,17 +28,17 @@ bool RoughDielectricBSDF::halfVector(const Vec3& wo, const Vec3& wi, Vec3& m, fl
   return dot(wo, m) * wo.z > 0 && dot(wi, m) * wi.z > 0;
 }
 
-Color RoughDielectricBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2) const {
+Color RoughDielectricBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
   Vec3 m;
   float eta;
   if (!halfVector(wo, wi, m, eta)) return Color(0);
   const float D = dist_.D(m);
   if (D == 0) return Color(0);
   const float F = fresnelDielectric(dot(wo, m), eta_).F, G = dist_.G(wo, wi, m);
-  if (wo.z * wi.z > 0) return r_ * (F * D * G / (4 * std::abs(wo.z)));
+  if (wo.z * wi.z > 0) return tints_.reflect->eval(uv) * (F * D * G / (4 * std::abs(wo.z)));
   // Radiance's (1/eta)^2 cancels the Jacobian's eta^2.
   const float om = dot(wo, m), im = dot(wi, m), denom = om + eta * im;
-  return t_ * std::abs((1 - F) * D * G * om * im / (wo.z * denom * denom));
+  return tints_.transmit->eval(uv) * std::abs((1 - F) * D * G * om * im / (wo.z * denom * denom));
 }
 
 float RoughDielectricBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2) const {
@@ -52,7 +52,8 @@ float RoughDielectricBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2) const {
   return dist_.pdfVisible(toUpper(wo), m) * (reflect ? F : 1 - F) * std::abs(jacobian);
 }
 
-bool RoughDielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2) const {
+bool RoughDielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out,
+                                 Vec2 uv) const {
   if (wo.z == 0) return false;
   const Vec3 m = dist_.sampleVisible(toUpper(wo), u);
   float pdf = dist_.pdfVisible(toUpper(wo), m);
@@ -62,12 +63,12 @@ bool RoughDielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample
   float jacobian;
   if (uLobe <= fr.F) {
     out.wi = reflect(wo, m);
-    out.weight = r_;
+    out.weight = tints_.reflect->eval(uv);
     pdf *= fr.F;
     jacobian = 1 / (4 * dot(out.wi, m));
   } else {
     out.wi = m * (om * fr.etaTI + fr.cosThetaT) - wo * fr.etaTI;
-    out.weight = t_ * (fr.etaTI * fr.etaTI);
+    out.weight = tints_.transmit->eval(uv) * (fr.etaTI * fr.etaTI);
     pdf *= 1 - fr.F;
     const float im = dot(out.wi, m), denom = om + fr.etaIT * im;
     jacobian = fr.etaIT * fr.etaIT * im / (denom * denom);
@@ -85,15 +86,11 @@ float RoughDielectricBSDF::adjointScale(const Vec3& wo, const Vec3& wi) const {
 }
 
 std::shared_ptr<BSDF> createRoughDielectric(const PluginNode& node) {
-  for (auto& c : node.children) c->fail("a roughdielectric takes no nested plugins here");
   const float in = readIOR(node, "int_ior", "bk7"), ext = readIOR(node, "ext_ior", "air");
   if (in == ext)
     node.fail("int_ior and ext_ior must differ (Mitsuba refuses an invisible interface)");
-  const Color r = node.getRGB("specular_reflectance", Color(1));
-  const Color t = node.getRGB("specular_transmittance", Color(1));
-  if (minComponent(r) < 0 || minComponent(t) < 0)
-    node.fail("specular_reflectance and specular_transmittance must be non-negative");
-  return std::make_shared<RoughDielectricBSDF>(readMicrofacet(node), in / ext, r, t);
+  return std::make_shared<RoughDielectricBSDF>(readMicrofacet(node), in / ext,
+                                               readDielectricTints(node, "a roughdielectric"));
 }
 
 }  // namespace kiln

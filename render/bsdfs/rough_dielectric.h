@@ -7,14 +7,17 @@
 #pragma once
 
 #include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/microfacet.h"
 
 namespace kiln {
 
 class RoughDielectricBSDF final : public BSDF {
  public:
+  RoughDielectricBSDF(Microfacet dist, float eta, DielectricTints tints)
+      : dist_(dist), eta_(eta), tints_(std::move(tints)) {}
   RoughDielectricBSDF(Microfacet dist, float eta, Color reflect, Color transmit)
-      : dist_(dist), eta_(eta), r_(reflect), t_(transmit) {}
+      : RoughDielectricBSDF(dist, eta, DielectricTints(reflect, transmit)) {}
   Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
@@ -28,7 +31,7 @@ class RoughDielectricBSDF final : public BSDF {
   bool halfVector(const Vec3& wo, const Vec3& wi, Vec3& m, float& eta) const;
   Microfacet dist_;
   float eta_;  // interior over exterior
-  Color r_, t_;
+  DielectricTints tints_;
 };
 
 std::shared_ptr<BSDF> createRoughDielectric(const PluginNode& node);

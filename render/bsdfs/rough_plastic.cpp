@@ -178,10 +178,7 @@ std::shared_ptr<BSDF> createRoughPlastic(const PluginNode& node) {
   for (auto& c : node.children) specularGiven |= c->name == "specular_reflectance";
   if (specularGiven) s = readTexture(node, "specular_reflectance", Color(1));
   if (s && s->minValue() < 0) node.fail("specular_reflectance must be non-negative");
-  for (auto& c : node.children)
-    if (!(c->tag == "texture" &&
-          (c->name == "diffuse_reflectance" || c->name == "specular_reflectance")))
-      c->fail("roughplastic takes only diffuse_reflectance and specular_reflectance textures");
+  allowOnlyTextures(node, {"diffuse_reflectance", "specular_reflectance"}, "roughplastic");
   return std::make_shared<RoughPlasticBSDF>(readMicrofacet(node), in / ext, d, s,
                                             node.getBool("nonlinear", false));
 }

@@ -6,13 +6,15 @@
 #pragma once
 
 #include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/dielectric.h"
 
 namespace kiln {
 
 class ThinDielectricBSDF final : public DeltaBSDF {
  public:
+  ThinDielectricBSDF(float eta, DielectricTints tints) : eta_(eta), tints_(std::move(tints)) {}
   ThinDielectricBSDF(float eta, Color reflect, Color transmit)
-      : eta_(eta), r_(reflect), t_(transmit) {}
+      : ThinDielectricBSDF(eta, DielectricTints(reflect, transmit)) {}
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3&, Vec2) const override { return Color(1); }
   // The sheet's total reflectance at |cos theta| = cosTheta.
@@ -20,7 +22,7 @@ class ThinDielectricBSDF final : public DeltaBSDF {
 
  private:
   float eta_;  // interior over exterior
-  Color r_, t_;
+  DielectricTints tints_;
 };
 
 std::shared_ptr<BSDF> createThinDielectric(const PluginNode& node);

@@ -18,6 +18,25 @@ std::shared_ptr<Texture> createCheckerboard(const PluginNode& node) {
                                                node.getTransform("to_uv"));
 }
 
+std::shared_ptr<Texture> readNonNegativeTexture(const PluginNode& owner, const std::string& name,
+                                                Color def) {
+  auto t = readTexture(owner, name, def);
+  if (t->minValue() < 0) owner.fail(name + " must be non-negative");
+  return t;
+}
+
+void allowOnlyTextures(const PluginNode& owner, std::initializer_list<const char*> names,
+                       const std::string& what) {
+  for (auto& c : owner.children) {
+    bool ok = false;
+    for (const char* n : names) ok |= c->tag == "texture" && c->name == n;
+    if (ok) continue;
+    std::string list;
+    for (const char* n : names) list += std::string(list.empty() ? "" : ", ") + n;
+    c->fail(what + " takes only textures named " + list);
+  }
+}
+
 std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def) {
   for (auto& c : owner.children)
     if (c->tag == "texture" && c->name == name) {

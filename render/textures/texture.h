@@ -69,5 +69,13 @@ std::shared_ptr<Texture> createTexture(const PluginNode& node);
 // The parameter `name` of `owner`: a nested <texture name="name">, an <rgb> or
 // <float> property, or `def` when absent.
 std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def);
+// The same for a factor that may not be negative (specular tints); fails
+// naming the parameter otherwise.
+std::shared_ptr<Texture> readNonNegativeTexture(const PluginNode& owner, const std::string& name,
+                                                Color def);
+// Fails at the first nested plugin that is not a <texture> named one of
+// `names` (`what` is the plugin, for the message).
+void allowOnlyTextures(const PluginNode& owner, std::initializer_list<const char*> names,
+                       const std::string& what);
 
 }  // namespace kiln
