@@ -30,6 +30,27 @@ Vec3 fromAngle(float degrees) {
   return {std::sin(t), 0, std::cos(t)};
 }
 
+// The chi-squared p-value of b's sampled directions from wo against its pdf
+// (300000 samples; directions binned over the sphere from cos theta = zMin,
+// each bin integrated on a subdiv x subdiv grid); delta samples, whose
+// mass the pdf leaves out, are dropped with skipDelta.
+double samplingPValue(const BSDF& b, const Vec3& wo, double zMin, int subdiv, int& dof,
+                      bool skipDelta = false) {
+  DirectionChi2 t;
+  t.zMin = zMin;
+  t.subdiv = subdiv;
+  return t.pValue(
+      300000,
+      [&](size_t i, Vec3& d) {
+        BSDFSample s;
+        if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s) || (skipDelta && s.delta))
+          return false;
+        d = s.wi;
+        return true;
+      },
+      [&](const Vec3& d) { return double(b.pdf(wo, d)); }, &dof);
+}
+
 // Gold-like complex IOR, as in the veach scenes.
 const Color kEta(0.200438f, 0.924033f, 1.10221f), kK(3.91295f, 2.45285f, 2.14219f);
 
@@ -43,6 +64,11 @@ void PrintTo(const RoughCase& c, std::ostream* os) {
       << " theta=" << c.theta;
 }
 
+std::string roughCaseName(const testing::TestParamInfo<RoughCase>& i) {
+  return std::string(i.param.type == Microfacet::Type::GGX ? "ggx" : "beckmann") + "_a" +
+         std::to_string(int(i.param.alpha * 100)) + "_theta" + std::to_string(int(i.param.theta));
+}
+
 class RoughConductor : public testing::TestWithParam<RoughCase> {
  protected:
   RoughConductorBSDF bsdf() const {
@@ -54,19 +80,8 @@ TEST_P(RoughConductor, SamplingFitsThePdf) {
   const RoughConductorBSDF bo = bsdf();
   const BSDF& b = bo;
   const Vec3 wo = fromAngle(GetParam().theta);
-  DirectionChi2 t;
-  t.zMin = 0;
-  t.subdiv = 48;
   int dof = 0;
-  const double p = t.pValue(
-      300000,
-      [&](size_t i, Vec3& d) {
-        BSDFSample s;
-        if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) return false;
-        d = s.wi;
-        return true;
-      },
-      [&](const Vec3& d) { return double(b.pdf(wo, d)); }, &dof);
+  const double p = samplingPValue(b, wo, 0, 48, dof);
   EXPECT_GT(p, 1e-3) << "dof " << dof;
 }
 
@@ -104,12 +119,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, RoughConductor,
                                          RoughCase{Microfacet::Type::GGX, 0.2f, 60},
                                          RoughCase{Microfacet::Type::GGX, 0.5f, 5},
                                          RoughCase{Microfacet::Type::GGX, 0.5f, 85}),
-                         [](const testing::TestParamInfo<RoughCase>& i) {
-                           return std::string(i.param.type == Microfacet::Type::GGX ? "ggx"
-                                                                                    : "beckmann") +
-                                  "_a" + std::to_string(int(i.param.alpha * 100)) + "_theta" +
-                                  std::to_string(int(i.param.theta));
-                         });
+                         roughCaseName);
 
 // A white rough conductor (F = 1) loses energy only to masking: its
 // directional albedo is at most 1 and, for a smooth-ish lobe at normal
@@ -216,17 +226,8 @@ TEST(Plastic, SamplingFitsThePdfAndConservesEnergy) {
   const BSDF& b = bo;
   for (float theta : {5.0f, 50.0f, 85.0f}) {
     const Vec3 wo = fromAngle(theta);
-    DirectionChi2 t;
-    t.zMin = 0;
-    const double p = t.pValue(
-        300000,
-        [&](size_t i, Vec3& d) {
-          BSDFSample s;
-          if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s) || s.delta) return false;
-          d = s.wi;
-          return true;
-        },
-        [&](const Vec3& d) { return double(b.pdf(wo, d)); });
+    int dof = 0;
+    const double p = samplingPValue(b, wo, 0, DirectionChi2().subdiv, dof, true);
     EXPECT_GT(p, 1e-3) << "theta " << theta;
     Welford albedo;
     for (size_t i = 0; i < 50000; ++i) {
@@ -251,11 +252,6 @@ TEST(Plastic, SamplingFitsThePdfAndConservesEnergy) {
 namespace kiln::test {
 namespace {
 
-// Roughplastic: its sampling against its pdf (chi-squared at 1e-3 per case),
-// weight = eval / pdf, reciprocity of eval / cos, and energy (a white base's
-// albedo at most 1, one-sided z at 1e-3, and equal to eval's quadrature
-// within 4 sigma plus the rule's error), over both distributions, alpha
-// 0.05-0.8, linear and nonlinear, incident angles 5-85 degrees.
 // int eval(wo, wi) dwi (channel 0) by the midpoint rule on n cosines x 2n
 // azimuths (dw = dcos dphi).
 double hemisphereIntegral(const BSDF& b, const Vec3& wo, int n) {
@@ -270,11 +266,17 @@ double hemisphereIntegral(const BSDF& b, const Vec3& wo, int n) {
   return sum * (1.0 / n) * (M_PI / n);
 }
 
+// Roughplastic: its sampling against its pdf (chi-squared at 1e-3 per case),
+// weight = eval / pdf, reciprocity of eval / cos, and energy (a white base's
+// albedo at most 1, one-sided z at 1e-3, and equal to eval's quadrature
+// within 4 sigma plus the rule's error), over both distributions, alpha
+// 0.05-0.8, linear and nonlinear, incident angles 5-85 degrees.
 class RoughPlastic : public testing::TestWithParam<RoughCase> {
  protected:
   RoughPlasticBSDF bsdf(Color diffuse, bool nonlinear) const {
     return RoughPlasticBSDF(Microfacet(GetParam().type, GetParam().alpha), 1.5f,
-                            std::make_shared<ConstantTexture>(diffuse), nullptr, nonlinear);
+                            std::make_shared<ConstantTexture>(diffuse),
+                            std::make_shared<ConstantTexture>(Color(1)), nonlinear);
   }
 };
 
@@ -282,19 +284,8 @@ TEST_P(RoughPlastic, SamplingFitsThePdf) {
   const RoughPlasticBSDF bo = bsdf(Color(0.8f, 0.5f, 0.2f), false);
   const BSDF& b = bo;
   const Vec3 wo = fromAngle(GetParam().theta);
-  DirectionChi2 t;
-  t.zMin = 0;
-  t.subdiv = 48;
   int dof = 0;
-  const double p = t.pValue(
-      300000,
-      [&](size_t i, Vec3& d) {
-        BSDFSample s;
-        if (!b.sample(wo, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) return false;
-        d = s.wi;
-        return true;
-      },
-      [&](const Vec3& d) { return double(b.pdf(wo, d)); }, &dof);
+  const double p = samplingPValue(b, wo, 0, 48, dof);
   EXPECT_GT(p, 1e-3) << "dof " << dof;
 }
 
@@ -338,30 +329,26 @@ INSTANTIATE_TEST_SUITE_P(Cases, RoughPlastic,
                                          RoughCase{Microfacet::Type::GGX, 0.1f, 5},
                                          RoughCase{Microfacet::Type::GGX, 0.3f, 75},
                                          RoughCase{Microfacet::Type::GGX, 0.8f, 30}),
-                         [](const testing::TestParamInfo<RoughCase>& i) {
-                           return std::string(i.param.type == Microfacet::Type::GGX ? "ggx"
-                                                                                    : "beckmann") +
-                                  "_a" + std::to_string(int(i.param.alpha * 100)) + "_theta" +
-                                  std::to_string(int(i.param.theta));
-                         });
+                         roughCaseName);
 
 // As alpha goes to 0 the coating's integrals go to the smooth interface's:
-// T(mu) = 1 - F(mu) and R_int to the hemispherical average of the internal
-// Fresnel reflectance, 2 int F(mu, 1/eta) mu dmu (here by a fine midpoint
-// rule; the table's 64-point mean is the tolerance's main term).
+// T(mu) = 1 - F(mu), and R_int to Mitsuba's hemispherical average of the
+// internal Fresnel reflectance, 2 x the mean of F(mu, 1/eta) mu over the
+// table's 64 cosines. At alpha = 1e-3 the lobe itself still differs from a
+// mirror by up to 4e-4 (T) and 5e-4 (R_int), measured; the tolerance is 1e-3.
 TEST(RoughPlasticCoating, NearlySmoothCoatingIsFresnel) {
   const float eta = 1.5f;
   for (auto type : {Microfacet::Type::Beckmann, Microfacet::Type::GGX}) {
     const auto c = roughCoating(Microfacet(type, 1e-3f), eta);
     for (float mu : {0.05f, 0.3f, 0.6f, 0.9f, 1.0f})
-      EXPECT_NEAR(c->transmittanceAt(mu), 1 - fresnelDielectric(mu, eta).F, 2e-3f) << mu;
+      EXPECT_NEAR(c->transmittanceAt(mu), 1 - fresnelDielectric(mu, eta).F, 1e-3f) << mu;
     double r = 0;
-    const int n = 100000;
+    const int n = 64;
     for (int i = 0; i < n; ++i) {
-      const float mu = (float(i) + 0.5f) / n;
+      const float mu = std::max(1e-6f, float(i) / (n - 1));
       r += 2 * fresnelDielectric(mu, 1 / eta).F * mu / n;
     }
-    EXPECT_NEAR(c->internalReflectance, r, 0.02) << int(type);
+    EXPECT_NEAR(c->internalReflectance, r, 1e-3) << int(type);
   }
 }
 
@@ -407,7 +394,7 @@ TEST(ThinDielectric, ReflectsTwoFOverOnePlusFAndPassesTheRest) {
 // A lossless sheet inside a uniformly emitting sphere reflects and passes
 // light that is 1 from every direction: every pixel is exactly 1 (each
 // path's one choice sees radiance 1 with weight 1), for every integrator
-// that renders delta BSDFs.
+// that renders delta BSDFs; 1e-6 leaves room for float rounding only.
 TEST(ThinDielectric, ALosslessSheetInAUniformLightFieldIsInvisible) {
   auto scene = sceneFromString(R"(<scene version="3.0.0">
 <sensor type="perspective"><float name="fov" value="60"/>
@@ -423,7 +410,7 @@ TEST(ThinDielectric, ALosslessSheetInAUniformLightFieldIsInvisible) {
     const Film film = renderScene(*scene, integrator, 16, 2, 5);
     for (int y = 0; y < film.height(); ++y)
       for (int x = 0; x < film.width(); ++x)
-        ASSERT_NEAR(film.pixel(x, y).mean[0], 1.0, 1e-4) << integrator << " " << x << " " << y;
+        ASSERT_NEAR(film.pixel(x, y).mean[0], 1.0, 1e-6) << integrator << " " << x << " " << y;
   }
 }
 
@@ -464,18 +451,8 @@ TEST_P(RoughDielectric, SamplingFitsThePdf) {
   const RoughDielectricBSDF bo = bsdf();
   const BSDF& b = bo;
   const Vec3 w = wo();
-  DirectionChi2 t;
-  t.subdiv = 32;
   int dof = 0;
-  const double p = t.pValue(
-      300000,
-      [&](size_t i, Vec3& d) {
-        BSDFSample s;
-        if (!b.sample(w, rnd(i, 0), {rnd(i, 1), rnd(i, 2)}, s)) return false;
-        d = s.wi;
-        return true;
-      },
-      [&](const Vec3& d) { return double(b.pdf(w, d)); }, &dof);
+  const double p = samplingPValue(b, w, -1, 32, dof);
   EXPECT_GT(p, 1e-3) << "dof " << dof;
 }
 

@@ -49,25 +49,30 @@ std::string num(double v) {
   return b;
 }
 
-// A diffuse floor (albedo 0.5) seen straight down through a 2-degree view, a
-// black sphere light of radius r centred d = 10 above it. Over the floor
-// under it the irradiance is pi L sin^2(theta_max) cos(beta) exactly, so
-// the floor's radiance is 0.5 L (r/d)^2 to within cos(beta) > 1 - 4e-7; L
-// is chosen to make it 1.
-std::string sphereOverFloor(double ratio) {
-  const double d = 10, r = d * ratio, L = 1 / (0.5 * ratio * ratio);
+// A diffuse floor (albedo 0.5) seen straight down through a 2-degree view,
+// with `light` (shapes, XML) above it.
+std::string floorUnder(const std::string& light) {
   return R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="3"/></integrator>
 <sensor type="perspective"><float name="fov" value="2"/>
 <transform name="to_world"><lookat origin="0,0,0.5" target="0,0,0" up="0,1,0"/></transform>
 <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
 <rfilter type="box"/></film></sensor>
 <shape type="rectangle"><transform name="to_world"><scale value="1000"/></transform>
-<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
-<shape type="sphere"><point name="center" x="0" y="0" z=")" +
-         num(d) + R"("/><float name="radius" value=")" + num(r) + R"("/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>)" +
+         light + "</scene>";
+}
+
+// That floor under a black sphere light of radius r centred d = 10 above
+// it. Over the floor under it the irradiance is pi L sin^2(theta_max)
+// cos(beta) exactly, so the floor's radiance is 0.5 L (r/d)^2 to within
+// cos(beta) > 1 - 4e-7; L is chosen to make it 1.
+std::string sphereOverFloor(double ratio) {
+  const double d = 10, r = d * ratio, L = 1 / (0.5 * ratio * ratio);
+  return floorUnder(R"(<shape type="sphere"><point name="center" x="0" y="0" z=")" + num(d) +
+                    R"("/><float name="radius" value=")" + num(r) + R"("/>
 <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
 <emitter type="area"><rgb name="radiance" value=")" +
-         num(L) + R"("/></emitter></shape></scene>)";
+                    num(L) + R"("/></emitter></shape>)");
 }
 
 TEST(ClosedForm, SphereLightsOfAnySizeLightTheFloorExactly) {
@@ -83,24 +88,18 @@ TEST(ClosedForm, SphereLightsOfAnySizeLightTheFloorExactly) {
 }
 
 // The same floor under a disk light of radius R facing it from h = 10 above:
-// on the axis the irradiance is pi L R^2 / (h^2 + R^2) exactly (it changes
-// by less than 1e-6 relative over the 2-degree view), so the floor's
-// radiance is 0.5 L R^2 / (h^2 + R^2); L is chosen to make it 1.
+// on the axis the irradiance is pi L R^2 / (h^2 + R^2) exactly; over the
+// 2-degree view it changes by at most 3e-6 relative (at the view's corners,
+// from the off-axis formula), inside the 1e-5 the comparison allows. The
+// floor's radiance is 0.5 L R^2 / (h^2 + R^2); L is chosen to make it 1.
 TEST(ClosedForm, DiskLightsLightTheFloorExactly) {
   for (double ratio : {1e-3, 1e-2, 0.3, 2.0}) {
     const double h = 10, R = h * ratio, L = (h * h + R * R) / (0.5 * R * R);
     auto scene = sceneFromString(
-        R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="3"/></integrator>
-<sensor type="perspective"><float name="fov" value="2"/>
-<transform name="to_world"><lookat origin="0,0,0.5" target="0,0,0" up="0,1,0"/></transform>
-<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
-<rfilter type="box"/></film></sensor>
-<shape type="rectangle"><transform name="to_world"><scale value="1000"/></transform>
-<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
-<shape type="disk"><transform name="to_world"><scale value=")" +
-        num(R) + R"("/><rotate x="1" angle="180"/><translate z=")" + num(h) + R"("/></transform>
+        floorUnder(R"(<shape type="disk"><transform name="to_world"><scale value=")" + num(R) +
+                   R"("/><rotate x="1" angle="180"/><translate z=")" + num(h) + R"("/></transform>
 <emitter type="area"><rgb name="radiance" value=")" +
-        num(L) + R"("/></emitter></shape></scene>)");
+                   num(L) + R"("/></emitter></shape>)"));
     // Uniform area sampling of a large disk is noisy: more samples there.
     const int spp = ratio < 0.1 ? 16 : 1024;
     for (const char* integrator : {"path", "nee", "bdpt"})

@@ -58,12 +58,8 @@ Color TwoSidedBSDF::albedo(const Vec3& wo, Vec2 uv) const {
 }
 
 std::shared_ptr<BSDF> createDiffuse(const PluginNode& node) {
-  auto r = readTexture(node, "reflectance", Color(0.5f));
-  if (r->minValue() < 0 || r->maxValue() > 1)
-    node.fail("reflectance must lie in [0, 1] (energy conservation)");
-  for (auto& c : node.children)
-    if (!(c->tag == "texture" && c->name == "reflectance"))
-      c->fail("a diffuse BSDF takes only a reflectance texture");
+  auto r = readReflectanceTexture(node, "reflectance", Color(0.5f));
+  allowOnlyTextures(node, {"reflectance"}, "a diffuse BSDF");
   return std::make_shared<DiffuseBSDF>(r);
 }
 

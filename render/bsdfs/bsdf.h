@@ -46,6 +46,9 @@ class BSDF {
     (void)hit;
     (void)wo;
   }
+  // True when perturbNormal does something (a shape asks once, at load, so
+  // that other hits skip the call).
+  virtual bool perturbsNormal() const { return false; }
   // True when every lobe is a Dirac delta.
   virtual bool isDelta() const { return false; }
   // True when every lobe is a delta or so narrow (microfacet alpha below
@@ -100,6 +103,9 @@ class TwoSidedBSDF final : public BSDF {
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
   void perturbNormal(Hit& hit, const Vec3& wo) const override;
+  bool perturbsNormal() const override {
+    return front_->perturbsNormal() || back_->perturbsNormal();
+  }
   bool isDelta() const override { return front_->isDelta() && back_->isDelta(); }
   bool isDiffuse() const override { return front_->isDiffuse() && back_->isDiffuse(); }
   bool isNearSpecular() const override {

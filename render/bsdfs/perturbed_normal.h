@@ -27,6 +27,7 @@ class PerturbedNormalBSDF : public BSDF {
   float adjointScale(const Vec3& wo, const Vec3& wi) const override {
     return nested_->adjointScale(wo, wi);
   }
+  bool perturbsNormal() const override { return true; }
   bool isDelta() const override { return nested_->isDelta(); }
   bool isNearSpecular() const override { return nested_->isNearSpecular(); }
   // The irradiance cache's diffuse shortcut assumes the unperturbed frame.

@@ -69,8 +69,7 @@ Color PlasticBSDF::albedo(const Vec3& wo, Vec2 uv) const {
 
 std::shared_ptr<BSDF> createPlastic(const PluginNode& node) {
   const float in = readIOR(node, "int_ior", "polypropylene"), ext = readIOR(node, "ext_ior", "air");
-  auto d = readTexture(node, "diffuse_reflectance", Color(0.5f));
-  if (d->minValue() < 0 || d->maxValue() > 1) node.fail("diffuse_reflectance must lie in [0, 1]");
+  auto d = readReflectanceTexture(node, "diffuse_reflectance", Color(0.5f));
   const auto s = readNonNegativeTexture(node, "specular_reflectance", Color(1));
   allowOnlyTextures(node, {"diffuse_reflectance", "specular_reflectance"}, "plastic");
   return std::make_shared<PlasticBSDF>(d, s, in / ext, node.getBool("nonlinear", false));

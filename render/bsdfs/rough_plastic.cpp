@@ -16,10 +16,14 @@ namespace {
 
 constexpr int kTableSize = 64;
 
-// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n).
-void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
-  x.resize(size_t(n));
-  w.resize(size_t(n));
+// The n-point Gauss-Legendre rule on [-1, 1]: nodes and weights (Newton on
+// P_n).
+struct GaussLegendre {
+  std::vector<double> x, w;
+  explicit GaussLegendre(int n);
+};
+
+GaussLegendre::GaussLegendre(int n) : x(size_t(n)), w(size_t(n)) {
   for (int i = 0; i < n; ++i) {
     double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 1;
     for (int it = 0; it < 100; ++it) {
@@ -39,17 +43,12 @@ void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
   }
 }
 
-struct Rule {
-  std::vector<double> x, w;
-  explicit Rule(int n) { gaussLegendre(n, x, w); }
-};
-
 // The coating's reflectance (reflect) or transmittance (!reflect) for light
 // arriving along wi, over the visible normals: E[F G1(wr)] or
 // E[(1 - F) G1(wt)], by an n x n Gauss-Legendre rule over the sample square.
 double coatingIntegral(const Microfacet& dist, const Vec3& wi, float eta, bool reflect) {
-  static const Rule coarse(32), fine(128);
-  const Rule& rule = eta > 1 ? coarse : fine;
+  static const GaussLegendre coarse(32), fine(128);
+  const GaussLegendre& rule = eta > 1 ? coarse : fine;
   const std::vector<double>&x = rule.x, &w = rule.w;
   const int n = int(x.size());
   double sum = 0;
@@ -114,7 +113,7 @@ RoughPlasticBSDF::RoughPlasticBSDF(Microfacet dist, float eta, std::shared_ptr<T
       specular_(std::move(specular)),
       coating_(roughCoating(dist, eta)),
       nonlinear_(nonlinear) {
-  const float d = diffuse_->meanValue(), s = specular_ ? specular_->meanValue() : 1;
+  const float d = diffuse_->meanValue(), s = specular_->meanValue();
   specularWeight_ = s + d > 0 ? s / (s + d) : 0.5f;
 }
 
@@ -131,8 +130,7 @@ Color RoughPlasticBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
   const float D = dist_.D(m);
   if (D > 0) {
     const float F = fresnelDielectric(dot(wo, m), eta_).F;
-    value = Color(F * D * dist_.G(wo, wi, m) / (4 * wo.z));
-    if (specular_) value = value * specular_->eval(uv);
+    value = specular_->eval(uv) * (F * D * dist_.G(wo, wi, m) / (4 * wo.z));
   }
   Color d = diffuse_->eval(uv);
   const float rInt = coating_->internalReflectance;
@@ -170,15 +168,10 @@ Color RoughPlasticBSDF::albedo(const Vec3& wo, Vec2 uv) const {
 std::shared_ptr<BSDF> createRoughPlastic(const PluginNode& node) {
   const float in = readIOR(node, "int_ior", "polypropylene"), ext = readIOR(node, "ext_ior", "air");
   if (in == ext) node.fail("int_ior and ext_ior must differ (the coating would be invisible)");
-  auto d = readTexture(node, "diffuse_reflectance", Color(0.5f));
-  if (d->minValue() < 0 || d->maxValue() > 1) node.fail("diffuse_reflectance must lie in [0, 1]");
-  // Absent, the coating reflects as it is (Mitsuba's null texture, mean 1).
-  std::shared_ptr<Texture> s;
-  bool specularGiven = node.has("specular_reflectance");
-  for (auto& c : node.children) specularGiven |= c->name == "specular_reflectance";
-  if (specularGiven) s = readTexture(node, "specular_reflectance", Color(1));
-  if (s && s->minValue() < 0) node.fail("specular_reflectance must be non-negative");
   allowOnlyTextures(node, {"diffuse_reflectance", "specular_reflectance"}, "roughplastic");
+  auto d = readReflectanceTexture(node, "diffuse_reflectance", Color(0.5f));
+  // Absent, 1: Mitsuba's null texture, which reflects as the coating does.
+  auto s = readNonNegativeTexture(node, "specular_reflectance", Color(1));
   return std::make_shared<RoughPlasticBSDF>(readMicrofacet(node), in / ext, d, s,
                                             node.getBool("nonlinear", false));
 }

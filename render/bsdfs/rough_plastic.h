@@ -41,7 +41,7 @@ class RoughPlasticBSDF final : public BSDF {
   float specularProbability(float cosO) const;
   Microfacet dist_;
   float eta_, invEta2_, specularWeight_;
-  std::shared_ptr<Texture> diffuse_, specular_;  // specular_ may be null (1)
+  std::shared_ptr<Texture> diffuse_, specular_;
   std::shared_ptr<const RoughCoating> coating_;
   bool nonlinear_;
 };

@@ -135,13 +135,10 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
       c->fail("<" + c->tag + "> is not supported at the top level of a scene");
     }
   }
-  if (stats_.emptyShapes > 0) {
-    std::string first = stats_.firstEmpty;
-    if (first.size() >= 2) first.resize(first.size() - 2);  // where()'s ": "
+  if (stats_.emptyShapes > 0)
     warnings_.push_back(Error::where(d.file, 0) + "left out " + std::to_string(stats_.emptyShapes) +
-                        " shape(s) whose triangles are all degenerate (the first at " + first +
-                        ")");
-  }
+                        " shape(s) whose triangles are all degenerate (the first at " +
+                        stats_.firstEmpty + ")");
   if (!sensorNode) root.fail("the scene has no <sensor>; add a perspective sensor");
   if (!integratorNode_) {
     integratorNode_ = std::make_shared<PluginNode>();
@@ -273,7 +270,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
   hit.shape = geomToShape_[rh.hit.geomID];
   hit.prim = rh.hit.primID;
   hit.shape->completeHit(ray, rh.hit, hit);
-  hit.shape->bsdf->perturbNormal(hit, -ray.d);
+  if (hit.shape->perturbsNormal) hit.shape->bsdf->perturbNormal(hit, -ray.d);
   return true;
 }
 

@@ -100,8 +100,8 @@ class Scene {
   RTCDevice device_ = nullptr;
   RTCScene rtcScene_ = nullptr;
   std::vector<std::shared_ptr<Shape>> shapes_;
-  std::vector<std::shared_ptr<BSDF>> definitions_;
-  double bvhSeconds_ = 0;  // top-level <bsdf> elements
+  std::vector<std::shared_ptr<BSDF>> definitions_;  // top-level <bsdf> elements
+  double bvhSeconds_ = 0;
   std::vector<const Shape*> geomToShape_;
   std::vector<const Light*> lights_;
   std::vector<float> lightCdf_;  // running sum of the lights' power

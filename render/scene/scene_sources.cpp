@@ -21,14 +21,20 @@ uint64_t hashOfFile(const std::filesystem::path& path) {
   }
 }
 
+// Adds the file `path`, named `name` as the scene writes it, once.
+void addSource(const std::string& name, const std::filesystem::path& path,
+               std::vector<SourceFile>& out) {
+  for (const SourceFile& f : out)
+    if (f.name == name) return;
+  out.push_back({name, hashOfFile(path)});
+}
+
 void collect(const PluginNode& node, const std::string& directory, std::vector<SourceFile>& out) {
   for (const Property& p : node.props)
     if (p.name == "filename" && p.kind == Property::Kind::String) {
       std::filesystem::path path = p.resolved.empty() ? p.text : p.resolved;
       if (path.is_relative()) path = std::filesystem::path(directory) / path;
-      bool seen = false;
-      for (const SourceFile& f : out) seen = seen || f.name == p.text;
-      if (!seen) out.push_back({p.text, hashOfFile(path)});
+      addSource(p.text, path, out);
     }
   for (const auto& c : node.children) collect(*c, directory, out);
 }
@@ -47,11 +53,7 @@ std::vector<SourceFile> sceneSources(const std::string& scenePath,
   out.push_back({std::filesystem::path(scenePath).filename().string(),
                  fnv1a(readBinaryFile(scenePath, "scene file"))});
   const SceneDescription d = parseSceneFile(scenePath, defines);
-  for (const auto& [written, found] : d.includes) {
-    bool seen = false;
-    for (const SourceFile& f : out) seen = seen || f.name == written;
-    if (!seen) out.push_back({written, fnv1a(readBinaryFile(found, "included scene file"))});
-  }
+  for (const auto& [written, found] : d.includes) addSource(written, found, out);
   collect(*d.root, d.directory, out);
   return out;
 }

@@ -158,8 +158,7 @@ std::string PluginNode::filePath(const std::string& n, const std::string& what,
     fail(*p, what + " " + p->text + " not found (searched " + fallbackDir + ")");
   }
   if (p->resolved.empty())
-    fail(*p, what + " " + p->text + " not found (searched " +
-                 (p->searched.empty() ? std::string("nowhere") : p->searched) + ")");
+    fail(*p, what + " " + p->text + " not found (searched " + p->searched + ")");
   return p->resolved;
 }
 
@@ -281,14 +280,17 @@ struct Parser {
     namespace fs = std::filesystem;
     checkAttributes(c, {"filename", "name"});
     const std::string name = attr(c, "filename");
+    const std::vector<std::string> outer = st.searchPath;
     st.searchPath.insert(st.searchPath.begin(), directory);
     const std::string found = resolve(name);
-    const std::string where = searched();
-    st.searchPath.erase(st.searchPath.begin());
-    if (found.empty()) fail(c, "included file " + name + " not found (searched " + where + ")");
-    if (st.includeChain.size() >= kMaxIncludeDepth)
+    if (found.empty())
+      fail(c, "included file " + name + " not found (searched " + searched() + ")");
+    if (st.includeChain.size() >= kMaxIncludeDepth) {
+      std::string chain;
+      for (const std::string& f : st.includeChain) chain += " -> " + f;
       fail(c, "includes nest deeper than " + std::to_string(kMaxIncludeDepth) +
-                  " files (does a file include itself?)");
+                  " files (does a file include itself?):" + chain);
+    }
     std::ifstream in(found, std::ios::binary);
     if (!in) fail(c, "cannot open the included file " + found);
     std::stringstream ss;
@@ -301,7 +303,7 @@ struct Parser {
     if (sub.directory.empty()) sub.directory = ".";
     // The included file's own folder is searched first while it is read;
     // its <path>s, like Mitsuba's, end with it.
-    const std::vector<std::string> outer = st.searchPath;
+    st.searchPath = outer;
     st.searchPath.insert(st.searchPath.begin(), sub.directory);
     sub.includeInto(ss.str(), owner);
     st.searchPath = outer;

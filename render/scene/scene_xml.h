@@ -1,7 +1,8 @@
 // Reads the subset of Mitsuba 3's scene XML that real scenes use into a tree of
 // plugin nodes with typed properties, <include>d files merged in where they
-// are included and every "filename" resolved on the <path> search path. Every property remembers
-// its line and whether a plugin read it, so unread parameters can be reported by name.
+// are included and every "filename" resolved on the <path> search path.
+// Every property remembers its line and whether a plugin read it, so unread
+// parameters can be reported by name.
 #pragma once
 
 #include <map>

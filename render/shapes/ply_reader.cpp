@@ -77,46 +77,51 @@ class Body {
     if (f_ == Format::Big) std::reverse(raw, raw + n);
     switch (t) {
       case Type::I8:
-        return double(int8_t(raw[0]));
+        return as<int8_t>(raw);
       case Type::U8:
-        return double(raw[0]);
-      case Type::I16: {
-        int16_t v;
-        std::memcpy(&v, raw, 2);
-        return v;
-      }
-      case Type::U16: {
-        uint16_t v;
-        std::memcpy(&v, raw, 2);
-        return v;
-      }
-      case Type::I32: {
-        int32_t v;
-        std::memcpy(&v, raw, 4);
-        return v;
-      }
-      case Type::U32: {
-        uint32_t v;
-        std::memcpy(&v, raw, 4);
-        return v;
-      }
-      case Type::F32: {
-        float v;
-        std::memcpy(&v, raw, 4);
-        return v;
-      }
+        return as<uint8_t>(raw);
+      case Type::I16:
+        return as<int16_t>(raw);
+      case Type::U16:
+        return as<uint16_t>(raw);
+      case Type::I32:
+        return as<int32_t>(raw);
+      case Type::U32:
+        return as<uint32_t>(raw);
+      case Type::F32:
+        return as<float>(raw);
       case Type::F64:
         break;
     }
-    double v;
-    std::memcpy(&v, raw, 8);
-    return v;
+    return as<double>(raw);
+  }
+  // The length of the list property p about to be read, checked against
+  // what is left of the file.
+  uint64_t listLength(const Property& p) {
+    const double n = read(p.countType);
+    if (!(n >= 0) || n > double(left()))
+      fail("a list longer than the rest of the file (truncated?)");
+    return uint64_t(n);
+  }
+  // Reads past property p (one value, or a whole list).
+  void skip(const Property& p) {
+    if (!p.list) {
+      read(p.type);
+      return;
+    }
+    for (uint64_t j = 0, n = listLength(p); j < n; ++j) read(p.type);
   }
   // Bytes left: a bound on how many values the rest of the file can hold.
   size_t left() const { return b_.size() - pos_; }
   [[noreturn]] void fail(const std::string& what) const { throw Error(name_ + ": " + what); }
 
  private:
+  template <class T>
+  static double as(const unsigned char* raw) {
+    T v;
+    std::memcpy(&v, raw, sizeof(T));
+    return double(v);
+  }
   double readAscii() {
     while (pos_ < b_.size() && std::isspace(static_cast<unsigned char>(b_[pos_]))) ++pos_;
     if (pos_ >= b_.size()) fail("the file ends inside its data (truncated?)");
@@ -226,7 +231,7 @@ PlyMesh parsePly(const std::string& bytes, const std::string& name) {
   for (const Element& e : elements) {
     // Every value takes at least one byte (two in ASCII): a count the rest
     // of the file cannot hold is refused before anything is allocated.
-    const uint64_t minBytes = e.props.empty() ? 0 : e.props.size();
+    const uint64_t minBytes = e.props.size();
     if (minBytes > 0 && e.count > body.left() / minBytes)
       body.fail("element \"" + e.name + "\" claims " + std::to_string(e.count) +
                 " entries, more than the file holds");
@@ -242,14 +247,10 @@ PlyMesh parsePly(const std::string& bytes, const std::string& name) {
       for (uint64_t i = 0; i < e.count; ++i) {
         for (size_t k = 0; k < e.props.size(); ++k) {
           const Property& p = e.props[k];
-          if (p.list) {
-            const double n = body.read(p.countType);
-            if (!(n >= 0) || n > double(body.left()))
-              body.fail("a list longer than the rest of the file (truncated?)");
-            for (uint64_t j = 0; j < uint64_t(n); ++j) body.read(p.type);
-          } else {
+          if (p.list)
+            body.skip(p);
+          else
             values[k] = body.read(p.type);
-          }
         }
         const Vec3 pv = vec3Of(values, x, y, z);
         if (!isFinite(pv)) body.fail("vertex " + std::to_string(i) + " is not finite");
@@ -268,40 +269,24 @@ PlyMesh parsePly(const std::string& bytes, const std::string& name) {
       std::vector<uint32_t> poly;
       for (uint64_t i = 0; i < e.count; ++i)
         for (size_t k = 0; k < e.props.size(); ++k) {
-          const Property& p = e.props[k];
-          if (!p.list) {
-            body.read(p.type);
+          if (int(k) != list) {
+            body.skip(e.props[k]);
             continue;
           }
-          const double n = body.read(p.countType);
-          if (!(n >= 0) || n > double(body.left()))
-            body.fail("a list longer than the rest of the file (truncated?)");
           poly.clear();
-          for (uint64_t j = 0; j < uint64_t(n); ++j) {
-            const double idx = body.read(p.type);
-            if (int(k) == list) {
-              if (!(idx >= 0) || idx >= double(mesh.positions.size()) || idx != std::floor(idx))
-                body.fail("face " + std::to_string(i) + " refers to vertex " + std::to_string(idx) +
-                          ", which does not exist");
-              poly.push_back(uint32_t(idx));
-            }
+          for (uint64_t j = 0, n = body.listLength(e.props[k]); j < n; ++j) {
+            const double idx = body.read(e.props[k].type);
+            if (!(idx >= 0) || idx >= double(mesh.positions.size()) || idx != std::floor(idx))
+              body.fail("face " + std::to_string(i) + " refers to vertex " + std::to_string(idx) +
+                        ", which does not exist");
+            poly.push_back(uint32_t(idx));
           }
-          if (int(k) == list)
-            for (size_t j = 2; j < poly.size(); ++j)
-              mesh.triangles.insert(mesh.triangles.end(), {poly[0], poly[j - 1], poly[j]});
+          for (size_t j = 2; j < poly.size(); ++j)
+            mesh.triangles.insert(mesh.triangles.end(), {poly[0], poly[j - 1], poly[j]});
         }
     } else if (!e.props.empty()) {  // an element without properties holds no bytes
       for (uint64_t i = 0; i < e.count; ++i)
-        for (const Property& p : e.props) {
-          if (!p.list) {
-            body.read(p.type);
-            continue;
-          }
-          const double n = body.read(p.countType);
-          if (!(n >= 0) || n > double(body.left()))
-            body.fail("a list longer than the rest of the file (truncated?)");
-          for (uint64_t j = 0; j < uint64_t(n); ++j) body.read(p.type);
-        }
+        for (const Property& p : e.props) body.skip(p);
     }
   }
   if (!sawVertices) body.fail("the file has no vertex element");

@@ -84,6 +84,7 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
     node.fail("an emitting shape needs at least one non-degenerate triangle");
   // Mitsuba's default material.
   if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
+  shape->perturbsNormal = shape->bsdf->perturbsNormal();
   node.checkAllRead();
   return shape;
 }

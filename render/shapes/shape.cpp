@@ -11,6 +11,34 @@
 
 namespace kiln {
 
+namespace {
+
+// The solid-angle density at `ref` of a point p (normal n) chosen uniformly
+// on a surface of this area: dist^2 / (|cos| area), or 0 seen edge-on.
+float solidAngleDensity(const Vec3& ref, const Vec3& p, const Vec3& n, float area) {
+  const Vec3 d = p - ref;
+  const float dist2 = lengthSquared(d);
+  const float cosL = std::abs(dot(n, d)) / std::sqrt(dist2);
+  return cosL > 0 && dist2 > 0 ? dist2 / (cosL * area) : 0;
+}
+
+// Tangents where a shape's uv parametrisation degenerates: any frame
+// around the normal.
+void frameTangents(const Vec3& n, Vec3& dpdu, Vec3& dpdv) {
+  const Frame f(n);
+  dpdu = f.s;
+  dpdv = f.t;
+}
+
+// A normal to the world by T, unit length (0 where T collapses it).
+Vec3 worldNormal(const Transform& T, const Vec3& n) {
+  const Vec3 w = T.normal(n);
+  const float l = length(w);
+  return l > 0 ? w / l : Vec3(0);
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------- TriangleMesh
 
 TriangleMesh::TriangleMesh(std::vector<Vec3> positions, std::vector<Vec3> normals,
@@ -100,9 +128,7 @@ void TriangleMesh::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
     dpdv = (p12 * d02.x - p02 * d12.x) / det;
     if (isFinite(dpdu) && isFinite(dpdv) && length(cross(dpdu, dpdv)) > 0) return;
   }
-  const Frame f(hit.ns);
-  dpdu = f.s;
-  dpdv = f.t;
+  frameTangents(hit.ns, dpdu, dpdv);
 }
 
 void TriangleMesh::markParallelograms() {
@@ -152,20 +178,12 @@ bool TriangleMesh::sampleArea(float uSelect, Vec2 u, ShapeSample& out) const {
 
 bool TriangleMesh::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
   if (!sampleArea(uSelect, u, out)) return false;
-  const Vec3 d = out.p - ref;
-  const float dist2 = lengthSquared(d);
-  const float cosL = std::abs(dot(out.n, d)) / std::sqrt(dist2);
-  if (!(cosL > 0) || !(dist2 > 0)) return false;
-  out.pdf = dist2 / (cosL * totalArea_);
-  return std::isfinite(out.pdf);
+  out.pdf = solidAngleDensity(ref, out.p, out.n, totalArea_);
+  return out.pdf > 0 && std::isfinite(out.pdf);
 }
 
 float TriangleMesh::pdfToward(const Vec3& ref, const Hit& onShape) const {
-  const Vec3 d = onShape.p - ref;
-  const float dist2 = lengthSquared(d);
-  const float cosL = std::abs(dot(onShape.ng, d)) / std::sqrt(dist2);
-  if (!(cosL > 0)) return 0;
-  return dist2 / (cosL * totalArea_);
+  return solidAngleDensity(ref, onShape.p, onShape.ng, totalArea_);
 }
 
 // ---------------------------------------------------------------- Sphere
@@ -220,12 +238,7 @@ void Sphere::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
   // Of completeHit's mapping u = phi / 2pi + 1/2, v = theta / pi.
   const Vec3 n = normalize(hit.p - c_);
   const float sinT = std::sqrt(n.x * n.x + n.y * n.y);
-  if (sinT < 1e-6f) {
-    const Frame f(n);
-    dpdu = f.s;
-    dpdv = f.t;
-    return;
-  }
+  if (sinT < 1e-6f) return frameTangents(n, dpdu, dpdv);
   const float cosP = n.x / sinT, sinP = n.y / sinT;
   dpdu = Vec3(-n.y, n.x, 0) * (2 * kPi * r_);
   dpdv = Vec3(n.z * cosP, n.z * sinP, -sinT) * (kPi * r_);
@@ -268,11 +281,7 @@ void Disk::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
 void Disk::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
   const Vec3 d = hit.p - c_;
   const float x = dot(d, s_), y = dot(d, t_), r = std::sqrt(x * x + y * y);
-  if (!(r > 0)) {
-    dpdu = s_ * r_;
-    dpdv = t_ * r_;
-    return;
-  }
+  if (!(r > 0)) return frameTangents(n_, dpdu, dpdv);
   dpdu = (s_ * x + t_ * y) * (r_ / r);
   dpdv = (t_ * x - s_ * y) * (2 * kPi);
 }
@@ -298,19 +307,12 @@ bool Disk::sampleArea(float, Vec2 u, ShapeSample& out) const {
 
 bool Disk::sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const {
   if (!sampleArea(uSelect, u, out)) return false;
-  const Vec3 d = out.p - ref;
-  const float dist2 = lengthSquared(d);
-  const float cosL = std::abs(dot(out.n, d)) / std::sqrt(dist2);
-  if (!(cosL > 0)) return false;
-  out.pdf = dist2 / (cosL * area());
-  return std::isfinite(out.pdf);
+  out.pdf = solidAngleDensity(ref, out.p, n_, area());
+  return out.pdf > 0 && std::isfinite(out.pdf);
 }
 
 float Disk::pdfToward(const Vec3& ref, const Hit& onShape) const {
-  const Vec3 d = onShape.p - ref;
-  const float dist2 = lengthSquared(d);
-  const float cosL = std::abs(dot(n_, d)) / std::sqrt(dist2);
-  return cosL > 0 ? dist2 / (cosL * area()) : 0;
+  return solidAngleDensity(ref, onShape.p, n_, area());
 }
 
 Bounds Sphere::bounds() const {
@@ -338,12 +340,8 @@ bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) cons
     out.p = c_ + n * r_;
     out.pError = sphereError(out.p);
     out.n = flip_ ? -n : n;
-    const Vec3 d = out.p - ref;
-    const float dist2 = lengthSquared(d);
-    const float cosL = std::abs(dot(n, d)) / std::sqrt(dist2);
-    if (!(cosL > 0)) return false;
-    out.pdf = dist2 / (cosL * area());
-    return std::isfinite(out.pdf);
+    out.pdf = solidAngleDensity(ref, out.p, n, area());
+    return out.pdf > 0 && std::isfinite(out.pdf);
   }
   // Outside: uniform over the cone of directions that see the sphere.
   const SphereCone cone(toC, r_);
@@ -369,13 +367,7 @@ bool Sphere::sampleToward(const Vec3& ref, float, Vec2 u, ShapeSample& out) cons
 float Sphere::pdfToward(const Vec3& ref, const Hit& onShape) const {
   const Vec3 toC = c_ - ref;
   const float d2 = lengthSquared(toC);
-  if (d2 <= r_ * r_ * 1.0001f) {
-    const Vec3 d = onShape.p - ref;
-    const float dist2 = lengthSquared(d);
-    const float cosL = std::abs(dot(onShape.ng, d)) / std::sqrt(dist2);
-    if (!(cosL > 0)) return 0;
-    return dist2 / (cosL * area());
-  }
+  if (d2 <= r_ * r_ * 1.0001f) return solidAngleDensity(ref, onShape.p, onShape.ng, area());
   return uniformConePdf(SphereCone(toC, r_).oneMinusCosMax);
 }
 
@@ -452,9 +444,7 @@ std::shared_ptr<TriangleMesh> loadObj(const PluginNode& node, const std::string&
           hasN = false;
         } else {
           const float* n = &attrib.normals[size_t(ix.normal_index) * 3];
-          Vec3 wn = T.normal(Vec3(n[0], n[1], n[2]));
-          const float l = length(wn);
-          nrm.push_back(l > 0 ? wn / l : Vec3(0));
+          nrm.push_back(worldNormal(T, Vec3(n[0], n[1], n[2])));
         }
       }
       if (hasUV) {
@@ -480,7 +470,7 @@ std::shared_ptr<Shape> finishMesh(const PluginNode& node, std::shared_ptr<Triang
                                   const ShapeContext& ctx) {
   ctx.stats.degenerateTriangles += mesh->skipped;
   if (mesh->triangleCount() == 0 && ctx.stats.emptyShapes++ == 0)
-    ctx.stats.firstEmpty = Error::where(node.file, node.line);
+    ctx.stats.firstEmpty = node.file + ":" + std::to_string(node.line);
   return mesh;
 }
 
@@ -514,11 +504,7 @@ std::shared_ptr<Shape> createPly(const PluginNode& node, const ShapeContext& ctx
     node.fail(*node.find("filename"), e.what());
   }
   for (Vec3& p : ply.positions) p = ctx.toWorld.point(p);
-  for (Vec3& n : ply.normals) {
-    n = ctx.toWorld.normal(n);
-    const float l = length(n);
-    n = l > 0 ? n / l : Vec3(0);
-  }
+  for (Vec3& n : ply.normals) n = worldNormal(ctx.toWorld, n);
   if (flipTex)
     for (Vec2& t : ply.uvs) t.y = 1 - t.y;
   if (faceNormals) ply.normals.clear();

@@ -75,6 +75,8 @@ class Shape {
   // The area emitter on this shape; null when it emits nothing.
   std::shared_ptr<AreaLight> areaLight;
   bool isEmitter() const { return areaLight != nullptr; }
+  // bsdf->perturbsNormal(), asked once when the shape is made.
+  bool perturbsNormal = false;
   std::string id;  // for messages
 };
 

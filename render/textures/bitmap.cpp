@@ -19,6 +19,11 @@ float srgbToLinear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
+// floor(x) as a texel index, kept inside int's range for any finite x.
+int texelIndex(float x) {
+  return int(std::clamp(std::floor(x), -2e9f, 2e9f));
+}
+
 int wrapIndex(int i, int n, BitmapTexture::Wrap mode) {
   switch (mode) {
     case BitmapTexture::Wrap::Repeat:
@@ -75,7 +80,7 @@ std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, all.data()))
       throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
     compact(all, t->bytes);
-    t->srgb = srgb;
+    t->byteToLinear = byteTable(srgb).data();
   } else {
     std::vector<float> all(count * nc);
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, all.data()))
@@ -124,7 +129,7 @@ std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw) {
 
 Color Texels::at(size_t i) const {
   if (!bytes.empty()) {
-    const auto& table = byteTable(srgb);
+    const float* table = byteToLinear;
     if (channels == 1) return Color(table[bytes[i]]);
     const uint8_t* b = &bytes[3 * i];
     return Color(table[b[0]], table[b[1]], table[b[2]]);
@@ -145,20 +150,17 @@ Color BitmapTexture::texel(int x, int y) const {
 
 void BitmapTexture::footprint(Vec2 st, int& x0, int& y0, float& fx, float& fy) const {
   const float px = st.x * float(t_->width) - 0.5f, py = st.y * float(t_->height) - 0.5f;
-  const float flx = std::floor(px), fly = std::floor(py);
-  x0 = int(std::clamp(flx, -2e9f, 2e9f));
-  y0 = int(std::clamp(fly, -2e9f, 2e9f));
-  fx = px - flx;
-  fy = py - fly;
+  x0 = texelIndex(px);
+  y0 = texelIndex(py);
+  fx = px - std::floor(px);
+  fy = py - std::floor(py);
 }
 
 Color BitmapTexture::eval(Vec2 uv) const {
   const Vec3 s = toUV_.point(Vec3(uv.x, uv.y, 0));
   if (!std::isfinite(s.x) || !std::isfinite(s.y)) return Color(0);
-  if (filter_ == Filter::Nearest) {
-    const float px = std::floor(s.x * float(t_->width)), py = std::floor(s.y * float(t_->height));
-    return texel(int(std::clamp(px, -2e9f, 2e9f)), int(std::clamp(py, -2e9f, 2e9f)));
-  }
+  if (filter_ == Filter::Nearest)
+    return texel(texelIndex(s.x * float(t_->width)), texelIndex(s.y * float(t_->height)));
   int x0, y0;
   float fx, fy;
   footprint({s.x, s.y}, x0, y0, fx, fy);

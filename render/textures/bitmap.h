@@ -22,9 +22,9 @@ namespace kiln {
 // floats; one channel (grey) or three, row-major from the top.
 struct Texels {
   int width = 0, height = 0, channels = 3;
-  std::vector<uint8_t> bytes;  // 8-bit images
-  std::vector<float> values;   // everything else, already linear
-  bool srgb = false;           // bytes are sRGB-encoded
+  std::vector<uint8_t> bytes;           // 8-bit images
+  std::vector<float> values;            // everything else, already linear
+  const float* byteToLinear = nullptr;  // 256 entries, for the bytes
   Color lo{INFINITY}, hi{-INFINITY}, mean{0};
   Color at(size_t i) const;
 };

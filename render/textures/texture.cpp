@@ -18,6 +18,14 @@ std::shared_ptr<Texture> createCheckerboard(const PluginNode& node) {
                                                node.getTransform("to_uv"));
 }
 
+std::shared_ptr<Texture> readReflectanceTexture(const PluginNode& owner, const std::string& name,
+                                                Color def) {
+  auto t = readTexture(owner, name, def);
+  if (t->minValue() < 0 || t->maxValue() > 1)
+    owner.fail(name + " must lie in [0, 1] (energy conservation)");
+  return t;
+}
+
 std::shared_ptr<Texture> readNonNegativeTexture(const PluginNode& owner, const std::string& name,
                                                 Color def) {
   auto t = readTexture(owner, name, def);

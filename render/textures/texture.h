@@ -69,8 +69,11 @@ std::shared_ptr<Texture> createTexture(const PluginNode& node);
 // The parameter `name` of `owner`: a nested <texture name="name">, an <rgb> or
 // <float> property, or `def` when absent.
 std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def);
-// The same for a factor that may not be negative (specular tints); fails
+// The same for an albedo, which must lie in [0, 1] (energy conservation),
+// and for a factor that may not be negative (specular tints); each fails
 // naming the parameter otherwise.
+std::shared_ptr<Texture> readReflectanceTexture(const PluginNode& owner, const std::string& name,
+                                                Color def);
 std::shared_ptr<Texture> readNonNegativeTexture(const PluginNode& owner, const std::string& name,
                                                 Color def);
 // Fails at the first nested plugin that is not a <texture> named one of
