@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include "render/core/error.h"
 #include "render/film/film.h"
 #include "tests/render_helpers.h"
 
@@ -49,11 +51,12 @@ std::string num(double v) {
   return b;
 }
 
-// A diffuse floor (albedo 0.5) seen straight down through a 2-degree view,
-// with `light` (shapes, XML) above it.
-std::string floorUnder(const std::string& light) {
+// A diffuse floor (albedo 0.5) seen straight down through a `fov`-degree
+// view, with `light` (shapes or emitters, XML) above it.
+std::string floorUnder(const std::string& light, const std::string& fov = "2") {
   return R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="3"/></integrator>
-<sensor type="perspective"><float name="fov" value="2"/>
+<sensor type="perspective"><float name="fov" value=")" +
+         fov + R"("/>
 <transform name="to_world"><lookat origin="0,0,0.5" target="0,0,0" up="0,1,0"/></transform>
 <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
 <rfilter type="box"/></film></sensor>
@@ -107,6 +110,101 @@ TEST(ClosedForm, DiskLightsLightTheFloorExactly) {
                    std::string(integrator) + ", disk R/h = " + num(ratio));
     expectAnswer(renderScene(*scene, "path", spp, 0, 3, "sobol"), 1.0,
                  "path with sobol, disk R/h = " + num(ratio));
+  }
+}
+
+// The floor under delta lights, 10 above the point it sees. A point light of
+// intensity I gives radiance 0.5 I cos(theta) / (pi r^2); over the 2-degree
+// view that changes by 1.2e-6 relative from its centre. A spot aimed straight
+// down is the point light there; tilted so the view sits at angle a between
+// beam_width b and cutoff c, it is scaled by (c - a) / (c - b), and over a
+// 0.2-degree view the falloff's curvature moves that by under 1e-6. A
+// directional light of irradiance E arriving at angle a from the vertical
+// gives 0.5 E cos(a) / pi everywhere. Each is chosen to make the floor 1.
+TEST(ClosedForm, PointSpotAndDirectionalLightsLightTheFloorExactly) {
+  const double h = 10, I = 2 * kPi * h * h;
+  struct Case {
+    std::string name, light, fov;
+  };
+  const std::string at = R"(<lookat origin="0,0,10" target=")";
+  const std::vector<Case> cases = {
+      {"point",
+       R"(<emitter type="point"><point name="position" x="0" y="0" z="10"/>
+<rgb name="intensity" value=")" +
+           num(I) + R"("/></emitter>)",
+       "2"},
+      {"spot, on its axis",
+       R"(<emitter type="spot"><transform name="to_world">)" + at + R"(0,0,0" up="0,1,0"/>
+</transform><rgb name="intensity" value=")" +
+           num(I) + R"("/></emitter>)",
+       "2"},
+      // Tilted by 15 degrees with beam 10 and cutoff 20: falloff 1/2.
+      {"spot, in its falloff",
+       R"(<emitter type="spot"><transform name="to_world">)" + at +
+           num(h * std::tan(15 * kPi / 180)) +
+           R"(,0,0" up="0,1,0"/></transform><float name="cutoff_angle" value="20"/>
+<float name="beam_width" value="10"/><rgb name="intensity" value=")" +
+           num(2 * I) + R"("/></emitter>)",
+       "0.2"},
+      {"directional, from above",
+       R"(<emitter type="directional"><vector name="direction" x="0" y="0" z="-1"/>
+<rgb name="irradiance" value=")" +
+           num(2 * kPi) + R"("/></emitter>)",
+       "2"},
+      {"directional, 60 degrees off",
+       R"(<emitter type="directional"><vector name="direction" x=")" + num(std::sqrt(3.0)) +
+           R"(" y="0" z="-1"/><rgb name="irradiance" value=")" + num(4 * kPi) + R"("/></emitter>)",
+       "2"},
+  };
+  for (const Case& c : cases) {
+    auto scene = sceneFromString(floorUnder(c.light, c.fov));
+    for (const char* integrator : {"path", "nee", "direct", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 16, 0, 3), 1.0,
+                   std::string(integrator) + ", " + c.name);
+    for (const char* sampler : {"stratified", "sobol"})
+      expectAnswer(renderScene(*scene, "path", 16, 0, 3, sampler), 1.0,
+                   std::string("path with ") + sampler + ", " + c.name);
+  }
+}
+
+// The floor under a directional light (0.5 E / pi = 1 unmasked) seen
+// through a black masked sheet halfway between it and the camera: the
+// camera ray passes the sheet with probability 1 - opacity and the light's
+// with the same, so the image is (1 - opacity)^2 for every integrator.
+// Sheets with opacity 0 and 1 must be exact.
+TEST(ClosedForm, AMaskedSheetPassesLightByItsOpacity) {
+  for (double opacity : {0.0, 0.3, 0.8, 1.0}) {
+    auto scene = sceneFromString(floorUnder(
+        R"(<shape type="rectangle"><transform name="to_world"><scale value="1000"/><translate z="0.25"/></transform>
+<bsdf type="mask"><float name="opacity" value=")" +
+        num(opacity) +
+        R"("/><bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf></bsdf></shape>
+<emitter type="directional"><vector name="direction" x="0" y="0" z="-1"/>
+<rgb name="irradiance" value=")" +
+        num(2 * kPi) + R"("/></emitter>)"));
+    const double answer = (1 - opacity) * (1 - opacity);
+    for (const char* integrator : {"path", "nee", "direct", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 64, 0, 3), answer,
+                   std::string(integrator) + ", opacity " + num(opacity));
+    expectAnswer(renderScene(*scene, "path", 64, 0, 3, "sobol"), answer,
+                 "path with sobol, opacity " + num(opacity));
+  }
+}
+
+// Estimators that find light only by hitting emitters refuse delta lights
+// instead of rendering black.
+TEST(ClosedForm, IntegratorsThatCannotSeeDeltaLightsSaySo) {
+  auto scene = sceneFromString(
+      floorUnder(R"(<emitter type="point"><point name="position" x="0" y="0" z="10"/></emitter>)"));
+  for (const char* integrator : {"naive", "emit-reflect", "bsdf"}) {
+    try {
+      renderScene(*scene, integrator, 1);
+      ADD_FAILURE() << integrator << " rendered a scene lit by a point light";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no ray hits a point, spot or directional light"),
+                std::string::npos)
+          << e.what();
+    }
   }
 }
 

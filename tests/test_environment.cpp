@@ -141,7 +141,7 @@ TEST(EnvironmentMap, BadInputIsAClearError) {
                                           R"(value="notanimage.exr"/></emitter>)"),
                                  dir.string()),
                Error);
-  EXPECT_THROW(Scene::fromString(skyScene(R"(<emitter type="spot"/>)"), "."), Error);
+  EXPECT_THROW(Scene::fromString(skyScene(R"(<emitter type="projector"/>)"), "."), Error);
 }
 
 }  // namespace

@@ -15,7 +15,7 @@
 #include "render/film/rfilter.h"
 #include "render/integrators/integrator.h"
 #include "render/io/image_io.h"
-#include "render/lights/environment.h"
+#include "render/lights/emitter.h"
 #include "render/samplers/sampler.h"
 #include "render/scene/scene_xml.h"
 #include "render/shapes/shape.h"
@@ -107,7 +107,8 @@ TEST(PluginTables, EveryIntegratorDocumentsWhatItReads) {
 TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
   for (const auto& e : bsdfTable().entries()) {
     auto n = node("bsdf", e.doc.name);
-    if (e.doc.name == "twosided") n->children.push_back(node("bsdf", "diffuse"));
+    if (e.doc.name == "twosided" || e.doc.name == "mask")
+      n->children.push_back(node("bsdf", "diffuse"));
     if (e.doc.name == "bumpmap" || e.doc.name == "normalmap") {
       n->children.push_back(node("bsdf", "diffuse"));
       n->children.push_back(node("texture", "checkerboard"));
@@ -162,9 +163,19 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
     createPixelFilter(*n);
     expectDocumented(e.doc, *n);
   }
-  auto constant = node("emitter", "constant");
-  createEnvironment(*constant, dir);
-  expectDocumented(emitterTable().find("constant").doc, *constant);
+  // Every top-level emitter (envmap reads the texture's PNG).
+  for (const auto& e : emitterTable().entries()) {
+    if (!e.create) continue;
+    auto n = node("emitter", e.doc.name);
+    if (e.doc.name == "envmap") {
+      n->props.push_back({});
+      n->props.back().name = "filename";
+      n->props.back().kind = Property::Kind::String;
+      n->props.back().text = png;
+    }
+    createEmitter(*n, EmitterContext{dir, Transform()});
+    expectDocumented(e.doc, *n);
+  }
 }
 
 TEST(PluginTables, AnUnknownParameterNamesTheNearestOneThePluginReads) {

@@ -289,6 +289,65 @@ namespace {
 
 // Mitsuba's moment wrapper renders its nested integrator; Mitsuba's direct
 // is Kiln's path tracer at max_depth 2, sample for sample.
+// Point, spot and directional lights read as Mitsuba's; what they cannot
+// mean is an error naming the line.
+TEST(SceneXml, DeltaLightsReadAsMitsubaDefinesThem) {
+  auto scene = [](const std::string& emitters) {
+    return "<scene version=\"3.0.0\">" + kSensor + emitters + "</scene>";
+  };
+  auto s = Scene::fromString(scene(R"(<emitter type="point"/>
+<emitter type="spot"><transform name="to_world"><lookat origin="0,0,1" target="0,0,0" up="0,1,0"/></transform></emitter>
+<emitter type="directional"><vector name="direction" x="0" y="1" z="0"/></emitter>)"),
+                             ".");
+  EXPECT_EQ(s->lightCount(), 3u);
+  EXPECT_TRUE(s->hasDeltaLights());
+  EXPECT_FALSE(s->hasEnvironment());
+  expectError(scene(R"(<emitter type="point"><point name="position" x="1" y="0" z="0"/>
+<transform name="to_world"><translate x="1"/></transform></emitter>)"),
+              {":2: <emitter type=\"point\">", "position or its to_world, not both"});
+  expectError(scene(R"(<emitter type="spot"><float name="cutoff_angle" value="190"/></emitter>)"),
+              {"cutoff_angle must lie strictly between 0 and 180"});
+  expectError(scene(R"(<emitter type="spot"><float name="beam_width" value="30"/></emitter>)"),
+              {"beam_width must lie in (0, cutoff_angle]"});
+  expectError(scene(R"(<emitter type="spot"><point name="position" x="1" y="0" z="0"/></emitter>)"),
+              {"position"});
+  expectError(
+      scene(
+          R"(<emitter type="directional"><vector name="direction" x="0" y="0" z="0"/></emitter>)"),
+      {"finite, non-zero vector"});
+  expectError(scene(R"(<emitter type="point"><rgb name="intensity" value="-1"/></emitter>)"),
+              {"intensity must be finite and non-negative"});
+  expectError(
+      scene(R"(<emitter type="spot"><texture name="texture" type="checkerboard"/></emitter>)"),
+      {"texture"});
+}
+
+// A mask wraps a shape's BSDF once; a masked shape cannot emit.
+TEST(SceneXml, MasksThatCannotMeanAnythingAreErrors) {
+  auto scene = [](const std::string& shape) {
+    return "<scene version=\"3.0.0\">" + kSensor + shape + "</scene>";
+  };
+  const std::string masked =
+      R"(<bsdf type="mask"><float name="opacity" value="0.5"/><bsdf type="diffuse"/></bsdf>)";
+  auto s = Scene::fromString(scene("<shape type=\"rectangle\">" + masked + "</shape>"), ".");
+  EXPECT_EQ(s->lightCount(), 0u);
+  expectError(scene("<shape type=\"rectangle\">" + masked + R"(<emitter type="area"/></shape>)"),
+              {"a masked shape cannot emit"});
+  expectError(scene(R"(<shape type="rectangle"><bsdf type="mask">)" + masked + "</bsdf></shape>"),
+              {"a mask inside a mask"});
+  expectError(scene(R"(<shape type="rectangle"><bsdf type="twosided">)" + masked +
+                    R"(<bsdf type="diffuse"/></bsdf></shape>)"),
+              {"different masks"});
+  expectError(
+      scene(
+          R"(<shape type="rectangle"><bsdf type="mask"><float name="opacity" value="1.5"/><bsdf type="diffuse"/></bsdf></shape>)"),
+      {"opacity"});
+  expectError(
+      scene(
+          R"(<shape type="rectangle"><bsdf type="mask"><float name="opacity" value="0.5"/></bsdf></shape>)"),
+      {"mask needs exactly one nested <bsdf>"});
+}
+
 TEST(SceneXml, MomentAndDirectIntegratorsAsMitsubaDefinesThem) {
   const std::string body = R"(<sensor type="perspective"><float name="fov" value="60"/>
 <transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>

@@ -12,7 +12,7 @@
 #include "render/core/plugin_table.h"
 #include "render/film/rfilter.h"
 #include "render/integrators/integrator.h"
-#include "render/lights/environment.h"
+#include "render/lights/emitter.h"
 #include "render/samplers/sampler.h"
 #include "render/shapes/shape.h"
 #include "render/textures/texture.h"

@@ -4,6 +4,7 @@ add_library(kiln_render_bsdfs OBJECT
   conductor.cpp
   dielectric.cpp
   fresnel.cpp
+  mask.cpp
   microfacet.cpp
   normal_map.cpp
   perturbed_normal.cpp

@@ -69,6 +69,8 @@ std::shared_ptr<BSDF> createTwoSided(const PluginNode& node) {
     node.fail("twosided needs one or two nested <bsdf> elements");
   auto front = createBSDF(*nested[0]);
   auto back = nested.size() == 2 ? createBSDF(*nested[1]) : front;
+  if (front->opacity() != back->opacity())
+    node.fail("twosided's front and back have different masks; put one mask around the twosided");
   return std::make_shared<TwoSidedBSDF>(front, back);
 }
 

@@ -49,6 +49,10 @@ class BSDF {
   // True when perturbNormal does something (a shape asks once, at load, so
   // that other hits skip the call).
   virtual bool perturbsNormal() const { return false; }
+  // Mitsuba's mask: the probability (the texture's luminance, clamped to
+  // [0, 1]) that the surface is there at a uv; null when it always is. The
+  // shape asks once, at load, and alpha-tests every ray against it.
+  virtual const Texture* opacity() const { return nullptr; }
   // True when every lobe is a Dirac delta.
   virtual bool isDelta() const { return false; }
   // True when every lobe is a delta or so narrow (microfacet alpha below
@@ -106,6 +110,8 @@ class TwoSidedBSDF final : public BSDF {
   bool perturbsNormal() const override {
     return front_->perturbsNormal() || back_->perturbsNormal();
   }
+  // One mask for both sides (createTwoSided refuses two different ones).
+  const Texture* opacity() const override { return front_->opacity(); }
   bool isDelta() const override { return front_->isDelta() && back_->isDelta(); }
   bool isDiffuse() const override { return front_->isDiffuse() && back_->isDiffuse(); }
   bool isNearSpecular() const override {

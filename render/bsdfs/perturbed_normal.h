@@ -5,31 +5,14 @@
 // Kiln's BSDFs see only local directions.
 #pragma once
 
-#include <memory>
-
-#include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/nested.h"
 
 namespace kiln {
 
-class PerturbedNormalBSDF : public BSDF {
+class PerturbedNormalBSDF : public NestedBSDF {
  public:
-  explicit PerturbedNormalBSDF(std::shared_ptr<BSDF> nested) : nested_(std::move(nested)) {}
-  Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override {
-    return nested_->eval(wo, wi, uv);
-  }
-  float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override {
-    return nested_->pdf(wo, wi, uv);
-  }
-  bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override {
-    return nested_->sample(wo, uLobe, u, out, uv);
-  }
-  Color albedo(const Vec3& wo, Vec2 uv) const override { return nested_->albedo(wo, uv); }
-  float adjointScale(const Vec3& wo, const Vec3& wi) const override {
-    return nested_->adjointScale(wo, wi);
-  }
+  using NestedBSDF::NestedBSDF;
   bool perturbsNormal() const override { return true; }
-  bool isDelta() const override { return nested_->isDelta(); }
-  bool isNearSpecular() const override { return nested_->isNearSpecular(); }
   // The irradiance cache's diffuse shortcut assumes the unperturbed frame.
   bool isDiffuse() const override { return false; }
 
@@ -38,7 +21,6 @@ class PerturbedNormalBSDF : public BSDF {
   // shading normal must), mirrored about the old shading normal first when
   // the ray would see it from behind (Mitsuba's flip_invalid_normals).
   static void replaceNormal(Hit& hit, const Vec3& wo, Vec3 n);
-  std::shared_ptr<BSDF> nested_;
 };
 
 // The flags both plugins take: use_shadowing_function (accepted, see above)

@@ -5,6 +5,7 @@
 #include "render/bsdfs/bump_map.h"
 #include "render/bsdfs/conductor.h"
 #include "render/bsdfs/dielectric.h"
+#include "render/bsdfs/mask.h"
 #include "render/bsdfs/normal_map.h"
 #include "render/bsdfs/plastic.h"
 #include "render/bsdfs/rough_dielectric.h"
@@ -111,6 +112,13 @@ const PluginTable<BSDFFactory>& bsdfTable() {
                             {"(bsdf)", "bsdf", "", "one nested BSDF", "what is shaded"}},
                            kPerturbedNormalParameters)},
            createNormalMap},
+          {{"mask",
+            "the nested BSDF where an opacity texture says the surface is; every ray is "
+            "alpha-tested (cut-outs, their shadows)",
+            {{"opacity", "float or texture", "0.5", "[0, 1]",
+              "probability that the surface is there (a texture's luminance)"},
+             {"(bsdf)", "bsdf", "", "one nested BSDF", "what is there"}}},
+           createMask},
           {{"roughplastic",
             "a rough dielectric coating (Beckmann or GGX microfacets) over a diffuse base",
             withParameters(plasticParameters("rgb or texture"), kMicrofacetParameters)},

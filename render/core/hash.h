@@ -30,4 +30,12 @@ inline float toUnitFloat(uint64_t h) {
   return float(h >> 40) * 0x1p-24f;
 }
 
+// The sample this thread is tracing, as a hash of (seed, pixel, sample
+// index); Sampler::startSample sets it. Random choices made inside the ray
+// caster, where no sampler reaches (the mask's alpha test), mix it in so
+// that every sample draws afresh even where rays repeat exactly (hit points
+// on a large triangle are quantised, a directional light's shadow rays are
+// parallel). Deterministic: one thread traces a sample from start to end.
+inline thread_local uint64_t currentSampleKey = 0;
+
 }  // namespace kiln

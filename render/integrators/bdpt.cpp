@@ -20,7 +20,8 @@ struct Vertex {
   Vec3 wo;  // toward the previous vertex of its own subpath
   Hit hit;
   const BSDF* bsdf = nullptr;
-  const Shape* light = nullptr;  // the emitter this vertex lies on, if any
+  const Shape* light = nullptr;       // the emitter this vertex lies on, if any
+  const Light* deltaLight = nullptr;  // a light subpath's point, spot or directional light
   Color beta{1};
   Color Le{0};  // a light vertex's radiance
   bool delta = false;
@@ -91,7 +92,8 @@ double pdfArea(const Context& c, const Vertex& cur, const Vertex* prev, const Ve
     return next.infinite ? 0.0 : diskPdfAt(c, cur, next);
   } else if (cur.kind == Vertex::Kind::Light) {
     if (next.infinite) return 0;
-    pdfDir = std::max(0.0f, dot(cur.ng, w)) * kInvPi;  // cosine-weighted emission
+    pdfDir = cur.deltaLight ? cur.deltaLight->pdfEmitDir(w)
+                            : std::max(0.0f, dot(cur.ng, w)) * kInvPi;  // cosine-weighted emission
   } else if (prev && cur.bsdf) {
     const Vec3 wo = cur.frame.toLocal(dirTo(cur, *prev));
     pdfDir = cur.bsdf->pdf(wo, cur.frame.toLocal(w), cur.hit.uv);
@@ -100,8 +102,10 @@ double pdfArea(const Context& c, const Vertex& cur, const Vertex* prev, const Ve
 }
 
 // The density of choosing light vertex v as a light subpath's start: its
-// light's choice over its area, or the environment's density of its direction.
+// light's choice over its area, or the environment's density of its direction
+// (a delta light's choice alone).
 double lightOriginPdf(const Context& c, const Vertex& v) {
+  if (v.deltaLight) return v.deltaLight->pmf;
   if (v.infinite) return c.scene.environmentPdf(v.envDir);
   return v.light ? double(v.light->areaLight->pmf) / double(v.light->area()) : 0.0;
 }
@@ -291,9 +295,10 @@ struct PathDensities {
   }
 
   // Strategy k joins x_{k-1} and x_k; the pinhole never connects straight to
-  // the environment (the camera subpath's escape is that path's strategy).
+  // the environment (the camera subpath's escape is that path's strategy),
+  // and no camera subpath hits a delta light.
   bool valid(int k) const {
-    if (k == 0) return true;
+    if (k == 0) return !X(0).deltaLight;
     if (k == 1 && n == 2 && X(0).infinite) return false;
     return !delta[k - 1] && !delta[k];
   }
@@ -377,6 +382,7 @@ void lightSubpath(const Context& c, const RussianRoulette& rr, Sampler& sampler,
   EmissionSample es;
   if (maxVertices == 0 || !c.scene.sampleEmission(uSel, uShape, uPos, uDir, es)) return;
   Vertex y0 = lightVertex(es.p, es.n, es.pError, es.light, es.Le);
+  if (es.delta) y0.deltaLight = es.source;
   Ray ray;
   Color beta;
   if (es.infinite) {
@@ -384,6 +390,12 @@ void lightSubpath(const Context& c, const RussianRoulette& rr, Sampler& sampler,
     y0.infinite = true;
     y0.envDir = -es.dir;
     y0.pdfFwd = es.pdfDir;
+    beta = es.Le * float(1 / (es.pdfPos * es.pdfDir));
+    ray.o = es.p;
+  } else if (es.delta) {
+    // A point: no cosine there, and no surface to offset from.
+    y0.pdfFwd = es.pdfPos;
+    y0.beta = Color(float(1 / es.pdfPos));
     beta = es.Le * float(1 / (es.pdfPos * es.pdfDir));
     ray.o = es.p;
   } else {
@@ -430,7 +442,9 @@ void connectToCamera(const Context& ctx, const std::vector<Vertex>& light,
   const Scene& scene = ctx.scene;
   const PerspectiveCamera& cam = ctx.cam;
   const Vertex& y = light[size_t(s - 1)];
-  if (y.infinite || (s >= 2 && y.bsdf->isDelta())) return;
+  // A delta light itself is not seen: no camera ray can hit it, and path
+  // tracing, which cannot show it, must agree.
+  if (y.infinite || y.deltaLight || (s >= 2 && y.bsdf->isDelta())) return;
   float fx, fy;
   if (!cam.project(y.p, fx, fy)) return;
   const Vec3 toCam = cam.position() - y.p;
@@ -474,6 +488,7 @@ Color connectToLight(const Context& ctx, const std::vector<Vertex>& light,
   LightSample ls;
   if (!ctx.scene.sampleLight(z.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
   Vertex y0 = lightVertex(ls.p, ls.n, ls.pError, ls.light, ls.Le);
+  if (ls.delta) y0.deltaLight = ls.source;
   y0.infinite = ls.infinite;
   y0.envDir = ls.dir;
   y0.pdfFwd = lightOriginPdf(ctx, y0);

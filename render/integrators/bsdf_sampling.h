@@ -11,6 +11,7 @@ class BSDFIntegrator final : public RayIntegrator {
   std::string name() const override { return "bsdf"; }
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
+  bool findsDeltaLights() const override { return false; }
 };
 
 }  // namespace kiln

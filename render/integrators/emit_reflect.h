@@ -12,6 +12,7 @@ class EmitReflectIntegrator final : public RayIntegrator {
   std::string name() const override { return "emit-reflect"; }
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
+  bool findsDeltaLights() const override { return false; }
   float emitProbability = 0.9f;
 };
 

@@ -75,6 +75,9 @@ class RayIntegrator : public Integrator {
                      const RenderOptions& opt) const override;
   virtual PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                             uint64_t& rays) const = 0;
+  // False for the estimators that find light only by hitting emitters:
+  // render() refuses scenes with point, spot or directional lights.
+  virtual bool findsDeltaLights() const { return true; }
 };
 
 // The integrator table (integrators/registry.cpp).

@@ -12,6 +12,7 @@ class NaiveIntegrator final : public RayIntegrator {
   std::string name() const override { return "naive"; }
   PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                     uint64_t& rays) const override;
+  bool findsDeltaLights() const override { return false; }
 };
 
 }  // namespace kiln

@@ -63,6 +63,11 @@ uint64_t renderTile(const RayIntegrator& integrator, const Scene& scene, const T
 // falls due.
 RenderStats RayIntegrator::render(const Scene& scene, const Sampler& sampler, Film& film,
                                   const RenderOptions& opt) const {
+  if (!findsDeltaLights() && scene.hasDeltaLights())
+    throw Error(scene.file(), 0,
+                "the " + name() +
+                    " integrator finds light only by hitting emitters, and no ray hits a point, "
+                    "spot or directional light; use path, nee, direct, bdpt, pssmlt, mmlt or ic");
   const int w = film.width(), h = film.height();
   const std::vector<uint32_t>* counts = opt.samplesPerPixel;
   if (counts && counts->size() != size_t(w) * h)

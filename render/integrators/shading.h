@@ -147,15 +147,15 @@ inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint
   // Shading normals must not let light through the geometric surface: each
   // direction's side of it must be its side of the shading frame (light
   // that crosses both, as through rough glass, is transmission).
-  if (dot(wi, hit.ng) * wiLocal.z <= 0 || dot(sp.wo, hit.ng) * sp.woLocal.z <= 0)
-    return Color(0);
+  if (dot(wi, hit.ng) * wiLocal.z <= 0 || dot(sp.wo, hit.ng) * sp.woLocal.z <= 0) return Color(0);
   ++rays;
   const bool blocked = ls.infinite
                            ? scene.occludedToward(hit.p, hit.ng, hit.pError, wi)
                            : scene.occluded(hit.p, hit.ng, hit.pError, ls.p, ls.n, ls.pError);
   if (blocked) return Color(0);
   lightPdf = ls.pdf;
-  bsdfPdf = sp.bsdf->pdf(sp.woLocal, wiLocal, sp.uv);
+  // BSDF sampling never finds a delta light: the light sample takes it all.
+  bsdfPdf = ls.delta ? 0.0f : sp.bsdf->pdf(sp.woLocal, wiLocal, sp.uv);
   return f * ls.Le / ls.pdf;
 }
 

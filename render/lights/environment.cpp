@@ -5,6 +5,7 @@
 #include "render/core/error.h"
 #include "render/core/warp.h"
 #include "render/io/image_io.h"
+#include "render/lights/emitter.h"
 #include "render/scene/scene_xml.h"
 
 namespace kiln {
@@ -136,14 +137,12 @@ float EnvironmentMap::pdf(const Vec3& dir) const {
   return pixelPdf_[size_t(y) * w_ + x] / (2 * kPi * kPi * sinT);
 }
 
-std::unique_ptr<Environment> createConstantEnvironment(const PluginNode& node, const std::string&) {
-  const Color L = node.getRadiance("radiance", Color(1));
-  if (!isFinite(L) || minComponent(L) < 0) node.fail("radiance must be finite and non-negative");
-  return std::make_unique<ConstantEnvironment>(L);
+std::unique_ptr<Light> createConstantEnvironment(const PluginNode& node, const EmitterContext&) {
+  return std::make_unique<ConstantEnvironment>(readEmission(node, "radiance"));
 }
 
-std::unique_ptr<Environment> createEnvironmentMap(const PluginNode& node, const std::string& dir) {
-  const std::filesystem::path path = node.filePath("filename", "environment map", dir);
+std::unique_ptr<Light> createEnvironmentMap(const PluginNode& node, const EmitterContext& ctx) {
+  const std::filesystem::path path = node.filePath("filename", "environment map", ctx.directory);
   const Property* fp = node.find("filename");
   const float scale = float(node.getFloat("scale", 1.0));
   if (!(scale >= 0) || !std::isfinite(scale)) node.fail("scale must be finite and non-negative");

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "render/core/math.h"
-#include "render/core/plugin_table.h"
 #include "render/core/transform.h"
 #include "render/lights/light.h"
 
@@ -33,7 +32,7 @@ class Environment : public Light {
 
   // The scene's bounding sphere (radius: half the bounds' diagonal, 1 for an
   // empty scene), set once the scene is built.
-  void setSceneSphere(const Vec3& centre, float radius) {
+  void setSceneSphere(const Vec3& centre, float radius) override {
     centre_ = centre;
     radius_ = radius;
   }
@@ -82,19 +81,5 @@ class EnvironmentMap final : public Environment {
   std::vector<float> pixelPdf_;  // density in (u, v) per pixel
   float meanLum_ = 0;
 };
-
-std::unique_ptr<Environment> createConstantEnvironment(const PluginNode& node,
-                                                       const std::string& directory);
-std::unique_ptr<Environment> createEnvironmentMap(const PluginNode& node,
-                                                  const std::string& directory);
-
-// The emitter table (lights/registry.cpp). Area emitters are nested in a
-// shape, so their row makes nothing (create is null).
-using EmitterFactory = std::unique_ptr<Environment> (*)(const PluginNode& node,
-                                                        const std::string& directory);
-const PluginTable<EmitterFactory>& emitterTable();
-// A top-level <emitter>: the environment.
-std::unique_ptr<Environment> createEnvironment(const PluginNode& node,
-                                               const std::string& directory);
 
 }  // namespace kiln

@@ -4,7 +4,12 @@
 // light for light subpaths, and the light's power for the choice. Each
 // light knows its choice probability `pmf`, so every density it returns
 // includes the choice. Area lights (area.h) sit on shapes; the environment
-// (environment.h) is at infinity.
+// (environment.h) is at infinity; point and spot lights (point_light.h,
+// spot_light.h) sit at a point and the directional light
+// (directional_light.h) shines from one direction. Those three are delta
+// lights: no ray can hit them, so only light sampling and light subpaths
+// find them, and their densities are the choice probability alone (the
+// Dirac factor every strategy that can make the path shares cancels).
 #pragma once
 
 #include "render/core/math.h"
@@ -12,6 +17,7 @@
 namespace kiln {
 
 class Shape;
+class Light;
 
 // A point on a light seen from a reference point (next event estimation).
 struct LightSample {
@@ -19,9 +25,11 @@ struct LightSample {
   Vec3 pError;            // float error bound of p
   bool infinite = false;  // the environment: p is unused, dir points toward it
   Vec3 dir;
-  Color Le;                      // emitted radiance toward the reference point
-  float pdf = 0;                 // solid angle density, light choice included
-  const Shape* light = nullptr;  // the shape an area light sits on
+  Color Le;                       // emitted radiance toward the reference point
+  float pdf = 0;                  // solid angle density, light choice included
+  const Shape* light = nullptr;   // the shape an area light sits on
+  const Light* source = nullptr;  // the light sampled (set by the Scene)
+  bool delta = false;             // a delta light: BSDF sampling cannot find it
 };
 
 // A point and direction that light leaves by: the start of a light subpath.
@@ -35,7 +43,12 @@ struct EmissionSample {
   Color Le;  // radiance along dir
   double pdfPos = 0, pdfDir = 0;
   const Shape* light = nullptr;
+  const Light* source = nullptr;  // the light sampled (set by the Scene)
   bool infinite = false;
+  // A delta light: p is the point light's position (pdfPos its choice
+  // alone, no cosine at p) or, for the directional light, dir is its only
+  // direction (pdfDir its choice alone).
+  bool delta = false;
 };
 
 class Light {
@@ -49,6 +62,13 @@ class Light {
   // The power light sampling chooses by (in one unit for every light).
   virtual float power() const = 0;
   virtual bool isInfinite() const = 0;
+  // Point, spot and directional lights (see the top of this file).
+  virtual bool isDelta() const { return false; }
+  // Solid-angle density that sampleLe leaves a point or spot light along w.
+  virtual double pdfEmitDir(const Vec3& /*w*/) const { return 0; }
+  // The scene's bounding sphere, for the lights at infinity (their light
+  // subpaths start on its disk); called once the scene is built.
+  virtual void setSceneSphere(const Vec3& /*centre*/, float /*radius*/) {}
 
   float pmf = 0;  // probability that light sampling picks this light (set by the Scene)
 };

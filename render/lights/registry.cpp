@@ -1,42 +1,78 @@
 // The emitter table: one row per Mitsuba 3 emitter plugin Kiln reads.
 #include <memory>
 
-#include "render/lights/environment.h"
+#include "render/lights/emitter.h"
 #include "render/scene/scene_xml.h"
 
 namespace kiln {
 
+std::unique_ptr<Light> createConstantEnvironment(const PluginNode& node, const EmitterContext& ctx);
+std::unique_ptr<Light> createEnvironmentMap(const PluginNode& node, const EmitterContext& ctx);
+std::unique_ptr<Light> createPointLight(const PluginNode& node, const EmitterContext& ctx);
+std::unique_ptr<Light> createSpotLight(const PluginNode& node, const EmitterContext& ctx);
+std::unique_ptr<Light> createDirectionalLight(const PluginNode& node, const EmitterContext& ctx);
+
 const PluginTable<EmitterFactory>& emitterTable() {
   static const PluginTable<EmitterFactory> table(
-      "emitter type", {
-                          {{"area",
-                            "emission from a shape's surface (nested in the <shape>)",
-                            {{"radiance", "rgb", "1", ">= 0, finite", "emitted radiance"}}},
-                           nullptr},
-                          {{"constant",
-                            "uniform radiance from every direction at infinity",
-                            {{"radiance", "rgb", "1", ">= 0, finite", "emitted radiance"}}},
-                           createConstantEnvironment},
-                          {{"envmap",
-                            "a latitude-longitude image at infinity, importance-sampled",
-                            {{"filename", "string", "(required)", "", "the image (EXR, HDR, ...)"},
-                             {"scale", "float", "1", ">= 0", "multiplies every pixel"},
-                             {"to_world", "transform", "identity", "", "orients the map"}}},
-                           createEnvironmentMap},
-                      });
+      "emitter type",
+      {
+          {{"area",
+            "emission from a shape's surface (nested in the <shape>)",
+            {{"radiance", "rgb", "1", ">= 0, finite", "emitted radiance"}}},
+           nullptr},
+          {{"constant",
+            "uniform radiance from every direction at infinity",
+            {{"radiance", "rgb", "1", ">= 0, finite", "emitted radiance"}}},
+           createConstantEnvironment},
+          {{"envmap",
+            "a latitude-longitude image at infinity, importance-sampled",
+            {{"filename", "string", "(required)", "", "the image (EXR, HDR, ...)"},
+             {"scale", "float", "1", ">= 0", "multiplies every pixel"},
+             {"to_world", "transform", "identity", "", "orients the map"}}},
+           createEnvironmentMap},
+          {{"point",
+            "a point shining equally in every direction (a delta light: found by light "
+            "sampling only)",
+            {{"intensity", "rgb", "1", ">= 0, finite", "radiant intensity (W/sr)"},
+             {"position", "point", "0, 0, 0", "", "where it is (or to_world's translation)"},
+             {"to_world", "transform", "identity", "", "places it (not with position)"}}},
+           createPointLight},
+          {{"spot",
+            "a point shining into a cone about its local +z, linear falloff in angle from "
+            "beam_width to cutoff_angle (a delta light)",
+            {{"intensity", "rgb", "1", ">= 0, finite", "radiant intensity on the axis (W/sr)"},
+             {"cutoff_angle", "float", "20", "(0, 180)", "degrees; dark beyond"},
+             {"beam_width", "float", "cutoff_angle x 3/4", "(0, cutoff_angle]",
+              "degrees; full intensity within"},
+             {"to_world", "transform", "identity", "", "places and aims it (a lookat)"}}},
+           createSpotLight},
+          {{"directional",
+            "light arriving from one direction, as from a distant sun (a delta light)",
+            {{"irradiance", "rgb", "1", ">= 0, finite",
+              "irradiance on a surface facing it (W/m^2)"},
+             {"direction", "vector", "0, 0, 1", "non-zero", "the way the light travels"},
+             {"to_world", "transform", "identity", "",
+              "orients local +z as the direction (not with direction)"}}},
+           createDirectionalLight},
+      });
   return table;
 }
 
-std::unique_ptr<Environment> createEnvironment(const PluginNode& node,
-                                               const std::string& directory) {
+Color readEmission(const PluginNode& node, const std::string& name) {
+  const Color c = node.getRadiance(name, Color(1));
+  if (!isFinite(c) || minComponent(c) < 0) node.fail(name + " must be finite and non-negative");
+  return c;
+}
+
+std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContext& ctx) {
   const auto& entry = emitterTable().find(node.type, node.file, node.line);
   if (!entry.create)
     node.fail("an \"" + node.type + "\" emitter belongs inside a <shape>; the top level takes " +
-              "constant or envmap");
-  std::unique_ptr<Environment> env = entry.create(node, directory);
-  for (auto& c : node.children) c->fail("an environment emitter takes no nested plugins");
+              "constant, envmap, point, spot or directional");
+  std::unique_ptr<Light> light = entry.create(node, ctx);
+  for (auto& c : node.children) c->fail("a top-level emitter takes no nested plugins");
   node.checkAllRead();
-  return env;
+  return light;
 }
 
 }  // namespace kiln

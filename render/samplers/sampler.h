@@ -27,6 +27,7 @@ class Sampler {
     index_ = sampleIndex;
     dimension_ = 0;
     sampleHash_ = hash4(seed_, pixelIndex, sampleIndex, 0);
+    currentSampleKey = sampleHash_;
   }
   virtual float get1D() = 0;
   virtual Vec2 get2D() = 0;

@@ -8,6 +8,7 @@
 
 #include "render/core/error.h"
 #include "render/core/warp.h"
+#include "render/lights/emitter.h"
 #include "render/samplers/sampler.h"
 
 namespace kiln {
@@ -129,8 +130,13 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
       // alive so that what they decoded (textures) is shared, not redone.
       definitions_.push_back(createBSDF(*c));
     } else if (c->tag == "emitter") {
-      if (env_) c->fail("the scene already has an environment emitter; Kiln takes one");
-      env_ = createEnvironment(*c, d.directory);
+      std::unique_ptr<Light> light = createEmitter(*c, EmitterContext{d.directory, worldShift_});
+      if (!light->isInfinite() || light->isDelta()) {
+        deltaLights_.push_back(std::move(light));
+      } else {
+        if (env_) c->fail("the scene already has an environment emitter; Kiln takes one");
+        env_.reset(static_cast<Environment*>(light.release()));
+      }
     } else {
       c->fail("<" + c->tag + "> is not supported at the top level of a scene");
     }
@@ -220,6 +226,10 @@ void Scene::buildEmbree() {
   rtcSetSceneFlags(rtcScene_, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(rtcScene_, RTC_BUILD_QUALITY_HIGH);
   for (auto& s : shapes_) {
+    if (s->opacity && !rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED))
+      throw Error(file_, 0,
+                  "this Embree was built without filter functions, which the mask BSDF needs; "
+                  "install one with EMBREE_FILTER_FUNCTION (Debian's has it)");
     const unsigned id = s->attach(device_, rtcScene_);
     if (geomToShape_.size() <= id) geomToShape_.resize(id + 1, nullptr);
     geomToShape_[id] = s.get();
@@ -232,13 +242,14 @@ void Scene::buildEmbree() {
 
 void Scene::chooseLightsByPower() {
   // Lights chosen in proportion to emitted power (Light::power).
-  if (env_)
-    env_->setSceneSphere(bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0),
-                         bounds_.valid() ? 0.5f * length(bounds_.hi - bounds_.lo) : 1.0f);
   std::vector<Light*> lights;
   for (const auto& s : shapes_)
     if (s->isEmitter()) lights.push_back(s->areaLight.get());
+  for (const auto& l : deltaLights_) lights.push_back(l.get());
   if (env_) lights.push_back(env_.get());
+  for (Light* l : lights)
+    l->setSceneSphere(bounds_.valid() ? (bounds_.lo + bounds_.hi) * 0.5f : Vec3(0),
+                      bounds_.valid() ? 0.5f * length(bounds_.hi - bounds_.lo) : 1.0f);
   float total = 0;
   for (const Light* l : lights) {
     total += l->power();
@@ -329,7 +340,9 @@ size_t chooseByCdf(const std::vector<float>& cdf, float u) {
 bool Scene::sampleLight(const Vec3& ref, float uLight, float uSelect, Vec2 u,
                         LightSample& out) const {
   if (lightCdf_.empty()) return false;
-  return lights_[chooseByCdf(lightCdf_, uLight)]->sampleLi(ref, uSelect, u, out);
+  const Light* light = lights_[chooseByCdf(lightCdf_, uLight)];
+  out.source = light;
+  return light->sampleLi(ref, uSelect, u, out);
 }
 
 float Scene::boundingRadius() const {
@@ -339,7 +352,9 @@ float Scene::boundingRadius() const {
 bool Scene::sampleEmission(float uLight, float uSelect, Vec2 uPos, Vec2 uDir,
                            EmissionSample& out) const {
   if (lightCdf_.empty()) return false;
-  return lights_[chooseByCdf(lightCdf_, uLight)]->sampleLe(uSelect, uPos, uDir, out);
+  const Light* light = lights_[chooseByCdf(lightCdf_, uLight)];
+  out.source = light;
+  return light->sampleLe(uSelect, uPos, uDir, out);
 }
 
 float Scene::lightPdf(const Vec3& ref, const Hit& onLight) const {

@@ -56,6 +56,8 @@ class Scene {
   Color environmentLe(const Vec3& dir) const { return env_ ? env_->Le(dir) : Color(0); }
   float environmentPdf(const Vec3& dir) const { return env_ ? env_->pmf * env_->pdf(dir) : 0; }
   bool hasEnvironment() const { return env_ != nullptr; }
+  // Point, spot or directional lights: only light sampling finds them.
+  bool hasDeltaLights() const { return !deltaLights_.empty(); }
   // The bounding sphere's radius (at least 1e-3): light from the environment
   // enters the scene through its disks.
   float boundingRadius() const;
@@ -73,7 +75,8 @@ class Scene {
   const PluginNode& integratorNode() const { return *integratorNode_; }
   const std::string& integratorType() const { return integratorType_; }
   const std::vector<std::shared_ptr<Shape>>& shapes() const { return shapes_; }
-  // Every light, area lights in shape order, then the environment.
+  // Every light: area lights in shape order, the delta lights in file order,
+  // then the environment.
   const std::vector<const Light*>& lights() const { return lights_; }
   size_t lightCount() const { return lights_.size(); }
   Bounds bounds() const { return bounds_; }
@@ -106,6 +109,7 @@ class Scene {
   std::vector<const Light*> lights_;
   std::vector<float> lightCdf_;  // running sum of the lights' power
   std::unique_ptr<Environment> env_;
+  std::vector<std::unique_ptr<Light>> deltaLights_;  // point, spot, directional
   PerspectiveCamera camera_;
   // Camera-relative rendering: the world is moved (in double, before any
   // position is rounded to float) so the camera sits at the origin, where

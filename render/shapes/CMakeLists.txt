@@ -1,4 +1,5 @@
 add_library(kiln_render_shapes OBJECT
+  alpha_test.cpp
   ply_reader.cpp
   registry.cpp
   shape.cpp

@@ -85,6 +85,11 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
   // Mitsuba's default material.
   if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
   shape->perturbsNormal = shape->bsdf->perturbsNormal();
+  shape->opacity = shape->bsdf->opacity();
+  if (shape->opacity && shape->isEmitter())
+    node.fail(
+        "a masked shape cannot emit (light sampling would pick points the mask cuts "
+        "away); give the light its own shape without the mask");
   node.checkAllRead();
   return shape;
 }

@@ -7,6 +7,7 @@
 #include "render/core/error.h"
 #include "render/core/warp.h"
 #include "render/scene/scene_xml.h"
+#include "render/shapes/alpha_test.h"
 #include "render/shapes/ply_reader.h"
 
 namespace kiln {
@@ -38,6 +39,14 @@ Vec3 worldNormal(const Transform& T, const Vec3& n) {
 }
 
 }  // namespace
+
+unsigned Shape::commitAndAttach(RTCGeometry g, RTCScene scene) const {
+  if (opacity) installAlphaTest(g, *this);
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+  return id;
+}
 
 // ---------------------------------------------------------------- TriangleMesh
 
@@ -76,10 +85,7 @@ unsigned TriangleMesh::attach(RTCDevice device, RTCScene scene) const {
   auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
       g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangleCount()));
   std::copy(indices_.begin(), indices_.end(), idx);
-  rtcCommitGeometry(g);
-  const unsigned id = rtcAttachGeometry(scene, g);
-  rtcReleaseGeometry(g);
-  return id;
+  return commitAndAttach(g, scene);
 }
 
 void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const {
@@ -217,10 +223,7 @@ unsigned Sphere::attach(RTCDevice device, RTCScene scene) const {
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
                                                         RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
   v[0] = c_.x, v[1] = c_.y, v[2] = c_.z, v[3] = r_;
-  rtcCommitGeometry(g);
-  const unsigned id = rtcAttachGeometry(scene, g);
-  rtcReleaseGeometry(g);
-  return id;
+  return commitAndAttach(g, scene);
 }
 
 void Sphere::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
@@ -258,10 +261,7 @@ unsigned Disk::attach(RTCDevice device, RTCScene scene) const {
   auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_NORMAL, 0,
                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float), 1));
   n[0] = n_.x, n[1] = n_.y, n[2] = n_.z;
-  rtcCommitGeometry(g);
-  const unsigned id = rtcAttachGeometry(scene, g);
-  rtcReleaseGeometry(g);
-  return id;
+  return commitAndAttach(g, scene);
 }
 
 void Disk::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {

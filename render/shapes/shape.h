@@ -77,7 +77,15 @@ class Shape {
   bool isEmitter() const { return areaLight != nullptr; }
   // bsdf->perturbsNormal(), asked once when the shape is made.
   bool perturbsNormal = false;
+  // bsdf->opacity() (Mitsuba's mask), asked once: every ray is alpha-tested
+  // against it by an Embree filter; null for an opaque shape.
+  const Texture* opacity = nullptr;
   std::string id;  // for messages
+
+ protected:
+  // Commits g, installs the alpha test when the shape has an opacity, and
+  // attaches g to the scene (the id Embree gives it).
+  unsigned commitAndAttach(RTCGeometry g, RTCScene scene) const;
 };
 
 class TriangleMesh final : public Shape {
