@@ -16,6 +16,7 @@ add_executable(kiln_tests
   test_filters.cpp
   test_furnace.cpp
   test_hard_cases.cpp
+  test_instancing.cpp
   test_irradiance_cache.cpp
   test_lambert.cpp
   test_light_sampling.cpp

@@ -134,6 +134,7 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
            "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   }
   for (const auto& e : shapeTable().entries()) {
+    if (!e.create) continue;  // shapegroup and instance: read by the Scene (test_instancing)
     auto n = node("shape", e.doc.name);
     if (e.doc.name == "obj" || e.doc.name == "ply") {
       n->props.push_back({});

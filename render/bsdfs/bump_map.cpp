@@ -7,7 +7,7 @@ namespace kiln {
 
 void BumpMapBSDF::perturbNormal(Hit& hit, const Vec3& wo) const {
   Vec3 dpdu, dpdv;
-  hit.shape->tangents(hit, dpdu, dpdv);
+  hitTangents(hit, dpdu, dpdv);
   const Vec2 g = height_->gradient(hit.uv);
   const Vec3 n = hit.ns;
   const Vec3 du = dpdu + n * (g.x * scale_ - dot(n, dpdu));

@@ -7,7 +7,7 @@ namespace kiln {
 
 void NormalMapBSDF::perturbNormal(Hit& hit, const Vec3& wo) const {
   Vec3 dpdu, dpdv;
-  hit.shape->tangents(hit, dpdu, dpdv);
+  hitTangents(hit, dpdu, dpdv);
   const Vec3 n = hit.ns;
   Vec3 s = dpdu - n * dot(n, dpdu);
   const float len = length(s);

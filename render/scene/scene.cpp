@@ -52,6 +52,8 @@ void embreeError(void*, RTCError code, const char* str) {
 
 Scene::~Scene() {
   if (rtcScene_) rtcReleaseScene(rtcScene_);
+  for (auto& g : groups_)
+    if (g->scene) rtcReleaseScene(g->scene);
   if (device_) rtcReleaseDevice(device_);
 }
 
@@ -108,7 +110,11 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
     }
   std::shared_ptr<PluginNode> sensorNode;
   for (auto& c : root.children) {
-    if (c->tag == "shape") {
+    if (c->tag == "shape" && c->type == "shapegroup") {
+      readShapeGroup(*c, d);
+    } else if (c->tag == "shape" && c->type == "instance") {
+      readInstance(*c, d);
+    } else if (c->tag == "shape") {
       auto shape = createShape(*c, d.directory, stats_, worldShift_);
       if (shape->area() > 0) shapes_.push_back(std::move(shape));
     } else if (c->tag == "sensor") {
@@ -154,6 +160,33 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
   }
   integratorType_ = ov.integrator.empty() ? integratorNode_->type : ov.integrator;
   return *sensorNode;
+}
+
+void Scene::readShapeGroup(const PluginNode& node, const SceneDescription& d) {
+  auto group = std::make_unique<ShapeGroup>();
+  for (auto& c : node.children) {
+    if (c->tag != "shape") c->fail("a shapegroup holds only shapes");
+    // In the group's own space: each instance places it.
+    auto shape = createShape(*c, d.directory, stats_, Transform());
+    if (shape->isEmitter())
+      c->fail(
+          "an instanced shape cannot emit (Kiln, as Mitsuba, samples lights in the world); "
+          "give the light its own shape outside the shapegroup");
+    if (shape->area() > 0) group->shapes.push_back(std::move(shape));
+  }
+  if (node.children.empty()) node.fail("a shapegroup needs at least one nested shape");
+  node.checkAllRead();
+  groupOfNode_[&node] = group.get();
+  groups_.push_back(std::move(group));
+}
+
+void Scene::readInstance(const PluginNode& node, const SceneDescription& d) {
+  if (node.children.size() != 1 || node.children[0]->type != "shapegroup")
+    node.fail("an instance takes exactly one <ref> to a shapegroup");
+  const PluginNode& groupNode = *node.children[0];
+  if (!groupOfNode_.count(&groupNode)) readShapeGroup(groupNode, d);
+  instances_.push_back({groupOfNode_.at(&groupNode), worldShift_ * node.getTransform("to_world")});
+  node.checkAllRead();
 }
 
 // The film's size and pixel filter (Mitsuba's defaults without a film).
@@ -235,6 +268,39 @@ void Scene::buildEmbree() {
     geomToShape_[id] = s.get();
     bounds_.extend(s->bounds());
   }
+  for (auto& group : groups_) {
+    group->scene = rtcNewScene(device_);
+    rtcSetSceneFlags(group->scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(group->scene, RTC_BUILD_QUALITY_HIGH);
+    for (auto& s : group->shapes) {
+      const unsigned id = s->attach(device_, group->scene);
+      if (group->geomToShape.size() <= id) group->geomToShape.resize(id + 1, nullptr);
+      group->geomToShape[id] = s.get();
+      group->bounds.extend(s->bounds());
+    }
+    rtcCommitScene(group->scene);
+  }
+  for (size_t i = 0; i < instances_.size(); ++i) {
+    const Instance& in = instances_[i];
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, in.group->scene);
+    float m[12];
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 4; ++k) m[r * 4 + k] = float(in.toWorld.m[r][k]);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, m);
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(rtcScene_, g);
+    rtcReleaseGeometry(g);
+    if (geomToShape_.size() <= id) geomToShape_.resize(id + 1, nullptr);
+    if (geomToInstance_.size() <= id) geomToInstance_.resize(id + 1, -1);
+    geomToInstance_[id] = int(i);
+    const Bounds& b = in.group->bounds;
+    if (b.valid())
+      for (int corner = 0; corner < 8; ++corner)
+        bounds_.extend(
+            in.toWorld.point(Vec3(corner & 1 ? b.hi.x : b.lo.x, corner & 2 ? b.hi.y : b.lo.y,
+                                  corner & 4 ? b.hi.z : b.lo.z)));
+  }
   const auto bvhStart = std::chrono::steady_clock::now();
   rtcCommitScene(rtcScene_);
   bvhSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - bvhStart).count();
@@ -278,11 +344,55 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
   rtcIntersect1(rtcScene_, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit.t = rh.ray.tfar;
+  hit.hasTangents = false;  // callers reuse one Hit along a path
+  if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
+    completeInstancedHit(instances_[size_t(geomToInstance_[rh.hit.instID[0]])], ray, rh.hit, hit);
+    return true;
+  }
   hit.shape = geomToShape_[rh.hit.geomID];
   hit.prim = rh.hit.primID;
   hit.shape->completeHit(ray, rh.hit, hit);
   if (hit.shape->perturbsNormal) hit.shape->bsdf->perturbNormal(hit, -ray.d);
   return true;
+}
+
+void Scene::completeInstancedHit(const Instance& in, const Ray& ray, const RTCHit& rh,
+                                 Hit& hit) const {
+  hit.shape = in.group->geomToShape[rh.geomID];
+  hit.prim = rh.primID;
+  // The ray in the group's space, its direction not renormalised, so that
+  // the hit distance is the world's; Embree's hit (normal, barycentrics) is
+  // in that space too.
+  const Transform& T = in.toWorld;
+  Ray local;
+  double o[3];
+  for (int i = 0; i < 3; ++i)
+    o[i] = T.inv[i][0] * ray.o.x + T.inv[i][1] * ray.o.y + T.inv[i][2] * ray.o.z + T.inv[i][3];
+  local.o = Vec3(float(o[0]), float(o[1]), float(o[2]));
+  local.d = T.inverseVector(ray.d);
+  hit.shape->completeHit(local, rh, hit);
+  if (hit.shape->perturbsNormal) {
+    // Bump and normal maps perturb in the world, as for a shape placed
+    // directly (a non-uniform scale does not commute with them).
+    Vec3 dpdu, dpdv;
+    hit.shape->tangents(hit, dpdu, dpdv);
+    hit.dpdu = T.vector(dpdu);
+    hit.dpdv = T.vector(dpdv);
+    hit.hasTangents = true;
+  }
+  // To the world: the point (computed in double, its error carried through
+  // |M| plus the final rounding) and both normals as normals.
+  const Vec3 e = hit.pError;
+  Vec3 err;
+  for (int i = 0; i < 3; ++i)
+    err[i] =
+        float(std::abs(T.m[i][0]) * e.x + std::abs(T.m[i][1]) * e.y + std::abs(T.m[i][2]) * e.z);
+  hit.p = T.point(hit.p);
+  hit.pError = (err + Vec3(std::abs(hit.p.x), std::abs(hit.p.y), std::abs(hit.p.z)) * 0x1p-23f) *
+               (1 + 0x1p-20f);
+  hit.ng = normalize(T.normal(hit.ng));
+  hit.ns = normalize(T.normal(hit.ns));
+  if (hit.shape->perturbsNormal) hit.shape->bsdf->perturbNormal(hit, -ray.d);
 }
 
 bool Scene::occluded(const Vec3& from, const Vec3& fromNormal, const Vec3& fromError,

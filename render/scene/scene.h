@@ -106,6 +106,26 @@ class Scene {
   std::vector<std::shared_ptr<BSDF>> definitions_;  // top-level <bsdf> elements
   double bvhSeconds_ = 0;
   std::vector<const Shape*> geomToShape_;
+  // Mitsuba's shapegroup (its shapes in an Embree scene of their own) and
+  // instance (a group placed by a transform, already shifted with the world).
+  struct ShapeGroup {
+    std::vector<std::shared_ptr<Shape>> shapes;
+    std::vector<const Shape*> geomToShape;
+    RTCScene scene = nullptr;
+    Bounds bounds;
+  };
+  struct Instance {
+    const ShapeGroup* group;
+    Transform toWorld;
+  };
+  void readShapeGroup(const PluginNode& node, const SceneDescription& d);
+  void readInstance(const PluginNode& node, const SceneDescription& d);
+  // A hit on an instance, completed in the group's space and moved to the world's.
+  void completeInstancedHit(const Instance& in, const Ray& ray, const RTCHit& rh, Hit& hit) const;
+  std::vector<std::unique_ptr<ShapeGroup>> groups_;
+  std::map<const PluginNode*, const ShapeGroup*> groupOfNode_;
+  std::vector<Instance> instances_;
+  std::vector<int> geomToInstance_;  // top-level geometry id -> instances_ index, or -1
   std::vector<const Light*> lights_;
   std::vector<float> lightCdf_;  // running sum of the lights' power
   std::unique_ptr<Environment> env_;

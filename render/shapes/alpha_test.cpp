@@ -31,18 +31,20 @@ struct RejectedCrossings {
   int count = 0;
   Vec3 p[kSlots], error[kSlots];
   const Shape* shape[kSlots] = {};
+  unsigned instance[kSlots] = {};
 
-  bool holds(const Shape* s, const Vec3& q, const Vec3& qError) const {
+  bool holds(const Shape* s, unsigned inst, const Vec3& q, const Vec3& qError) const {
     for (int k = 0; k < std::min(count, kSlots); ++k) {
-      if (shape[k] != s) continue;
+      if (shape[k] != s || instance[k] != inst) continue;
       const Vec3 d = q - p[k], tol = (qError + error[k]) * 2.0f;
       if (std::abs(d.x) <= tol.x && std::abs(d.y) <= tol.y && std::abs(d.z) <= tol.z) return true;
     }
     return false;
   }
-  void add(const Shape* s, const Vec3& q, const Vec3& qError) {
+  void add(const Shape* s, unsigned inst, const Vec3& q, const Vec3& qError) {
     const int k = count++ % kSlots;
     shape[k] = s;
+    instance[k] = inst;
     p[k] = q;
     error[k] = qError;
   }
@@ -84,7 +86,9 @@ void alphaTest(const RTCFilterFunctionNArguments* args) {
       rejected.ray = rayKey;
       rejected.count = 0;
     }
-    if (rejected.holds(shape, hit.p, hit.pError)) {
+    // Inside an instance the ray and the hit are in the shapegroup's space.
+    const unsigned inst = args->context ? args->context->instID[0] : RTC_INVALID_GEOMETRY_ID;
+    if (rejected.holds(shape, inst, hit.p, hit.pError)) {
       args->valid[i] = 0;
       continue;
     }
@@ -92,7 +96,7 @@ void alphaTest(const RTCFilterFunctionNArguments* args) {
     const uint64_t key = hashCombine(rayKey, (uint64_t(h.primID) << 1) | entering);
     if (toUnitFloat(key) < a) continue;
     args->valid[i] = 0;
-    rejected.add(shape, hit.p, hit.pError);
+    rejected.add(shape, inst, hit.p, hit.pError);
   }
 }
 

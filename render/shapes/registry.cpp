@@ -57,6 +57,16 @@ const PluginTable<ShapeFactory>& shapeTable() {
                  {"flip_tex_coords", "boolean", "false", "",
                   "v -> 1 - v on the texture coordinates"}})},
            createPly},
+          {{"shapegroup",
+            "shapes kept out of the scene, to be placed by instances (top level, with an id)",
+            {{"(shape)", "shape", "", "one or more nested shapes", "what is instanced"}}},
+           nullptr},
+          {{"instance",
+            "a shapegroup placed by a transform (Embree instancing: stored once, traced "
+            "anywhere)",
+            {{"(ref)", "shapegroup", "", "one <ref> to a shapegroup", "what is placed"},
+             {"to_world", "transform", "identity", "", "places it"}}},
+           nullptr},
       });
   return table;
 }
@@ -65,8 +75,11 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
                                    ShapeStats& stats, const Transform& worldShift) {
   const ShapeContext ctx{directory, worldShift * node.getTransform("to_world"),
                          node.getBool("flip_normals", false), stats};
-  std::shared_ptr<Shape> shape =
-      shapeTable().find(node.type, node.file, node.line).create(node, ctx);
+  const auto& entry = shapeTable().find(node.type, node.file, node.line);
+  if (!entry.create)
+    node.fail("a " + node.type +
+              " belongs at the top level of the scene (Kiln instances one level)");
+  std::shared_ptr<Shape> shape = entry.create(node, ctx);
   shape->id = node.id;
   int emitters = 0;
   for (auto& c : node.children) {

@@ -40,6 +40,15 @@ Vec3 worldNormal(const Transform& T, const Vec3& n) {
 
 }  // namespace
 
+void hitTangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) {
+  if (hit.hasTangents) {
+    dpdu = hit.dpdu;
+    dpdv = hit.dpdv;
+  } else {
+    hit.shape->tangents(hit, dpdu, dpdv);
+  }
+}
+
 unsigned Shape::commitAndAttach(RTCGeometry g, RTCScene scene) const {
   if (opacity) installAlphaTest(g, *this);
   rtcCommitGeometry(g);

@@ -38,7 +38,14 @@ struct Hit {
   Vec2 uv;
   const Shape* shape = nullptr;
   uint32_t prim = 0;
+  // dp/du and dp/dv in the world, filled in for instanced hits on shapes
+  // that perturb normals (the shape itself knows only its group's space).
+  bool hasTangents = false;
+  Vec3 dpdu, dpdv;
 };
+
+// dp/du and dp/dv at a hit (Shape::tangents, or the instanced hit's own).
+void hitTangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv);
 
 // A point on a shape sampled from a reference point, density per solid angle.
 struct ShapeSample {
