@@ -38,6 +38,7 @@ find_package(pugixml REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(Threads REQUIRED)
+include(cmake/CieTables.cmake)
 
 add_subdirectory(render)
 add_subdirectory(reconstruct)

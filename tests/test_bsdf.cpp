@@ -72,7 +72,8 @@ std::string roughCaseName(const testing::TestParamInfo<RoughCase>& i) {
 class RoughConductor : public testing::TestWithParam<RoughCase> {
  protected:
   RoughConductorBSDF bsdf() const {
-    return RoughConductorBSDF(Microfacet(GetParam().type, GetParam().alpha), kEta, kK, Color(1));
+    return RoughConductorBSDF(Microfacet(GetParam().type, GetParam().alpha),
+                              ConductorTints(kEta, kK, Color(1)));
   }
 };
 
@@ -128,7 +129,8 @@ TEST(RoughConductorEnergy, WhiteAlbedoAtMostOne) {
   for (auto type : {Microfacet::Type::Beckmann, Microfacet::Type::GGX})
     for (float alpha : {0.05f, 0.3f, 1.0f})
       for (float theta : {0.0f, 60.0f, 85.0f}) {
-        RoughConductorBSDF bo(Microfacet(type, alpha), Color(0), Color(1), Color(1));
+        RoughConductorBSDF bo(Microfacet(type, alpha),
+                              ConductorTints(Color(0), Color(1), Color(1)));
         const BSDF& b = bo;
         const Vec3 wo = fromAngle(theta);
         Welford w;
@@ -147,7 +149,7 @@ TEST(RoughConductorEnergy, WhiteAlbedoAtMostOne) {
 }
 
 TEST(SmoothConductor, WhiteMirrorReflectsEverything) {
-  SmoothConductorBSDF bo(Color(0), Color(1), Color(1));
+  SmoothConductorBSDF bo(ConductorTints(Color(0), Color(1), Color(1)));
   const BSDF& b = bo;
   for (float theta : {0.0f, 30.0f, 89.0f}) {
     BSDFSample s;

@@ -275,10 +275,48 @@ TEST(SceneXml, UniformSpectraReadAsMitsubasRGBVariants) {
   EXPECT_NEAR(L.x, 2 * 1.204794, 1e-5);
   EXPECT_NEAR(L.y, 2 * 0.948291, 1e-5);
   EXPECT_NEAR(L.z, 2 * 0.908916, 1e-5);
-  expectError(R"(<scene version="3.0.0">)" + kSensor + R"(
-<shape type="rectangle"><bsdf type="diffuse">
-<spectrum name="reflectance" value="400:0.1, 700:0.5"/></bsdf></shape></scene>)",
-              {"<string>:4:", "wavelength:value spectra are not supported", "<rgb"});
+}
+
+// Wavelength:value spectra, as Mitsuba 3's RGB variants convert them: the
+// piecewise-linear spectrum against the CIE 1931 observer (Debian's
+// colord-data tables), under D65 for surfaces. A flat reflectance is grey
+// (sRGB's white is D65: the matrix's rounding leaves 1e-3), a flat emission
+// the sRGB of equal energy (XYZ nearly (1, 1, 1)), a band spectrum has its
+// hue; malformed lists name the line.
+TEST(SceneXml, WavelengthSpectraReadAsMitsubasRGBVariants) {
+  auto load = [](const std::string& reflectance, const std::string& radiance) {
+    return Scene::fromString(R"(<scene version="3.0.0">)" + kSensor + R"(
+<shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance" value=")" +
+                                 reflectance + R"("/></bsdf>
+<emitter type="area"><spectrum name="radiance" value=")" +
+                                 radiance + R"("/></emitter></shape></scene>)",
+                             ".");
+  };
+  auto s = load("360:0.5, 830:0.5", "360:2, 600:2, 830:2");
+  const Color a = s->shapes().at(0)->bsdf->albedo({0, 0, 1});
+  const Color L = s->shapes().at(0)->areaLight->radiance();
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], 0.5, 1e-3) << k;
+  const Color equalEnergy(1.204794f, 0.948291f, 0.908916f);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(L[k], 2 * equalEnergy[k], 2 * 5e-3) << k;
+  std::printf("flat 0.5 reflectance -> %.5f %.5f %.5f; flat 2 emission -> %.5f %.5f %.5f\n", a.x,
+              a.y, a.z, L.x, L.y, L.z);
+  // Bands: red 600-700 nm, green 500-580 nm (written with spaces after ':').
+  auto red = load("590:0, 600:0.9, 700:0.9, 710:0", "500:0, 510: 5, 570: 5, 580:0");
+  const Color r = red->shapes().at(0)->bsdf->albedo({0, 0, 1});
+  const Color g = red->shapes().at(0)->areaLight->radiance();
+  EXPECT_GT(r.x, 4 * r.y);
+  EXPECT_GT(r.x, 4 * r.z);
+  EXPECT_LE(r.x, 1.0f);
+  EXPECT_GT(g.y, 2 * g.x);
+  EXPECT_GT(g.y, 4 * g.z);
+  const std::string head = R"(<scene version="3.0.0">)" + kSensor + R"(
+<shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance" value=")";
+  const std::string tail = R"("/></bsdf></shape></scene>)";
+  expectError(head + "500:0.1, 400:0.2" + tail, {"<string>:3:", "wavelengths must increase"});
+  expectError(head + "400:0.1, 500:-0.2" + tail, {"must not be negative"});
+  expectError(head + "400:0.1" + tail, {"at least two pairs"});
+  expectError(head + "900:0.1, 950:0.2" + tail, {"outside 360-830 nm"});
+  expectError(head + "400-0.1, 500:0.2" + tail, {"not a wavelength:value pair"});
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "render/core/error.h"
 #include "render/core/hash.h"
 #include "render/io/image_io.h"
 #include "render/shapes/shape.h"
@@ -301,6 +302,64 @@ TEST(TexturedTints, EverySpecularTintFollowsItsTexture) {
     for (int k = 0; k < 3; ++k)
       EXPECT_NEAR(s1.weight[k] / s0.weight[k], c1[k] / c0[k], 1e-5f) << c.bsdf << " channel " << k;
   }
+}
+
+// Roughness and a conductor's complex index may be textures too (Mitsuba's
+// alpha, eta and k): at a uv in either checkerboard square the textured BSDF
+// is exactly the BSDF with that square's constant (eval, pdf and a sample's
+// weight and direction).
+TEST(TexturedTints, RoughnessAndConductorIndicesFollowTheirTextures) {
+  auto checker = [](const std::string& name, const std::string& v0, const std::string& v1) {
+    return R"(<texture name=")" + name + R"(" type="checkerboard"><rgb name="color0" value=")" +
+           v0 + R"("/><rgb name="color1" value=")" + v1 + R"("/></texture>)";
+  };
+  auto bsdfOf = [](const std::string& xml) {
+    auto scene = sceneFromString(R"(<scene version="3.0.0"><sensor type="perspective"/>
+<shape type="rectangle">)" + xml +
+                                 "</shape></scene>");
+    return scene->shapes().at(0)->bsdf;
+  };
+  struct Case {
+    std::string textured, square0, square1;
+  };
+  const std::string ggx = R"(<string name="distribution" value="ggx"/>)";
+  const std::vector<Case> cases = {
+      {R"(<bsdf type="roughconductor">)" + ggx + checker("alpha", "0.05", "0.6") + "</bsdf>",
+       R"(<bsdf type="roughconductor">)" + ggx + R"(<float name="alpha" value="0.05"/></bsdf>)",
+       R"(<bsdf type="roughconductor">)" + ggx + R"(<float name="alpha" value="0.6"/></bsdf>)"},
+      {R"(<bsdf type="roughdielectric">)" + checker("alpha", "0.1", "0.4") + "</bsdf>",
+       R"(<bsdf type="roughdielectric"><float name="alpha" value="0.1"/></bsdf>)",
+       R"(<bsdf type="roughdielectric"><float name="alpha" value="0.4"/></bsdf>)"},
+      {R"(<bsdf type="roughconductor"><float name="alpha" value="0.3"/>)" +
+           checker("eta", "0.2, 0.9, 1.1", "1.5, 0.4, 0.3") + checker("k", "3, 2.5, 2", "1, 4, 5") +
+           "</bsdf>",
+       R"(<bsdf type="roughconductor"><float name="alpha" value="0.3"/><rgb name="eta" value="0.2, 0.9, 1.1"/><rgb name="k" value="3, 2.5, 2"/></bsdf>)",
+       R"(<bsdf type="roughconductor"><float name="alpha" value="0.3"/><rgb name="eta" value="1.5, 0.4, 0.3"/><rgb name="k" value="1, 4, 5"/></bsdf>)"},
+      {R"(<bsdf type="conductor">)" + checker("eta", "0.2, 0.9, 1.1", "1.5, 0.4, 0.3") +
+           checker("k", "3, 2.5, 2", "1, 4, 5") + "</bsdf>",
+       R"(<bsdf type="conductor"><rgb name="eta" value="0.2, 0.9, 1.1"/><rgb name="k" value="3, 2.5, 2"/></bsdf>)",
+       R"(<bsdf type="conductor"><rgb name="eta" value="1.5, 0.4, 0.3"/><rgb name="k" value="1, 4, 5"/></bsdf>)"}};
+  const Vec3 wo = normalize(Vec3(0.3f, 0.1f, 0.9f)), wi = normalize(Vec3(-0.4f, 0.2f, 0.8f));
+  for (const Case& c : cases) {
+    auto t = bsdfOf(c.textured);
+    const std::shared_ptr<BSDF> plain[2] = {bsdfOf(c.square0), bsdfOf(c.square1)};
+    const Vec2 uv[2] = {{0.25f, 0.25f}, {0.75f, 0.25f}};
+    for (int q = 0; q < 2; ++q) {
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(t->eval(wo, wi, uv[q])[k], plain[q]->eval(wo, wi)[k]) << c.textured << q;
+      EXPECT_EQ(t->pdf(wo, wi, uv[q]), plain[q]->pdf(wo, wi)) << c.textured << q;
+      BSDFSample st, sp;
+      ASSERT_EQ(t->sample(wo, 0.3f, {0.3f, 0.6f}, st, uv[q]),
+                plain[q]->sample(wo, 0.3f, {0.3f, 0.6f}, sp));
+      EXPECT_EQ(st.wi.x, sp.wi.x) << c.textured << q;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(st.weight[k], sp.weight[k]) << c.textured << q;
+    }
+    EXPECT_EQ(t->isNearSpecular(), plain[0]->isNearSpecular() && plain[1]->isNearSpecular());
+  }
+  EXPECT_THROW(bsdfOf(R"(<bsdf type="roughconductor">)" + checker("alpha", "0.1", "5") + "</bsdf>"),
+               Error);
+  EXPECT_THROW(bsdfOf(R"(<bsdf type="roughplastic">)" + checker("alpha", "0.1", "0.2") + "</bsdf>"),
+               Error);
 }
 
 }  // namespace

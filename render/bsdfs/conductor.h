@@ -3,41 +3,55 @@
 // normal sampling). Front side only; wrap in `twosided` for both.
 #pragma once
 
+#include <memory>
+#include <utility>
+
 #include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/fresnel.h"
 #include "render/bsdfs/microfacet.h"
 
 namespace kiln {
 
+// What a conductor's reflection is made of, each a colour or a texture
+// (Mitsuba's eta, k and specular_reflectance): F(cos) of the complex index
+// eta + ik, scaled by the tint.
+struct ConductorTints {
+  std::shared_ptr<Texture> eta, k, specular;
+  ConductorTints(std::shared_ptr<Texture> eta_, std::shared_ptr<Texture> k_,
+                 std::shared_ptr<Texture> specular_)
+      : eta(std::move(eta_)), k(std::move(k_)), specular(std::move(specular_)) {}
+  ConductorTints(Color eta_, Color k_, Color specular_)
+      : ConductorTints(std::make_shared<ConstantTexture>(eta_),
+                       std::make_shared<ConstantTexture>(k_),
+                       std::make_shared<ConstantTexture>(specular_)) {}
+  Color reflectance(float cosThetaI, Vec2 uv) const {
+    return specular->eval(uv) * fresnelConductor(cosThetaI, eta->eval(uv), k->eval(uv));
+  }
+};
+
 class SmoothConductorBSDF final : public DeltaBSDF {
  public:
-  SmoothConductorBSDF(Color eta, Color k, std::shared_ptr<Texture> specular)
-      : eta_(eta), k_(k), spec_(std::move(specular)) {}
-  SmoothConductorBSDF(Color eta, Color k, Color specular)
-      : SmoothConductorBSDF(eta, k, std::make_shared<ConstantTexture>(specular)) {}
+  explicit SmoothConductorBSDF(ConductorTints tints) : tints_(std::move(tints)) {}
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
 
  private:
-  Color eta_, k_;
-  std::shared_ptr<Texture> spec_;
+  ConductorTints tints_;
 };
 
 class RoughConductorBSDF final : public BSDF {
  public:
-  RoughConductorBSDF(Microfacet dist, Color eta, Color k, std::shared_ptr<Texture> specular)
-      : dist_(dist), eta_(eta), k_(k), spec_(std::move(specular)) {}
-  RoughConductorBSDF(Microfacet dist, Color eta, Color k, Color specular)
-      : RoughConductorBSDF(dist, eta, k, std::make_shared<ConstantTexture>(specular)) {}
+  RoughConductorBSDF(MicrofacetMap dist, ConductorTints tints)
+      : dist_(std::move(dist)), tints_(std::move(tints)) {}
   Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
-  bool isNearSpecular() const override { return dist_.alpha() < kNearSpecularAlpha; }
+  bool isNearSpecular() const override { return dist_.maxAlpha() < kNearSpecularAlpha; }
 
  private:
-  Microfacet dist_;
-  Color eta_, k_;
-  std::shared_ptr<Texture> spec_;
+  MicrofacetMap dist_;
+  ConductorTints tints_;
 };
 
 std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough);

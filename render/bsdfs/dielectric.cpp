@@ -58,8 +58,11 @@ float readIOR(const PluginNode& node, const std::string& name, const std::string
   return v;
 }
 
-DielectricTints readDielectricTints(const PluginNode& node, const std::string& what) {
-  allowOnlyTextures(node, {"specular_reflectance", "specular_transmittance"}, what);
+DielectricTints readDielectricTints(const PluginNode& node, const std::string& what, bool rough) {
+  if (rough)
+    allowOnlyTextures(node, {"specular_reflectance", "specular_transmittance", "alpha"}, what);
+  else
+    allowOnlyTextures(node, {"specular_reflectance", "specular_transmittance"}, what);
   return DielectricTints(readNonNegativeTexture(node, "specular_reflectance", Color(1)),
                          readNonNegativeTexture(node, "specular_transmittance", Color(1)));
 }

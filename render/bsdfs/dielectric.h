@@ -19,7 +19,8 @@ struct DielectricTints {
 };
 // Reads them, allowing no nested plugin but their textures (`what` names
 // the plugin for the message).
-DielectricTints readDielectricTints(const PluginNode& node, const std::string& what);
+DielectricTints readDielectricTints(const PluginNode& node, const std::string& what,
+                                    bool rough = false);
 
 class DielectricBSDF final : public DeltaBSDF {
  public:

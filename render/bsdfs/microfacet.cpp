@@ -129,15 +129,36 @@ float Microfacet::pdfVisible(const Vec3& wo, const Vec3& m) const {
   return G1(wo, m) * std::max(0.0f, dot(wo, m)) * D(m) / wo.z;
 }
 
-Microfacet readMicrofacet(const PluginNode& node) {
+MicrofacetMap::MicrofacetMap(Microfacet::Type type, std::shared_ptr<Texture> alpha)
+    : type_(type), alpha_(std::move(alpha)), maxAlpha_(clampAlpha(alpha_->maxValue())) {}
+
+namespace {
+
+Microfacet::Type readDistribution(const PluginNode& node) {
   const std::string d = node.getString("distribution", "beckmann");
-  Microfacet::Type type;
-  if (d == "beckmann")
-    type = Microfacet::Type::Beckmann;
-  else if (d == "ggx")
-    type = Microfacet::Type::GGX;
-  else
-    node.fail("distribution must be beckmann or ggx, not \"" + d + "\"");
+  if (!node.getBool("sample_visible", true))
+    node.fail("sample_visible=false is not supported: Kiln always samples visible normals");
+  if (d == "ggx") return Microfacet::Type::GGX;
+  if (d != "beckmann") node.fail("distribution must be beckmann or ggx, not \"" + d + "\"");
+  return Microfacet::Type::Beckmann;
+}
+
+}  // namespace
+
+MicrofacetMap readMicrofacetMap(const PluginNode& node) {
+  bool textured = false;
+  for (auto& c : node.children) textured |= c->tag == "texture" && c->name == "alpha";
+  if (!textured) return readMicrofacet(node);
+  if (node.has("alpha_u") || node.has("alpha_v"))
+    node.fail("give the roughness as one alpha texture (anisotropic roughness is not supported)");
+  auto alpha = readTexture(node, "alpha", Color(0.1f));
+  if (alpha->minValue() < 0 || alpha->maxValue() > 4 || !std::isfinite(alpha->maxValue()))
+    node.fail("the alpha texture's values must lie in [0, 4]");
+  return MicrofacetMap(readDistribution(node), alpha);
+}
+
+Microfacet readMicrofacet(const PluginNode& node) {
+  const Microfacet::Type type = readDistribution(node);
   float alpha = float(node.getFloat("alpha", 0.1));
   if (node.has("alpha_u") || node.has("alpha_v")) {
     const float au = float(node.getFloat("alpha_u", alpha)),
@@ -147,8 +168,6 @@ Microfacet readMicrofacet(const PluginNode& node) {
   }
   if (!(alpha > 0) || alpha > 4)
     node.fail("alpha must lie in (0, 4]; got " + std::to_string(alpha));
-  if (!node.getBool("sample_visible", true))
-    node.fail("sample_visible=false is not supported: Kiln always samples visible normals");
   // Below ~1e-4 the lobe is narrower than float directions resolve.
   return Microfacet(type, std::max(alpha, 1e-4f));
 }

@@ -23,8 +23,8 @@ const ParameterSpec kSpecularReflectance = {"specular_reflectance", "rgb or text
 const std::vector<ParameterSpec> kConductorParameters = {
     {"material", "string", "none", "none (a perfect mirror; named materials need eta and k given)",
      "Mitsuba's conductor name"},
-    {"eta", "rgb", "0", ">= 0", "real part of the complex index of refraction"},
-    {"k", "rgb", "1", ">= 0", "imaginary part (absorption) of the index of refraction"},
+    {"eta", "rgb or texture", "0", ">= 0", "real part of the complex index of refraction"},
+    {"k", "rgb or texture", "1", ">= 0", "imaginary part (absorption) of the index of refraction"},
     kSpecularReflectance};
 
 const std::vector<ParameterSpec> kPerturbedNormalParameters = {
@@ -33,12 +33,18 @@ const std::vector<ParameterSpec> kPerturbedNormalParameters = {
     {"flip_invalid_normals", "boolean", "true", "true",
      "mirror normals the ray would see from behind"}};
 
-const std::vector<ParameterSpec> kMicrofacetParameters = {
-    {"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
-    {"alpha", "float", "0.1", "(0, 4]", "roughness (the distribution's width)"},
-    {"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"},
-    {"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"},
-    {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"}};
+// `textured`: alpha may be a texture (roughconductor, roughdielectric; not
+// roughplastic, whose coating tables are built for one alpha, as Mitsuba's).
+std::vector<ParameterSpec> microfacetParameters(bool textured) {
+  return {
+      {"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
+      {"alpha", textured ? "float or texture" : "float", "0.1",
+       textured ? "(0, 4]; a texture's luminance in [0, 4]" : "(0, 4]",
+       "roughness (the distribution's width)"},
+      {"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"},
+      {"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"},
+      {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"}};
+}
 
 ParameterSpec ior(const std::string& name, const std::string& def, const std::string& what) {
   return {name, "float or medium name", def, "> 0",
@@ -69,7 +75,7 @@ const PluginTable<BSDFFactory>& bsdfTable() {
           {{"conductor", "a smooth mirror with complex-IOR Fresnel", kConductorParameters},
            [](const PluginNode& node) { return createConductor(node, false); }},
           {{"roughconductor", "Beckmann or GGX microfacets over a conductor",
-            withParameters(kConductorParameters, kMicrofacetParameters)},
+            withParameters(kConductorParameters, microfacetParameters(true))},
            [](const PluginNode& node) { return createConductor(node, true); }},
           {{"dielectric",
             "smooth Fresnel reflection and refraction",
@@ -86,7 +92,7 @@ const PluginTable<BSDFFactory>& bsdfTable() {
                             kSpecularReflectance,
                             {"specular_transmittance", "rgb or texture", "1", ">= 0",
                              "scales the refraction"}},
-                           kMicrofacetParameters)},
+                           microfacetParameters(true))},
            createRoughDielectric},
           {{"thindielectric",
             "a thin dielectric sheet: Fresnel reflection, straight transmission",
@@ -121,7 +127,7 @@ const PluginTable<BSDFFactory>& bsdfTable() {
            createMask},
           {{"roughplastic",
             "a rough dielectric coating (Beckmann or GGX microfacets) over a diffuse base",
-            withParameters(plasticParameters("rgb or texture"), kMicrofacetParameters)},
+            withParameters(plasticParameters("rgb or texture"), microfacetParameters(false))},
            createRoughPlastic},
       });
   return table;

@@ -29,19 +29,21 @@ bool RoughDielectricBSDF::halfVector(const Vec3& wo, const Vec3& wi, Vec3& m, fl
 }
 
 Color RoughDielectricBSDF::eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
+  const Microfacet d = dist_.at(uv);
   Vec3 m;
   float eta;
   if (!halfVector(wo, wi, m, eta)) return Color(0);
-  const float D = dist_.D(m);
+  const float D = d.D(m);
   if (D == 0) return Color(0);
-  const float F = fresnelDielectric(dot(wo, m), eta_).F, G = dist_.G(wo, wi, m);
+  const float F = fresnelDielectric(dot(wo, m), eta_).F, G = d.G(wo, wi, m);
   if (wo.z * wi.z > 0) return tints_.reflect->eval(uv) * (F * D * G / (4 * std::abs(wo.z)));
   // Radiance's (1/eta)^2 cancels the Jacobian's eta^2.
   const float om = dot(wo, m), im = dot(wi, m), denom = om + eta * im;
   return tints_.transmit->eval(uv) * std::abs((1 - F) * D * G * om * im / (wo.z * denom * denom));
 }
 
-float RoughDielectricBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2) const {
+float RoughDielectricBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const {
+  const Microfacet d = dist_.at(uv);
   Vec3 m;
   float eta;
   if (!halfVector(wo, wi, m, eta)) return 0;
@@ -49,14 +51,15 @@ float RoughDielectricBSDF::pdf(const Vec3& wo, const Vec3& wi, Vec2) const {
   const float om = dot(wo, m), im = dot(wi, m), denom = om + eta * im;
   const float jacobian = reflect ? 1 / (4 * im) : eta * eta * im / (denom * denom);
   const float F = fresnelDielectric(om, eta_).F;
-  return dist_.pdfVisible(toUpper(wo), m) * (reflect ? F : 1 - F) * std::abs(jacobian);
+  return d.pdfVisible(toUpper(wo), m) * (reflect ? F : 1 - F) * std::abs(jacobian);
 }
 
 bool RoughDielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out,
                                  Vec2 uv) const {
+  const Microfacet d = dist_.at(uv);
   if (wo.z == 0) return false;
-  const Vec3 m = dist_.sampleVisible(toUpper(wo), u);
-  float pdf = dist_.pdfVisible(toUpper(wo), m);
+  const Vec3 m = d.sampleVisible(toUpper(wo), u);
+  float pdf = d.pdfVisible(toUpper(wo), m);
   if (!(pdf > 0)) return false;
   const DielectricFresnel fr = fresnelDielectric(dot(wo, m), eta_);
   const float om = dot(wo, m);
@@ -73,7 +76,7 @@ bool RoughDielectricBSDF::sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample
     const float im = dot(out.wi, m), denom = om + fr.etaIT * im;
     jacobian = fr.etaIT * fr.etaIT * im / (denom * denom);
   }
-  out.weight = out.weight * dist_.G1(out.wi, m);
+  out.weight = out.weight * d.G1(out.wi, m);
   out.pdf = pdf * std::abs(jacobian);
   out.delta = false;
   return out.pdf > 0 && std::isfinite(out.pdf) && !isBlack(out.weight);
@@ -89,8 +92,8 @@ std::shared_ptr<BSDF> createRoughDielectric(const PluginNode& node) {
   const float in = readIOR(node, "int_ior", "bk7"), ext = readIOR(node, "ext_ior", "air");
   if (in == ext)
     node.fail("int_ior and ext_ior must differ (Mitsuba refuses an invisible interface)");
-  return std::make_shared<RoughDielectricBSDF>(readMicrofacet(node), in / ext,
-                                               readDielectricTints(node, "a roughdielectric"));
+  return std::make_shared<RoughDielectricBSDF>(
+      readMicrofacetMap(node), in / ext, readDielectricTints(node, "a roughdielectric", true));
 }
 
 }  // namespace kiln

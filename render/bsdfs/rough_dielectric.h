@@ -14,22 +14,22 @@ namespace kiln {
 
 class RoughDielectricBSDF final : public BSDF {
  public:
-  RoughDielectricBSDF(Microfacet dist, float eta, DielectricTints tints)
+  RoughDielectricBSDF(MicrofacetMap dist, float eta, DielectricTints tints)
       : dist_(dist), eta_(eta), tints_(std::move(tints)) {}
-  RoughDielectricBSDF(Microfacet dist, float eta, Color reflect, Color transmit)
+  RoughDielectricBSDF(MicrofacetMap dist, float eta, Color reflect, Color transmit)
       : RoughDielectricBSDF(dist, eta, DielectricTints(reflect, transmit)) {}
   Color eval(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   float pdf(const Vec3& wo, const Vec3& wi, Vec2 uv) const override;
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3&, Vec2) const override { return Color(1); }
   float adjointScale(const Vec3& wo, const Vec3& wi) const override;
-  bool isNearSpecular() const override { return dist_.alpha() < kNearSpecularAlpha; }
+  bool isNearSpecular() const override { return dist_.maxAlpha() < kNearSpecularAlpha; }
 
  private:
   // The half vector of wo and wi (on the +z side) and the relative IOR on
   // wo's side; false where the pair has no microfacet.
   bool halfVector(const Vec3& wo, const Vec3& wi, Vec3& m, float& eta) const;
-  Microfacet dist_;
+  MicrofacetMap dist_;
   float eta_;  // interior over exterior
   DielectricTints tints_;
 };

@@ -12,6 +12,7 @@
 
 #include "render/core/error.h"
 #include "render/core/plugin_table.h"
+#include "render/core/spectrum.h"
 
 namespace kiln {
 
@@ -122,11 +123,7 @@ Color PluginNode::getRGB(const std::string& n, const Color& def) const {
 Color PluginNode::getRadiance(const std::string& n, const Color& def) const {
   const Color c = getRGB(n, def);
   const Property* p = find(n);
-  if (!p || !p->uniformSpectrum) return c;
-  // Row sums of Mitsuba's XYZ -> linear sRGB matrix.
-  const Color white(3.240479f - 1.537150f - 0.498535f, -0.969256f + 1.875991f + 0.041556f,
-                    0.055648f - 0.204043f + 1.057311f);
-  return c * white;
+  return p && p->fromSpectrum ? p->emission : c;
 }
 
 Vec3 PluginNode::getPoint(const std::string& n, const Vec3& def) const {
@@ -234,8 +231,11 @@ struct Parser {
     return s;
   }
 
-  // <spectrum name="n" value="v">: a uniform spectrum. Wavelength:value
-  // lists and spectrum files need the CIE tables Kiln does not ship.
+  // <spectrum name="n" value="v"> (uniform) or value="l1:v1, l2:v2, ...":
+  // converted to RGB as Mitsuba's RGB variants convert them, for surfaces
+  // and for emitters (Property::fromSpectrum). A surface spectrum whose
+  // values all lie in [0, 1] is a reflectance, its RGB clamped to [0, 1] as
+  // Mitsuba clamps bounded spectra; others (indices, radiance) only at 0.
   Property spectrum(const pugi::xml_node& c) {
     checkAttributes(c, {"name", "value", "filename"});
     Property p;
@@ -243,20 +243,51 @@ struct Parser {
     p.name = attr(c, "name");
     if (c.attribute("filename"))
       fail(c,
-           "<spectrum filename=...> is not supported: Kiln renders in RGB without the CIE "
-           "tables; give <rgb name=\"" +
-               p.name + "\" value=\"r, g, b\"/> instead");
-    const std::string v = attr(c, "value");
-    if (v.find(':') != std::string::npos)
-      fail(c,
-           "wavelength:value spectra are not supported: Kiln renders in RGB without the CIE "
-           "tables; give <rgb name=\"" +
-               p.name + "\" value=\"r, g, b\"/> or a single value instead");
-    const auto values = numbers(c, v);
-    if (values.size() != 1) fail(c, "a <spectrum> value is one number (a uniform spectrum)");
+           "<spectrum filename=...> is not supported; give the values inline as "
+           "value=\"400:0.1, 500:0.2, ...\" (nm:value) or an <rgb>");
+    std::string v = attr(c, "value");
     p.kind = Property::Kind::RGB;
-    p.vec = Vec3(float(values[0]));
-    p.uniformSpectrum = true;
+    p.fromSpectrum = true;
+    if (v.find(':') == std::string::npos) {
+      const auto values = numbers(c, v);
+      if (values.size() != 1)
+        fail(c, "a <spectrum> value is one number or a list of wavelength:value pairs");
+      p.vec = Vec3(float(values[0]));
+      p.emission = xyzToLinearSRGB(p.vec);  // the equal-energy spectrum in sRGB
+      return p;
+    }
+    std::vector<double> wl, val;
+    for (char& ch : v)
+      if (ch == ',') ch = ' ';
+    std::istringstream in(v);
+    std::string pair;
+    while (in >> pair) {
+      // "600:" followed by " 0.3" is one pair written with a space.
+      if (pair.back() == ':') {
+        std::string rest;
+        if (in >> rest) pair += rest;
+      }
+      const size_t colon = pair.find(':');
+      if (colon == std::string::npos || colon == 0 || colon + 1 == pair.size())
+        fail(c, "\"" + pair + "\" is not a wavelength:value pair");
+      wl.push_back(number(c, pair.substr(0, colon)));
+      val.push_back(number(c, pair.substr(colon + 1)));
+      if (wl.size() >= 2 && !(wl.back() > wl[wl.size() - 2]))
+        fail(c, "the wavelengths must increase (" + pair + " follows " +
+                    std::to_string(wl[wl.size() - 2]) + " nm)");
+      if (val.back() < 0) fail(c, "a spectrum's values must not be negative (" + pair + ")");
+    }
+    if (wl.size() < 2) fail(c, "a wavelength:value spectrum needs at least two pairs");
+    if (wl.front() > 830 || wl.back() < 360)
+      fail(c, "the spectrum lies outside 360-830 nm, where the CIE observer sees nothing");
+    bool bounded = true;
+    for (double x : val) bounded &= x <= 1;
+    const Color surface = spectrumToRGB(wl, val, SpectrumUse::Surface);
+    const Color emitted = spectrumToRGB(wl, val, SpectrumUse::Emission);
+    for (int k = 0; k < 3; ++k) {
+      p.vec[k] = std::max(0.0f, bounded ? std::min(1.0f, surface[k]) : surface[k]);
+      p.emission[k] = std::max(0.0f, emitted[k]);
+    }
     return p;
   }
 

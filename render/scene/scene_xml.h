@@ -25,9 +25,12 @@ struct Property {
   // For a string named "filename": the file it names, found on the scene's
   // search path when it was read ("" when found nowhere), and that path.
   std::string resolved, searched;
-  // An RGB that came from a uniform <spectrum value="v">: v in every channel
-  // for reflectances; emitted radiance reads it as Mitsuba's RGB variants do.
-  bool uniformSpectrum = false;
+  // An RGB that came from a <spectrum>: `vec` is what surfaces read
+  // (reflectances, tints, indices: a uniform v in every channel, a
+  // wavelength list under D65), `emission` what an emitter reads, each as
+  // Mitsuba's RGB variants convert them (render/core/spectrum.h).
+  bool fromSpectrum = false;
+  Vec3 emission;
   Vec3 vec;  // RGB, Point, Vector
   Transform transform;
   int line = 0;
