@@ -121,6 +121,10 @@ TEST(Instancing, WhatItCannotMeanIsAnError) {
               "belongs at the top level");
   expectError(R"(<shape type="shapegroup" id="g"><bsdf type="diffuse"/></shape>)",
               "a shapegroup holds only shapes");
+  // The ellipsoid an instance may make is not a sphere's own to_world's.
+  expectError(
+      R"(<shape type="sphere"><transform name="to_world"><scale x="1" y="2" z="1"/></transform></shape>)",
+      "a sphere's to_world must scale uniformly");
 }
 
 }  // namespace

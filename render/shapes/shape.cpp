@@ -540,9 +540,20 @@ std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& 
   const Vec3 c = node.getPoint("center", Vec3(0));
   const float r = float(node.getFloat("radius", 1.0));
   if (!(r > 0)) node.fail("sphere radius must be positive");
-  // Mitsuba applies to_world to the centre and scales the radius by it.
+  // Mitsuba applies to_world to the centre and scales the radius by it; it
+  // takes no non-uniform scale or shear, which would make an ellipsoid.
   const Vec3 cw = ctx.toWorld.point(c);
   const float scale = std::cbrt(std::abs(float(ctx.toWorld.determinant3x3())));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double mtm = 0;  // (M^T M)_ij, s^2 on the diagonal and 0 off it for a similarity
+      for (int k = 0; k < 3; ++k) mtm += ctx.toWorld.m[k][i] * ctx.toWorld.m[k][j];
+      const double expected = i == j ? double(scale) * scale : 0.0;
+      if (std::abs(mtm - expected) > 1e-5 * double(scale) * scale)
+        node.fail(
+            "a sphere's to_world must scale uniformly (Mitsuba's takes no other); for an "
+            "ellipsoid, instance a sphere (shapegroup + instance) or use a mesh");
+    }
   return std::make_shared<Sphere>(cw, r * scale, ctx.flip);
 }
 
