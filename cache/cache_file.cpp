@@ -42,6 +42,7 @@ void writeCacheFile(const IrradianceCache& cache, const CacheFileInfo& info,
   w.bytes().append(kMagic, sizeof(kMagic));
   w.put(kCacheFileVersion);
   w.put(info.sceneIdentity);
+  w.putString(info.sources);
   w.put(uint32_t(info.width));
   w.put(uint32_t(info.height));
   w.put(int32_t(info.maxDepth));
@@ -71,6 +72,7 @@ LoadedCache readCacheFile(const std::string& path) {
   LoadedCache out;
   CacheFileInfo& info = out.info;
   info.sceneIdentity = r.get<uint64_t>();
+  info.sources = r.getString(1u << 28);  // a line per file the scene reads
   info.width = int(r.get<uint32_t>());
   info.height = int(r.get<uint32_t>());
   info.maxDepth = r.get<int32_t>();
@@ -120,10 +122,14 @@ void checkCacheMatches(const CacheFileInfo& file, const CacheFileInfo& now,
           std::to_string(now.width) + "x" + std::to_string(now.height));
   if (file.maxDepth != now.maxDepth)
     stale("max_depth " + std::to_string(file.maxDepth) + ", not " + std::to_string(now.maxDepth));
-  if (file.sceneIdentity != now.sceneIdentity)
+  if (file.sceneIdentity != now.sceneIdentity) {
+    const std::string changed =
+        sourcesChanged(parseManifest(file.sources), parseManifest(now.sources));
+    if (!changed.empty()) stale("other scene contents (" + changed + ")");
     stale(
         "another scene, other -D parameters, or other contents of a file the scene reads "
         "(the scene's identity covers the XML and every mesh, image and texture it names)");
+  }
 }
 
 }  // namespace kiln

@@ -19,12 +19,15 @@
 
 namespace kiln {
 
-inline constexpr uint32_t kCacheFileVersion = 1;
+inline constexpr uint32_t kCacheFileVersion = 2;
 
 struct CacheFileInfo {
   uint64_t sceneIdentity = 0;
   int width = 0, height = 0, maxDepth = -1, spp = 0;
   uint64_t seed = 0;
+  // The files the scene read and their hashes (sourcesManifest), so that a
+  // stale cache's message names what changed.
+  std::string sources;
 };
 
 // What a cache (or a checkpoint) depends on: the bytes of the scene file and
@@ -51,7 +54,8 @@ struct LoadedCache {
 LoadedCache readCacheFile(const std::string& path);
 
 // Throws when the cache was built for another scene, parameters, resolution
-// or max_depth, saying to rebuild it.
+// or max_depth, saying to rebuild it and naming the files whose contents
+// changed.
 void checkCacheMatches(const CacheFileInfo& file, const CacheFileInfo& now,
                        const std::string& path);
 

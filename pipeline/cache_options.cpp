@@ -22,7 +22,9 @@ CacheFileInfo cacheInfoFor(const Scene& scene, const std::string& scenePath,
   info.maxDepth = maxDepth;
   info.spp = spp;
   info.seed = seed;
-  info.sceneIdentity = sceneIdentity(scenePath, defines, info.width, info.height, maxDepth);
+  const std::vector<SourceFile> sources = sceneSources(scenePath, defines);
+  info.sceneIdentity = sceneIdentity(sources, defines, info.width, info.height, maxDepth);
+  info.sources = sourcesManifest(sources);
   return info;
 }
 

@@ -283,13 +283,15 @@ class CacheFile : public Cli {};
 TEST_F(CacheFile, SaveLoadRoundTripIsBitwise) {
   auto scene = cornellScene(32);
   const auto cache = prime(*scene, CacheSettings{}, 0);
-  CacheFileInfo info{123456789, 32, 32, -1, 4, 3};
+  CacheFileInfo info{
+      123456789, 32, 32, -1, 4, 3, "scene.xml=00000000000000aa;floor.obj=00000000000000bb;"};
   const std::string a = out("a.kic"), b = out("b.kic");
   writeCacheFile(*cache, info, a);
   const LoadedCache loaded = readCacheFile(a);
   EXPECT_TRUE(sameRecords(*cache, *loaded.cache));
   EXPECT_TRUE(loaded.cache->settings() == cache->settings());
   EXPECT_EQ(loaded.info.sceneIdentity, info.sceneIdentity);
+  EXPECT_EQ(loaded.info.sources, info.sources);
   writeCacheFile(*loaded.cache, loaded.info, b);
   std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
   const std::string ba((std::istreambuf_iterator<char>(fa)), {}),
@@ -306,7 +308,7 @@ TEST_F(CacheFile, TruncatedForeignDamagedAndStaleFilesAreRefused) {
   auto scene = cornellScene(32);
   const auto cache = prime(*scene, CacheSettings{}, 0);
   const std::string good = out("good.kic");
-  writeCacheFile(*cache, {1, 32, 32, -1, 4, 3}, good);
+  writeCacheFile(*cache, {1, 32, 32, -1, 4, 3, ""}, good);
   std::ifstream in(good, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), {});
   const test::FileReader read = [](const std::string& p) { readCacheFile(p); };
@@ -316,11 +318,12 @@ TEST_F(CacheFile, TruncatedForeignDamagedAndStaleFilesAreRefused) {
   test::expectRefused(read, dir, "checkpoint.kic",
                       "KILNCKPT and then some bytes that are not a cache", "not a kiln");
 
-  const CacheFileInfo built{1, 32, 32, -1, 4, 3};
-  EXPECT_THROW(checkCacheMatches(built, {2, 32, 32, -1, 4, 3}, good), Error);
-  EXPECT_THROW(checkCacheMatches(built, {1, 64, 32, -1, 4, 3}, good), Error);
-  EXPECT_THROW(checkCacheMatches(built, {1, 32, 32, 5, 4, 3}, good), Error);
-  EXPECT_NO_THROW(checkCacheMatches(built, {1, 32, 32, -1, 64, 9}, good));  // spp, seed may differ
+  const CacheFileInfo built{1, 32, 32, -1, 4, 3, ""};
+  EXPECT_THROW(checkCacheMatches(built, {2, 32, 32, -1, 4, 3, ""}, good), Error);
+  EXPECT_THROW(checkCacheMatches(built, {1, 64, 32, -1, 4, 3, ""}, good), Error);
+  EXPECT_THROW(checkCacheMatches(built, {1, 32, 32, 5, 4, 3, ""}, good), Error);
+  EXPECT_NO_THROW(
+      checkCacheMatches(built, {1, 32, 32, -1, 64, 9, ""}, good));  // spp, seed may differ
 }
 
 TEST_F(CacheFile, BuildThenRenderReusesItAndAStaleOneIsAnError) {

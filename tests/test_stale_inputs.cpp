@@ -72,7 +72,8 @@ TEST_F(Cli, AFilmCacheOrShardOfAChangedMeshIsRefusedByName) {
   const CliResult ic =
       kiln("render " + scene + " --integrator ic --cache " + cache + " -q -o " + out("ic2.exr"));
   EXPECT_NE(ic.code, 0);
-  EXPECT_NE(ic.output.find("other contents of a file the scene reads"), std::string::npos)
+  EXPECT_NE(ic.output.find("c.kic: was built for other scene contents (floor.obj changed)"),
+            std::string::npos)
       << ic.output;
   const CliResult merged =
       kiln("merge " + out("s0.exr") + " " + out("s1.exr") + " -o " + out("m.exr"));

@@ -52,9 +52,10 @@ class BinaryReader {
     pos_ += sizeof(T);
     return v;
   }
-  std::string getString() {
+  // `limit`: the longest string a sound file holds (a larger length means damage).
+  std::string getString(uint32_t limit = 1 << 16) {
     const uint32_t n = get<uint32_t>();
-    if (n > 1 << 16)
+    if (n > limit)
       throw Error(
           path_, 0,
           "holds a string of " + std::to_string(n) + " bytes; the " + kind_ + " is damaged");
