@@ -191,6 +191,24 @@ TEST(ClosedForm, AMaskedSheetPassesLightByItsOpacity) {
   }
 }
 
+// A point light of intensity 4 pi at the centre of a closed diffuse sphere
+// (albedo 0.5, radius 2, no emission): every wall point gets I / R^2 directly
+// and pi L from the rest of the wall, so every pixel sees
+// L = 0.5 I / (pi R^2 0.5) = 1, through paths of every length.
+TEST(ClosedForm, APointLightInsideASphereSeesTheGeometricSeries) {
+  std::string xml = insideSphereScene(0.5, 0, 8);
+  xml.insert(xml.rfind("</scene>"),
+             R"(<emitter type="point"><point name="position" x="0.1" y="0.2" z="-0.3"/>
+<rgb name="intensity" value=")" +
+                 num(4 * kPi) + R"("/></emitter>)");
+  auto scene = sceneFromString(xml);
+  for (const char* integrator : {"path", "nee", "bdpt"})
+    expectAnswer(renderScene(*scene, integrator, 256, 0, 3), 1.0,
+                 std::string(integrator) + ", point light in a sphere");
+  expectAnswer(renderScene(*scene, "path", 256, 0, 3, "sobol"), 1.0,
+               "path with sobol, point light in a sphere");
+}
+
 // Estimators that find light only by hitting emitters refuse delta lights
 // instead of rendering black.
 TEST(ClosedForm, IntegratorsThatCannotSeeDeltaLightsSaySo) {

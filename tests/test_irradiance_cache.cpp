@@ -278,6 +278,36 @@ TEST(IrradianceCache, InsideAnEmittingSphereSeesTheGeometricSeries) {
   EXPECT_NEAR(sum / 256, 1.0, 0.01);
 }
 
+// The same sphere lit only by a point light of intensity 4 pi at its centre:
+// the wall's direct irradiance is I / R^2 everywhere and its indirect one
+// pi L, so L = rho I / (pi R^2 (1 - rho)) = 1 for rho 0.5, R 2. Direct light
+// reaches the cached hits by light sampling of the point, and the records'
+// hemisphere rays find it the same way. Tolerances as above.
+TEST(IrradianceCache, APointLightInsideASphereSeesTheGeometricSeries) {
+  std::string xml = insideSphereScene(0.5, 0, 16);
+  xml.insert(xml.rfind("</scene>"),
+             R"(<emitter type="point"><point name="position" x="0.1" y="0.2" z="-0.3"/>
+<rgb name="intensity" value=")" +
+                 std::to_string(4 * M_PI) + R"("/></emitter>)");
+  auto scene = sceneFromString(xml);
+  CacheSettings s;
+  s.hemisphereRays = 4096;
+  const Film film = renderIc(*scene, s, 16, 0);
+  const double zCrit = normalCritical(sidak(1e-3, 256));
+  double sum = 0, worst = 0;
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      const double v = film.pixel(x, y).mean[1];
+      sum += v;
+      worst = std::max(worst, std::abs(v - 1));
+      const double allowance = zCrit * std::sqrt(film.pixel(x, y).varianceOfMean(1));
+      EXPECT_LE(std::abs(v - 1), 0.03 + allowance) << x << "," << y;
+    }
+  std::printf("point light inside the sphere: mean %.5f, worst pixel off by %.4f\n", sum / 256,
+              worst);
+  EXPECT_NEAR(sum / 256, 1.0, 0.01);
+}
+
 class CacheFile : public Cli {};
 
 TEST_F(CacheFile, SaveLoadRoundTripIsBitwise) {
