@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 
 #include "render/core/error.h"
@@ -179,65 +180,65 @@ TEST(Bdpt, AgreesWithPathThroughRoughGlass) {
   expectAgreesWithPath(*scene, 1024, 4096);
 }
 
-// A rectangular light over a diffuse plane seen from between them: each
-// pixel's expected value is rho / pi times Lambert's irradiance averaged over
-// the pixel's footprint (a 16 x 16 quadrature; box filter). Light tracing
-// (t = 1) carries much of it here. z-tests at alpha = 1e-3, Sidak-corrected
-// over pixels and channels.
-TEST(Bdpt, PolygonLightMatchesLambertsFormula) {
-  auto scene = sceneFromString(polygonLightScene(R"(
-  <integrator type="bdpt"><integer name="max_depth" value="2"/></integrator>
-  <sensor type="perspective">
-    <float name="fov" value="60"/>
-    <transform name="to_world"><lookat origin="0.3, 0, 0.6" target="0.3, 0, 0" up="0, 1, 0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
-      <rfilter type="box"/></film>
-  </sensor>)"));
-  const std::vector<D3> corners = polygonLightCorners();
-  const Film film = renderScene(*scene, "bdpt", 4096, 0, 4);
+void expectPlaneMatches(const Scene& scene, int spp, const std::function<double(D3)>& E,
+                        const char* what) {
+  const Film film = renderScene(scene, "bdpt", spp, 0, 4);
   const double zCrit = normalCritical(sidak(1e-3, 64 * 3));
   double worstZ = 0, worstRel = 0;
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
-      double E = 0;
+      double meanE = 0;
       for (int j = 0; j < 16; ++j)
         for (int i = 0; i < 16; ++i) {
-          const Ray r = scene->camera().generateRay(float(x) + (float(i) + 0.5f) / 16,
-                                                    float(y) + (float(j) + 0.5f) / 16);
-          // The scene renders camera-relative; the formula is in the world.
-          const Transform& shift = scene->worldShift();
+          const Ray r = scene.camera().generateRay(float(x) + (float(i) + 0.5f) / 16,
+                                                   float(y) + (float(j) + 0.5f) / 16);
+          // The scene renders camera-relative; the formulas are in the world.
+          const Transform& shift = scene.worldShift();
           const D3 o = {r.o.x - shift.m[0][3], r.o.y - shift.m[1][3], r.o.z - shift.m[2][3]};
           const double t = -o[2] / double(r.d.z);
-          E += lambertIrradiance({o[0] + t * r.d.x, o[1] + t * r.d.y, 0}, {0, 0, 1}, corners) / 256;
+          meanE += E({o[0] + t * r.d.x, o[1] + t * r.d.y, 0}) / 256;
         }
       const PixelStats p = film.pixel(x, y);
       for (int c = 0; c < 3; ++c) {
-        const double expected = 0.6 / M_PI * E * (c + 1);
+        const double expected = 0.6 / M_PI * meanE * (c + 1);
         const double z = (p.mean[c] - expected) / std::sqrt(p.varianceOfMean(c));
         worstZ = std::max(worstZ, std::abs(z));
         worstRel = std::max(worstRel, std::abs(p.mean[c] / expected - 1));
-        EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " channel " << c << ": "
-                                      << p.mean[c] << " vs " << expected;
+        EXPECT_LT(std::abs(z), zCrit) << what << ": pixel " << x << "," << y << " channel " << c
+                                      << ": " << p.mean[c] << " vs " << expected;
       }
     }
-  std::printf("polygon light: worst |z| %.2f (critical %.2f), worst relative error %.4f\n", worstZ,
+  std::printf("%s: worst |z| %.2f (critical %.2f), worst relative error %.4f\n", what, worstZ,
               zCrit, worstRel);
 }
 
-// A point light of intensity (1, 2, 3) at height 1 over the same plane:
-// each pixel's expected value is rho / pi times I cos / r^2 averaged over its
-// footprint (16 x 16 quadrature, box filter). Next event estimation and light
-// tracing (t = 1) share it by MIS; no camera ray can hit the light. z-tests
-// at alpha = 1e-3, Sidak-corrected over pixels and channels.
-TEST(Bdpt, PointLightMatchesTheInverseSquareLaw) {
-  auto scene = sceneFromString(R"(<scene version="3.0.0">
+const char* kPlaneView = R"(
   <integrator type="bdpt"><integer name="max_depth" value="2"/></integrator>
   <sensor type="perspective">
     <float name="fov" value="60"/>
     <transform name="to_world"><lookat origin="0.3, 0, 0.6" target="0.3, 0, 0" up="0, 1, 0"/></transform>
     <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
       <rfilter type="box"/></film>
-  </sensor>
+  </sensor>)";
+
+// A rectangular light over a diffuse plane seen from between them: Lambert's
+// polygon formula. Light tracing (t = 1) carries much of it here.
+TEST(Bdpt, PolygonLightMatchesLambertsFormula) {
+  auto scene = sceneFromString(polygonLightScene(kPlaneView));
+  const std::vector<D3> corners = polygonLightCorners();
+  expectPlaneMatches(
+      *scene, 4096,
+      [&](D3 x) {
+        return lambertIrradiance(x, {0, 0, 1}, corners);
+      },
+      "polygon light");
+}
+
+// A point light of intensity (1, 2, 3) at height 1 over the same plane:
+// I cos / r^2. Next event estimation and light tracing (t = 1) share it by
+// MIS; no camera ray can hit the light.
+TEST(Bdpt, PointLightMatchesTheInverseSquareLaw) {
+  auto scene = sceneFromString(std::string(R"(<scene version="3.0.0">)") + kPlaneView + R"(
   <shape type="rectangle">
     <transform name="to_world"><scale x="10" y="10"/></transform>
     <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf>
@@ -245,35 +246,14 @@ TEST(Bdpt, PointLightMatchesTheInverseSquareLaw) {
   <emitter type="point"><point name="position" x="0.5" y="0.2" z="1"/>
     <rgb name="intensity" value="1, 2, 3"/></emitter>
 </scene>)");
-  const Film film = renderScene(*scene, "bdpt", 1024, 0, 4);
-  const double zCrit = normalCritical(sidak(1e-3, 64 * 3));
-  double worstZ = 0, worstRel = 0;
-  for (int y = 0; y < 8; ++y)
-    for (int x = 0; x < 8; ++x) {
-      double E = 0;
-      for (int j = 0; j < 16; ++j)
-        for (int i = 0; i < 16; ++i) {
-          const Ray r = scene->camera().generateRay(float(x) + (float(i) + 0.5f) / 16,
-                                                    float(y) + (float(j) + 0.5f) / 16);
-          const Transform& shift = scene->worldShift();
-          const D3 o = {r.o.x - shift.m[0][3], r.o.y - shift.m[1][3], r.o.z - shift.m[2][3]};
-          const double t = -o[2] / double(r.d.z);
-          const D3 toLight = sub({0.5, 0.2, 1}, {o[0] + t * r.d.x, o[1] + t * r.d.y, 0});
-          const double r2 = dotd(toLight, toLight);
-          E += (toLight[2] / std::sqrt(r2)) / r2 / 256;
-        }
-      const PixelStats p = film.pixel(x, y);
-      for (int c = 0; c < 3; ++c) {
-        const double expected = 0.6 / M_PI * E * (c + 1);
-        const double z = (p.mean[c] - expected) / std::sqrt(p.varianceOfMean(c));
-        worstZ = std::max(worstZ, std::abs(z));
-        worstRel = std::max(worstRel, std::abs(p.mean[c] / expected - 1));
-        EXPECT_LT(std::abs(z), zCrit) << "pixel " << x << "," << y << " channel " << c << ": "
-                                      << p.mean[c] << " vs " << expected;
-      }
-    }
-  std::printf("point light: worst |z| %.2f (critical %.2f), worst relative error %.4f\n", worstZ,
-              zCrit, worstRel);
+  expectPlaneMatches(
+      *scene, 1024,
+      [](D3 x) {
+        const D3 toLight = sub({0.5, 0.2, 1}, x);
+        const double r2 = dotd(toLight, toLight);
+        return toLight[2] / std::sqrt(r2) / r2;
+      },
+      "point light");
 }
 
 // Point, spot and directional lights over diffuse and glossy surfaces, with

@@ -250,6 +250,23 @@ TEST(IrradianceCache, ImageIsTheSameOnOneAndTwoThreads) {
     for (int x = 0; x < 32; ++x) ASSERT_EQ(a.pixel(x, y).mean, b.pixel(x, y).mean) << x << "," << y;
 }
 
+// A 16 x 16 film whose every pixel should be 1: each within 3% plus the
+// fallback's z allowance, the mean within 1% (why: at the first test below).
+void expectEveryPixelOne(const Film& film, const char* what) {
+  const double zCrit = normalCritical(sidak(1e-3, 256));
+  double sum = 0, worst = 0;
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      const double v = film.pixel(x, y).mean[1];
+      sum += v;
+      worst = std::max(worst, std::abs(v - 1));
+      const double allowance = zCrit * std::sqrt(film.pixel(x, y).varianceOfMean(1));
+      EXPECT_LE(std::abs(v - 1), 0.03 + allowance) << what << ": " << x << "," << y;
+    }
+  std::printf("%s: mean %.5f, worst pixel off by %.4f\n", what, sum / 256, worst);
+  EXPECT_NEAR(sum / 256, 1.0, 0.01) << what;
+}
+
 // A camera inside a closed emitting sphere (albedo 0.5, emission 0.5) sees
 // L = 1 everywhere: 0.5 emitted, 0.25 direct light (from inside, every light
 // sample carries exactly a e) and 0.25 from the cache (rho/pi times the
@@ -263,19 +280,7 @@ TEST(IrradianceCache, InsideAnEmittingSphereSeesTheGeometricSeries) {
   auto scene = sceneFromString(insideSphereScene(0.5, 0.5, 16));
   CacheSettings s;
   s.hemisphereRays = 4096;
-  const Film film = renderIc(*scene, s, 16, 0);
-  const double zCrit = normalCritical(sidak(1e-3, 256));
-  double sum = 0, worst = 0;
-  for (int y = 0; y < 16; ++y)
-    for (int x = 0; x < 16; ++x) {
-      const double v = film.pixel(x, y).mean[1];
-      sum += v;
-      worst = std::max(worst, std::abs(v - 1));
-      const double allowance = zCrit * std::sqrt(film.pixel(x, y).varianceOfMean(1));
-      EXPECT_LE(std::abs(v - 1), 0.03 + allowance) << x << "," << y;
-    }
-  std::printf("inside the sphere: mean %.5f, worst pixel off by %.4f\n", sum / 256, worst);
-  EXPECT_NEAR(sum / 256, 1.0, 0.01);
+  expectEveryPixelOne(renderIc(*scene, s, 16, 0), "inside the sphere");
 }
 
 // The same sphere lit only by a point light of intensity 4 pi at its centre:
@@ -292,20 +297,7 @@ TEST(IrradianceCache, APointLightInsideASphereSeesTheGeometricSeries) {
   auto scene = sceneFromString(xml);
   CacheSettings s;
   s.hemisphereRays = 4096;
-  const Film film = renderIc(*scene, s, 16, 0);
-  const double zCrit = normalCritical(sidak(1e-3, 256));
-  double sum = 0, worst = 0;
-  for (int y = 0; y < 16; ++y)
-    for (int x = 0; x < 16; ++x) {
-      const double v = film.pixel(x, y).mean[1];
-      sum += v;
-      worst = std::max(worst, std::abs(v - 1));
-      const double allowance = zCrit * std::sqrt(film.pixel(x, y).varianceOfMean(1));
-      EXPECT_LE(std::abs(v - 1), 0.03 + allowance) << x << "," << y;
-    }
-  std::printf("point light inside the sphere: mean %.5f, worst pixel off by %.4f\n", sum / 256,
-              worst);
-  EXPECT_NEAR(sum / 256, 1.0, 0.01);
+  expectEveryPixelOne(renderIc(*scene, s, 16, 0), "point light inside the sphere");
 }
 
 class CacheFile : public Cli {};

@@ -392,17 +392,13 @@ void lightSubpath(const Context& c, const RussianRoulette& rr, Sampler& sampler,
     y0.pdfFwd = es.pdfDir;
     beta = es.Le * float(1 / (es.pdfPos * es.pdfDir));
     ray.o = es.p;
-  } else if (es.delta) {
-    // A point: no cosine there, and no surface to offset from.
-    y0.pdfFwd = es.pdfPos;
-    y0.beta = Color(float(1 / es.pdfPos));
-    beta = es.Le * float(1 / (es.pdfPos * es.pdfDir));
-    ray.o = es.p;
   } else {
+    // A point light has no cosine at its position and no surface to offset from.
     y0.pdfFwd = es.pdfPos;
     y0.beta = Color(float(1 / es.pdfPos));
-    beta = es.Le * float(dot(es.n, es.dir) / (es.pdfPos * es.pdfDir));
-    ray.o = offsetRayOrigin(es.p, es.pError, es.n);
+    const float cosL = es.delta ? 1.0f : dot(es.n, es.dir);
+    beta = es.Le * float(cosL / (es.pdfPos * es.pdfDir));
+    ray.o = es.delta ? es.p : offsetRayOrigin(es.p, es.pError, es.n);
   }
   light.push_back(y0);
   ray.d = es.dir;

@@ -251,33 +251,36 @@ void Scene::readCamera(const PluginNode& sensor) {
   sensor.checkAllRead();
 }
 
-void Scene::buildEmbree() {
-  device_ = rtcNewDevice(nullptr);
-  if (!device_) throw Error("cannot create the Embree device");
-  rtcSetDeviceErrorFunction(device_, embreeError, nullptr);
-  rtcScene_ = rtcNewScene(device_);
-  rtcSetSceneFlags(rtcScene_, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(rtcScene_, RTC_BUILD_QUALITY_HIGH);
-  for (auto& s : shapes_) {
+RTCScene Scene::newEmbreeScene() const {
+  RTCScene scene = rtcNewScene(device_);
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  return scene;
+}
+
+void Scene::attachShapes(const std::vector<std::shared_ptr<Shape>>& shapes, RTCScene scene,
+                         std::vector<const Shape*>& geomToShape, Bounds& bounds) const {
+  for (auto& s : shapes) {
     if (s->opacity && !rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED))
       throw Error(file_, 0,
                   "this Embree was built without filter functions, which the mask BSDF needs; "
                   "install one with EMBREE_FILTER_FUNCTION (Debian's has it)");
-    const unsigned id = s->attach(device_, rtcScene_);
-    if (geomToShape_.size() <= id) geomToShape_.resize(id + 1, nullptr);
-    geomToShape_[id] = s.get();
-    bounds_.extend(s->bounds());
+    const unsigned id = s->attach(device_, scene);
+    if (geomToShape.size() <= id) geomToShape.resize(id + 1, nullptr);
+    geomToShape[id] = s.get();
+    bounds.extend(s->bounds());
   }
+}
+
+void Scene::buildEmbree() {
+  device_ = rtcNewDevice(nullptr);
+  if (!device_) throw Error("cannot create the Embree device");
+  rtcSetDeviceErrorFunction(device_, embreeError, nullptr);
+  rtcScene_ = newEmbreeScene();
+  attachShapes(shapes_, rtcScene_, geomToShape_, bounds_);
   for (auto& group : groups_) {
-    group->scene = rtcNewScene(device_);
-    rtcSetSceneFlags(group->scene, RTC_SCENE_FLAG_ROBUST);
-    rtcSetSceneBuildQuality(group->scene, RTC_BUILD_QUALITY_HIGH);
-    for (auto& s : group->shapes) {
-      const unsigned id = s->attach(device_, group->scene);
-      if (group->geomToShape.size() <= id) group->geomToShape.resize(id + 1, nullptr);
-      group->geomToShape[id] = s.get();
-      group->bounds.extend(s->bounds());
-    }
+    group->scene = newEmbreeScene();
+    attachShapes(group->shapes, group->scene, group->geomToShape, group->bounds);
     rtcCommitScene(group->scene);
   }
   for (size_t i = 0; i < instances_.size(); ++i) {

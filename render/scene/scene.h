@@ -98,6 +98,11 @@ class Scene {
   void readSampler(const PluginNode& samplerNode);
   void readCamera(const PluginNode& sensor);
   void buildEmbree();
+  RTCScene newEmbreeScene() const;  // robust, high-quality BVH
+  // Attaches each shape to `scene`, recording it by geometry id and
+  // extending `bounds` (the top level's or a shapegroup's).
+  void attachShapes(const std::vector<std::shared_ptr<Shape>>& shapes, RTCScene scene,
+                    std::vector<const Shape*>& geomToShape, Bounds& bounds) const;
   void chooseLightsByPower();
 
   RTCDevice device_ = nullptr;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "render/lights/area.h"
+#include "render/lights/emitter.h"
 #include "render/scene/scene_xml.h"
 #include "render/shapes/shape.h"
 
@@ -26,9 +27,7 @@ const std::vector<ParameterSpec> kMeshFileParameters = {
 // An area emitter nested in a shape; one that emits nothing is no light.
 void readAreaEmitter(const PluginNode& c, Shape& shape) {
   if (c.type != "area") c.fail("only \"area\" emitters can be attached to a shape");
-  const Color radiance = c.getRadiance("radiance", Color(1));
-  if (!isFinite(radiance) || minComponent(radiance) < 0)
-    c.fail("radiance must be finite and non-negative");
+  const Color radiance = readEmission(c, "radiance");
   for (auto& cc : c.children) cc->fail("an area emitter takes no nested plugins here");
   c.checkAllRead();
   if (!isBlack(radiance)) shape.areaLight = std::make_shared<AreaLight>(shape, radiance);
