@@ -2,7 +2,8 @@
 # Every include names its file from the repository root ("render/film/film.h").
 add_library(kiln_render_deps INTERFACE)
 target_include_directories(kiln_render_deps INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(kiln_render_deps INTERFACE embree TBB::tbb OpenImageIO::OpenImageIO)
+target_link_libraries(kiln_render_deps INTERFACE embree TBB::tbb OpenEXR::OpenEXR PNG::PNG
+                                                 ${CMAKE_DL_LIBS})
 
 set(KILN_RENDER_PARTS core scene shapes lights bsdfs textures integrators samplers film io)
 add_library(kiln_render STATIC)
@@ -13,3 +14,5 @@ foreach(part ${KILN_RENDER_PARTS})
 endforeach()
 target_link_libraries(kiln_render PUBLIC kiln_render_deps
   PRIVATE tinyobjloader::tinyobjloader pugixml::pugixml)
+# Whatever reads a non-EXR image needs the module beside it.
+add_dependencies(kiln_render kiln_image_formats)

@@ -37,8 +37,9 @@ add_executable(kiln_tests
   render_helpers.cpp
 )
 target_include_directories(kiln_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# OpenImageIO reads the test files independently of kiln's own readers.
 target_link_libraries(kiln_tests PRIVATE kiln_render kiln_reconstruct kiln_cache kiln_report
-                      GTest::gtest_main)
+                      OpenImageIO::OpenImageIO GTest::gtest_main)
 target_compile_definitions(kiln_tests PRIVATE
   KILN_BINARY="$<TARGET_FILE:kiln>"
   KILN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -12,8 +12,8 @@ namespace kiln::test {
 
 namespace fs = std::filesystem;
 
-CliResult kiln(const std::string& args) {
-  const std::string cmd = std::string(KILN_BINARY) + " " + args + " 2>&1";
+CliResult kiln(const std::string& args, const std::string& env) {
+  const std::string cmd = env + (env.empty() ? "" : " ") + KILN_BINARY + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;

@@ -17,8 +17,9 @@ struct CliResult {
   std::string output;  // stdout and stderr
 };
 
-// Runs `kiln ARGS` (through the shell); code 128 when it did not exit normally.
-CliResult kiln(const std::string& args);
+// Runs `kiln ARGS` (through the shell, with `env` such as "VAR=value" set for
+// it); code 128 when it did not exit normally.
+CliResult kiln(const std::string& args, const std::string& env = "");
 
 // Starts `kiln ARGS...` without waiting (stdout and stderr inherited).
 pid_t spawnKiln(const std::vector<std::string>& args);

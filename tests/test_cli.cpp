@@ -226,6 +226,25 @@ TEST_F(Cli, HelpListsCommandsAndOptions) {
     EXPECT_NE(render.output.find(opt), std::string::npos) << opt;
 }
 
+// OpenImageIO (some 250 libraries, a third of a second to load) is not linked
+// into kiln: the dynamic linker's own trace lists what starts with it, and
+// LD_DEBUG's shows the image-formats module loaded only by a command that
+// reads a PNG, never by a render that writes EXR and PNG.
+TEST_F(Cli, StartsWithoutOpenImageIOAndLoadsItOnlyForOtherFormats) {
+  const CliResult linked = kiln("--help", "LD_TRACE_LOADED_OBJECTS=1");
+  EXPECT_NE(linked.output.find("libOpenEXR"), std::string::npos) << linked.output;
+  EXPECT_EQ(linked.output.find("libOpenImageIO"), std::string::npos) << linked.output;
+  const std::string exr = out("a.exr"), png = out("a.png");
+  const CliResult render =
+      kiln("render " + cornell + " -D resx=16 -D resy=16 --spp 2 -q -o " + exr + " --png " + png,
+           "LD_DEBUG=files");
+  ASSERT_EQ(render.code, 0) << render.output;
+  EXPECT_EQ(render.output.find("kiln_image_formats.so"), std::string::npos) << render.output;
+  const CliResult compare = kiln("compare --ref " + png + " " + exr, "LD_DEBUG=files");
+  EXPECT_EQ(compare.code, 0) << compare.output;
+  EXPECT_NE(compare.output.find("kiln_image_formats.so"), std::string::npos);
+}
+
 // --record writes what the bench printed, headed by the command, and the
 // bench still prints it; an unwritable record fails before the bench runs.
 TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {

@@ -1,7 +1,5 @@
 #include "reconstruct/filters/filter_io.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -65,7 +63,7 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
   }
   if (!f.hasInput("color")) throw Error(name, 0, "has no R, G, B channels to filter");
   if (!f.hasInput("variance")) {
-    // Plain colour input (any image OIIO reads): without a variance the
+    // Plain colour input (a PNG, JPEG, ...): without a variance the
     // variance-guided filters have nothing to go on, so say what to pass.
     throw Error(name, 0,
                 "has no variance.R/G/B channels; filters need the variance of the mean "

@@ -181,7 +181,7 @@ Film::Film(int width, int height, bool keepSamples)
       h_(height),
       keep_(keepSamples),
       px_(size_t(width) * height),
-      rejected_(size_t(width) * height, 0) {
+      rejected_(size_t(width) * height) {
   if (keep_) stored_.resize(size_t(width) * height);
 }
 

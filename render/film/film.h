@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "render/core/zeroed_allocator.h"
 #include "render/integrators/integrator.h"
 #include "render/samplers/sampler.h"
 
@@ -131,9 +132,11 @@ class Film {
   friend Film mergeFilms(const std::vector<const Film*>&, const std::vector<std::string>&);
   int w_ = 0, h_ = 0;
   bool keep_ = false;
-  std::vector<PixelSums> px_;
-  std::vector<uint32_t> rejected_;  // per pixel, so threads never share a counter
-  std::vector<uint64_t> first_;     // empty while every pixel starts at 0
+  // Zeroed by the system, not cleared up front: a large film's pages are
+  // first touched by the threads that render into them.
+  std::vector<PixelSums, ZeroedAllocator<PixelSums>> px_;
+  std::vector<uint32_t, ZeroedAllocator<uint32_t>> rejected_;  // per pixel: no shared counter
+  std::vector<uint64_t> first_;  // empty while every pixel starts at 0
   std::vector<std::vector<StoredSample>> stored_;
   // Rare enough that threads may share it; copied as its value.
   struct Counter : std::atomic<uint64_t> {

@@ -2,6 +2,8 @@
 #include <atomic>
 #include <chrono>
 
+#include <tbb/parallel_for.h>
+
 #include "render/core/error.h"
 #include "render/film/film.h"
 #include "render/integrators/integrator.h"
@@ -84,9 +86,11 @@ RenderStats RayIntegrator::render(const Scene& scene, const Sampler& sampler, Fi
       most = std::max(most, int(c));
     }
   }
+  // Rows in parallel: this is the first touch of a new film's pages.
   std::vector<uint64_t> first(size_t(w) * h);
-  for (int y = 0; y < h; ++y)
+  tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) first[size_t(y) * w + x] = film.taken(x, y);
+  });
   RenderLoop loop(opt, film);
   loop.startProgress(total);
   std::atomic<uint64_t> samples{0};

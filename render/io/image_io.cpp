@@ -1,7 +1,6 @@
 #include "render/io/image_io.h"
 
-#include <OpenImageIO/deepdata.h>
-#include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -12,6 +11,9 @@
 #include <sstream>
 
 #include "render/core/error.h"
+#include "render/io/exr_file.h"
+#include "render/io/image_decoder.h"
+#include "render/io/png_file.h"
 
 namespace kiln {
 
@@ -29,31 +31,32 @@ std::string tempNameFor(const std::string& path) {
   return (p.parent_path() / name).string();
 }
 
-void applyMetadata(OIIO::ImageSpec& spec, const RenderMetadata& meta) {
+ExrAttributes attributesOf(const RenderMetadata& meta) {
+  ExrAttributes a;
   for (const auto& [k, v] : meta.strings)
-    spec.attribute(k.find(':') == std::string::npos ? "kiln:" + k : k, v);
+    a.strings[k.find(':') == std::string::npos ? "kiln:" + k : k] = v;
   for (const auto& [k, v] : meta.numbers)
-    spec.attribute(k.find(':') == std::string::npos ? "kiln:" + k : k, float(v));
+    a.numbers[k.find(':') == std::string::npos ? "kiln:" + k : k] = v;
+  return a;
 }
 
-// Opens, writes through `body`, closes, renames; removes the temporary on any
-// failure so no partial output is left.
+// Writes through `body` to a temporary name, then renames; removes the
+// temporary on any failure so no partial output is left.
 template <class Body>
-void writeAtomically(const std::string& path, const char* format, OIIO::ImageSpec& spec,
-                     Body body) {
+void writeAtomically(const std::string& path, Body body) {
   checkWritable(path);
   const std::string tmp = tempNameFor(path);
-  auto out = OIIO::ImageOutput::create(format);
-  if (!out) throw Error(path, 0, std::string("OpenImageIO cannot write ") + format);
-  bool ok = out->open(tmp, spec) && body(*out) && out->close();
-  if (!ok) {
-    const std::string msg = out->geterror();
-    out.reset();
+  try {
+    body(tmp);
+  } catch (const Error& e) {
     std::error_code ec;
     fs::remove(tmp, ec);
-    throw Error(path, 0, "cannot write the image: " + msg);
+    // The error names the temporary file; the user knows the target.
+    std::string msg = e.what();
+    const size_t at = msg.find(tmp);
+    if (at != std::string::npos) msg.replace(at, tmp.size(), path);
+    throw Error(msg);
   }
-  out.reset();
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
@@ -167,7 +170,9 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
   const std::vector<FilmChannel>& chans = filmChannels();
   const int w = film.width(), h = film.height(), nc = int(chans.size());
   std::vector<float> data(size_t(w) * h * nc);
-  for (int y = 0; y < h; ++y)
+  // Rows in parallel: deriving the statistics from the exact sums is most of
+  // the cost of writing a large film.
+  tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const PixelStats& p = film.pixel(x, y);
       float* d = &data[(size_t(y) * w + x) * nc];
@@ -201,6 +206,7 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
         }
       }
     }
+  });
   Image img;
   img.width = w;
   img.height = h;
@@ -308,14 +314,8 @@ void checkSampleCounts(const Film& film, uint64_t moreSamplesPerPixelAtMost,
 void writeImageEXR(const std::vector<float>& data, int w, int h,
                    const std::vector<std::string>& channels, const std::string& path,
                    const RenderMetadata& meta) {
-  OIIO::ImageSpec spec(w, h, int(channels.size()), OIIO::TypeDesc::FLOAT);
-  spec.channelnames = channels;
-  spec.alpha_channel = -1;
-  spec.z_channel = -1;
-  spec.attribute("compression", "zip");
-  applyMetadata(spec, meta);
-  writeAtomically(path, "openexr", spec, [&](OIIO::ImageOutput& out) {
-    return out.write_image(OIIO::TypeDesc::FLOAT, data.data());
+  writeAtomically(path, [&](const std::string& tmp) {
+    writeExrFile(tmp, w, h, channels, data, attributesOf(meta), ExrCompression::Zip);
   });
 }
 
@@ -328,13 +328,10 @@ void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string&
                  float exposure) {
   if (rgb.size() != size_t(w) * h * 3) throw Error(path, 0, "image size does not match its pixels");
   const float scale = std::exp2(exposure);
-  std::vector<unsigned char> px(rgb.size());
+  std::vector<uint8_t> px(rgb.size());
   for (size_t i = 0; i < rgb.size(); ++i)
-    px[i] = (unsigned char)std::lround(srgbEncode(rgb[i] * scale) * 255.0);
-  OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-  writeAtomically(path, "png", spec, [&](OIIO::ImageOutput& out) {
-    return out.write_image(OIIO::TypeDesc::UINT8, px.data());
-  });
+    px[i] = uint8_t(std::lround(srgbEncode(rgb[i] * scale) * 255.0));
+  writeAtomically(path, [&](const std::string& tmp) { writePngFile(tmp, w, h, px); });
 }
 
 void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
@@ -353,31 +350,21 @@ void writeSamplesDeepEXR(const Film& film, const std::string& path, const Render
       "R",          "G",      "B",      "albedo.R", "albedo.G",   "albedo.B",
       "N.X",        "N.Y",    "N.Z",    "Z",        "emission.R", "emission.G",
       "emission.B", "rest.R", "rest.G", "rest.B",   "sampleIndex"};
-  const int w = film.width(), h = film.height(), nc = int(names.size());
-  OIIO::ImageSpec spec(w, h, nc, OIIO::TypeDesc::FLOAT);
-  spec.deep = true;
-  spec.channelnames = names;
-  spec.channelformats.assign(size_t(nc), OIIO::TypeDesc::FLOAT);
-  spec.channelformats.back() = OIIO::TypeDesc::UINT;
-  spec.z_channel = 9;
-  spec.alpha_channel = -1;
-  spec.attribute("compression", "zips");
-  applyMetadata(spec, meta);
-  OIIO::DeepData dd;
-  dd.init(spec);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) dd.set_samples(int64_t(y) * w + x, int(film.samples(x, y).size()));
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const int64_t p = int64_t(y) * w + x;
+  DeepSamples deep;
+  deep.width = film.width();
+  deep.height = film.height();
+  deep.channels = names;
+  for (int y = 0; y < deep.height; ++y)
+    for (int x = 0; x < deep.width; ++x) {
       const auto& ss = film.samples(x, y);
-      for (int s = 0; s < int(ss.size()); ++s) {
-        for (int c = 0; c < kSampleValues; ++c) dd.set_deep_value(p, c, s, ss[s].v[c]);
-        dd.set_deep_value(p, kSampleValues, s, uint32_t(ss[s].index));
+      deep.counts.push_back(uint32_t(ss.size()));
+      for (const Film::StoredSample& s : ss) {
+        deep.values.insert(deep.values.end(), s.v.begin(), s.v.end());
+        deep.indices.push_back(uint32_t(s.index));
       }
     }
-  writeAtomically(path, "openexr", spec,
-                  [&](OIIO::ImageOutput& out) { return out.write_deep_image(dd); });
+  writeAtomically(path,
+                  [&](const std::string& tmp) { writeDeepExrFile(tmp, deep, attributesOf(meta)); });
 }
 
 int Image::channel(const std::string& name) const {
@@ -386,120 +373,14 @@ int Image::channel(const std::string& name) const {
   return -1;
 }
 
-namespace {
-
-std::string printable(const std::string& s) {
-  std::string o;
-  for (unsigned char c : s) o += c >= 0x20 && c < 0x7f ? char(c) : '?';
-  return o;
-}
-
-// Walks an OpenEXR file's first header (magic, version, then attributes as
-// name\0 type\0 int32 size, value, up to an empty name) and refuses one whose
-// attribute claims more bytes than the file holds: OpenEXR would allocate
-// them first (gigabytes, seconds) and fail only afterwards.
-void checkExrHeader(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string head(1 << 16, '\0');
-  in.read(head.data(), std::streamsize(head.size()));
-  head.resize(size_t(in.gcount()));
-  std::error_code ec;
-  const uintmax_t fileSize = fs::file_size(path, ec);
-  if (head.size() < 8 || uint8_t(head[0]) != 0x76 || uint8_t(head[1]) != 0x2f ||
-      uint8_t(head[2]) != 0x31 || uint8_t(head[3]) != 0x01)
-    throw Error(path, 0, "is not an OpenEXR file (no EXR magic number)");
-  size_t i = 8;
-  auto cstr = [&](const char* what) {
-    const size_t end = head.find('\0', i);
-    if (end == std::string::npos && head.size() < (1 << 16))
-      throw Error(path, 0, "is truncated: its EXR header ends early");
-    if (end == std::string::npos || end - i > 255)
-      throw Error(path, 0, std::string("has a damaged EXR header (") + what + " runs on)");
-    const std::string v = head.substr(i, end - i);
-    i = end + 1;
-    return v;
-  };
-  bool channels = false, window = false;
-  for (int attributes = 0; attributes < 4096; ++attributes) {
-    const std::string name = cstr("an attribute name");
-    if (name.empty()) {
-      // Every OpenEXR part names its channels and data window.
-      if (!channels || !window)
-        throw Error(path, 0,
-                    std::string("has a damaged EXR header (no ") +
-                        (channels ? "dataWindow" : "channels") + " attribute)");
-      return;
-    }
-    const std::string type = cstr("an attribute type");
-    if (i + 4 > head.size()) throw Error(path, 0, "is truncated: its EXR header ends early");
-    int32_t size;
-    std::memcpy(&size, head.data() + i, 4);
-    i += 4;
-    if (size < 0 || uintmax_t(i) + uintmax_t(size) > fileSize)
-      throw Error(path, 0,
-                  "has a damaged or truncated EXR header: attribute '" + printable(name) +
-                      "' claims " + std::to_string(size) + " bytes, the file holds " +
-                      std::to_string(fileSize));
-    if (name == "channels") channels = true;
-    if (name == "dataWindow" && type == "box2i" && size == 16 && i + 16 <= head.size()) {
-      int32_t box[4];
-      std::memcpy(box, head.data() + i, 16);
-      const double w = double(box[2]) - box[0] + 1, h = double(box[3]) - box[1] + 1;
-      // A side longer than 2^16 also makes OpenEXR's line buffers huge
-      // (a 16M x 1 window asked for 16 GB); no film here is that wide.
-      if (w <= 0 || h <= 0 || w * h > double(1 << 28) || w > kMaxImageSide || h > kMaxImageSide)
-        throw Error(path, 0,
-                    "has a damaged EXR header: its data window is " + std::to_string(int64_t(w)) +
-                        "x" + std::to_string(int64_t(h)) + " pixels");
-      window = true;
-    }
-    i += size_t(size);
-    if (i >= head.size()) return;  // a header beyond 64 KiB: leave the rest to OpenEXR
-  }
-}
-
-}  // namespace
-
 Image readImage(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(path, 0, "image not found; check the path");
-  // An .exr is read as OpenEXR only: on a damaged file OIIO would otherwise
-  // try every reader it has (video, GIS, DICOM...), slowly, before failing.
-  std::unique_ptr<OIIO::ImageInput> in;
-  if (fs::path(path).extension() == ".exr") {
-    checkExrHeader(path);
-    in = OIIO::ImageInput::create("openexr");
-    OIIO::ImageSpec config;
-    if (in && !in->open(path, config)) {
-      const std::string why = in->geterror();
-      throw Error(path, 0, "cannot read the image: " + why);
-    }
-  } else {
-    in = OIIO::ImageInput::open(path);
-  }
-  if (!in) throw Error(path, 0, "cannot read the image: " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.deep) throw Error(path, 0, "is a deep image; this command needs a flat image");
-  // A damaged header can claim any size; refuse what no real image here has
-  // (the film's own limit) before allocating it.
-  const double values = double(spec.width) * spec.height * spec.nchannels;
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-      double(spec.width) * spec.height > double(1 << 28) || values > double(1u << 29) ||
-      spec.width > kMaxImageSide || spec.height > kMaxImageSide)
-    throw Error(path, 0,
-                "claims " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
-                    std::to_string(spec.nchannels) +
-                    " values, more than kiln reads (2^28 pixels, 65536 on a side); the header "
-                    "is damaged or the image too large");
+  DecodedImage d = decodeImageFile(path, false);
   Image img;
-  img.width = spec.width;
-  img.height = spec.height;
-  img.channels = spec.channelnames;
-  img.data.resize(size_t(spec.width) * spec.height * spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data.data()))
-    throw Error(path, 0, "cannot read the pixels: " + in->geterror());
-  for (const auto& p : spec.extra_attribs) img.metadata[p.name().string()] = p.get_string();
-  in->close();
+  img.width = d.width;
+  img.height = d.height;
+  img.channels = std::move(d.channels);
+  img.data = std::move(d.values);
+  img.metadata = std::move(d.metadata);
   return img;
 }
 

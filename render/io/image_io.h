@@ -1,4 +1,4 @@
-// Image files through OpenImageIO: the Film as one multi-layer float EXR with
+// Image files: the Film as one multi-layer float EXR with
 // DESIGN.md's channel names, a tone-mapped sRGB PNG, the per-sample deep EXR,
 // and a reader that gives any image's channels by name.
 #pragma once
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "render/film/film.h"
+#include "render/io/exr_file.h"
 
 namespace kiln {
 
@@ -55,10 +56,6 @@ struct Image {
     return data[(size_t(y) * width + x) * channels.size() + c];
   }
 };
-
-// The longest side kiln reads from an image or a checkpoint: a damaged header
-// claiming more is refused before anything is allocated.
-inline constexpr int kMaxImageSide = 1 << 16;
 
 Image readImage(const std::string& path);
 

@@ -1,7 +1,5 @@
 #include "render/textures/bitmap.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +7,7 @@
 #include <mutex>
 
 #include "render/core/error.h"
+#include "render/io/image_decoder.h"
 #include "render/scene/scene_xml.h"
 
 namespace kiln {
@@ -52,45 +51,33 @@ const std::array<float, 256>& byteTable(bool srgb) {
 }
 
 std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw Error(path + ": cannot read the image (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.width > (1 << 16) ||
-      spec.height > (1 << 16))
-    throw Error(path + ": the image's size " + std::to_string(spec.width) + "x" +
-                std::to_string(spec.height) + " is not one Kiln reads (1 to 65536 per side)");
+  DecodedImage img = decodeImageFile(path, true);
   auto t = std::make_shared<Texels>();
-  t->width = spec.width;
-  t->height = spec.height;
+  t->width = img.width;
+  t->height = img.height;
   // Grey (and grey+alpha) images keep one channel; alpha is dropped.
-  t->channels = spec.nchannels < 3 ? 1 : 3;
-  const int nc = spec.nchannels, keep = t->channels;
-  const size_t count = size_t(spec.width) * spec.height;
+  const int nc = int(img.channels.size());
+  t->channels = nc < 3 ? 1 : 3;
+  const int keep = t->channels;
+  const size_t count = size_t(img.width) * img.height;
   // Integer images hold display-referred (sRGB) values; float images are linear.
-  const bool is8 = spec.format.basetype == OIIO::TypeDesc::UINT8;
-  const bool is16 = spec.format.basetype == OIIO::TypeDesc::UINT16;
-  const bool srgb = !raw && (is8 || is16);
+  const bool is8 = img.type == DecodedImage::Type::UInt8;
+  const bool srgb = !raw && img.type != DecodedImage::Type::Float;
   const auto compact = [&](auto& all, auto& out) {
     out.resize(count * size_t(keep));
     for (size_t i = 0; i < count; ++i)
       for (int k = 0; k < keep; ++k) out[i * keep + k] = all[i * nc + k];
   };
   if (is8) {
-    std::vector<uint8_t> all(count * nc);
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, all.data()))
-      throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
-    compact(all, t->bytes);
+    compact(img.bytes, t->bytes);
     t->byteToLinear = byteTable(srgb).data();
   } else {
-    std::vector<float> all(count * nc);
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, all.data()))
-      throw Error(path + ": cannot decode the image (" + in->geterror() + ")");
-    compact(all, t->values);
+    compact(img.values, t->values);
     for (size_t i = 0; i < t->values.size(); ++i) {
       float& v = t->values[i];
       if (!std::isfinite(v))
-        throw Error(path + ": texel (" + std::to_string(i / keep % spec.width) + ", " +
-                    std::to_string(i / keep / spec.width) + ") is not a finite number");
+        throw Error(path + ": texel (" + std::to_string(i / keep % img.width) + ", " +
+                    std::to_string(i / keep / img.width) + ") is not a finite number");
       if (srgb) v = srgbToLinear(v);
     }
   }

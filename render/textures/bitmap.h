@@ -1,11 +1,12 @@
-// Mitsuba 3's `bitmap` texture: an image file read through OpenImageIO (PNG,
-// JPEG, EXR, HDR, ...) looked up at the surface's uv after `to_uv`. Row 0 is
-// the image's top row at v = 0 (the OBJ loader's flip_tex_coords makes the
-// usual bottom-left origin). 8-bit and 16-bit integer images are sRGB-encoded
-// and decoded to linear per texel unless `raw`; float images are linear.
-// `filter_type` bilinear (texel centres at (i + 1/2) / res) or nearest;
-// `wrap_mode` repeat, mirror or clamp. A file is decoded once per process
-// and shared by every texture that reads it with the same decoding.
+// Mitsuba 3's `bitmap` texture: an image file (EXR through OpenEXR; PNG, JPEG,
+// HDR, ... through the image-formats module, image_decoder.h) looked up at the
+// surface's uv after `to_uv`. Row 0 is the image's top row at v = 0 (the OBJ
+// loader's flip_tex_coords makes the usual bottom-left origin). Integer
+// (8-bit, 16-bit) images are sRGB-encoded and decoded to linear per texel
+// unless `raw`; float images are linear. `filter_type` bilinear (texel centres
+// at (i + 1/2) / res) or nearest; `wrap_mode` repeat, mirror or clamp. A file
+// is decoded once per process and shared by every texture that reads it with
+// the same decoding.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,69 @@
+// OpenEXR files through the OpenEXR library itself (not OpenImageIO, whose
+// hundreds of format libraries would load with every kiln command): flat
+// float images with named channels, deep per-sample images, and the header
+// check that refuses a damaged file before OpenEXR allocates what it claims.
+//
+// Compression runs on OpenEXR's thread pool, one worker per core, so writing
+// and reading a large film use every core, not one.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace kiln {
+
+// Lossless compressions a film may be written with (OpenEXR's names).
+// `zip` (16-line blocks) is the default: docs/io.md has the measurements.
+enum class ExrCompression { None, Rle, Zips, Zip, Piz };
+ExrCompression exrCompressionNamed(const std::string& name);  // throws kiln::Error
+std::vector<std::string> exrCompressionNames();
+
+// Header attributes as kiln keeps them: strings, and numbers (written as
+// float attributes, as files of earlier kiln versions hold them).
+struct ExrAttributes {
+  std::map<std::string, std::string> strings;
+  std::map<std::string, double> numbers;
+};
+
+// Writes `data` (channels.size() interleaved floats per pixel, row-major) to
+// `path` as written; no atomic rename here (image_io does that). Channels
+// listed in `halfChannels` are stored as 16-bit floats. Throws kiln::Error.
+void writeExrFile(const std::string& path, int width, int height,
+                  const std::vector<std::string>& channels, const std::vector<float>& data,
+                  const ExrAttributes& attributes, ExrCompression compression,
+                  const std::vector<bool>& halfChannels = {});
+
+// One deep scanline image: per pixel a list of samples of `floatChannels`
+// float values and one uint value (the last channel).
+struct DeepSamples {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;  // the float channels, then the uint one
+  std::vector<uint32_t> counts;       // samples per pixel, row-major
+  std::vector<float> values;          // per sample, channels.size() - 1 floats
+  std::vector<uint32_t> indices;      // per sample, the uint channel
+};
+void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
+                      const ExrAttributes& attributes);
+
+// A flat image read back: every channel as float, interleaved, and every
+// string and number attribute as a string ("kiln:spp" -> "32").
+struct ExrImage {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  std::vector<float> data;
+  std::map<std::string, std::string> metadata;
+};
+// Checks the header first (checkExrHeader). Throws kiln::Error naming `path`.
+ExrImage readExrFile(const std::string& path);
+
+// Refuses a file that is not OpenEXR, or whose header is truncated or claims
+// more bytes or pixels than a real file here holds.
+void checkExrHeader(const std::string& path);
+
+// The longest side kiln reads from an image or a checkpoint: a damaged header
+// claiming more is refused before anything is allocated.
+inline constexpr int kMaxImageSide = 1 << 16;
+
+}  // namespace kiln

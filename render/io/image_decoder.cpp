@@ -1,0 +1,89 @@
+#include "render/io/image_decoder.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <mutex>
+
+#include "render/core/error.h"
+#include "render/io/exr_file.h"
+
+#ifndef KILN_MODULE_DIR
+#error "KILN_MODULE_DIR names the build's folder of kiln_image_formats.so"
+#endif
+
+namespace kiln {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kModuleName = "kiln_image_formats.so";
+
+// Beside the running binary first (a moved build), then where it was built.
+std::vector<fs::path> moduleFolders() {
+  std::vector<fs::path> dirs;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path());
+  if (dirs.empty() || fs::path(KILN_MODULE_DIR) != dirs.front()) dirs.emplace_back(KILN_MODULE_DIR);
+  return dirs;
+}
+
+struct Module {
+  DecodeImageFunction decode = nullptr;
+  std::string error;  // why it could not be loaded
+};
+
+const Module& module() {
+  static const Module m = [] {
+    Module r;
+    std::string tried;
+    for (const fs::path& dir : moduleFolders()) {
+      const fs::path file = dir / kModuleName;
+      void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) {
+        const char* why = dlerror();
+        tried += (tried.empty() ? "" : "; ") + file.string() + ": " + (why ? why : "not loaded");
+        continue;
+      }
+      r.decode = reinterpret_cast<DecodeImageFunction>(dlsym(handle, "kiln_decode_image"));
+      if (r.decode) return r;
+      tried += (tried.empty() ? "" : "; ") + file.string() + ": has no kiln_decode_image";
+    }
+    r.error = "kiln reads this format through its module " + std::string(kModuleName) +
+              ", which did not load (" + tried + "); rebuild kiln (bash tools/build)";
+    return r;
+  }();
+  return m;
+}
+
+}  // namespace
+
+DecodedImage decodeImageFile(const std::string& path, bool keepBytes) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(path, 0, "image not found; check the path");
+  if (fs::is_directory(path, ec)) throw Error(path, 0, "cannot read the image: it is a folder");
+  DecodedImage out;
+  // An .exr is read as OpenEXR only: on a damaged file a generic reader would
+  // try every format it has (video, GIS, DICOM...), slowly, before failing.
+  if (fs::path(path).extension() == ".exr") {
+    ExrImage exr = readExrFile(path);
+    out.width = exr.width;
+    out.height = exr.height;
+    out.channels = std::move(exr.channels);
+    out.values = std::move(exr.data);
+    out.metadata = std::move(exr.metadata);
+    out.type = DecodedImage::Type::Float;
+    return out;
+  }
+  const Module& m = module();
+  if (!m.decode) throw Error(path, 0, "cannot read the image: " + m.error);
+  std::string error;
+  if (!m.decode(path, keepBytes, kMaxImageSide, double(1u << 29), out, error))
+    throw Error(path, 0, "cannot read the image: " + error);
+  return out;
+}
+
+}  // namespace kiln
