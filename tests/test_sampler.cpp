@@ -137,6 +137,31 @@ TEST(Sampler, HalfSplitKeepsSobolHalvesNets) {
     }
 }
 
+// Sobol's second dimension by its definition: the XOR of the direction
+// numbers v_j = m_j << (31 - j), m_0 = 1, m_j = m_(j-1) xor 2 m_(j-1), of the
+// index's set bits. Both are linear over GF(2), so agreeing on the 32 basis
+// vectors is agreeing everywhere; the first 2^16 indices and random ones are
+// checked as well.
+TEST(Sampler, SobolSecondDimensionIsItsDirectionNumbers) {
+  std::array<uint32_t, 32> v{};
+  uint32_t m = 1;
+  for (int j = 0; j < 32; ++j) {
+    v[size_t(j)] = m << (31 - j);
+    m ^= m << 1;
+  }
+  auto byDefinition = [&](uint32_t index) {
+    uint32_t r = 0;
+    for (int j = 0; j < 32; ++j)
+      if (index >> j & 1) r ^= v[size_t(j)];
+    return r;
+  };
+  std::vector<uint32_t> indices;
+  for (int j = 0; j < 32; ++j) indices.push_back(1u << j);
+  for (uint32_t i = 0; i < (1u << 16); ++i) indices.push_back(i);
+  for (uint32_t i = 0; i < 4096; ++i) indices.push_back(uint32_t(mix64(i)));
+  for (uint32_t i : indices) ASSERT_EQ(sobolDimension(i, 1), byDefinition(i)) << i;
+}
+
 TEST(Sampler, UnknownNameIsAnError) {
   EXPECT_THROW(createSampler("halton", 0, 4), std::exception);
 }

@@ -1,31 +1,30 @@
 #include "render/samplers/sobol.h"
 
-#include <array>
-
 namespace kiln {
 
 namespace {
 
+// The bytes swapped in one instruction, then the bits within each byte.
 uint32_t reverseBits(uint32_t x) {
-  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = __builtin_bswap32(x);
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
-  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-  return (x >> 16) | (x << 16);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
 }
 
-// Direction numbers of Sobol's second dimension (primitive polynomial x + 1):
-// m_0 = 1, m_j = m_(j-1) xor 2 m_(j-1); v_j = m_j << (31 - j).
-constexpr std::array<uint32_t, 32> makeDirections() {
-  std::array<uint32_t, 32> v{};
-  uint32_t m = 1;
-  for (int j = 0; j < 32; ++j) {
-    v[size_t(j)] = m << (31 - j);
-    m ^= m << 1;
-  }
-  return v;
+// Sobol's second dimension (primitive polynomial x + 1) bit-reversed: its
+// generator is the Pascal matrix mod 2, whose entry (q, j) is 1 when the bits
+// of q are a subset of those of j (Lucas' theorem). Bit q of the result is
+// then the XOR of the index bits j that contain q: a superset transform in
+// five shift-and-mask steps instead of a branch per index bit.
+uint32_t sobolSecondReversed(uint32_t i) {
+  i ^= (i >> 1) & 0x55555555u;
+  i ^= (i >> 2) & 0x33333333u;
+  i ^= (i >> 4) & 0x0f0f0f0fu;
+  i ^= (i >> 8) & 0x00ff00ffu;
+  i ^= (i >> 16) & 0x0000ffffu;
+  return i;
 }
-constexpr std::array<uint32_t, 32> kDirections = makeDirections();
 
 // Burley's improved Laine-Karras hash: each output bit depends only on the
 // input bits below it, so applied to bit-reversed values it is an Owen scramble.
@@ -41,11 +40,7 @@ uint32_t laineKarras(uint32_t x, uint32_t seed) {
 }  // namespace
 
 uint32_t sobolDimension(uint32_t index, int dim) {
-  if (dim == 0) return reverseBits(index);
-  uint32_t r = 0;
-  for (int j = 0; index; index >>= 1, ++j)
-    if (index & 1) r ^= kDirections[size_t(j)];
-  return r;
+  return reverseBits(dim == 0 ? index : sobolSecondReversed(index));
 }
 
 uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
@@ -56,24 +51,48 @@ std::unique_ptr<Sampler> SobolSampler::clone() const {
   return std::make_unique<SobolSampler>(seed_, spp_);
 }
 
-float SobolSampler::value(uint32_t d) const {
-  const uint32_t pair = d / 2;
-  uint32_t idx = uint32_t(index_);
-  if (pair > 0) idx = nestedUniformScramble(idx, uint32_t(pixelDimensionHash(pair, 0x51)));
-  const uint32_t v =
-      nestedUniformScramble(sobolDimension(idx, int(d % 2)), uint32_t(pixelDimensionHash(d, 0x0e)));
-  return float(v >> 8) * 0x1p-24f;
+SobolSampler::Seeds SobolSampler::seeds(uint32_t d) {
+  if (d >= kCachedDimensions)
+    return {uint32_t(pixelDimensionHash(d / 2, 0x51)), uint32_t(pixelDimensionHash(d, 0x0e)), 0};
+  if (pixel_ != stampPixel_) {
+    stampPixel_ = pixel_;
+    if (++stamp_ == 0) {  // wrapped: no entry may keep an old stamp
+      seeds_.fill({});
+      stamp_ = 1;
+    }
+  }
+  Seeds& e = seeds_[d];
+  if (e.stamp != stamp_)
+    e = {uint32_t(pixelDimensionHash(d / 2, 0x51)), uint32_t(pixelDimensionHash(d, 0x0e)), stamp_};
+  return e;
+}
+
+uint32_t SobolSampler::pairIndex(uint32_t pair, uint32_t shuffle) const {
+  const uint32_t idx = uint32_t(index_);
+  return pair > 0 ? nestedUniformScramble(idx, shuffle) : idx;
+}
+
+// The scramble of sobolDimension(idx, k) is reverse(laineKarras(reverse of
+// it)); the two reversals in a row cancel, so they are left out.
+float SobolSampler::point(uint32_t idx, uint32_t d, uint32_t scramble) {
+  const uint32_t x = d % 2 == 0 ? idx : sobolSecondReversed(idx);
+  return float(reverseBits(laineKarras(x, scramble)) >> 8) * 0x1p-24f;
 }
 
 float SobolSampler::get1D() {
-  return value(dimension_++);
+  const uint32_t d = dimension_++;
+  const Seeds s = seeds(d);
+  return point(pairIndex(d / 2, s.shuffle), d, s.scramble);
 }
 
+// Both values of a pair share its shuffled index.
 Vec2 SobolSampler::get2D() {
   if (dimension_ % 2) ++dimension_;  // a 2-D request takes a whole pair
-  const Vec2 r{value(dimension_), value(dimension_ + 1)};
+  const uint32_t d = dimension_;
   dimension_ += 2;
-  return r;
+  const Seeds a = seeds(d), b = seeds(d + 1);
+  const uint32_t idx = pairIndex(d / 2, a.shuffle);
+  return {point(idx, d, a.scramble), point(idx, d + 1, b.scramble)};
 }
 
 }  // namespace kiln

@@ -11,6 +11,8 @@
 // order, so its half buffers (halfOfSample) are (1, m-1, 2)-nets.
 #pragma once
 
+#include <array>
+
 #include "render/samplers/sampler.h"
 
 namespace kiln {
@@ -24,7 +26,20 @@ class SobolSampler final : public Sampler {
   Vec2 get2D() override;
 
  private:
-  float value(uint32_t dimension) const;
+  // The two scramble seeds of a dimension depend on (seed, pixel, dimension)
+  // alone, and a pixel's samples are traced one after another: computed for a
+  // pixel's first sample, they serve the rest. An entry is valid while its
+  // stamp is that of the current pixel.
+  struct Seeds {
+    uint32_t shuffle = 0, scramble = 0, stamp = 0;
+  };
+  Seeds seeds(uint32_t dimension);
+  // The sample index as the pair sees it (pairs after the first shuffle it).
+  uint32_t pairIndex(uint32_t pair, uint32_t shuffle) const;
+  static float point(uint32_t pairIndex, uint32_t dimension, uint32_t scramble);
+  static constexpr uint32_t kCachedDimensions = 64;
+  std::array<Seeds, kCachedDimensions> seeds_{};
+  uint32_t stamp_ = 0, stampPixel_ = ~0u;
 };
 
 // The building blocks, exposed for the tests.
