@@ -476,17 +476,20 @@ void RenderSession::writeOutputs() {
     meta.strings["adaptiveError"] = report_.adaptiveError;
     meta.numbers["estimatedRelMSE"] = report_.estimatedRelMSE;
   }
-  Image img = filmToImage(film_, meta);
-  if (ic_) {
-    Plane aovs(cacheAovs.width, cacheAovs.height, int(kCacheAovNames.size()));
-    aovs.data = cacheAovs.data;
-    setChannels(img, kCacheAovNames, aovs);
-  }
   if (r_.filter.empty()) {
-    if (r_.adaptive) setChannels(img, {"error"}, run_.finalEstimate.error);
-    writeImageEXR(img.data, img.width, img.height, img.channels, r_.output, meta);
+    // Streamed from the film: the whole image of floats is never held.
+    std::vector<ExtraChannels> extra;
+    if (ic_) extra.push_back({kCacheAovNames, cacheAovs.data});
+    if (r_.adaptive) extra.push_back({{"error"}, run_.finalEstimate.error.data});
+    writeFilmEXR(film_, r_.output, meta, extra);
     if (!r_.png.empty()) writeFilmPNG(film_, r_.png, float(r_.exposure));
   } else {
+    Image img = filmToImage(film_, meta);
+    if (ic_) {
+      Plane aovs(cacheAovs.width, cacheAovs.height, int(kCacheAovNames.size()));
+      aovs.data = cacheAovs.data;
+      setChannels(img, kCacheAovNames, aovs);
+    }
     writeFiltered(img);
   }
   if (!r_.samples.empty()) writeSamplesDeepEXR(film_, r_.samples, meta);

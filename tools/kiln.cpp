@@ -1,7 +1,10 @@
 // The `kiln` command-line tool: one subcommand per pipeline stage.
 #include <malloc.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 
 #include "pipeline/version.h"
 #include "render/core/error.h"
@@ -17,6 +20,22 @@ namespace {
 void keepFreedMemory() {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+// Image-sized buffers are touched page by page as they fill; on a virtual
+// machine each 4 KiB page fault is costly, and a 2048x2048 film is a million
+// of them. glibc backs its heap with transparent huge pages only when told so
+// by a tunable read at start-up, so kiln restarts itself once with it set
+// (the same process: exec keeps the pid, the arguments and the rest of the
+// environment). Where exec fails, kiln runs on without it.
+void useHugePagesForTheHeap(char** argv) {
+  constexpr const char* kTunable = "glibc.malloc.hugetlb=1";
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string current = tunables ? tunables : "";
+  if (current.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  const std::string value = current.empty() ? kTunable : current + ":" + kTunable;
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
 }
 
 void addCommands(CLI::App& app) {
@@ -74,6 +93,7 @@ int main(int argc, char** argv) {
     return 1;
   }
 #endif
+  useHugePagesForTheHeap(argv);
   keepFreedMemory();
   CLI::App app{
       "Kiln: a Monte Carlo rendering pipeline for low-sample-count renders.\n"

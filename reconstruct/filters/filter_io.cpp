@@ -1,5 +1,7 @@
 #include "reconstruct/filters/filter_io.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -139,18 +141,51 @@ void setChannels(Image& img, const std::vector<std::string>& names, const Plane&
 
 void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
                       const std::string& path, const std::map<std::string, std::string>& meta) {
-  Image out = img;
-  setChannels(out, {"R", "G", "B"}, color);
-  setChannels(out, {"error.R", "error.G", "error.B"}, error);
-  // The input's other channels pass through; the non-finite values among
-  // them (the filter replaced and reported them) do not.
-  for (float& v : out.data)
-    if (!std::isfinite(v)) v = 0;
+  if (!color.sameSize(error) || color.width != img.width || color.height != img.height ||
+      color.channels != 3 || error.channels != 3)
+    throw Error("a plane does not fit the image it is written into");
+  // Each output channel's source: an input channel (>= 0), or colour / error
+  // component c as -1 - c / -4 - c. The filtered colour replaces R, G, B.
+  std::vector<std::string> names = img.channels;
+  std::vector<int> source(names.size());
+  for (size_t c = 0; c < names.size(); ++c) source[c] = int(c);
+  auto place = [&](const std::string& name, int code) {
+    const int i = img.channel(name);
+    if (i >= 0) {
+      source[size_t(i)] = code;
+    } else {
+      names.push_back(name);
+      source.push_back(code);
+    }
+  };
+  const char* rgb[3] = {"R", "G", "B"};
+  for (int c = 0; c < 3; ++c) place(rgb[c], -1 - c);
+  for (int c = 0; c < 3; ++c) place(std::string("error.") + rgb[c], -4 - c);
+  const size_t nc = names.size(), inNc = img.channels.size();
+  const int w = img.width;
+  // Streamed a band of rows at a time: the input is never copied whole. The
+  // input's other channels pass through; the non-finite values among them
+  // (the filter replaced and reported them) do not.
+  const ExrRowFiller fill = [&](int y0, int y1, float* out) {
+    tbb::parallel_for(y0, y1, [&](int y) {
+      for (int x = 0; x < w; ++x) {
+        const float* in = &img.data[(size_t(y) * w + x) * inNc];
+        float* o = out + (size_t(y - y0) * w + x) * nc;
+        for (size_t c = 0; c < nc; ++c) {
+          const int src = source[c];
+          const float v = src >= 0    ? in[src]
+                          : src >= -3 ? color.at(x, y, -1 - src)
+                                      : error.at(x, y, -4 - src);
+          o[c] = std::isfinite(v) ? v : 0.0f;
+        }
+      }
+    });
+  };
   RenderMetadata md;
   for (const auto& [k, v] : img.metadata)
     if (k.rfind("kiln:", 0) == 0) md.strings[k] = v;
   for (const auto& [k, v] : meta) md.strings[k] = v;
-  writeImageEXR(out.data, out.width, out.height, out.channels, path, md);
+  writeImageEXR(fill, img.width, img.height, names, path, md);
 }
 
 }  // namespace kiln

@@ -187,6 +187,8 @@ Film::Film(int width, int height, bool keepSamples)
 
 bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
   const size_t i = size_t(y) * w_ + x;
+  // Written once: after the first sample every thread only reads it.
+  if (blank_.load(std::memory_order_relaxed)) blank_.store(false, std::memory_order_relaxed);
   const Color rest = s.L - s.emission;
   const std::array<float, kSampleValues> v = {s.L.x,        s.L.y,      s.L.z,        s.albedo.x,
                                               s.albedo.y,   s.albedo.z, s.normal.x,   s.normal.y,
@@ -208,6 +210,7 @@ bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
 }
 
 void Film::setFirst(int x, int y, uint64_t index) {
+  if (index != 0) blank_.store(false);
   if (first_.empty()) {
     if (index == 0) return;
     first_.assign(px_.size(), 0);
@@ -217,6 +220,7 @@ void Film::setFirst(int x, int y, uint64_t index) {
 
 void Film::setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_t first) {
   const size_t i = size_t(y) * w_ + x;
+  blank_.store(false);
   px_[i] = s;
   rejected_[i] = rejected;
   setFirst(x, y, first);

@@ -99,6 +99,9 @@ class Film {
     const size_t i = size_t(y) * w_ + x;
     return first(x, y) + uint64_t(px_[i].n) + rejected_[i];
   }
+  // True until a sample is added or a pixel set: every pixel is empty and
+  // starts at index 0, so a render need not read (and so touch) its pages.
+  bool blank() const { return blank_.load(std::memory_order_relaxed); }
   // Starts an empty pixel at sample index `index` (a shard's range).
   void setFirst(int x, int y, uint64_t index);
   // Restores a pixel's state (a film read back from a file).
@@ -147,6 +150,14 @@ class Film {
       return *this;
     }
   } outOfRange_;
+  struct Flag : std::atomic<bool> {
+    Flag() : std::atomic<bool>(true) {}
+    Flag(const Flag& o) : std::atomic<bool>(o.load()) {}
+    Flag& operator=(const Flag& o) {
+      store(o.load());
+      return *this;
+    }
+  } blank_;
 };
 
 // The film of all `parts`' samples: per pixel, the parts' ranges sorted by

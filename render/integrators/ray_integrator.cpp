@@ -86,11 +86,13 @@ RenderStats RayIntegrator::render(const Scene& scene, const Sampler& sampler, Fi
       most = std::max(most, int(c));
     }
   }
-  // Rows in parallel: this is the first touch of a new film's pages.
+  // A blank film's pixels all start at 0; reading them would touch every page
+  // of it before the render does.
   std::vector<uint64_t> first(size_t(w) * h);
-  tbb::parallel_for(0, h, [&](int y) {
-    for (int x = 0; x < w; ++x) first[size_t(y) * w + x] = film.taken(x, y);
-  });
+  if (!film.blank())
+    tbb::parallel_for(0, h, [&](int y) {
+      for (int x = 0; x < w; ++x) first[size_t(y) * w + x] = film.taken(x, y);
+    });
   RenderLoop loop(opt, film);
   loop.startProgress(total);
   std::atomic<uint64_t> samples{0};

@@ -121,29 +121,73 @@ std::vector<std::string> exrCompressionNames() {
   return names;
 }
 
+namespace {
+
+Imf::Header flatHeader(int width, int height, const std::vector<std::string>& channels,
+                       const ExrAttributes& attributes, ExrCompression compression,
+                       const std::vector<bool>& halfChannels) {
+  Imf::Header header(width, height);
+  header.compression() = imfCompression(compression);
+  for (size_t c = 0; c < channels.size(); ++c) {
+    const bool half = c < halfChannels.size() && halfChannels[c];
+    header.channels().insert(channels[c], Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
+  }
+  insertAttributes(header, attributes);
+  return header;
+}
+
+// Slices over interleaved floats whose row y0 starts at `rows`.
+Imf::FrameBuffer interleavedSlices(const std::vector<std::string>& channels, int width,
+                                   const float* rows, int y0) {
+  const size_t nc = channels.size();
+  const size_t xStride = sizeof(float) * nc, yStride = xStride * size_t(width);
+  char* base = (char*)rows - ptrdiff_t(y0) * ptrdiff_t(yStride);
+  Imf::FrameBuffer fb;
+  for (size_t c = 0; c < nc; ++c)
+    fb.insert(channels[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xStride, yStride));
+  return fb;
+}
+
+}  // namespace
+
 void writeExrFile(const std::string& path, int width, int height,
                   const std::vector<std::string>& channels, const std::vector<float>& data,
                   const ExrAttributes& attributes, ExrCompression compression,
                   const std::vector<bool>& halfChannels) {
-  const size_t nc = channels.size();
-  if (data.size() != size_t(width) * height * nc)
+  if (data.size() != size_t(width) * height * channels.size())
     throw Error(path, 0, "image size does not match its pixels");
   useEveryCore();
   try {
-    Imf::Header header(width, height);
-    header.compression() = imfCompression(compression);
-    for (size_t c = 0; c < nc; ++c) {
-      const bool half = c < halfChannels.size() && halfChannels[c];
-      header.channels().insert(channels[c], Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
-    }
-    insertAttributes(header, attributes);
-    Imf::FrameBuffer fb;
-    const size_t xStride = sizeof(float) * nc, yStride = xStride * size_t(width);
-    for (size_t c = 0; c < nc; ++c)
-      fb.insert(channels[c], Imf::Slice(Imf::FLOAT, (char*)(data.data() + c), xStride, yStride));
-    Imf::OutputFile file(path.c_str(), header, Imf::globalThreadCount());
-    file.setFrameBuffer(fb);
+    Imf::OutputFile file(path.c_str(),
+                         flatHeader(width, height, channels, attributes, compression, halfChannels),
+                         Imf::globalThreadCount());
+    file.setFrameBuffer(interleavedSlices(channels, width, data.data(), 0));
     file.writePixels(height);
+  } catch (const std::exception& e) {
+    throw Error(path, 0, std::string("cannot write the image: ") + e.what());
+  }
+}
+
+void writeExrFile(const std::string& path, int width, int height,
+                  const std::vector<std::string>& channels, const ExrRowFiller& fill,
+                  const ExrAttributes& attributes, ExrCompression compression) {
+  useEveryCore();
+  // Bands of whole 16-line ZIP blocks, a few per core, so that OpenEXR
+  // compresses a band's blocks in parallel.
+  const int band = 128;
+  std::vector<float> rows(size_t(band) * size_t(width) * channels.size());
+  try {
+    Imf::OutputFile file(path.c_str(),
+                         flatHeader(width, height, channels, attributes, compression, {}),
+                         Imf::globalThreadCount());
+    for (int y0 = 0; y0 < height; y0 += band) {
+      const int y1 = std::min(height, y0 + band);
+      fill(y0, y1, rows.data());
+      file.setFrameBuffer(interleavedSlices(channels, width, rows.data(), y0));
+      file.writePixels(y1 - y0);
+    }
+  } catch (const Error&) {
+    throw;
   } catch (const std::exception& e) {
     throw Error(path, 0, std::string("cannot write the image: ") + e.what());
   }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,6 +35,13 @@ void writeExrFile(const std::string& path, int width, int height,
                   const std::vector<std::string>& channels, const std::vector<float>& data,
                   const ExrAttributes& attributes, ExrCompression compression,
                   const std::vector<bool>& halfChannels = {});
+// The same, with the pixels made a band of rows at a time: `fill(y0, y1, out)`
+// writes rows [y0, y1) interleaved into `out`, so that an image computed from
+// something else (the film's sums) never exists whole in memory.
+using ExrRowFiller = std::function<void(int y0, int y1, float* out)>;
+void writeExrFile(const std::string& path, int width, int height,
+                  const std::vector<std::string>& channels, const ExrRowFiller& fill,
+                  const ExrAttributes& attributes, ExrCompression compression);
 
 // One deep scanline image: per pixel a list of samples of `floatChannels`
 // float values and one uint value (the last channel).

@@ -164,6 +164,41 @@ const std::vector<FilmChannel>& filmChannels() {
 // Integers are stored in float channels: exact up to 2^24.
 constexpr double kMaxExactCount = double(kMaxPixelSamples);
 
+// One pixel's film channels, in filmChannels() order.
+void fillFilmPixel(const Film& film, int x, int y, float* d) {
+  const std::vector<FilmChannel>& chans = filmChannels();
+  const PixelStats p = film.pixel(x, y);
+  for (size_t c = 0; c < chans.size(); ++c) {
+    const FilmChannel& ch = chans[c];
+    switch (ch.s) {
+      case Stat::Mean:
+        d[c] = float(p.mean[ch.k]);
+        break;
+      case Stat::Var:
+        d[c] = float(p.varianceOfMean(ch.k));
+        break;
+      case Stat::HalfA:
+        d[c] = float(p.meanA[ch.k]);
+        break;
+      case Stat::HalfB:
+        d[c] = float(p.meanB[ch.k]);
+        break;
+      case Stat::Count:
+        d[c] = float(p.n);
+        break;
+      case Stat::CountA:
+        d[c] = float(p.nA);
+        break;
+      case Stat::CountB:
+        d[c] = float(p.nB);
+        break;
+      case Stat::Rejected:
+        d[c] = float(film.rejected(x, y));
+        break;
+    }
+  }
+}
+
 }  // namespace
 
 Image filmToImage(const Film& film, const RenderMetadata& meta) {
@@ -173,39 +208,7 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
   // Rows in parallel: deriving the statistics from the exact sums is most of
   // the cost of writing a large film.
   tbb::parallel_for(0, h, [&](int y) {
-    for (int x = 0; x < w; ++x) {
-      const PixelStats& p = film.pixel(x, y);
-      float* d = &data[(size_t(y) * w + x) * nc];
-      for (int c = 0; c < nc; ++c) {
-        const FilmChannel& ch = chans[c];
-        switch (ch.s) {
-          case Stat::Mean:
-            d[c] = float(p.mean[ch.k]);
-            break;
-          case Stat::Var:
-            d[c] = float(p.varianceOfMean(ch.k));
-            break;
-          case Stat::HalfA:
-            d[c] = float(p.meanA[ch.k]);
-            break;
-          case Stat::HalfB:
-            d[c] = float(p.meanB[ch.k]);
-            break;
-          case Stat::Count:
-            d[c] = float(p.n);
-            break;
-          case Stat::CountA:
-            d[c] = float(p.nA);
-            break;
-          case Stat::CountB:
-            d[c] = float(p.nB);
-            break;
-          case Stat::Rejected:
-            d[c] = float(film.rejected(x, y));
-            break;
-        }
-      }
-    }
+    for (int x = 0; x < w; ++x) fillFilmPixel(film, x, y, &data[(size_t(y) * w + x) * nc]);
   });
   Image img;
   img.width = w;
@@ -319,9 +322,40 @@ void writeImageEXR(const std::vector<float>& data, int w, int h,
   });
 }
 
-void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta) {
-  const Image img = filmToImage(film, {});
-  writeImageEXR(img.data, img.width, img.height, img.channels, path, meta);
+void writeImageEXR(const ExrRowFiller& fill, int w, int h, const std::vector<std::string>& channels,
+                   const std::string& path, const RenderMetadata& meta) {
+  writeAtomically(path, [&](const std::string& tmp) {
+    writeExrFile(tmp, w, h, channels, fill, attributesOf(meta), ExrCompression::Zip);
+  });
+}
+
+void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta,
+                  const std::vector<ExtraChannels>& extra) {
+  const std::vector<FilmChannel>& chans = filmChannels();
+  const int w = film.width(), h = film.height();
+  std::vector<std::string> names;
+  for (const FilmChannel& c : chans) names.push_back(c.name);
+  for (const ExtraChannels& e : extra) {
+    if (e.values.size() != size_t(w) * h * e.names.size())
+      throw Error(path, 0, "extra channels do not fit the film");
+    names.insert(names.end(), e.names.begin(), e.names.end());
+  }
+  const size_t nc = names.size();
+  const auto fill = [&](int y0, int y1, float* out) {
+    tbb::parallel_for(y0, y1, [&](int y) {
+      for (int x = 0; x < w; ++x) {
+        float* d = out + (size_t(y - y0) * w + x) * nc;
+        fillFilmPixel(film, x, y, d);
+        d += chans.size();
+        for (const ExtraChannels& e : extra) {
+          const size_t k = e.names.size();
+          std::copy_n(&e.values[(size_t(y) * w + x) * k], k, d);
+          d += k;
+        }
+      }
+    });
+  };
+  writeImageEXR(fill, w, h, names, path, meta);
 }
 
 void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string& path,
@@ -337,10 +371,12 @@ void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string&
 void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
   const int w = film.width(), h = film.height();
   std::vector<float> rgb(size_t(w) * h * 3);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c)
-        rgb[(size_t(y) * w + x) * 3 + c] = float(film.pixel(x, y).mean[c]);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      const PixelStats p = film.pixel(x, y);
+      for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = float(p.mean[c]);
+    }
+  });
   writeRGBPNG(rgb, w, h, path, exposure);
 }
 

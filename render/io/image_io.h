@@ -21,9 +21,22 @@ struct Image;
 
 // Writes atomically: to a temporary name in the same folder, then renames, so a
 // failure never leaves a partial file. Throws kiln::Error naming the path.
-void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta);
+// Channels written after the film's: names, and values interleaved per pixel
+// (names.size() floats each, row-major, the film's size).
+struct ExtraChannels {
+  std::vector<std::string> names;
+  const std::vector<float>& values;
+};
+// The film's channels are made a band of rows at a time while the file is
+// written: the whole image of floats is never held.
+void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta,
+                  const std::vector<ExtraChannels>& extra = {});
 // Any float image with named channels (interleaved), atomically.
 void writeImageEXR(const std::vector<float>& data, int width, int height,
+                   const std::vector<std::string>& channels, const std::string& path,
+                   const RenderMetadata& meta);
+// The same, its pixels made a band of rows at a time by `fill` (exr_file.h).
+void writeImageEXR(const ExrRowFiller& fill, int width, int height,
                    const std::vector<std::string>& channels, const std::string& path,
                    const RenderMetadata& meta);
 // The Film as the flat EXR would hold it (channels and metadata as strings).
