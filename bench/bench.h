@@ -47,6 +47,12 @@ struct BenchRaysArgs {
 };
 void runBenchRays(const BenchRaysArgs& a);
 
+struct BenchSpeedArgs : BenchSceneArgs {
+  int spp = 64, side = 2048, repeats = 5;
+  std::string folder = "out";
+};
+void runBenchSpeed(const BenchSpeedArgs& a);
+
 struct BenchSamplersArgs {
   std::string scene;
   std::vector<std::string> defines;

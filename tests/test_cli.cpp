@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "render/io/image_io.h"
+#include "render/samplers/sampler.h"
 #include "tests/cli_helpers.h"
 
 namespace kiln::test {
@@ -262,6 +263,24 @@ TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {
   const CliResult bad = kiln("bench rays " + cornell + " --record " + out("no/such/dir/x.md"));
   EXPECT_NE(bad.code, 0);
   EXPECT_EQ(bad.output.find("ratio b/a"), std::string::npos) << bad.output;
+}
+
+// The speed bench times whole kiln processes and reports every figure it
+// promises (their values are the bench's to print, not the test's), and
+// leaves none of its runs' files behind.
+TEST_F(Cli, BenchSpeedReportsEveryFigure) {
+  const std::string folder = out("speed");
+  const CliResult r = kiln("bench speed " + cornell +
+                           " -D resx=16 -D resy=16 --reference-spp 64 --spp 2 --side 128 "
+                           "--repeats 1 --threads 2 --folder " +
+                           folder);
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* s :
+       {"kiln --help", "64x64 at 1 spp", "bytes per pixel", "of it rendering", "of it filtering"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+  for (const std::string& s : samplerNames())
+    EXPECT_NE(r.output.find("  " + s + " "), std::string::npos) << s << "\n" << r.output;
+  EXPECT_TRUE(fs::is_empty(folder)) << "the runs' files were left in " << folder;
 }
 
 // The consistency bench reports every filter with a verdict, and refuses

@@ -36,6 +36,24 @@ void addBenchRays(CLI::App* bench) {
   rays->callback(recorded(rays, [args] { runBenchRays(*args); }));
 }
 
+void addBenchSpeed(CLI::App* bench) {
+  const auto [spd, args] = addCommand<BenchSpeedArgs>(
+      *bench, "speed",
+      "What a user waits for, as whole kiln processes: start-up (--help, a 64x64 render), each "
+      "sampler's seconds and relMSE at --spp and its efficiency 1/(relMSE*s), and a --side "
+      "square render at 1 spp: process against render time, bytes per pixel, and reconstruct's "
+      "process against its filtering");
+  addBenchSceneOptions(spd, *args);
+  addSppOption(spd, args->spp, "Samples per pixel of the sampler runs (default 64)");
+  spd->add_option("--side", args->side, "Side of the large render (default 2048)")
+      ->check(CLI::Range(128, 8192));
+  spd->add_option("--repeats", args->repeats, "Runs per start-up figure, median (default 5)")
+      ->check(CLI::Range(1, 100));
+  spd->add_option("--folder", args->folder,
+                  "Where the runs' files go, removed after (default out)");
+  spd->callback(recorded(spd, [args] { runBenchSpeed(*args); }));
+}
+
 void addBenchSamplers(CLI::App* bench) {
   const auto [smp, sargs] = addCommand<BenchSamplersArgs>(
       *bench, "samplers",
@@ -178,6 +196,7 @@ void addBenchCommand(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print their figures");
   bench->require_subcommand(1);
   addBenchRays(bench);
+  addBenchSpeed(bench);
   addBenchSamplers(bench);
   addBenchFilters(bench);
   addBenchAdaptive(bench);

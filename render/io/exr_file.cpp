@@ -20,7 +20,6 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <numeric>
 #include <thread>
 
 #include "render/core/error.h"
@@ -39,22 +38,19 @@ void useEveryCore() {
   });
 }
 
-struct CompressionName {
-  const char* name;
-  ExrCompression value;
-  Imf::Compression imf;
-};
-constexpr CompressionName kCompressions[] = {
-    {"none", ExrCompression::None, Imf::NO_COMPRESSION},
-    {"rle", ExrCompression::Rle, Imf::RLE_COMPRESSION},
-    {"zips", ExrCompression::Zips, Imf::ZIPS_COMPRESSION},
-    {"zip", ExrCompression::Zip, Imf::ZIP_COMPRESSION},
-    {"piz", ExrCompression::Piz, Imf::PIZ_COMPRESSION},
-};
-
 Imf::Compression imfCompression(ExrCompression c) {
-  for (const CompressionName& n : kCompressions)
-    if (n.value == c) return n.imf;
+  switch (c) {
+    case ExrCompression::None:
+      return Imf::NO_COMPRESSION;
+    case ExrCompression::Rle:
+      return Imf::RLE_COMPRESSION;
+    case ExrCompression::Zips:
+      return Imf::ZIPS_COMPRESSION;
+    case ExrCompression::Piz:
+      return Imf::PIZ_COMPRESSION;
+    case ExrCompression::Zip:
+      break;
+  }
   return Imf::ZIP_COMPRESSION;
 }
 
@@ -106,20 +102,6 @@ std::string printable(const std::string& s) {
 }
 
 }  // namespace
-
-ExrCompression exrCompressionNamed(const std::string& name) {
-  for (const CompressionName& n : kCompressions)
-    if (name == n.name) return n.value;
-  std::string all;
-  for (const std::string& n : exrCompressionNames()) all += (all.empty() ? "" : ", ") + n;
-  throw Error("unknown EXR compression '" + name + "'; choose one of " + all);
-}
-
-std::vector<std::string> exrCompressionNames() {
-  std::vector<std::string> names;
-  for (const CompressionName& n : kCompressions) names.push_back(n.name);
-  return names;
-}
 
 namespace {
 

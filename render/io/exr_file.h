@@ -16,10 +16,8 @@
 namespace kiln {
 
 // Lossless compressions a film may be written with (OpenEXR's names).
-// `zip` (16-line blocks) is the default: docs/io.md has the measurements.
+// `zip` (16-line blocks) is what kiln writes: docs/speed.md has the measurements.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz };
-ExrCompression exrCompressionNamed(const std::string& name);  // throws kiln::Error
-std::vector<std::string> exrCompressionNames();
 
 // Header attributes as kiln keeps them: strings, and numbers (written as
 // float attributes, as files of earlier kiln versions hold them).
