@@ -246,6 +246,45 @@ TEST_F(Cli, StartsWithoutOpenImageIOAndLoadsItOnlyForOtherFormats) {
   EXPECT_NE(compare.output.find("kiln_image_formats.so"), std::string::npos);
 }
 
+// --exr-compression changes how the EXRs are stored, not what they hold: a
+// render and its reconstruction written with each compression read back
+// (through OpenImageIO) as the ZIP-written files' pixels, and name their
+// compression; an unknown name is refused.
+TEST_F(Cli, ExrCompressionChangesTheFileNotThePixels) {
+  auto pixelsOf = [](const std::string& path, std::string& compression) {
+    auto in = OIIO::ImageInput::open(path);
+    EXPECT_TRUE(in) << path;
+    if (!in) return std::vector<float>{};
+    compression = in->spec().get_string_attribute("compression");
+    std::vector<float> px(size_t(in->spec().image_pixels()) * in->spec().nchannels);
+    EXPECT_TRUE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    return px;
+  };
+  const std::string base = cornell + " -D resx=24 -D resy=16 --spp 4 -q";
+  std::string zip, got;
+  ASSERT_EQ(kiln("render " + base + " -o " + out("zip.exr")).code, 0);
+  ASSERT_EQ(kiln("reconstruct " + out("zip.exr") + " -q -o " + out("zip-f.exr")).code, 0);
+  const std::vector<float> film = pixelsOf(out("zip.exr"), zip);
+  const std::vector<float> filtered = pixelsOf(out("zip-f.exr"), got);
+  EXPECT_EQ(zip, "zip");
+  for (const std::string c : {"zips", "piz", "rle", "none"}) {
+    const CliResult r =
+        kiln("render " + base + " --exr-compression " + c + " -o " + out(c + ".exr"));
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(pixelsOf(out(c + ".exr"), got), film) << c;
+    EXPECT_EQ(got, c);
+    ASSERT_EQ(kiln("reconstruct " + out("zip.exr") + " -q --exr-compression " + c + " -o " +
+                   out(c + "-f.exr"))
+                  .code,
+              0);
+    EXPECT_EQ(pixelsOf(out(c + "-f.exr"), got), filtered) << c;
+    EXPECT_EQ(got, c);
+  }
+  const CliResult bad = kiln("render " + base + " --exr-compression dwaa -o " + out("x.exr"));
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("--exr-compression"), std::string::npos) << bad.output;
+}
+
 // --record writes what the bench printed, headed by the command, and the
 // bench still prints it; an unwritable record fails before the bench runs.
 TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {

@@ -175,6 +175,7 @@ void addMergeCommand(CLI::App& app) {
                     "Merged EXR path");
   cmd->add_option("--png", args->png, "Also write a tone-mapped sRGB PNG here");
   cmd->add_option("--exposure", args->exposure, "Exposure in stops for --png (default 0)");
+  addExrCompressionOption(cmd);
   cmd->callback([args] { runMerge(*args); });
 }
 

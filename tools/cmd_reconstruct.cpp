@@ -66,6 +66,7 @@ void addReconstructCommand(CLI::App& app) {
   cmd->add_option("--error-map", args->errorMap, "Also write the error estimate as an EXR here");
   cmd->add_option("--png", args->png, "Also write the filtered image as a tone-mapped PNG");
   addQuietFlag(cmd, args->quiet);
+  addExrCompressionOption(cmd);
   cmd->callback([args] { runReconstruct(*args); });
 }
 

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "reconstruct/filters/filter.h"
+#include "render/io/exr_file.h"
 #include "tools/commands.h"
 
 namespace kiln::cli {
@@ -34,6 +35,15 @@ void addSeedOption(CLI::App* cmd, int64_t& seed) {
 
 void addQuietFlag(CLI::App* cmd, bool& quiet) {
   cmd->add_flag("-q,--quiet", quiet, "No progress bar");
+}
+
+void addExrCompressionOption(CLI::App* cmd) {
+  cmd->add_option_function<std::string>(
+         "--exr-compression",
+         [](const std::string& name) { setExrCompression(exrCompressionNamed(name)); },
+         "Lossless compression of the EXRs written: " + joinNames(exrCompressionNames()) +
+             " (default zip; rle and none write faster and larger, docs/speed.md)")
+      ->check(CLI::IsMember(exrCompressionNames()));
 }
 
 void addAdaptiveOptions(CLI::App* cmd, AdaptiveArgs& a, bool withFilter) {

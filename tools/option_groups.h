@@ -44,6 +44,8 @@ void addInputAndOutput(CLI::App* cmd, const std::string& inputName, Input& input
 void addThreadsOption(CLI::App* cmd, int& threads);
 void addSeedOption(CLI::App* cmd, int64_t& seed);
 void addQuietFlag(CLI::App* cmd, bool& quiet);
+// --exr-compression: what the command's EXRs are written with (process-wide).
+void addExrCompressionOption(CLI::App* cmd);
 
 // --spp as one count or a comma-separated list of counts (1 to 2^20).
 void addSppOption(CLI::App* cmd, int& spp, const std::string& description);

@@ -15,6 +15,7 @@
 #include <OpenEXR/ImfThreading.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cstring>
 #include <filesystem>
@@ -38,21 +39,26 @@ void useEveryCore() {
   });
 }
 
+struct CompressionName {
+  const char* name;
+  ExrCompression value;
+  Imf::Compression imf;
+};
+constexpr CompressionName kCompressions[] = {
+    {"zip", ExrCompression::Zip, Imf::ZIP_COMPRESSION},
+    {"zips", ExrCompression::Zips, Imf::ZIPS_COMPRESSION},
+    {"piz", ExrCompression::Piz, Imf::PIZ_COMPRESSION},
+    {"rle", ExrCompression::Rle, Imf::RLE_COMPRESSION},
+    {"none", ExrCompression::None, Imf::NO_COMPRESSION},
+};
+
 Imf::Compression imfCompression(ExrCompression c) {
-  switch (c) {
-    case ExrCompression::None:
-      return Imf::NO_COMPRESSION;
-    case ExrCompression::Rle:
-      return Imf::RLE_COMPRESSION;
-    case ExrCompression::Zips:
-      return Imf::ZIPS_COMPRESSION;
-    case ExrCompression::Piz:
-      return Imf::PIZ_COMPRESSION;
-    case ExrCompression::Zip:
-      break;
-  }
+  for (const CompressionName& n : kCompressions)
+    if (n.value == c) return n.imf;
   return Imf::ZIP_COMPRESSION;
 }
+
+std::atomic<ExrCompression> processCompression{ExrCompression::Zip};
 
 // A key given both as a string (passed through from an input file) and as a
 // number (recomputed) is written as the number.
@@ -102,6 +108,27 @@ std::string printable(const std::string& s) {
 }
 
 }  // namespace
+
+ExrCompression exrCompressionNamed(const std::string& name) {
+  for (const CompressionName& n : kCompressions)
+    if (name == n.name) return n.value;
+  std::string all;
+  for (const std::string& n : exrCompressionNames()) all += (all.empty() ? "" : ", ") + n;
+  throw Error("unknown EXR compression '" + name + "'; choose one of " + all);
+}
+
+std::vector<std::string> exrCompressionNames() {
+  std::vector<std::string> names;
+  for (const CompressionName& n : kCompressions) names.push_back(n.name);
+  return names;
+}
+
+void setExrCompression(ExrCompression c) {
+  processCompression = c;
+}
+ExrCompression exrCompression() {
+  return processCompression;
+}
 
 namespace {
 

@@ -16,8 +16,13 @@
 namespace kiln {
 
 // Lossless compressions a film may be written with (OpenEXR's names).
-// `zip` (16-line blocks) is what kiln writes: docs/speed.md has the measurements.
+// `zip` (16-line blocks) is the default: docs/speed.md has the measurements.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz };
+ExrCompression exrCompressionNamed(const std::string& name);  // throws kiln::Error
+std::vector<std::string> exrCompressionNames();
+// What this process's flat EXRs are written with (`--exr-compression`).
+void setExrCompression(ExrCompression c);
+ExrCompression exrCompression();
 
 // Header attributes as kiln keeps them: strings, and numbers (written as
 // float attributes, as files of earlier kiln versions hold them).

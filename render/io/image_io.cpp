@@ -318,14 +318,14 @@ void writeImageEXR(const std::vector<float>& data, int w, int h,
                    const std::vector<std::string>& channels, const std::string& path,
                    const RenderMetadata& meta) {
   writeAtomically(path, [&](const std::string& tmp) {
-    writeExrFile(tmp, w, h, channels, data, attributesOf(meta), ExrCompression::Zip);
+    writeExrFile(tmp, w, h, channels, data, attributesOf(meta), exrCompression());
   });
 }
 
 void writeImageEXR(const ExrRowFiller& fill, int w, int h, const std::vector<std::string>& channels,
                    const std::string& path, const RenderMetadata& meta) {
   writeAtomically(path, [&](const std::string& tmp) {
-    writeExrFile(tmp, w, h, channels, fill, attributesOf(meta), ExrCompression::Zip);
+    writeExrFile(tmp, w, h, channels, fill, attributesOf(meta), exrCompression());
   });
 }
 
