@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <regex>
 
 #include "bench/bench.h"
 #include "render/core/error.h"
@@ -78,12 +77,17 @@ double medianSeconds(const std::vector<std::string>& args, int repeats) {
 }
 
 // The seconds a stage's summary line gives for its own work ("path, 2.69 s",
-// "box, 2048x2048, 1.596 s").
+// "box, 2048x2048, 1.596 s"): the first number after "WHAT, " that " s" ends.
 double stageSeconds(const std::string& output, const std::string& what) {
-  std::smatch m;
-  if (!std::regex_search(output, m, std::regex(what + R"(, (?:\d+x\d+, )?([0-9.]+) s)")))
-    throw Error("bench speed: no time for '" + what + "' in:\n" + output);
-  return std::stod(m[1].str());
+  size_t at = output.find(what + ", ");
+  while (at != std::string::npos) {
+    const size_t begin = output.find_first_of("0123456789", at);
+    const size_t end = output.find_first_not_of("0123456789.", begin);
+    if (begin == std::string::npos || end == std::string::npos) break;
+    if (output.compare(end, 2, " s") == 0) return std::stod(output.substr(begin, end - begin));
+    at = end;
+  }
+  throw Error("bench speed: no time for '" + what + "' in:\n" + output);
 }
 
 }  // namespace
