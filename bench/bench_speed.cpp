@@ -76,10 +76,11 @@ double medianSeconds(const std::vector<std::string>& args, int repeats) {
   return t[t.size() / 2];
 }
 
-// The seconds a stage's summary line gives for its own work ("path, 2.69 s",
-// "box, 2048x2048, 1.596 s"): the first number after "WHAT, " that " s" ends.
-double stageSeconds(const std::string& output, const std::string& what) {
-  size_t at = output.find(what + ", ");
+// The seconds a stage's summary line gives for its own work: the first
+// number after "AFTER, " that " s" ends ("1 spp, bdpt, 2.69 s" after "spp",
+// "box, 2048x2048, 1.596 s" after "box").
+double stageSeconds(const std::string& output, const std::string& after) {
+  size_t at = output.find(after + ", ");
   while (at != std::string::npos) {
     const size_t begin = output.find_first_of("0123456789", at);
     const size_t end = output.find_first_not_of("0123456789.", begin);
@@ -87,7 +88,7 @@ double stageSeconds(const std::string& output, const std::string& what) {
     if (output.compare(end, 2, " s") == 0) return std::stod(output.substr(begin, end - begin));
     at = end;
   }
-  throw Error("bench speed: no time for '" + what + "' in:\n" + output);
+  throw Error("bench speed: no time after '" + after + "' in:\n" + output);
 }
 
 }  // namespace
@@ -133,7 +134,8 @@ void runBenchSpeed(const BenchSpeedArgs& a) {
   const Run tiny = runKiln(small);
   const Run large = runKiln(
       withScene({"render", "-D", "resx=" + side, "-D", "resy=" + side, "--spp", "1", "-o", big}));
-  const double render = stageSeconds(large.output, "path");
+  // Whatever the scene's integrator: "WxH, 1 spp, NAME, SECONDS s".
+  const double render = stageSeconds(large.output, "spp");
   const double pixels = double(a.side) * a.side - 64.0 * 64.0;
   std::printf("\n%sx%s at 1 spp\n", side.c_str(), side.c_str());
   std::printf("  render process %.2f s, of it rendering %.2f s: %.2fx\n", large.seconds, render,

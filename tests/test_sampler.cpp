@@ -52,6 +52,23 @@ TEST(Sampler, ValuesArePureFunctionsOfPixelIndexAndDimension) {
   }
 }
 
+// What a sampler keeps between samples (Sobol's per-pixel scramble seeds)
+// never changes a value: one sampler drawing runs of samples of two pixels in
+// turn, 1-D and 2-D, past the 64 dimensions Sobol keeps, gives what a fresh
+// sampler gives for each sample alone.
+TEST(Sampler, KeptStateNeverChangesAValue) {
+  for (const std::string& name : samplerNames()) {
+    auto kept = createSampler(name, 9, 16);
+    for (uint64_t run = 0; run < 3; ++run)
+      for (uint32_t pixel : {5u, 2u})
+        for (uint64_t index = run * 4; index < run * 4 + 4; ++index)
+          for (bool pairs : {true, false})
+            ASSERT_EQ(draw(*kept, pixel, index, 80, pairs),
+                      draw(*createSampler(name, 9, 16), pixel, index, 80, pairs))
+                << name << " pixel " << pixel << " sample " << index;
+  }
+}
+
 // Stratified: each pass of N samples puts at most one point in each of the
 // sx x sy cells of every dimension pair (exactly one when N = sx * sy), and one
 // per stratum of width 1/N in each 1-D dimension.

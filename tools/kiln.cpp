@@ -24,8 +24,10 @@ void keepFreedMemory() {
 
 // Image-sized buffers are touched page by page as they fill; on a virtual
 // machine each 4 KiB page fault is costly, and a 2048x2048 film is a million
-// of them. glibc backs its heap with transparent huge pages only when told so
-// by a tunable read at start-up, so kiln restarts itself once with it set
+// of them. glibc offers its large blocks (and heap) to the kernel as
+// transparent huge pages only when told so by a tunable read at start-up,
+// and the kernel here gives them only on request, so kiln restarts itself
+// once with it set
 // (the same process: exec keeps the pid, the arguments and the rest of the
 // environment). Where exec fails, kiln runs on without it.
 void useHugePagesForTheHeap(char** argv) {

@@ -144,24 +144,31 @@ void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
   if (!color.sameSize(error) || color.width != img.width || color.height != img.height ||
       color.channels != 3 || error.channels != 3)
     throw Error("a plane does not fit the image it is written into");
-  // Each output channel's source: an input channel (>= 0), or colour / error
-  // component c as -1 - c / -4 - c. The filtered colour replaces R, G, B.
+  // Each output channel's source: values[pixel * stride], the input's own
+  // channel or a component of the filtered colour or its error. The filtered
+  // colour replaces R, G, B; error.R/G/B are added unless present.
+  struct Source {
+    const float* values;
+    size_t stride;
+  };
+  const size_t inNc = img.channels.size();
   std::vector<std::string> names = img.channels;
-  std::vector<int> source(names.size());
-  for (size_t c = 0; c < names.size(); ++c) source[c] = int(c);
-  auto place = [&](const std::string& name, int code) {
+  std::vector<Source> source;
+  for (size_t c = 0; c < inNc; ++c) source.push_back({img.data.data() + c, inNc});
+  auto place = [&](const std::string& name, const Plane& p, int c) {
+    const Source s{p.data.data() + c, 3};
     const int i = img.channel(name);
     if (i >= 0) {
-      source[size_t(i)] = code;
+      source[size_t(i)] = s;
     } else {
       names.push_back(name);
-      source.push_back(code);
+      source.push_back(s);
     }
   };
   const char* rgb[3] = {"R", "G", "B"};
-  for (int c = 0; c < 3; ++c) place(rgb[c], -1 - c);
-  for (int c = 0; c < 3; ++c) place(std::string("error.") + rgb[c], -4 - c);
-  const size_t nc = names.size(), inNc = img.channels.size();
+  for (int c = 0; c < 3; ++c) place(rgb[c], color, c);
+  for (int c = 0; c < 3; ++c) place(std::string("error.") + rgb[c], error, c);
+  const size_t nc = names.size();
   const int w = img.width;
   // Streamed a band of rows at a time: the input is never copied whole. The
   // input's other channels pass through; the non-finite values among them
@@ -169,13 +176,10 @@ void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
   const ExrRowFiller fill = [&](int y0, int y1, float* out) {
     tbb::parallel_for(y0, y1, [&](int y) {
       for (int x = 0; x < w; ++x) {
-        const float* in = &img.data[(size_t(y) * w + x) * inNc];
+        const size_t px = size_t(y) * w + x;
         float* o = out + (size_t(y - y0) * w + x) * nc;
         for (size_t c = 0; c < nc; ++c) {
-          const int src = source[c];
-          const float v = src >= 0    ? in[src]
-                          : src >= -3 ? color.at(x, y, -1 - src)
-                                      : error.at(x, y, -4 - src);
+          const float v = source[c].values[px * source[c].stride];
           o[c] = std::isfinite(v) ? v : 0.0f;
         }
       }

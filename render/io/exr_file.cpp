@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "render/core/error.h"
+#include "render/core/plugin_table.h"
 
 namespace kiln {
 
@@ -112,9 +113,8 @@ std::string printable(const std::string& s) {
 ExrCompression exrCompressionNamed(const std::string& name) {
   for (const CompressionName& n : kCompressions)
     if (name == n.name) return n.value;
-  std::string all;
-  for (const std::string& n : exrCompressionNames()) all += (all.empty() ? "" : ", ") + n;
-  throw Error("unknown EXR compression '" + name + "'; choose one of " + all);
+  throw Error("unknown EXR compression '" + name + "'; choose one of " +
+              joinNames(exrCompressionNames()));
 }
 
 std::vector<std::string> exrCompressionNames() {
@@ -133,24 +133,21 @@ ExrCompression exrCompression() {
 namespace {
 
 Imf::Header flatHeader(int width, int height, const std::vector<std::string>& channels,
-                       const ExrAttributes& attributes, ExrCompression compression,
-                       const std::vector<bool>& halfChannels) {
+                       const ExrAttributes& attributes, ExrCompression compression) {
   Imf::Header header(width, height);
   header.compression() = imfCompression(compression);
-  for (size_t c = 0; c < channels.size(); ++c) {
-    const bool half = c < halfChannels.size() && halfChannels[c];
-    header.channels().insert(channels[c], Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
-  }
+  for (const std::string& c : channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
   insertAttributes(header, attributes);
   return header;
 }
 
-// Slices over interleaved floats whose row y0 starts at `rows`.
+// Slices over interleaved floats whose pixel (x0, y0) is at `pixels`.
 Imf::FrameBuffer interleavedSlices(const std::vector<std::string>& channels, int width,
-                                   const float* rows, int y0) {
+                                   const float* pixels, int x0, int y0) {
   const size_t nc = channels.size();
   const size_t xStride = sizeof(float) * nc, yStride = xStride * size_t(width);
-  char* base = (char*)rows - ptrdiff_t(y0) * ptrdiff_t(yStride);
+  char* base =
+      (char*)pixels - ptrdiff_t(x0) * ptrdiff_t(xStride) - ptrdiff_t(y0) * ptrdiff_t(yStride);
   Imf::FrameBuffer fb;
   for (size_t c = 0; c < nc; ++c)
     fb.insert(channels[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xStride, yStride));
@@ -161,16 +158,14 @@ Imf::FrameBuffer interleavedSlices(const std::vector<std::string>& channels, int
 
 void writeExrFile(const std::string& path, int width, int height,
                   const std::vector<std::string>& channels, const std::vector<float>& data,
-                  const ExrAttributes& attributes, ExrCompression compression,
-                  const std::vector<bool>& halfChannels) {
+                  const ExrAttributes& attributes, ExrCompression compression) {
   if (data.size() != size_t(width) * height * channels.size())
     throw Error(path, 0, "image size does not match its pixels");
   useEveryCore();
   try {
-    Imf::OutputFile file(path.c_str(),
-                         flatHeader(width, height, channels, attributes, compression, halfChannels),
+    Imf::OutputFile file(path.c_str(), flatHeader(width, height, channels, attributes, compression),
                          Imf::globalThreadCount());
-    file.setFrameBuffer(interleavedSlices(channels, width, data.data(), 0));
+    file.setFrameBuffer(interleavedSlices(channels, width, data.data(), 0, 0));
     file.writePixels(height);
   } catch (const std::exception& e) {
     throw Error(path, 0, std::string("cannot write the image: ") + e.what());
@@ -186,13 +181,12 @@ void writeExrFile(const std::string& path, int width, int height,
   const int band = 128;
   std::vector<float> rows(size_t(band) * size_t(width) * channels.size());
   try {
-    Imf::OutputFile file(path.c_str(),
-                         flatHeader(width, height, channels, attributes, compression, {}),
+    Imf::OutputFile file(path.c_str(), flatHeader(width, height, channels, attributes, compression),
                          Imf::globalThreadCount());
     for (int y0 = 0; y0 < height; y0 += band) {
       const int y1 = std::min(height, y0 + band);
       fill(y0, y1, rows.data());
-      file.setFrameBuffer(interleavedSlices(channels, width, rows.data(), y0));
+      file.setFrameBuffer(interleavedSlices(channels, width, rows.data(), 0, y0));
       file.writePixels(y1 - y0);
     }
   } catch (const Error&) {
@@ -215,30 +209,25 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
       header.channels().insert(deep.channels[c], Imf::Channel(Imf::FLOAT));
     header.channels().insert(deep.channels.back(), Imf::Channel(Imf::UINT));
     insertAttributes(header, attributes);
-    // Per pixel, a pointer to its first sample of each channel.
+    // Per pixel and channel, a pointer to the channel's value in the pixel's
+    // first sample; a pixel's samples follow one another at sampleStride.
     const size_t pixels = size_t(w) * h;
-    std::vector<size_t> first(pixels + 1, 0);
-    for (size_t p = 0; p < pixels; ++p) first[p + 1] = first[p] + deep.counts[p];
     std::vector<std::vector<char*>> pointers(nf + 1, std::vector<char*>(pixels));
-    // Deep slices stride through the samples of one pixel: each channel gets
-    // its own planar copy so that its samples are contiguous.
-    std::vector<std::vector<float>> planes(nf, std::vector<float>(first[pixels]));
-    for (size_t s = 0; s < first[pixels]; ++s)
-      for (size_t c = 0; c < nf; ++c) planes[c][s] = deep.values[s * nf + c];
-    std::vector<uint32_t> indices = deep.indices;
+    size_t first = 0;
     for (size_t p = 0; p < pixels; ++p) {
-      for (size_t c = 0; c < nf; ++c) pointers[c][p] = (char*)(planes[c].data() + first[p]);
-      pointers[nf][p] = (char*)(indices.data() + first[p]);
+      for (size_t c = 0; c < nf; ++c) pointers[c][p] = (char*)(deep.values.data() + first * nf + c);
+      pointers[nf][p] = (char*)(deep.indices.data() + first);
+      first += deep.counts[p];
     }
-    std::vector<uint32_t> counts = deep.counts;
+    // OpenEXR's slices take non-const pointers; writing only reads them.
     Imf::DeepFrameBuffer fb;
-    fb.insertSampleCountSlice(Imf::Slice(Imf::UINT, (char*)counts.data(), sizeof(uint32_t),
+    fb.insertSampleCountSlice(Imf::Slice(Imf::UINT, (char*)deep.counts.data(), sizeof(uint32_t),
                                          sizeof(uint32_t) * size_t(w)));
     for (size_t c = 0; c <= nf; ++c)
-      fb.insert(
-          deep.channels[c],
-          Imf::DeepSlice(c < nf ? Imf::FLOAT : Imf::UINT, (char*)pointers[c].data(), sizeof(char*),
-                         sizeof(char*) * size_t(w), c < nf ? sizeof(float) : sizeof(uint32_t)));
+      fb.insert(deep.channels[c],
+                Imf::DeepSlice(c < nf ? Imf::FLOAT : Imf::UINT, (char*)pointers[c].data(),
+                               sizeof(char*), sizeof(char*) * size_t(w),
+                               c < nf ? sizeof(float) * nf : sizeof(uint32_t)));
     Imf::DeepScanLineOutputFile file(path.c_str(), header, Imf::globalThreadCount());
     file.setFrameBuffer(fb);
     file.writePixels(h);
@@ -247,10 +236,11 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
   }
 }
 
-ExrImage readExrFile(const std::string& path) {
+DecodedImage readExrFile(const std::string& path) {
   checkExrHeader(path);
   useEveryCore();
-  ExrImage img;
+  DecodedImage img;
+  img.type = DecodedImage::Type::Float;
   try {
     Imf::InputFile file(path.c_str(), Imf::globalThreadCount());
     const Imf::Header& header = file.header();
@@ -280,15 +270,9 @@ ExrImage readExrFile(const std::string& path) {
     img.height = int(h);
     img.channels = readingOrder(names);
     const size_t nc = img.channels.size();
-    img.data.assign(size_t(w) * size_t(h) * nc, 0.0f);
-    const size_t xStride = sizeof(float) * nc, yStride = xStride * size_t(w);
-    // The slices' base is where pixel (0, 0) of the data window's origin would be.
-    char* base = (char*)img.data.data() - ptrdiff_t(dw.min.x) * ptrdiff_t(xStride) -
-                 ptrdiff_t(dw.min.y) * ptrdiff_t(yStride);
-    Imf::FrameBuffer fb;
-    for (size_t c = 0; c < nc; ++c)
-      fb.insert(img.channels[c],
-                Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xStride, yStride));
+    img.values.assign(size_t(w) * size_t(h) * nc, 0.0f);
+    const Imf::FrameBuffer fb =
+        interleavedSlices(img.channels, int(w), img.values.data(), dw.min.x, dw.min.y);
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y, dw.max.y);
     for (auto it = header.begin(); it != header.end(); ++it) {

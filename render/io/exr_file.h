@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "render/io/decoded_image.h"
+
 namespace kiln {
 
 // Lossless compressions a film may be written with (OpenEXR's names).
@@ -32,12 +34,11 @@ struct ExrAttributes {
 };
 
 // Writes `data` (channels.size() interleaved floats per pixel, row-major) to
-// `path` as written; no atomic rename here (image_io does that). Channels
-// listed in `halfChannels` are stored as 16-bit floats. Throws kiln::Error.
+// `path` as written; no atomic rename here (image_io does that). Throws
+// kiln::Error.
 void writeExrFile(const std::string& path, int width, int height,
                   const std::vector<std::string>& channels, const std::vector<float>& data,
-                  const ExrAttributes& attributes, ExrCompression compression,
-                  const std::vector<bool>& halfChannels = {});
+                  const ExrAttributes& attributes, ExrCompression compression);
 // The same, with the pixels made a band of rows at a time: `fill(y0, y1, out)`
 // writes rows [y0, y1) interleaved into `out`, so that an image computed from
 // something else (the film's sums) never exists whole in memory.
@@ -46,8 +47,8 @@ void writeExrFile(const std::string& path, int width, int height,
                   const std::vector<std::string>& channels, const ExrRowFiller& fill,
                   const ExrAttributes& attributes, ExrCompression compression);
 
-// One deep scanline image: per pixel a list of samples of `floatChannels`
-// float values and one uint value (the last channel).
+// One deep scanline image: per pixel a list of samples, each of
+// channels.size() - 1 float values and one uint value (the last channel).
 struct DeepSamples {
   int width = 0, height = 0;
   std::vector<std::string> channels;  // the float channels, then the uint one
@@ -58,16 +59,10 @@ struct DeepSamples {
 void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
                       const ExrAttributes& attributes);
 
-// A flat image read back: every channel as float, interleaved, and every
-// string and number attribute as a string ("kiln:spp" -> "32").
-struct ExrImage {
-  int width = 0, height = 0;
-  std::vector<std::string> channels;
-  std::vector<float> data;
-  std::map<std::string, std::string> metadata;
-};
-// Checks the header first (checkExrHeader). Throws kiln::Error naming `path`.
-ExrImage readExrFile(const std::string& path);
+// A flat image read back: every channel as float (`values`, interleaved), and
+// every string and number attribute as a string ("kiln:spp" -> "32"). Checks
+// the header first (checkExrHeader). Throws kiln::Error naming `path`.
+DecodedImage readExrFile(const std::string& path);
 
 // Refuses a file that is not OpenEXR, or whose header is truncated or claims
 // more bytes or pixels than a real file here holds.

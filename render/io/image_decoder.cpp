@@ -1,10 +1,8 @@
 #include "render/io/image_decoder.h"
 
 #include <dlfcn.h>
-#include <unistd.h>
 
 #include <filesystem>
-#include <mutex>
 
 #include "render/core/error.h"
 #include "render/io/exr_file.h"
@@ -43,14 +41,15 @@ const Module& module() {
     for (const fs::path& dir : moduleFolders()) {
       const fs::path file = dir / kModuleName;
       void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
-      if (!handle) {
-        const char* why = dlerror();
-        tried += (tried.empty() ? "" : "; ") + file.string() + ": " + (why ? why : "not loaded");
-        continue;
+      const char* why = nullptr;
+      if (handle) {
+        r.decode = reinterpret_cast<DecodeImageFunction>(dlsym(handle, "kiln_decode_image"));
+        if (r.decode) return r;
+        why = "has no kiln_decode_image";
+      } else {
+        why = dlerror();
       }
-      r.decode = reinterpret_cast<DecodeImageFunction>(dlsym(handle, "kiln_decode_image"));
-      if (r.decode) return r;
-      tried += (tried.empty() ? "" : "; ") + file.string() + ": has no kiln_decode_image";
+      tried += (tried.empty() ? "" : "; ") + file.string() + ": " + (why ? why : "not loaded");
     }
     r.error = "kiln reads this format through its module " + std::string(kModuleName) +
               ", which did not load (" + tried + "); rebuild kiln (bash tools/build)";
@@ -65,21 +64,12 @@ DecodedImage decodeImageFile(const std::string& path, bool keepBytes) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path, 0, "image not found; check the path");
   if (fs::is_directory(path, ec)) throw Error(path, 0, "cannot read the image: it is a folder");
-  DecodedImage out;
   // An .exr is read as OpenEXR only: on a damaged file a generic reader would
   // try every format it has (video, GIS, DICOM...), slowly, before failing.
-  if (fs::path(path).extension() == ".exr") {
-    ExrImage exr = readExrFile(path);
-    out.width = exr.width;
-    out.height = exr.height;
-    out.channels = std::move(exr.channels);
-    out.values = std::move(exr.data);
-    out.metadata = std::move(exr.metadata);
-    out.type = DecodedImage::Type::Float;
-    return out;
-  }
+  if (fs::path(path).extension() == ".exr") return readExrFile(path);
   const Module& m = module();
   if (!m.decode) throw Error(path, 0, "cannot read the image: " + m.error);
+  DecodedImage out;
   std::string error;
   if (!m.decode(path, keepBytes, kMaxImageSide, double(1u << 29), out, error))
     throw Error(path, 0, "cannot read the image: " + error);

@@ -31,12 +31,16 @@ std::string tempNameFor(const std::string& path) {
   return (p.parent_path() / name).string();
 }
 
+// A metadata key as the file holds it: "spp" is "kiln:spp"; a key with its
+// own namespace ("kiln:x", "oiio:y") is kept.
+std::string fileKey(const std::string& k) {
+  return k.find(':') == std::string::npos ? "kiln:" + k : k;
+}
+
 ExrAttributes attributesOf(const RenderMetadata& meta) {
   ExrAttributes a;
-  for (const auto& [k, v] : meta.strings)
-    a.strings[k.find(':') == std::string::npos ? "kiln:" + k : k] = v;
-  for (const auto& [k, v] : meta.numbers)
-    a.numbers[k.find(':') == std::string::npos ? "kiln:" + k : k] = v;
+  for (const auto& [k, v] : meta.strings) a.strings[fileKey(k)] = v;
+  for (const auto& [k, v] : meta.numbers) a.numbers[fileKey(k)] = v;
   return a;
 }
 
@@ -215,12 +219,11 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
   img.height = h;
   for (const FilmChannel& c : chans) img.channels.push_back(c.name);
   img.data = std::move(data);
-  for (const auto& [k, v] : meta.strings)
-    img.metadata[k.find(':') == std::string::npos ? "kiln:" + k : k] = v;
+  for (const auto& [k, v] : meta.strings) img.metadata[fileKey(k)] = v;
   for (const auto& [k, v] : meta.numbers) {
     std::ostringstream o;
     o << v;
-    img.metadata[k.find(':') == std::string::npos ? "kiln:" + k : k] = o.str();
+    img.metadata[fileKey(k)] = o.str();
   }
   return img;
 }

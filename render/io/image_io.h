@@ -19,14 +19,16 @@ struct RenderMetadata {
 
 struct Image;
 
-// Writes atomically: to a temporary name in the same folder, then renames, so a
-// failure never leaves a partial file. Throws kiln::Error naming the path.
 // Channels written after the film's: names, and values interleaved per pixel
 // (names.size() floats each, row-major, the film's size).
 struct ExtraChannels {
   std::vector<std::string> names;
   const std::vector<float>& values;
 };
+// Every writer here writes atomically: to a temporary name in the same
+// folder, then renames, so a failure never leaves a partial file. Throws
+// kiln::Error naming the path.
+//
 // The film's channels are made a band of rows at a time while the file is
 // written: the whole image of floats is never held.
 void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta,

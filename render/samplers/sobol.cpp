@@ -52,8 +52,11 @@ std::unique_ptr<Sampler> SobolSampler::clone() const {
 }
 
 SobolSampler::Seeds SobolSampler::seeds(uint32_t d) {
-  if (d >= kCachedDimensions)
-    return {uint32_t(pixelDimensionHash(d / 2, 0x51)), uint32_t(pixelDimensionHash(d, 0x0e)), 0};
+  const auto fresh = [&](uint32_t stamp) -> Seeds {
+    return {uint32_t(pixelDimensionHash(d / 2, 0x51)), uint32_t(pixelDimensionHash(d, 0x0e)),
+            stamp};
+  };
+  if (d >= kCachedDimensions) return fresh(0);
   if (pixel_ != stampPixel_) {
     stampPixel_ = pixel_;
     if (++stamp_ == 0) {  // wrapped: no entry may keep an old stamp
@@ -62,8 +65,7 @@ SobolSampler::Seeds SobolSampler::seeds(uint32_t d) {
     }
   }
   Seeds& e = seeds_[d];
-  if (e.stamp != stamp_)
-    e = {uint32_t(pixelDimensionHash(d / 2, 0x51)), uint32_t(pixelDimensionHash(d, 0x0e)), stamp_};
+  if (e.stamp != stamp_) e = fresh(stamp_);
   return e;
 }
 
