@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 
 #include "reconstruct/filters/filter.h"
@@ -11,6 +12,7 @@
 #include "reconstruct/filters/nlmeans.h"
 #include "reconstruct/filters/plane_ops.h"
 #include "reconstruct/metrics/metrics.h"
+#include "reconstruct/metrics/regions.h"
 #include "render/core/error.h"
 #include "render/core/hash.h"
 #include "tests/render_helpers.h"
@@ -600,6 +602,39 @@ TEST(SharedScenesFilters, AutoAndNforNeverWorseAndNforMatchesNforOnBidir) {
     if (c.scene == "veach-bidir") {
       EXPECT_LT(rel["nfor"], 0.029);
     }
+  }
+}
+
+TEST(SharedScenesFilters, EveryFilterRemovesBidirsFireflies) {
+  // veach-bidir at 16 spp is heavy-tailed: caustic paths through the lamp's
+  // glass leave isolated values hundreds of times their neighbours', and
+  // they hold nearly all of the input's error. A filter must remove them,
+  // not spread them (NL-means turned each into a square of its patch size):
+  // every filter's relMSE on the whole image and on the reference's edges is
+  // at least 10 times below its input's. Without the firefly clamp nlmeans
+  // measured 9.2 and 2.2 times, atrous 1.1 and 1.2, gaussian 3.9 and 4.0;
+  // with it every filter measures over 100 times. Deterministic (seed 1).
+  ASSERT_TRUE(std::filesystem::exists(sharedPath("scenes/veach-bidir/scene.xml")))
+      << sharedMissing(sharedPath("scenes/veach-bidir/scene.xml"));
+  SceneOverrides ov;
+  ov.defines = {{"resx", "256"}, {"resy", "256"}, {"max_depth", "6"}};
+  ov.rfilter = "box";
+  auto scene = Scene::load(sharedPath("scenes/veach-bidir/scene.xml"), ov);
+  const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 1), {});
+  const std::string refPath = sharedPath("scenes/veach-bidir/TungstenRender.exr");
+  const RGBImage full = rgbOf(readImage(refPath), refPath);
+  const RGBImage ref = boxDownsample(full, full.width / 256);
+  const RegionMasks masks = regionMasks(ref);
+  const RGBImage in = rgbOf(img, "input");
+  const double wholeIn = relMSE(in, ref), edgeIn = relMSE(in, ref, masks.edges);
+  for (const std::string& f : filterNames()) {
+    if (f == "box") continue;
+    const RGBImage out = rgbOf(runFilter(img, f, {}, "input").color);
+    const double whole = relMSE(out, ref), edge = relMSE(out, ref, masks.edges);
+    std::printf("veach-bidir 16 spp %-9s relMSE %.4g (input %.4g), edges %.4g (input %.4g)\n",
+                f.c_str(), whole, wholeIn, edge, edgeIn);
+    EXPECT_LT(10 * whole, wholeIn) << f;
+    EXPECT_LT(10 * edge, edgeIn) << f;
   }
 }
 

@@ -33,9 +33,6 @@ class AutoFilter final : public BlendingFilter {
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
-  // Fireflies on by default, as nfor's: a candidate's outlier would pass
-  // through the blend unclamped.
-  double defaultFireflies() const override { return 5; }
 };
 
 }  // namespace kiln

@@ -12,6 +12,8 @@ namespace kiln {
 class BoxFilter final : public ReconstructionFilter {
  public:
   std::string name() const override { return "box"; }
+  // The unfiltered input: nothing is clamped.
+  double defaultFireflies() const override { return 0; }
 
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,

@@ -63,8 +63,13 @@ class ReconstructionFilter {
   };
   virtual std::vector<ParameterInfo> parameters() const { return {}; }
   virtual std::vector<std::string> requiredInputs() const { return {"color", "variance"}; }
-  // The default of the shared `fireflies` parameter (0: off).
-  virtual double defaultFireflies() const { return 0; }
+  // The default of the shared `fireflies` parameter (0: off). On for every
+  // filter but box: any filter spreads an outlier over its window (a
+  // regression over the whole window, NL-means and the bilateral over the
+  // pixels its patch resembles, in squares), and a blend of candidates
+  // passes one candidate's outlier through (figures in
+  // docs/reconstruction.md).
+  virtual double defaultFireflies() const { return 5; }
 
  protected:
   // Filters `color` (with its `variance` of the mean) into `out`. Features

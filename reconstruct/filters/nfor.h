@@ -85,9 +85,6 @@ class NFORFilter final : public BlendingFilter {
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
-  // Fireflies on by default: a regression spreads an outlier over its whole
-  // window (figures in docs/reconstruction.md).
-  double defaultFireflies() const override { return 5; }
   int reportBlur() const override;
 };
 
