@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -82,7 +84,7 @@ TEST(ClosedForm, SphereLightsOfAnySizeLightTheFloorExactly) {
   for (double ratio : {1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 1e-2, 0.1, 0.5, 0.9}) {
     auto scene = sceneFromString(sphereOverFloor(ratio));
     for (const char* integrator : {"path", "nee", "bdpt"})
-      expectAnswer(renderScene(*scene, integrator, 16, 0, 3), 1.0,
+      expectAnswer(renderScene(*scene, integrator, 256, 0, 3), 1.0,
                    std::string(integrator) + ", r/d = " + num(ratio));
     for (const char* sampler : {"stratified", "lhs", "sobol"})
       expectAnswer(renderScene(*scene, "path", 16, 0, 3, sampler), 1.0,
@@ -159,7 +161,7 @@ TEST(ClosedForm, PointSpotAndDirectionalLightsLightTheFloorExactly) {
   for (const Case& c : cases) {
     auto scene = sceneFromString(floorUnder(c.light, c.fov));
     for (const char* integrator : {"path", "nee", "direct", "bdpt"})
-      expectAnswer(renderScene(*scene, integrator, 16, 0, 3), 1.0,
+      expectAnswer(renderScene(*scene, integrator, 256, 0, 3), 1.0,
                    std::string(integrator) + ", " + c.name);
     for (const char* sampler : {"stratified", "sobol"})
       expectAnswer(renderScene(*scene, "path", 16, 0, 3, sampler), 1.0,
@@ -326,6 +328,64 @@ TEST(ClosedForm, ADielectricOfIndexOneIsInvisible) {
 TEST(ClosedForm, DepthTenThousand) {
   auto scene = sceneFromString(insideSphereWith("", 0.99, 10000));
   expectAnswer(renderScene(*scene, "path", 1024, 0, 4), 50.0, "path, albedo 0.99, max_depth 10000");
+}
+
+// A perfect mirror (Mitsuba's conductor material "none": F = 1 at every
+// angle) in the furnace reflects radiance 1 from everywhere, so it is
+// invisible at any roughness whose microfacets lose no energy: smooth, and
+// rough down to alpha 1e-4, where the distribution is a spike that a float
+// half-vector must still resolve (single-scattering loss there is of order
+// alpha^2, far below the 1e-5 the comparison allows). Beckmann and GGX, for
+// every integrator that renders glossy surfaces. At alpha 1 the microfacets
+// lose a known-only-numerically part of the energy (no closed form).
+TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
+  struct Case {
+    std::string bsdf, what;
+  };
+  std::vector<Case> cases = {
+      {R"(<bsdf type="conductor"><string name="material" value="none"/></bsdf>)", "smooth mirror"}};
+  for (const char* dist : {"beckmann", "ggx"})
+    for (const char* alpha : {"1e-4", "1e-3"})
+      cases.push_back(
+          {std::string(
+               R"(<bsdf type="roughconductor"><string name="material" value="none"/><string name="distribution" value=")") +
+               dist + R"("/><float name="alpha" value=")" + alpha + R"("/></bsdf>)",
+           std::string(dist) + " alpha " + alpha});
+  for (const Case& c : cases) {
+    const std::string mirror =
+        R"(<shape type="sphere"><point name="center" x="0.6" y="0.5" z="0.6"/><float name="radius" value="0.4"/>)" +
+        c.bsdf + "</shape>";
+    auto scene = sceneFromString(insideSphereWith(mirror, 0.5, -1));
+    for (const char* integrator : {"path", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 256, 0, 3), 1.0,
+                   std::string(integrator) + ", " + c.what);
+  }
+}
+
+// Zero-area triangles (a repeated vertex, three collinear vertices, a
+// sliver 1e-30 wide, one vertex thrice) in an emitting closed mesh: in the
+// furnace a surface that emits 0.5 with albedo 0.5 is invisible (L = 0.5 +
+// 0.5 * 1), so the answer stays 1 exactly as long as light sampling never
+// picks a degenerate triangle (its pdf would be infinite) and the real ones
+// are sampled by their true areas.
+TEST(ClosedForm, DegenerateTrianglesInAnEmitterChangeNothing) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::TempDir()) / "kiln_degenerate_emitter";
+  std::filesystem::create_directories(dir);
+  // A tetrahedron wound outward (its emission and its one-sided diffuse
+  // face out; its inside is never seen), then the degenerate triangles.
+  std::ofstream(dir / "mesh.obj")
+      << "v 0.2 0.2 0.2\nv 1.0 0.3 0.3\nv 0.4 1.0 0.4\nv 0.4 0.4 1.0\n"
+         "v 0.5 0.5 0.5\nv 0.7 0.7 0.7\nv 0.9 0.9 0.9\nv 0.3 0.3 0.8\nv 0.3 0.3 0.8\n"
+         "v 0.1 0.1 0.1\nv 0.9 0.1 0.1\nv 0.5 0.1 0.10000000000000000000000000000001\n"
+         "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf 5 6 7\nf 8 9 1\nf 10 11 12\nf 3 3 3\n";
+  const std::string inner = R"(<shape type="obj"><string name="filename" value="mesh.obj"/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+<emitter type="area"><rgb name="radiance" value="0.5"/></emitter></shape>)";
+  auto scene = Scene::fromString(insideSphereWith(inner, 0.5, -1), dir.string());
+  for (const char* integrator : {"path", "bdpt"})
+    expectAnswer(renderScene(*scene, integrator, 256, 0, 7), 1.0,
+                 std::string(integrator) + ", emitter with degenerate triangles");
 }
 
 }  // namespace
