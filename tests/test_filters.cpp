@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <map>
 
 #include "reconstruct/filters/filter.h"
 #include "reconstruct/filters/filter_io.h"
@@ -233,7 +234,7 @@ void setNoise(Synthetic& s, const std::function<float(int, int)>& mean,
 // per pixel, with the border clamping of its box sums. Deterministic; the
 // 1e-5 relative bound is float rounding of sums of 9 to 49 terms.
 float distanceByDefinition(const Plane& g, const Plane& v, int x, int y, int dx, int dy, int f,
-                           float k, float alpha) {
+                           float k, float alpha, bool geometric) {
   auto clampX = [&](int i) { return std::clamp(i, 0, g.width - 1); };
   auto clampY = [&](int i) { return std::clamp(i, 0, g.height - 1); };
   double s = 0;
@@ -244,7 +245,8 @@ float distanceByDefinition(const Plane& g, const Plane& v, int x, int y, int dx,
       for (int c = 0; c < g.channels; ++c) {
         const double vp = v.at(px, py, c), vq = v.at(qx, qy, c);
         const double diff = g.at(px, py, c) - g.at(qx, qy, c);
-        s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10 + k * k * (vp + vq));
+        const double spread = geometric ? 2 * std::sqrt(vp * vq) : vp + vq;
+        s += (diff * diff - alpha * (vp + std::min(vp, vq))) / (1e-10 + k * k * spread);
       }
     }
   return float(s / (g.channels * (2 * f + 1) * (2 * f + 1)));
@@ -261,17 +263,18 @@ TEST(NLMeans, PatchDistancesMatchTheirDefinitionUpToTheBorders) {
               0.01f + 0.1f * toUnitFloat(hash4(uint64_t(x), uint64_t(y), uint64_t(c), 8));
         }
     std::vector<float> d(13 * 9), t(13 * 9);
-    for (int f : {0, 1, 3})
-      for (auto [dx, dy] : {std::pair{0, 0}, {-3, 1}, {2, -2}, {12, 0}, {-14, 3}}) {
-        patchDistances(g, v, dx, dy, f, 0.7f, 1.0f, d, t);
-        for (int y = 0; y < 9; ++y)
-          for (int x = 0; x < 13; ++x) {
-            const float want = distanceByDefinition(g, v, x, y, dx, dy, f, 0.7f, 1.0f);
-            ASSERT_NEAR(d[size_t(y) * 13 + x], want, 1e-5f * (1 + std::abs(want)))
-                << channels << " channels, patch " << f << ", offset (" << dx << ", " << dy
-                << ") at (" << x << ", " << y << ")";
-          }
-      }
+    for (bool geometric : {false, true})
+      for (int f : {0, 1, 3})
+        for (auto [dx, dy] : {std::pair{0, 0}, {-3, 1}, {2, -2}, {12, 0}, {-14, 3}}) {
+          patchDistances(g, v, dx, dy, f, 0.7f, 1.0f, d, t, geometric);
+          for (int y = 0; y < 9; ++y)
+            for (int x = 0; x < 13; ++x) {
+              const float want = distanceByDefinition(g, v, x, y, dx, dy, f, 0.7f, 1.0f, geometric);
+              ASSERT_NEAR(d[size_t(y) * 13 + x], want, 1e-5f * (1 + std::abs(want)))
+                  << channels << " channels, patch " << f << ", offset (" << dx << ", " << dy
+                  << ") at (" << x << ", " << y << ")" << (geometric ? ", geometric" : "");
+            }
+        }
   }
 }
 
@@ -378,6 +381,51 @@ TEST(Nfor, AHighlightDoesNotLeakIntoItsDimTail) {
       EXPECT_LT(e, 1.25 * input);
     }
   }
+}
+
+// A glossy highlight: a thin diagonal stripe of radiance 30 (a rough metal
+// reflecting a hidden light, veach-bidir's spot lamp) on housing of 0.1,
+// albedo and normal alike on both, so only the colour tells them apart. At
+// 16 spp the stripe is noisy (variance of the mean 56) and the housing
+// nearly exact (1e-4). With the patch distance normalised by Var_p + Var_q
+// a housing patch beside the stripe borrows the stripe's variance and looks
+// like it, and the regression spreads the stripe onto the housing;
+// normalised by 2 sqrt(Var_p Var_q) unlike noise levels count as unlike.
+// relMSE over the housing within two pixels of the stripe must fall below
+// the input's (no region made worse); deterministic noise. Measured: input
+// 4.7e-3, arithmetic 1.4e-2, geometric 2.2e-3.
+TEST(Nfor, AGlossyStripeDoesNotSpreadOntoItsDarkSurround) {
+  const int n = 40;
+  auto onStripe = [](int x, int y) { return std::abs(x - y) <= 1; };
+  auto mean = [&](int x, int y) { return onStripe(x, y) ? 30.0f : 0.1f; };
+  Synthetic s = makeSynthetic(n, n, 0.0f, mean, [](int, int) { return 0.6f; });
+  setNoise(s, mean, [&](int x, int y) { return onStripe(x, y) ? 56.0f : 1e-4f; });
+  auto surround = [&](const Plane& p) {
+    double e = 0;
+    int k = 0;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        if (!onStripe(x, y) && std::abs(x - y) <= 3)
+          for (int c = 0; c < 3; ++c, ++k) {
+            const double d = p.at(x, y, c) - 0.1;
+            e += d * d / (0.1 * 0.1 + 0.01);
+          }
+    return e / k;
+  };
+  const double input = surround(s.color);
+  std::map<int, double> err;
+  for (int geometric : {0, 1}) {
+    auto f = make("nfor", s);
+    f->setParameter("geometric", geometric);
+    f->setParameter("fireflies", 0);
+    f->commit();
+    f->execute();
+    err[geometric] = surround(f->output());
+    std::printf("glossy stripe's surround relMSE: input %.3g, nfor geometric=%d %.3g\n", input,
+                geometric, err[geometric]);
+  }
+  EXPECT_LT(err[1], input);
+  EXPECT_GT(err[0], input);  // the arithmetic normalisation does spread it: the test can fail
 }
 
 // The Cornell box's light sits just below the ceiling, with a 2-pixel unlit

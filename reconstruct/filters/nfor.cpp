@@ -51,8 +51,8 @@ struct WeightRows {
   int r0 = 0, r1 = 0;
   WeightBuffer data;
 };
-void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, int r0, int r1,
-                   WeightRows& out) {
+void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, bool geometric,
+                   int r0, int r1, WeightRows& out) {
   const int w = guide.width, h = guide.height, side = 2 * r + 1;
   const int c0 = std::max(0, r0 - r - f), c1 = std::min(h, r1 + r + f);
   const bool whole = c0 == 0 && c1 == h;
@@ -66,7 +66,7 @@ void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, 
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx) {
       float* plane = &out.data[size_t((dy + r) * side + (dx + r)) * n];
-      patchDistances(g, v, dx, dy, f, k, 1.0f, d, t);
+      patchDistances(g, v, dx, dy, f, k, 1.0f, d, t, geometric);
       const int x0 = std::clamp(-dx, 0, w), x1 = std::clamp(w - dx, x0, w);
       tbb::parallel_for(r0, r1, [&](int y) {
         float* o = plane + size_t(y - r0) * w;
@@ -103,7 +103,7 @@ struct Regressor {
   const std::vector<float>& featVar;
   int nf;
   float ridge, featNoise;
-  bool spatial, symmetric;
+  bool spatial, symmetric, geometric;
   size_t tileBytes;
   std::array<WeightRows, 2>& tiles;  // reused by every regression for its window weights
 
@@ -313,7 +313,8 @@ Plane Regressor::operator()(const Plane& y, const Plane& guide, const Plane& gui
     if (t < nt) {
       const int y0 = t * tileRows, y1 = std::min(h, y0 + tileRows);
       WeightRows& wr = tiles[size_t(t % 2)];
-      windowWeights(guide, guideVar, r, patch, k, std::max(0, y0 - r), std::min(h, y1 + r), wr);
+      windowWeights(guide, guideVar, r, patch, k, geometric, std::max(0, y0 - r),
+                    std::min(h, y1 + r), wr);
       reg.sweep(
           wr, y0, y1, [&](int px, int py) { return px % stride == 0 && py % stride == 0; }, true);
     }
@@ -365,7 +366,7 @@ Plane featureGuidedBlur(const Plane& v, const std::vector<float>& feat, int nf, 
 struct Settings {
   int radius, patch, stride, secondPatch, secondRadius, secondStride;
   float ridge, featNoise;
-  bool spatial, symmetric, secondPass;
+  bool spatial, symmetric, secondPass, geometric;
   int selectBlur;
   double sharpness;
   float kLow, kHigh, kWide, secondScale;
@@ -394,6 +395,7 @@ Settings readSettings(const std::function<double(const char*)>& param) {
   s.kWide = float(param("k_wide"));
   s.secondScale = float(param("second_scale"));
   s.symmetric = param("symmetric") != 0;
+  s.geometric = param("geometric") != 0;
   s.secondPass = param("second_pass") != 0;
   const double tileMB = param("tile_mb");
   s.varRadius = int(param("var_radius"));
@@ -593,8 +595,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   if (st.kWide > 0) ks.push_back(st.kWide);
   const double steps = double(ks.size()) + (st.secondPass ? 1 : 0);
   std::array<WeightRows, 2> tiles;
-  const Regressor regress{pf.values,  pf.variance,  pf.nf,        st.ridge, st.featNoise,
-                          st.spatial, st.symmetric, st.tileBytes, tiles};
+  const Regressor regress{pf.values,  pf.variance,  pf.nf,        st.ridge,     st.featNoise,
+                          st.spatial, st.symmetric, st.geometric, st.tileBytes, tiles};
   Plane scale(w, h, 3);
   for (size_t j = 0; j < scale.data.size(); ++j)
     scale.data[j] = float(color.data[j] * color.data[j] + 1e-2);

@@ -10,7 +10,14 @@
 //      prediction reaches each pixel with the smaller of the two directions'
 //      NL-means weights (`symmetric`): variance cancellation is one-sided,
 //      and a noisy pixel's window would otherwise take in its dim, clean
-//      neighbours (a highlight spreading into its tail). The variance in
+//      neighbours (a highlight spreading into its tail). The weights' patch
+//      distances normalise a colour difference by 2 sqrt(Var_p Var_q), not
+//      by the difference's variance Var_p + Var_q as NL-means does
+//      (`geometric`): the two agree where the noise levels agree, and where
+//      they differ by a large factor (a glossy highlight's noisy pixels
+//      beside nearly exact dark housing, with the same albedo and normal)
+//      the pixels count as unlike instead of the dark one borrowing the
+//      bright one's variance and taking in its light. The variance in
 //      the weights is smoothed only among pixels with like features
 //      (`var_feature`), so a light's edge does not lend its variance to the
 //      unlit gap beside it. Windows are centred on every `stride`-th pixel,
@@ -66,6 +73,9 @@ class NFORFilter final : public BlendingFilter {
             {"symmetric", 1,
              "1: a window's prediction reaches a pixel with the smaller of the two "
              "directions' NL-means weights; 0: with the centre's"},
+            {"geometric", 1,
+             "1: the regression weights' patch distances normalise a difference by "
+             "2 sqrt(Var_p Var_q); 0: by Var_p + Var_q (Rousselle et al. 2012)"},
             {"var_radius", 2, "radius of the variance smoothing for the NL-means weights"},
             {"var_feature", 0.01,
              "the variance smoothing weighs neighbours by exp(-d^2 / var_feature), d their "

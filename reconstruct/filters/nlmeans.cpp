@@ -47,7 +47,7 @@ namespace {
 // One row's per-pixel distance terms for pixels whose partner lies in the
 // same row segment: `n` pixels of C channels, the partners at gq/vq. The
 // pointers are __restrict so that GCC vectorises the loop.
-template <int C>
+template <int C, bool Geometric>
 void distanceTerms(const float* __restrict gp, const float* __restrict gq,
                    const float* __restrict vp, const float* __restrict vq, int n, float k2,
                    float alpha, float norm, float* __restrict d) {
@@ -56,13 +56,16 @@ void distanceTerms(const float* __restrict gp, const float* __restrict gq,
     for (int c = 0; c < C; ++c) {
       const float a = vp[x * C + c], b = vq[x * C + c];
       const float diff = gp[x * C + c] - gq[x * C + c];
-      s += (diff * diff - alpha * (a + std::min(a, b))) / (1e-10f + k2 * (a + b));
+      if constexpr (Geometric)
+        s += (diff * diff - alpha * (a + std::min(a, b))) / (1e-10f + k2 * 2 * std::sqrt(a * b));
+      else
+        s += (diff * diff - alpha * (a + std::min(a, b))) / (1e-10f + k2 * (a + b));
     }
     d[x] = s * norm;
   }
 }
 
-template <int C>
+template <int C, bool Geometric>
 void rowDistances(const Plane& guide, const Plane& var, int y, int dx, int dy, float k2,
                   float alpha, float norm, float* d) {
   const int w = guide.width, h = guide.height;
@@ -74,28 +77,33 @@ void rowDistances(const Plane& guide, const Plane& var, int y, int dx, int dy, f
   // Pixels whose partner x + dx is inside the row, then those clamped to
   // its ends, one at a time.
   const int x0 = std::clamp(-dx, 0, w), x1 = std::clamp(w - dx, x0, w);
-  distanceTerms<C>(g + x0 * C, gq + (x0 + dx) * C, v + x0 * C, vq + (x0 + dx) * C, x1 - x0, k2,
-                   alpha, norm, d + x0);
+  distanceTerms<C, Geometric>(g + x0 * C, gq + (x0 + dx) * C, v + x0 * C, vq + (x0 + dx) * C,
+                              x1 - x0, k2, alpha, norm, d + x0);
   for (int x = 0; x < w; ++x) {
     if (x == x0) x = x1;
     if (x >= w) break;
     const int qx = std::clamp(x + dx, 0, w - 1);
-    distanceTerms<C>(g + x * C, gq + qx * C, v + x * C, vq + qx * C, 1, k2, alpha, norm, d + x);
+    distanceTerms<C, Geometric>(g + x * C, gq + qx * C, v + x * C, vq + qx * C, 1, k2, alpha, norm,
+                                d + x);
   }
 }
 }  // namespace
 
 void patchDistances(const Plane& guide, const Plane& var, int dx, int dy, int f, float k,
-                    float alpha, std::vector<float>& d, std::vector<float>& tmp) {
+                    float alpha, std::vector<float>& d, std::vector<float>& tmp, bool geometric) {
   const int w = guide.width, h = guide.height, C = guide.channels;
   if (C != 1 && C != 3) throw Error("nlmeans: guides have 1 or 3 channels");
   const float norm = 1.0f / (float(C) * float((2 * f + 1) * (2 * f + 1)));
   tbb::parallel_for(0, h, [&](int y) {
     float* row = &d[size_t(y) * w];
-    if (C == 3)
-      rowDistances<3>(guide, var, y, dx, dy, k * k, alpha, norm, row);
+    if (C == 3 && geometric)
+      rowDistances<3, true>(guide, var, y, dx, dy, k * k, alpha, norm, row);
+    else if (C == 3)
+      rowDistances<3, false>(guide, var, y, dx, dy, k * k, alpha, norm, row);
+    else if (geometric)
+      rowDistances<1, true>(guide, var, y, dx, dy, k * k, alpha, norm, row);
     else
-      rowDistances<1>(guide, var, y, dx, dy, k * k, alpha, norm, row);
+      rowDistances<1, false>(guide, var, y, dx, dy, k * k, alpha, norm, row);
   });
   boxSum(d, tmp, w, h, f);
 }

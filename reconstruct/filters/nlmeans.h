@@ -35,8 +35,11 @@ class NLMeansFilter final : public ReconstructionFilter {
 // The NL-means patch distance d^2 of every pixel p to p + (dx, dy), patches of
 // radius f (already divided by the patch size and channel count), into `d`;
 // `tmp` is scratch of the same size.
+// With `geometric` the difference is normalised by k^2 2 sqrt(Var_p Var_q)
+// instead of k^2 (Var_p + Var_q) (nfor's regression weights, nfor.h).
 void patchDistances(const Plane& guide, const Plane& variance, int dx, int dy, int f, float k,
-                    float alpha, std::vector<float>& d, std::vector<float>& tmp);
+                    float alpha, std::vector<float>& d, std::vector<float>& tmp,
+                    bool geometric = false);
 
 // The weight of a patch distance: exp(-max(0, d)) by the shared polynomial
 // exp (expNonPositive: libm's call per weight shows high in perf profiles of
