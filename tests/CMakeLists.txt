@@ -7,6 +7,7 @@ add_executable(kiln_tests
   test_checkpoint.cpp
   test_closed_form.cpp
   test_cli.cpp
+  test_consistency.cpp
   test_corpus.cpp
   test_cornell.cpp
   test_determinism.cpp
