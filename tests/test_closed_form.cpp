@@ -260,7 +260,7 @@ constexpr double kFilmResolution = 0x1p-33;
 TEST(ClosedForm, AnyRadianceFromTinyToHugeRendersExactly) {
   for (double Le : {1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9, 5e11}) {
     auto scene = sceneFromString(insideSphere(0, 1, Le));
-    for (const char* integrator : {"path", "bdpt"}) {
+    for (const char* integrator : {"bsdf", "nee", "path", "bdpt"}) {
       const Film f = renderScene(*scene, integrator, 64, 0, 5);
       const Estimate e = imageMean(f);
       const std::string what = std::string(integrator) + ", Le = " + num(Le);
@@ -271,16 +271,29 @@ TEST(ClosedForm, AnyRadianceFromTinyToHugeRendersExactly) {
   }
 }
 
+// Every integrator that renders the emitting sphere with a finite variance
+// (naive's and emit-reflect's are infinite here, test_furnace.cpp), and path
+// with every sampler.
 TEST(ClosedForm, FarFromTheOriginAndAtAnyScaleNoLightLeaks) {
+  struct Run {
+    const char *integrator, *sampler;
+  };
+  const Run runs[] = {{"bsdf", "independent"}, {"nee", "independent"}, {"path", "independent"},
+                      {"bdpt", "independent"}, {"path", "stratified"}, {"path", "lhs"},
+                      {"path", "sobol"}};
+  auto what = [](const Run& r, const std::string& where) {
+    return std::string(r.integrator) + " (" + r.sampler + "), " + where;
+  };
   for (double offset : {0.0, 1e2, 1e4, 1e5, 1e6})
-    for (const char* integrator : {"path", "bdpt"})
-      expectAnswer(
-          renderScene(*sceneFromString(insideSphere(offset, 1, 0.5)), integrator, 64, 0, 9), 1.0,
-          std::string(integrator) + ", offset " + num(offset));
+    for (const Run& r : runs)
+      expectAnswer(renderScene(*sceneFromString(insideSphere(offset, 1, 0.5)), r.integrator, 64, 0,
+                               9, r.sampler),
+                   1.0, what(r, "offset " + num(offset)));
   for (double scale : {1e-5, 1e-4, 1e-2, 1e2, 1e4, 1e5})
-    for (const char* integrator : {"path", "bdpt"})
-      expectAnswer(renderScene(*sceneFromString(insideSphere(0, scale, 0.5)), integrator, 64, 0, 9),
-                   1.0, std::string(integrator) + ", scale " + num(scale));
+    for (const Run& r : runs)
+      expectAnswer(renderScene(*sceneFromString(insideSphere(0, scale, 0.5)), r.integrator, 64, 0,
+                               9, r.sampler),
+                   1.0, what(r, "scale " + num(scale)));
 }
 
 // Long paths at small and large scales, with enough samples to see 0.1%:
