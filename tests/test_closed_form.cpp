@@ -115,6 +115,52 @@ TEST(ClosedForm, DiskLightsLightTheFloorExactly) {
   }
 }
 
+// The same with elliptical disks: to_world maps the unit disk's axes to
+// (A, 0, 0) and (S, B, 0), an ellipse whose semi-axes are the singular
+// values s1, s2 of that 2 x 2 map (a shear only turns it). On the axis the
+// irradiance is L times the integral over phi of R^2 / (2 (h^2 + R^2)), R(phi)
+// = s1 s2 / sqrt((s2 cos phi)^2 + (s1 sin phi)^2) the ellipse's radius; the
+// trapezoid rule on this smooth periodic integrand is exact to rounding.
+// Over the 2-degree view the irradiance moves by about 1e-6 relative. bsdf
+// finds the light only by hitting it, nee only by sampling its area.
+TEST(ClosedForm, EllipticalDiskLightsLightTheFloorExactly) {
+  struct Case {
+    double A, B, S;
+  };
+  for (const Case& c : {Case{1, 3, 0}, Case{0.2, 5, 0}, Case{2, 2, 1.5}, Case{0.01, 0.03, 0}}) {
+    const double h = 10, pi = 3.14159265358979323846;
+    // M^T M for M = [[A, S], [0, B]]: its eigenvalues are s1^2 and s2^2.
+    const double p = c.A * c.A, q = c.A * c.S, r = c.S * c.S + c.B * c.B;
+    const double mid = 0.5 * (p + r), dev = std::sqrt(0.25 * (p - r) * (p - r) + q * q);
+    const double s1 = std::sqrt(mid + dev), s2 = std::sqrt(mid - dev);
+    double integral = 0;
+    const int n = 1 << 16;
+    for (int i = 0; i < n; ++i) {
+      const double phi = 2 * pi * (i + 0.5) / n;
+      const double R2 =
+          s1 * s1 * s2 * s2 / (std::pow(s2 * std::cos(phi), 2) + std::pow(s1 * std::sin(phi), 2));
+      integral += R2 / (2 * (h * h + R2)) * (2 * pi / n);
+    }
+    // Floor radiance 0.5 E / pi = 1.
+    const double L = 1 / (0.5 * integral / pi);
+    const std::string matrix =
+        num(c.A) + " " + num(c.S) + " 0 0 0 " + num(c.B) + " 0 0 0 0 1 0 0 0 0 1";
+    auto scene = sceneFromString(
+        floorUnder(R"(<shape type="disk"><transform name="to_world"><matrix value=")" + matrix +
+                   R"("/><rotate x="1" angle="180"/><translate z=")" + num(h) + R"("/></transform>
+<emitter type="area"><rgb name="radiance" value=")" +
+                   num(L) + R"("/></emitter></shape>)"));
+    const std::string what =
+        "ellipse " + num(c.A) + " x " + num(c.B) + (c.S != 0 ? " sheared " + num(c.S) : "");
+    const int spp = c.A < 0.1 ? 16 : 1024;
+    for (const char* integrator : {"path", "nee", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, spp, 0, 3), 1.0,
+                   std::string(integrator) + ", " + what);
+    if (c.A >= 0.1)  // a light the size of a pixel's footprint is rarely hit
+      expectAnswer(renderScene(*scene, "bsdf", 4 * spp, 0, 3), 1.0, "bsdf, " + what);
+  }
+}
+
 // The floor under delta lights, 10 above the point it sees. A point light of
 // intensity I gives radiance 0.5 I cos(theta) / (pi r^2); over the 2-degree
 // view that changes by 1.2e-6 relative from its centre. A spot aimed straight
@@ -175,22 +221,31 @@ TEST(ClosedForm, PointSpotAndDirectionalLightsLightTheFloorExactly) {
 // with the same, so the image is (1 - opacity)^2 for every integrator.
 // Sheets with opacity 0 and 1 must be exact.
 TEST(ClosedForm, AMaskedSheetPassesLightByItsOpacity) {
-  for (double opacity : {0.0, 0.3, 0.8, 1.0}) {
-    auto scene = sceneFromString(floorUnder(
-        R"(<shape type="rectangle"><transform name="to_world"><scale value="1000"/><translate z="0.25"/></transform>
+  // The sheet as a rectangle, and as an elliptical disk (Embree user
+  // geometry, whose callbacks must run the mask's filter too).
+  const std::string sheets[] = {
+      R"(<shape type="rectangle"><transform name="to_world"><scale value="1000"/><translate z="0.25"/></transform>)",
+      R"(<shape type="disk"><transform name="to_world"><scale x="1000" y="2000"/><translate z="0.25"/></transform>)"};
+  for (const std::string& sheet : sheets)
+    for (double opacity : {0.0, 0.3, 0.8, 1.0}) {
+      auto scene = sceneFromString(floorUnder(
+          sheet + R"(
 <bsdf type="mask"><float name="opacity" value=")" +
-        num(opacity) +
-        R"("/><bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf></bsdf></shape>
+          num(opacity) +
+          R"("/><bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf></bsdf></shape>
 <emitter type="directional"><vector name="direction" x="0" y="0" z="-1"/>
 <rgb name="irradiance" value=")" +
-        num(2 * kPi) + R"("/></emitter>)"));
-    const double answer = (1 - opacity) * (1 - opacity);
-    for (const char* integrator : {"path", "nee", "direct", "bdpt"})
-      expectAnswer(renderScene(*scene, integrator, 64, 0, 3), answer,
-                   std::string(integrator) + ", opacity " + num(opacity));
-    expectAnswer(renderScene(*scene, "path", 64, 0, 3, "sobol"), answer,
-                 "path with sobol, opacity " + num(opacity));
-  }
+          num(2 * kPi) + R"("/></emitter>)"));
+      const double answer = (1 - opacity) * (1 - opacity);
+      const std::string what =
+          std::string(sheet.find("disk") != std::string::npos ? "elliptical disk" : "rectangle") +
+          ", opacity " + num(opacity);
+      for (const char* integrator : {"path", "nee", "direct", "bdpt"})
+        expectAnswer(renderScene(*scene, integrator, 64, 0, 3), answer,
+                     std::string(integrator) + ", " + what);
+      expectAnswer(renderScene(*scene, "path", 64, 0, 3, "sobol"), answer,
+                   "path with sobol, " + what);
+    }
 }
 
 // A point light of intensity 4 pi at the centre of a closed diffuse sphere

@@ -256,17 +256,114 @@ void Sphere::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
   dpdv = Vec3(n.z * cosP, n.z * sinP, -sinT) * (kPi * r_);
 }
 
-Disk::Disk(Vec3 center, Vec3 axisX, Vec3 axisY, float radius, bool flipNormals)
-    : c_(center), s_(normalize(axisX)), t_(normalize(axisY)), r_(radius) {
-  n_ = normalize(cross(s_, t_));
+Disk::Disk(Vec3 center, Vec3 axisX, Vec3 axisY, bool flipNormals)
+    : c_(center), a_(axisX), b_(axisY) {
+  const Vec3 axb = cross(a_, b_);
+  area_ = kPi * length(axb);
+  n_ = normalize(axb);
   if (flipNormals) n_ = -n_;
+  const float aa = dot(a_, a_), ab = dot(a_, b_), bb = dot(b_, b_), det = aa * bb - ab * ab;
+  gInv_[0] = bb / det, gInv_[1] = -ab / det, gInv_[2] = aa / det;
+  const float ra = std::sqrt(aa);
+  circular_ = std::abs(ra - std::sqrt(bb)) <= 1e-5f * ra && std::abs(ab) <= 1e-5f * aa;
 }
 
+Vec2 Disk::local(const Vec3& p) const {
+  const Vec3 d = p - c_;
+  const float da = dot(d, a_), db = dot(d, b_);
+  return {gInv_[0] * da + gInv_[1] * db, gInv_[1] * da + gInv_[2] * db};
+}
+
+float Disk::intersect(const Vec3& o, const Vec3& d) const {
+  const float denom = dot(n_, d);
+  if (!(std::abs(denom) > 0)) return -1;
+  const float t = dot(n_, c_ - o) / denom;
+  if (!(t > 0) || !std::isfinite(t)) return -1;
+  const Vec2 q = local(o + d * t);
+  return q.x * q.x + q.y * q.y <= 1 ? t : -1;
+}
+
+namespace {
+
+// The ellipse's callbacks for Embree's user geometry.
+void diskBounds(const RTCBoundsFunctionArguments* args) {
+  const Bounds b = static_cast<const Disk*>(args->geometryUserPtr)->bounds();
+  *args->bounds_o = {b.lo.x, b.lo.y, b.lo.z, 0, b.hi.x, b.hi.y, b.hi.z, 0};
+}
+
+void diskIntersect(const RTCIntersectFunctionNArguments* args) {
+  if (args->N != 1 || !args->valid[0]) return;
+  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);
+  RTCRay& r = rh->ray;
+  const auto* disk = static_cast<const Disk*>(args->geometryUserPtr);
+  const float t = disk->intersect(Vec3(r.org_x, r.org_y, r.org_z), Vec3(r.dir_x, r.dir_y, r.dir_z));
+  if (!(t >= r.tnear) || !(t < r.tfar)) return;
+  RTCHit hit{};
+  hit.Ng_x = hit.Ng_y = hit.Ng_z = 0;
+  hit.primID = args->primID;
+  hit.geomID = args->geomID;
+  for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l)
+    hit.instID[l] = args->context->instID[l];
+  // The shape's filter (a mask's alpha test) decides, as for built-in geometry.
+  int valid = -1;
+  RTCFilterFunctionNArguments f;
+  f.valid = &valid;
+  f.geometryUserPtr = args->geometryUserPtr;
+  f.context = args->context;
+  f.ray = reinterpret_cast<RTCRayN*>(&r);
+  f.hit = reinterpret_cast<RTCHitN*>(&hit);
+  f.N = 1;
+  const float old = r.tfar;
+  r.tfar = t;
+  rtcFilterIntersection(args, &f);
+  if (valid == -1)
+    rh->hit = hit;
+  else
+    r.tfar = old;
+}
+
+void diskOccluded(const RTCOccludedFunctionNArguments* args) {
+  if (args->N != 1 || !args->valid[0]) return;
+  auto* r = reinterpret_cast<RTCRay*>(args->ray);
+  const auto* disk = static_cast<const Disk*>(args->geometryUserPtr);
+  const float t =
+      disk->intersect(Vec3(r->org_x, r->org_y, r->org_z), Vec3(r->dir_x, r->dir_y, r->dir_z));
+  if (!(t >= r->tnear) || !(t < r->tfar)) return;
+  RTCHit hit{};
+  hit.primID = args->primID;
+  hit.geomID = args->geomID;
+  for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l)
+    hit.instID[l] = args->context->instID[l];
+  int valid = -1;
+  RTCFilterFunctionNArguments f;
+  f.valid = &valid;
+  f.geometryUserPtr = args->geometryUserPtr;
+  f.context = args->context;
+  f.ray = args->ray;
+  f.hit = reinterpret_cast<RTCHitN*>(&hit);
+  f.N = 1;
+  const float old = r->tfar;
+  r->tfar = t;
+  rtcFilterOcclusion(args, &f);
+  r->tfar = valid == -1 ? -INFINITY : old;
+}
+
+}  // namespace
+
 unsigned Disk::attach(RTCDevice device, RTCScene scene) const {
+  if (!circular_) {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, 1);
+    rtcSetGeometryUserData(g, const_cast<Disk*>(this));
+    rtcSetGeometryBoundsFunction(g, diskBounds, nullptr);
+    rtcSetGeometryIntersectFunction(g, diskIntersect);
+    rtcSetGeometryOccludedFunction(g, diskOccluded);
+    return commitAndAttach(g, scene);
+  }
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
                                                         RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
-  v[0] = c_.x, v[1] = c_.y, v[2] = c_.z, v[3] = r_;
+  v[0] = c_.x, v[1] = c_.y, v[2] = c_.z, v[3] = length(a_);
   auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_NORMAL, 0,
                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float), 1));
   n[0] = n_.x, n[1] = n_.y, n[2] = n_.z;
@@ -280,25 +377,24 @@ void Disk::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
   hit.p = p;
   hit.pError = sphereError(p) + sphereError(c_);
   hit.ng = hit.ns = n_;
-  const Vec3 d = p - c_;
-  const float x = dot(d, s_) / r_, y = dot(d, t_) / r_;
-  float v = std::atan2(y, x) * kInv2Pi;
+  const Vec2 q = local(p);
+  float v = std::atan2(q.y, q.x) * kInv2Pi;
   if (v < 0) v += 1;
-  hit.uv = {std::sqrt(x * x + y * y), v};
+  hit.uv = {std::sqrt(q.x * q.x + q.y * q.y), v};
 }
 
 void Disk::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
-  const Vec3 d = hit.p - c_;
-  const float x = dot(d, s_), y = dot(d, t_), r = std::sqrt(x * x + y * y);
+  const Vec2 q = local(hit.p);
+  const float r = std::sqrt(q.x * q.x + q.y * q.y);
   if (!(r > 0)) return frameTangents(n_, dpdu, dpdv);
-  dpdu = (s_ * x + t_ * y) * (r_ / r);
-  dpdv = (t_ * x - s_ * y) * (2 * kPi);
+  dpdu = (a_ * q.x + b_ * q.y) * (1 / r);
+  dpdv = (b_ * q.x - a_ * q.y) * (2 * kPi);
 }
 
 Bounds Disk::bounds() const {
-  const Vec3 e(r_ * std::sqrt(std::max(0.0f, 1 - n_.x * n_.x)),
-               r_ * std::sqrt(std::max(0.0f, 1 - n_.y * n_.y)),
-               r_ * std::sqrt(std::max(0.0f, 1 - n_.z * n_.z)));
+  // c + a cos(phi) + b sin(phi) reaches sqrt(a_i^2 + b_i^2) along axis i.
+  const Vec3 e(std::sqrt(a_.x * a_.x + b_.x * b_.x), std::sqrt(a_.y * a_.y + b_.y * b_.y),
+               std::sqrt(a_.z * a_.z + b_.z * b_.z));
   Bounds b;
   b.extend(c_ - e);
   b.extend(c_ + e);
@@ -307,7 +403,7 @@ Bounds Disk::bounds() const {
 
 bool Disk::sampleArea(float, Vec2 u, ShapeSample& out) const {
   const Vec2 q = squareToUniformDiskConcentric(u);
-  out.p = c_ + (s_ * q.x + t_ * q.y) * r_;
+  out.p = c_ + a_ * q.x + b_ * q.y;
   out.pError = sphereError(out.p) + sphereError(c_);
   out.n = n_;
   out.pdf = 1 / area();
@@ -525,15 +621,11 @@ std::shared_ptr<Shape> createPly(const PluginNode& node, const ShapeContext& ctx
                     ctx);
 }
 
-std::shared_ptr<Shape> createDisk(const PluginNode& node, const ShapeContext& ctx) {
-  const Vec3 c = ctx.toWorld.point(Vec3(0)), ax = ctx.toWorld.vector(Vec3(1, 0, 0)),
-             ay = ctx.toWorld.vector(Vec3(0, 1, 0));
-  const float rx = length(ax), ry = length(ay);
-  if (!(rx > 0) || std::abs(rx - ry) > 1e-5f * rx || std::abs(dot(ax, ay)) > 1e-5f * rx * ry)
-    node.fail(
-        "Kiln's disk is circular: to_world must scale its x and y alike and keep them "
-        "orthogonal (use an obj or ply mesh for an ellipse)");
-  return std::make_shared<Disk>(c, ax, ay, rx, ctx.flip);
+std::shared_ptr<Shape> createDisk(const PluginNode&, const ShapeContext& ctx) {
+  // to_world is invertible (the transform parser refuses singular ones), so
+  // the axes span a plane.
+  return std::make_shared<Disk>(ctx.toWorld.point(Vec3(0)), ctx.toWorld.vector(Vec3(1, 0, 0)),
+                                ctx.toWorld.vector(Vec3(0, 1, 0)), ctx.flip);
 }
 
 std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& ctx) {

@@ -146,24 +146,36 @@ class Sphere final : public Shape {
   bool flip_;
 };
 
-// Mitsuba's `disk`: the unit disk in z = 0 facing +z, placed by to_world
-// (which must keep it circular: equal, orthogonal x and y axes), analytic
-// through Embree's oriented discs. uv = (r, phi / 2pi) as Mitsuba's.
+// Mitsuba's `disk`: the unit disk in z = 0 facing +z, placed by to_world,
+// which may make it an ellipse (any x and y axes that span a plane). A
+// circle goes through Embree's oriented discs; an ellipse through a user
+// geometry whose callbacks intersect the plane (Kiln casts single rays, so
+// they take N = 1). uv = (r, phi / 2pi) in the unit disk's coordinates, as
+// Mitsuba's; area sampling maps a concentric disk sample through the axes,
+// which keeps it uniform in area.
 class Disk final : public Shape {
  public:
-  Disk(Vec3 center, Vec3 axisX, Vec3 axisY, float radius, bool flipNormals);
+  // `axisX` and `axisY` are the images of the unit disk's x and y axes.
+  Disk(Vec3 center, Vec3 axisX, Vec3 axisY, bool flipNormals);
   unsigned attach(RTCDevice device, RTCScene scene) const override;
   void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
   void tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const override;
-  float area() const override { return kPi * r_ * r_; }
+  float area() const override { return area_; }
   Bounds bounds() const override;
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
   bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+  bool circular() const { return circular_; }
+  // The ray parameter where o + t d meets the disk, or a negative value.
+  float intersect(const Vec3& o, const Vec3& d) const;
 
  private:
-  Vec3 c_, s_, t_, n_;  // centre, unit in-plane axes, unit normal (flip applied)
-  float r_;
+  // The unit disk coordinates of a point in the disk's plane.
+  Vec2 local(const Vec3& p) const;
+  Vec3 c_, a_, b_, n_;  // centre, the axes' images, unit normal (flip applied)
+  float gInv_[3];       // the inverse Gram matrix of a_, b_: xx, xy, yy
+  float area_;
+  bool circular_;
 };
 
 struct ShapeStats {
