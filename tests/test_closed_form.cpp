@@ -215,6 +215,40 @@ TEST(ClosedForm, PointSpotAndDirectionalLightsLightTheFloorExactly) {
   }
 }
 
+// A spot light's projected texture, as Mitsuba projects it: the spot
+// 10 above the floor aims straight down by a lookat with up +y, so its
+// local x is world -x and its local y world +y, and the floor point the
+// camera sees, offset (X, Y) from the spot's foot, looks the texture up at
+// uv = 0.5 + 0.5 (-X, Y) / (10 tan(cutoff)). A checkerboard (color0 where
+// u > 1/2 and v > 1/2 agree, color1 elsewhere) placed so that the point sits
+// at uv (1/4, 1/4), (3/4, 1/4) and (1/4, 3/4) picks color0, color1, color1:
+// a wrong axis or sign picks the other colour. The point is 14.4 degrees off
+// the axis, inside the 15-degree beam; the floor's radiance is
+// 0.5 I cos / (pi d^2) times the colour, I chosen to make it 1.
+TEST(ClosedForm, ASpotLightProjectsItsTextureAsMitsubaDoes) {
+  const double h = 10, t = std::tan(20 * 3.14159265358979323846 / 180);
+  struct Case {
+    double u, v, colour;
+  };
+  for (const Case& c : {Case{0.25, 0.25, 0.4}, Case{0.75, 0.25, 0.9}, Case{0.25, 0.75, 0.9}}) {
+    // The spot's foot sits at (-X, -Y) so that the seen point is (X, Y) from it.
+    const double X = -(c.u - 0.5) * 2 * h * t, Y = (c.v - 0.5) * 2 * h * t;
+    const double d2 = X * X + Y * Y + h * h, cosT = h / std::sqrt(d2);
+    const double I = 3.14159265358979323846 * d2 / (0.5 * cosT * c.colour);
+    const std::string foot = num(-X) + "," + num(-Y);
+    auto scene = sceneFromString(
+        floorUnder(R"(<emitter type="spot"><transform name="to_world"><lookat origin=")" + foot +
+                   R"(,10" target=")" + foot + R"(,0" up="0,1,0"/></transform>
+<float name="cutoff_angle" value="20"/><rgb name="intensity" value=")" +
+                   num(I) + R"("/><texture type="checkerboard" name="texture">
+<rgb name="color0" value="0.4"/><rgb name="color1" value="0.9"/></texture></emitter>)"));
+    const std::string what = "uv " + num(c.u) + ", " + num(c.v);
+    for (const char* integrator : {"path", "nee", "direct", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 64, 0, 3), 1.0,
+                   std::string(integrator) + ", spot texture at " + what);
+  }
+}
+
 // The floor under a directional light (0.5 E / pi = 1 unmasked) seen
 // through a black masked sheet halfway between it and the camera: the
 // camera ray passes the sheet with probability 1 - opacity and the light's

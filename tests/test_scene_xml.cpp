@@ -355,9 +355,14 @@ TEST(SceneXml, DeltaLightsReadAsMitsubaDefinesThem) {
       {"finite, non-zero vector"});
   expectError(scene(R"(<emitter type="point"><rgb name="intensity" value="-1"/></emitter>)"),
               {"intensity must be finite and non-negative"});
+  // A spot's projected texture must be a nested texture named "texture".
+  expectError(scene(R"(<emitter type="spot"><rgb name="texture" value="0.5"/></emitter>)"),
+              {"must be a nested <texture>", "belongs in \"intensity\""});
+  expectError(scene(R"(<emitter type="spot"><texture name="tex" type="checkerboard"/></emitter>)"),
+              {"takes only a <texture name=\"texture\">"});
   expectError(
-      scene(R"(<emitter type="spot"><texture name="texture" type="checkerboard"/></emitter>)"),
-      {"texture"});
+      scene(R"(<emitter type="point"><texture name="texture" type="checkerboard"/></emitter>)"),
+      {"takes no nested plugins"});
 }
 
 // A mask wraps a shape's BSDF once; a masked shape cannot emit.

@@ -24,8 +24,9 @@ class PointLight : public Light {
   double pdfEmitDir(const Vec3& w) const override;
 
  protected:
-  // The fraction of I leaving along unit direction w (1 for the point light).
-  virtual float falloff(const Vec3& /*w*/) const { return 1; }
+  // The fraction of I leaving along unit direction w, per channel (1 for
+  // the point light).
+  virtual Color falloff(const Vec3& /*w*/) const { return Color(1); }
   // A direction light subpaths leave by and its solid-angle density.
   virtual Vec3 sampleDirection(Vec2 u, double& pdf) const;
   // The solid angle the light shines into, weighted by its falloff.

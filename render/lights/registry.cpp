@@ -44,6 +44,9 @@ const PluginTable<EmitterFactory>& emitterTable() {
              {"cutoff_angle", "float", "20", "(0, 180)", "degrees; dark beyond"},
              {"beam_width", "float", "cutoff_angle x 3/4", "(0, cutoff_angle]",
               "degrees; full intensity within"},
+             {"texture", "texture", "none", ">= 0",
+              "projected along the beam: uv = 0.5 + 0.5 (x, y) / (z tan(cutoff_angle)) in "
+              "to_world's frame"},
              {"to_world", "transform", "identity", "", "places and aims it (a lookat)"}}},
            createSpotLight},
           {{"directional",
@@ -70,7 +73,11 @@ std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContex
     node.fail("an \"" + node.type + "\" emitter belongs inside a <shape>; the top level takes " +
               "constant, envmap, point, spot or directional");
   std::unique_ptr<Light> light = entry.create(node, ctx);
-  for (auto& c : node.children) c->fail("a top-level emitter takes no nested plugins");
+  // The one nested plugin an emitter here takes: the spot light's texture.
+  for (auto& c : node.children)
+    if (!(node.type == "spot" && c->tag == "texture" && c->name == "texture"))
+      c->fail(node.type == "spot" ? "a spot light takes only a <texture name=\"texture\">"
+                                  : "a top-level emitter takes no nested plugins");
   node.checkAllRead();
   return light;
 }

@@ -19,11 +19,21 @@ SpotLight::SpotLight(const Vec3& position, const Vec3& axis, const Color& intens
   oneMinusCosCutoff_ = 2 * s * s;
 }
 
-float SpotLight::falloff(const Vec3& w) const {
+void SpotLight::project(std::shared_ptr<const Texture> texture, const Transform& toWorld) {
+  texture_ = std::move(texture);
+  toWorld_ = toWorld;
+}
+
+Color SpotLight::falloff(const Vec3& w) const {
   const double c = dot(w, frame_.n);
-  if (!(c > cosCutoff_)) return 0;
-  if (c >= cosBeam_) return 1;
-  return float((cutoff_ - std::acos(std::min(1.0, c))) / (cutoff_ - beam_));
+  if (!(c > cosCutoff_)) return Color(0);
+  const float f =
+      c >= cosBeam_ ? 1.0f : float((cutoff_ - std::acos(std::min(1.0, c))) / (cutoff_ - beam_));
+  if (!texture_) return Color(f);
+  const Vec3 local = toWorld_.inverseVector(w);
+  const double scale = 0.5 / (double(local.z) * std::tan(cutoff_));
+  const Vec2 uv(float(0.5 + double(local.x) * scale), float(0.5 + double(local.y) * scale));
+  return texture_->eval(uv) * f;
 }
 
 Vec3 SpotLight::sampleDirection(Vec2 u, double& pdf) const {
@@ -36,8 +46,10 @@ double SpotLight::pdfEmitDir(const Vec3& w) const {
 }
 
 double SpotLight::weightedSolidAngle() const {
-  // Full within the beam, the linear ramp's mean (about half) beyond it.
-  return 2 * kPi * ((1 - cosBeam_) + 0.5 * (cosBeam_ - cosCutoff_));
+  // Full within the beam, the linear ramp's mean (about half) beyond it;
+  // times a projected texture's mean (this weighs the light's choice only).
+  const double cone = 2 * kPi * ((1 - cosBeam_) + 0.5 * (cosBeam_ - cosCutoff_));
+  return texture_ ? cone * std::max(double(texture_->meanValue()), 1e-6) : cone;
 }
 
 std::unique_ptr<Light> createSpotLight(const PluginNode& node, const EmitterContext& ctx) {
@@ -51,8 +63,21 @@ std::unique_ptr<Light> createSpotLight(const PluginNode& node, const EmitterCont
     node.fail("cutoff_angle must lie strictly between 0 and 180 degrees");
   const double beam = node.getFloat("beam_width", cutoff * 0.75);
   if (!(beam > 0 && beam <= cutoff)) node.fail("beam_width must lie in (0, cutoff_angle]");
-  return std::make_unique<SpotLight>(p, normalize(axis), readEmission(node, "intensity"), cutoff,
-                                     beam);
+  auto light = std::make_unique<SpotLight>(p, normalize(axis), readEmission(node, "intensity"),
+                                           cutoff, beam);
+  bool textured = false;
+  for (auto& c : node.children) textured |= c->tag == "texture" && c->name == "texture";
+  if (textured) {
+    // Mitsuba takes only a spatially varying texture here (a colour belongs
+    // in `intensity`).
+    auto texture = readNonNegativeTexture(node, "texture", Color(1));
+    light->project(std::move(texture), toWorld);
+  } else if (node.has("texture")) {
+    node.fail(
+        "a spot light's \"texture\" must be a nested <texture> (e.g. a bitmap); a colour "
+        "belongs in \"intensity\"");
+  }
+  return light;
 }
 
 }  // namespace kiln
