@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 
 #include "reconstruct/filters/huge_page_allocator.h"
 #include "reconstruct/filters/nlmeans.h"
@@ -115,11 +116,16 @@ struct Regressor {
                    int r, int stride) const;
 };
 
+// Rows of the normal equations padded to two 8-float vectors.
+constexpr int kPadded = 16;
+static_assert(M <= kPadded);
+using Float8 = float __attribute__((vector_size(32)));
+
 // One window's weighted least-squares system, its design rows, the pixels
 // they belong to and the weight each pixel takes the prediction with.
 struct WindowSystem {
-  alignas(32) float A[M][M];
-  alignas(32) float B[3][M];
+  alignas(32) float A[M][kPadded];
+  alignas(32) float B[3][kPadded];
   alignas(32) float noise[M];  // the window's weighted feature variances
   double wsum;
   int rows;
@@ -130,8 +136,8 @@ struct WindowSystem {
   explicit WindowSystem(int side)
       : X(size_t(side * side)), Q(size_t(side * side)), W(size_t(side * side)) {}
   void clear() {
-    std::fill(&A[0][0], &A[0][0] + M * M, 0.0f);
-    std::fill(&B[0][0], &B[0][0] + 3 * M, 0.0f);
+    std::fill(&A[0][0], &A[0][0] + M * kPadded, 0.0f);
+    std::fill(&B[0][0], &B[0][0] + 3 * kPadded, 0.0f);
     std::fill(noise, noise + M, 0.0f);
     wsum = 0;
     rows = 0;
@@ -168,6 +174,29 @@ bool solveWindow(const WindowSystem& s, int m, float ridge, float featNoise, flo
     for (int a = 0; a < m; ++a) beta[c][a] = float(bt[size_t(a)]);
   }
   return true;
+}
+
+// Adds one weighted design row to a window's normal equations, each row of
+// the sums as two 8-float vectors (GCC kept the 10-wide loops scalar). Each
+// sum adds the same products in the same order as a scalar loop, so the
+// result is bitwise the same.
+inline void accumulateRow(WindowSystem& s, const DesignRow& row, float wt, const float* yq) {
+  alignas(32) float x[kPadded] = {};
+  for (int a = 0; a < M; ++a) x[a] = row[size_t(a)];
+  Float8 lo, hi;
+  std::memcpy(&lo, x, sizeof lo);
+  std::memcpy(&hi, x + 8, sizeof hi);
+  auto add = [&](float* sums, float w) {
+    Float8 a, b;
+    std::memcpy(&a, sums, sizeof a);
+    std::memcpy(&b, sums + 8, sizeof b);
+    a += w * lo;
+    b += w * hi;
+    std::memcpy(sums, &a, sizeof a);
+    std::memcpy(sums + 8, &b, sizeof b);
+  };
+  for (int a = 0; a < M; ++a) add(s.A[a], wt * x[a]);
+  for (int c = 0; c < 3; ++c) add(s.B[c], wt * yq[c]);
 }
 
 // One regression: the windows' predictions accumulated into every pixel.
@@ -245,15 +274,7 @@ class Regression {
         xq[1] = float(dx) * invR_;
         xq[2] = float(dy) * invR_;
         for (int j = 0; j < nf; ++j) xq[size_t(j + 1 + kSpatial)] = fq[j] - fp[j];
-        const float* yq = &y_.data[size_t(q) * 3];
-        for (int a = 0; a < M; ++a) {
-          const float wa = wt * xq[size_t(a)];
-          for (int c = 0; c < M; ++c) s.A[a][c] += wa * xq[size_t(c)];
-        }
-        for (int c = 0; c < 3; ++c) {
-          const float wy = wt * yq[c];
-          for (int a = 0; a < M; ++a) s.B[c][a] += wy * xq[size_t(a)];
-        }
+        accumulateRow(s, xq, wt, &y_.data[size_t(q) * 3]);
         const float* vq = &g_.featVar[size_t(q) * nf];
         for (int j = 0; j < nf; ++j) s.noise[j + 1 + kSpatial] += wt * vq[j];
         s.Q[size_t(s.rows)] = q;
