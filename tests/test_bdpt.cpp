@@ -122,9 +122,11 @@ TEST(Bdpt, MisWeightsOfEveryStrategySumToOne) {
       checked, withDelta, worst, worstVsDefinition);
   EXPECT_GT(checked, 2000);
   EXPECT_GT(withDelta, 100);
-  // Double-precision ratios: well below any effect on an image.
-  EXPECT_LT(worst, 1e-9);
-  EXPECT_LT(worstVsDefinition, 1e-6);
+  // Double-precision ratios, to the precision docs/testing.md states: the
+  // sums within 8 ulps of 1 (measured: 1 ulp, 2.2e-16) and each weight
+  // within 1e-14 of its definition (measured 1.1e-15).
+  EXPECT_LE(worst, 8 * 0x1p-52);
+  EXPECT_LE(worstVsDefinition, 1e-14);
 }
 
 // Per pixel and channel, bdpt's mean and path's mean differ by no more than
