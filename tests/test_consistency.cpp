@@ -3,9 +3,8 @@
 // brightest pixels, and the energy they keep there tends to the input's.
 // The scenes are the shared ones with sub-pixel lights (veach-mis) and a
 // glossy highlight on dark metal (veach-bidir's spot lamp), each rendered at
-// 16 to 1024 spp with one seed (the lower budgets are prefixes of the
-// higher), as `kiln bench consistency` does; deterministic, so no
-// significance level: the margins are printed. Not covered:
+// 16 to 1024 spp with one seed, as `kiln bench consistency` does;
+// deterministic, so no significance level: the margins are printed. Not covered:
 // data/hard-features.xml, where nfor's bright distance still grows from 64
 // to 128 spp (docs/bench/consistency-hard-features.md).
 #include <gtest/gtest.h>

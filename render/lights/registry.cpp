@@ -73,11 +73,19 @@ std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContex
     node.fail("an \"" + node.type + "\" emitter belongs inside a <shape>; the top level takes " +
               "constant, envmap, point, spot or directional");
   std::unique_ptr<Light> light = entry.create(node, ctx);
-  // The one nested plugin an emitter here takes: the spot light's texture.
-  for (auto& c : node.children)
-    if (!(node.type == "spot" && c->tag == "texture" && c->name == "texture"))
-      c->fail(node.type == "spot" ? "a spot light takes only a <texture name=\"texture\">"
-                                  : "a top-level emitter takes no nested plugins");
+  // Nested plugins are only the textures the emitter documents (the spot
+  // light's projected texture); its factory has read them.
+  std::vector<std::string> textures;
+  for (const auto& p : entry.doc.parameters)
+    if (p.type == "texture") textures.push_back(p.name);
+  for (auto& c : node.children) {
+    bool documented = false;
+    for (const std::string& t : textures) documented |= c->tag == "texture" && c->name == t;
+    if (documented) continue;
+    if (textures.empty()) c->fail("a top-level emitter takes no nested plugins");
+    c->fail("a " + node.type + " emitter takes only a <texture name=\"" + joinNames(textures) +
+            "\">");
+  }
   node.checkAllRead();
   return light;
 }

@@ -15,6 +15,7 @@ SpotLight::SpotLight(const Vec3& position, const Vec3& axis, const Color& intens
   beam_ = beamWidthDegrees * kPi / 180;
   cosCutoff_ = std::cos(cutoff_);
   cosBeam_ = std::cos(beam_);
+  tanCutoff_ = std::tan(cutoff_);
   const double s = std::sin(0.5 * cutoff_);
   oneMinusCosCutoff_ = 2 * s * s;
 }
@@ -31,7 +32,7 @@ Color SpotLight::falloff(const Vec3& w) const {
       c >= cosBeam_ ? 1.0f : float((cutoff_ - std::acos(std::min(1.0, c))) / (cutoff_ - beam_));
   if (!texture_) return Color(f);
   const Vec3 local = toWorld_.inverseVector(w);
-  const double scale = 0.5 / (double(local.z) * std::tan(cutoff_));
+  const double scale = 0.5 / (double(local.z) * tanCutoff_);
   const Vec2 uv(float(0.5 + double(local.x) * scale), float(0.5 + double(local.y) * scale));
   return texture_->eval(uv) * f;
 }

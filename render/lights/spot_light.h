@@ -36,6 +36,7 @@ class SpotLight final : public PointLight {
   Frame frame_;
   double cutoff_, beam_;                    // radians
   double cosCutoff_, cosBeam_;              // their cosines
+  double tanCutoff_;                        // the texture's uv scale
   double oneMinusCosCutoff_;                // 1 - cosCutoff_ without cancellation
   std::shared_ptr<const Texture> texture_;  // projected, or null
   Transform toWorld_;                       // whose inverse gives the local direction

@@ -291,20 +291,21 @@ void diskBounds(const RTCBoundsFunctionArguments* args) {
   *args->bounds_o = {b.lo.x, b.lo.y, b.lo.z, 0, b.hi.x, b.hi.y, b.hi.z, 0};
 }
 
-void diskIntersect(const RTCIntersectFunctionNArguments* args) {
-  if (args->N != 1 || !args->valid[0]) return;
-  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);
-  RTCRay& r = rh->ray;
+// Whether the disk is hit by the single ray r of a callback's `args` within
+// (tnear, tfar) and the shape's filter (a mask's alpha test) keeps the hit,
+// as for built-in geometry; `filter` is rtcFilterIntersection or
+// rtcFilterOcclusion. A kept hit leaves r.tfar at its distance.
+template <class Args, class Filter>
+bool keptHit(const Args* args, RTCRay& r, Filter filter, RTCHit& hit) {
+  if (args->N != 1 || !args->valid[0]) return false;
   const auto* disk = static_cast<const Disk*>(args->geometryUserPtr);
   const float t = disk->intersect(Vec3(r.org_x, r.org_y, r.org_z), Vec3(r.dir_x, r.dir_y, r.dir_z));
-  if (!(t >= r.tnear) || !(t < r.tfar)) return;
-  RTCHit hit{};
-  hit.Ng_x = hit.Ng_y = hit.Ng_z = 0;
+  if (!(t >= r.tnear) || !(t < r.tfar)) return false;
+  hit = RTCHit{};
   hit.primID = args->primID;
   hit.geomID = args->geomID;
   for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l)
     hit.instID[l] = args->context->instID[l];
-  // The shape's filter (a mask's alpha test) decides, as for built-in geometry.
   int valid = -1;
   RTCFilterFunctionNArguments f;
   f.valid = &valid;
@@ -315,37 +316,22 @@ void diskIntersect(const RTCIntersectFunctionNArguments* args) {
   f.N = 1;
   const float old = r.tfar;
   r.tfar = t;
-  rtcFilterIntersection(args, &f);
-  if (valid == -1)
-    rh->hit = hit;
-  else
-    r.tfar = old;
+  filter(args, &f);
+  if (valid == -1) return true;
+  r.tfar = old;
+  return false;
+}
+
+void diskIntersect(const RTCIntersectFunctionNArguments* args) {
+  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);
+  RTCHit hit;
+  if (keptHit(args, rh->ray, rtcFilterIntersection, hit)) rh->hit = hit;
 }
 
 void diskOccluded(const RTCOccludedFunctionNArguments* args) {
-  if (args->N != 1 || !args->valid[0]) return;
   auto* r = reinterpret_cast<RTCRay*>(args->ray);
-  const auto* disk = static_cast<const Disk*>(args->geometryUserPtr);
-  const float t =
-      disk->intersect(Vec3(r->org_x, r->org_y, r->org_z), Vec3(r->dir_x, r->dir_y, r->dir_z));
-  if (!(t >= r->tnear) || !(t < r->tfar)) return;
-  RTCHit hit{};
-  hit.primID = args->primID;
-  hit.geomID = args->geomID;
-  for (unsigned l = 0; l < RTC_MAX_INSTANCE_LEVEL_COUNT; ++l)
-    hit.instID[l] = args->context->instID[l];
-  int valid = -1;
-  RTCFilterFunctionNArguments f;
-  f.valid = &valid;
-  f.geometryUserPtr = args->geometryUserPtr;
-  f.context = args->context;
-  f.ray = args->ray;
-  f.hit = reinterpret_cast<RTCHitN*>(&hit);
-  f.N = 1;
-  const float old = r->tfar;
-  r->tfar = t;
-  rtcFilterOcclusion(args, &f);
-  r->tfar = valid == -1 ? -INFINITY : old;
+  RTCHit hit;
+  if (keptHit(args, *r, rtcFilterOcclusion, hit)) r->tfar = -INFINITY;
 }
 
 }  // namespace

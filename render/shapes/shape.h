@@ -165,7 +165,6 @@ class Disk final : public Shape {
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
   bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
-  bool circular() const { return circular_; }
   // The ray parameter where o + t d meets the disk, or a negative value.
   float intersect(const Vec3& o, const Vec3& d) const;
 
