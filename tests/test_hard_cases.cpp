@@ -3,12 +3,15 @@
 // and veach-bidir's fireflies at 1-4 spp through every filter.
 #include <gtest/gtest.h>
 
+#include <cfloat>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/metrics/metrics.h"
+#include "render/core/hash.h"
+#include "render/core/math.h"
 #include "render/io/image_io.h"
 #include "tests/render_helpers.h"
 #include "tests/stats.h"
@@ -46,6 +49,26 @@ std::string floorUnderLight(double area, double radiance) {
          std::to_string(half) + R"("/><translate value="0,0,1"/></transform>
 <emitter type="area"><rgb name="radiance" value=")" +
          std::to_string(radiance) + R"("/></emitter></shape></scene>)";
+}
+
+// Ray origins step past a surface by whole floats: the inline steps must be
+// libm's nextafter exactly, at zero, signed zeros, subnormals, the largest
+// float, infinities, and over random bit patterns of every exponent.
+TEST(HardCases, NextFloatStepsAreNextafters) {
+  std::vector<float> xs = {0.0f,  -0.0f,   0x1p-149f, -0x1p-149f, FLT_MIN,   -FLT_MIN, 1.0f,
+                           -1.0f, FLT_MAX, -FLT_MAX,  INFINITY,   -INFINITY, 1e5f,     -3.5e-20f};
+  for (uint64_t i = 0; i < 200000; ++i) {
+    const float x = std::bit_cast<float>(uint32_t(hash4(3, i, 0, 0)));
+    if (std::isfinite(x)) xs.push_back(x);
+  }
+  for (float x : xs) {
+    ASSERT_EQ(std::bit_cast<uint32_t>(nextFloatUp(x)),
+              std::bit_cast<uint32_t>(std::nextafter(x, INFINITY)))
+        << x;
+    ASSERT_EQ(std::bit_cast<uint32_t>(nextFloatDown(x)),
+              std::bit_cast<uint32_t>(std::nextafter(x, -INFINITY)))
+        << x;
+  }
 }
 
 TEST(HardCases, TinyBrightLightMatchesANormalLightOfTheSamePower) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -92,6 +93,17 @@ inline bool isBlack(const Color& c) {
 }
 inline bool isFinite(const Vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+// The next float above (below) a finite x, as std::nextafter(x, +-INFINITY)
+// gives it; inline, because libm's is a call on the ray-spawning path.
+inline float nextFloatUp(float x) {
+  if (std::isinf(x) && x > 0) return x;
+  if (x == 0) return 0x1p-149f;
+  const uint32_t b = std::bit_cast<uint32_t>(x);
+  return std::bit_cast<float>(x > 0 ? b + 1 : b - 1);
+}
+inline float nextFloatDown(float x) {
+  return -nextFloatUp(-x);
 }
 // Rec. 709 luminance: used for light selection and tone-aware heuristics.
 inline float luminance(const Color& c) {

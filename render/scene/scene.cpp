@@ -26,9 +26,9 @@ Vec3 offsetRayOrigin(const Vec3& p, const Vec3& pError, const Vec3& n) {
   Vec3 po = p + offset;
   for (int i = 0; i < 3; ++i) {
     if (offset[i] > 0)
-      po[i] = std::nextafter(po[i], INFINITY);
+      po[i] = nextFloatUp(po[i]);
     else if (offset[i] < 0)
-      po[i] = std::nextafter(po[i], -INFINITY);
+      po[i] = nextFloatDown(po[i]);
   }
   return po;
 }
