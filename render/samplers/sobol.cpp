@@ -4,8 +4,12 @@ namespace kiln {
 
 namespace {
 
+// The helpers are forced inline: GCC keeps them as calls, and they are most
+// of a sample's cost.
+#define KILN_HOT [[gnu::always_inline]] inline
+
 // The bytes swapped in one instruction, then the bits within each byte.
-uint32_t reverseBits(uint32_t x) {
+KILN_HOT uint32_t reverseBits(uint32_t x) {
   x = __builtin_bswap32(x);
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
@@ -17,7 +21,7 @@ uint32_t reverseBits(uint32_t x) {
 // of q are a subset of those of j (Lucas' theorem). Bit q of the result is
 // then the XOR of the index bits j that contain q: a superset transform in
 // five shift-and-mask steps instead of a branch per index bit.
-uint32_t sobolSecondReversed(uint32_t i) {
+KILN_HOT uint32_t sobolSecondReversed(uint32_t i) {
   i ^= (i >> 1) & 0x55555555u;
   i ^= (i >> 2) & 0x33333333u;
   i ^= (i >> 4) & 0x0f0f0f0fu;
@@ -28,13 +32,17 @@ uint32_t sobolSecondReversed(uint32_t i) {
 
 // Burley's improved Laine-Karras hash: each output bit depends only on the
 // input bits below it, so applied to bit-reversed values it is an Owen scramble.
-uint32_t laineKarras(uint32_t x, uint32_t seed) {
+KILN_HOT uint32_t laineKarras(uint32_t x, uint32_t seed) {
   x ^= x * 0x3d20adeau;
   x += seed;
   x *= (seed >> 16) | 1;
   x ^= x * 0x05526c56u;
   x ^= x * 0x53a22864u;
   return x;
+}
+
+KILN_HOT uint32_t owenScramble(uint32_t x, uint32_t seed) {
+  return reverseBits(laineKarras(reverseBits(x), seed));
 }
 
 }  // namespace
@@ -44,14 +52,14 @@ uint32_t sobolDimension(uint32_t index, int dim) {
 }
 
 uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
-  return reverseBits(laineKarras(reverseBits(x), seed));
+  return owenScramble(x, seed);
 }
 
 std::unique_ptr<Sampler> SobolSampler::clone() const {
   return std::make_unique<SobolSampler>(seed_, spp_);
 }
 
-SobolSampler::Seeds SobolSampler::seeds(uint32_t d) {
+SobolSampler::Seeds SobolSampler::freshSeeds(uint32_t d) {
   const auto fresh = [&](uint32_t stamp) -> Seeds {
     return {uint32_t(pixelDimensionHash(d / 2, 0x51)), uint32_t(pixelDimensionHash(d, 0x0e)),
             stamp};
@@ -69,14 +77,19 @@ SobolSampler::Seeds SobolSampler::seeds(uint32_t d) {
   return e;
 }
 
-uint32_t SobolSampler::pairIndex(uint32_t pair, uint32_t shuffle) const {
+KILN_HOT SobolSampler::Seeds SobolSampler::seeds(uint32_t d) {
+  if (d < kCachedDimensions && pixel_ == stampPixel_ && seeds_[d].stamp == stamp_) return seeds_[d];
+  return freshSeeds(d);
+}
+
+KILN_HOT uint32_t SobolSampler::pairIndex(uint32_t pair, uint32_t shuffle) const {
   const uint32_t idx = uint32_t(index_);
-  return pair > 0 ? nestedUniformScramble(idx, shuffle) : idx;
+  return pair > 0 ? owenScramble(idx, shuffle) : idx;
 }
 
 // The scramble of sobolDimension(idx, k) is reverse(laineKarras(reverse of
 // it)); the two reversals in a row cancel, so they are left out.
-float SobolSampler::point(uint32_t idx, uint32_t d, uint32_t scramble) {
+KILN_HOT float SobolSampler::point(uint32_t idx, uint32_t d, uint32_t scramble) {
   const uint32_t x = d % 2 == 0 ? idx : sobolSecondReversed(idx);
   return float(reverseBits(laineKarras(x, scramble)) >> 8) * 0x1p-24f;
 }
@@ -84,7 +97,10 @@ float SobolSampler::point(uint32_t idx, uint32_t d, uint32_t scramble) {
 float SobolSampler::get1D() {
   const uint32_t d = dimension_++;
   const Seeds s = seeds(d);
-  return point(pairIndex(d / 2, s.shuffle), d, s.scramble);
+  const uint32_t pair = d / 2;
+  if (pair != last_.pair || index_ != last_.index || pixel_ != last_.pixel)
+    last_ = {index_, pixel_, pair, pairIndex(pair, s.shuffle)};
+  return point(last_.shuffled, d, s.scramble);
 }
 
 // Both values of a pair share its shuffled index.

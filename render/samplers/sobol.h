@@ -34,12 +34,20 @@ class SobolSampler final : public Sampler {
     uint32_t shuffle = 0, scramble = 0, stamp = 0;
   };
   Seeds seeds(uint32_t dimension);
+  // The same, where the entry is not yet valid (kept out of line).
+  [[gnu::noinline]] Seeds freshSeeds(uint32_t dimension);
   // The sample index as the pair sees it (pairs after the first shuffle it).
   uint32_t pairIndex(uint32_t pair, uint32_t shuffle) const;
   static float point(uint32_t pairIndex, uint32_t dimension, uint32_t scramble);
   static constexpr uint32_t kCachedDimensions = 64;
   std::array<Seeds, kCachedDimensions> seeds_{};
   uint32_t stamp_ = 0, stampPixel_ = ~0u;
+  // The last shuffled index and what it is a function of: two 1-D requests
+  // in a row take the two values of one pair and shuffle its index once.
+  struct LastPair {
+    uint64_t index = ~0ull;
+    uint32_t pixel = ~0u, pair = ~0u, shuffled = 0;
+  } last_;
 };
 
 // The building blocks, exposed for the tests.
