@@ -50,6 +50,8 @@ void runBenchRays(const BenchRaysArgs& a);
 struct BenchSpeedArgs : BenchSceneArgs {
   int spp = 64, side = 2048, repeats = 5;
   std::string folder = "out";
+  // Blender, whose Cycles renders the scene beside the samplers ("none": not run).
+  std::string blender = "blender";
 };
 void runBenchSpeed(const BenchSpeedArgs& a);
 
@@ -64,6 +66,10 @@ void runBenchSamplers(const BenchSamplersArgs& a);
 struct BenchFiltersArgs : BenchSceneArgs {
   std::string sampler = "independent";
   int spp = 16, seeds = 4;
+  // Open Image Denoise beside the filters, through ../shared/anchors/oidn:
+  // its training/ folder and a weight file (both empty: not run).
+  std::string oidnTraining, oidnWeights;
+  std::string folder = "out";  // where OIDN's input and output images go, removed after
 };
 void runBenchFilters(const BenchFiltersArgs& a);
 

@@ -9,12 +9,15 @@
 // samples that land in the light's partly covered edge pixels.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 
 #include "bench/bench.h"
+#include "bench/child_process.h"
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/metrics/metrics.h"
 #include "reconstruct/metrics/regions.h"
+#include "render/core/error.h"
 #include "render/core/progress.h"
 #include "render/integrators/renderer.h"
 
@@ -33,6 +36,34 @@ struct Tally {
     kept += keptEnergy(x, ref, m.bright);
   }
 };
+// Open Image Denoise's network on one noisy render, through the anchor's
+// PyTorch script (OIDN's own training code and weights; never a dependency of
+// Kiln). Returns the denoised colour and sets the seconds the script gives
+// for denoising alone (model load excluded), the faster of two runs.
+RGBImage runOidn(const BenchFiltersArgs& a, const Image& noisy, double& seconds) {
+  namespace fs = std::filesystem;
+  fs::create_directories(a.folder);
+  const std::string in = (fs::path(a.folder) / "oidn-in.exr").string();
+  const std::string out = (fs::path(a.folder) / "oidn-out.exr").string();
+  writeImageEXR(noisy.data, noisy.width, noisy.height, noisy.channels, in, RenderMetadata{});
+  const std::string script = std::string(KILN_SHARED_DIR) + "/anchors/oidn/oidn_torch.py";
+  const ChildRun r =
+      runProgram("/usr/bin/python3",
+                 {script, in, out, "--weights", a.oidnWeights, "--training", a.oidnTraining,
+                  "--threads", std::to_string(a.threads > 0 ? a.threads : 2), "--repeat", "2"});
+  fs::remove(in);
+  if (r.status != 0) {
+    fs::remove(out);
+    throw Error("bench filters: " + script + " failed (see ../shared/anchors/oidn/README.md):\n" +
+                r.output);
+  }
+  // The second run's time: the first pays for PyTorch's warm-up.
+  seconds = numberAfter(r.output, "fastest", script);
+  RGBImage rgb = rgbOf(readImage(out), out);
+  fs::remove(out);
+  return rgb;
+}
+
 }  // namespace
 
 void runBenchFilters(const BenchFiltersArgs& a) {
@@ -42,6 +73,7 @@ void runBenchFilters(const BenchFiltersArgs& a) {
   std::vector<std::string> names = {"input"};
   for (const std::string& f : filterNames())
     if (f != "box") names.push_back(f);
+  const bool oidn = !a.oidnTraining.empty() && !a.oidnWeights.empty();
   std::map<std::string, Tally> tally;
   const RegionMasks regions = regionMasks(refRGB);
   Progress progress("bench filters", uint64_t(a.seeds) * names.size(),
@@ -60,6 +92,11 @@ void runBenchFilters(const BenchFiltersArgs& a) {
       t.outputSeconds += r.outputSeconds;
       progress.advance(1);
     }
+    if (oidn) {
+      double seconds = 0;
+      tally["oidn"].add(runOidn(a, noisy, seconds), refRGB, regions);
+      tally["oidn"].seconds += seconds;
+    }
   }
   progress.finish();
   std::printf("scene %s, %dx%d, %d spp input (%s), seeds 1-%d\n", a.scene.c_str(), scene->width(),
@@ -77,6 +114,19 @@ void runBenchFilters(const BenchFiltersArgs& a) {
       std::printf(" %10.3f %10.3f %12.3f\n", t.seconds / n, t.outputSeconds / n,
                   t.seconds / n / mpix);
   }
+  if (!oidn) {
+    std::printf(
+        "oidn: not run (give --oidn-training and --oidn-weights: "
+        "../shared/anchors/oidn/README.md)\n");
+    return;
+  }
+  const Tally& t = tally["oidn"];
+  std::printf("%-10s %12.4g %10.4g %10.4g %13.4g %11.3f %10.3f %10s %12.3f\n", "oidn", t.sum / n,
+              t.min, t.max, t.bright / n, t.kept / n, t.seconds / n, "-", t.seconds / n / mpix);
+  std::printf(
+      "oidn: Open Image Denoise 1.4's network (%s) in PyTorch on colour, albedo and "
+      "normals; seconds: its denoising alone\n",
+      std::filesystem::path(a.oidnWeights).filename().c_str());
 }
 
 }  // namespace kiln::cli

@@ -1,10 +1,6 @@
 // `kiln bench speed`: what a user waits for, measured as whole kiln
 // processes (this binary, run as a child): start-up, each sampler's time and
 // error at equal samples, and a large render's process against its render.
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -12,55 +8,18 @@
 #include <filesystem>
 
 #include "bench/bench.h"
+#include "bench/child_process.h"
 #include "render/core/error.h"
 #include "render/samplers/sampler.h"
-
-extern char** environ;
 
 namespace kiln::cli {
 
 namespace {
 
-struct Run {
-  double seconds = 0;    // wall time of the whole process
-  double peakBytes = 0;  // its peak resident memory
-  std::string output;    // stdout and stderr
-};
-
-// Runs `kiln ARGS` to its end; throws when it fails.
-Run runKiln(const std::vector<std::string>& args) {
-  std::vector<std::string> all = {"/proc/self/exe"};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : all) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  int fds[2];
-  if (pipe(fds) != 0) throw Error("bench speed: cannot make a pipe");
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
-  posix_spawn_file_actions_addclose(&actions, fds[0]);
-  const auto t0 = std::chrono::steady_clock::now();
-  pid_t pid;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(fds[1]);
-  if (rc != 0) {
-    close(fds[0]);
-    throw Error("bench speed: cannot start kiln");
-  }
-  Run r;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(fds[0], buf, sizeof buf)) > 0) r.output.append(buf, size_t(n));
-  close(fds[0]);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.peakBytes = double(usage.ru_maxrss) * 1024.0;
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+// Runs `kiln ARGS` (this binary) to its end; throws when it fails.
+ChildRun runKiln(const std::vector<std::string>& args) {
+  ChildRun r = runProgram("/proc/self/exe", args);
+  if (r.status != 0) {
     std::string cmd;
     for (const std::string& a : args) cmd += " " + a;
     throw Error("bench speed: kiln" + cmd + " failed:\n" + r.output);
@@ -89,6 +48,48 @@ double stageSeconds(const std::string& output, const std::string& after) {
     at = end;
   }
   throw Error("bench speed: no time after '" + after + "' in:\n" + output);
+}
+
+// Blender's Cycles on the same scene, samples and threads, through
+// peers/cycles_render.py; its render call is timed, not Blender's start-up.
+// A scene the script cannot translate, or no Blender, is reported and skipped.
+void runCycles(const BenchSpeedArgs& a, const std::string& out, const BenchScene& bs,
+               double bestKiln) {
+  std::vector<std::string> args = {"-b",
+                                   "--factory-startup",
+                                   "--python-exit-code",
+                                   "2",
+                                   "-noaudio",
+                                   "--python",
+                                   std::string(KILN_PEERS_DIR) + "/cycles_render.py",
+                                   "--",
+                                   a.scene,
+                                   out,
+                                   std::to_string(a.spp),
+                                   std::to_string(a.threads),
+                                   "1"};
+  args.insert(args.end(), a.defines.begin(), a.defines.end());
+  const ChildRun r = runProgram(a.blender, args);
+  if (r.status == -1 && r.output.empty()) {
+    std::printf("  cycles: not run (cannot start %s; Debian: apt-get install blender)\n",
+                a.blender.c_str());
+    return;
+  }
+  const size_t err = r.output.find("cycles_render: error: ");
+  if (r.status != 0 || err != std::string::npos) {
+    const std::string why =
+        err == std::string::npos ? r.output : r.output.substr(err, r.output.find('\n', err) - err);
+    std::printf("  cycles: not run: %s\n", why.c_str());
+    return;
+  }
+  const double seconds = numberAfter(r.output, "cycles: render call,", a.blender);
+  const double e = relMSE(rgbOf(readImage(out), out), bs.reference);
+  const size_t v = r.output.find("Blender ");
+  const std::string version =
+      v == std::string::npos ? "Blender" : r.output.substr(v, r.output.find('\n', v) - v);
+  std::printf("  %-12s %9.3f %12.4g %12.1f   (%s's Cycles, PMJ; its render call alone)\n", "cycles",
+              seconds, e, 1 / (e * seconds), version.c_str());
+  std::printf("  kiln's best efficiency / Cycles': %.2fx\n", bestKiln * e * seconds);
 }
 
 }  // namespace
@@ -120,19 +121,22 @@ void runBenchSpeed(const BenchSpeedArgs& a) {
   std::printf("samplers at %d spp, %dx%d, whole process\n", a.spp, bs.scene->width(),
               bs.scene->height());
   std::printf("  %-12s %9s %12s %12s\n", "sampler", "seconds", "relMSE", "1/(relMSE*s)");
+  double bestKiln = 0;
   for (const std::string& s : samplerNames()) {
     const std::string out = tmp + "-" + s + ".exr";
-    const Run r = runKiln(withScene({"render", "--rfilter", "box", "--spp", std::to_string(a.spp),
-                                     "--sampler", s, "-q", "-o", out}));
+    const ChildRun r = runKiln(withScene({"render", "--rfilter", "box", "--spp",
+                                          std::to_string(a.spp), "--sampler", s, "-q", "-o", out}));
     const double e = relMSE(rgbOf(readImage(out), out), bs.reference);
     std::printf("  %-12s %9.3f %12.4g %12.1f\n", s.c_str(), r.seconds, e, 1 / (e * r.seconds));
+    bestKiln = std::max(bestKiln, 1 / (e * r.seconds));
   }
+  if (a.blender != "none") runCycles(a, tmp + "-cycles.exr", bs, bestKiln);
 
   // A large film: the whole process against its own render, and its memory.
   const std::string side = std::to_string(a.side);
   const std::string big = tmp + "-" + side + ".exr";
-  const Run tiny = runKiln(small);
-  const Run large = runKiln(
+  const ChildRun tiny = runKiln(small);
+  const ChildRun large = runKiln(
       withScene({"render", "-D", "resx=" + side, "-D", "resy=" + side, "--spp", "1", "-o", big}));
   // Whatever the scene's integrator: "WxH, 1 spp, NAME, SECONDS s".
   const double render = stageSeconds(large.output, "spp");
@@ -142,11 +146,11 @@ void runBenchSpeed(const BenchSpeedArgs& a) {
               large.seconds / render);
   std::printf("  memory: %.0f bytes per pixel (peak RSS minus the 64x64 render's)\n",
               (large.peakBytes - tiny.peakBytes) / pixels);
-  const Run rec = runKiln({"reconstruct", big, "--filter", "box", "-o", tmp + "-box.exr"});
+  const ChildRun rec = runKiln({"reconstruct", big, "--filter", "box", "-o", tmp + "-box.exr"});
   const double filtering = stageSeconds(rec.output, "box");
   std::printf("  reconstruct --filter box process %.2f s, of it filtering %.2f s: %.2fx\n",
               rec.seconds, filtering, rec.seconds / filtering);
-  for (const char* f : {"-64.exr", "-box.exr"}) fs::remove(tmp + f);
+  for (const char* f : {"-64.exr", "-box.exr", "-cycles.exr"}) fs::remove(tmp + f);
   fs::remove(big);
   for (const std::string& s : samplerNames()) fs::remove(tmp + "-" + s + ".exr");
 }

@@ -11,12 +11,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <thread>
 
+#include "reconstruct/filters/filter.h"
 #include "render/io/image_io.h"
 #include "render/samplers/sampler.h"
 #include "tests/cli_helpers.h"
@@ -319,7 +321,37 @@ TEST_F(Cli, BenchSpeedReportsEveryFigure) {
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
   for (const std::string& s : samplerNames())
     EXPECT_NE(r.output.find("  " + s + " "), std::string::npos) << s << "\n" << r.output;
+  // Cycles' row where Blender is installed, else the reason it did not run.
+  const bool blender = std::system("command -v blender >/dev/null 2>&1") == 0;
+  EXPECT_NE(r.output.find(blender ? "  cycles   " : "  cycles: not run (cannot start blender"),
+            std::string::npos)
+      << r.output;
   EXPECT_TRUE(fs::is_empty(folder)) << "the runs' files were left in " << folder;
+}
+
+// The filters bench reports every filter, and says how to run Open Image
+// Denoise beside them when its network is not given; a missing folder for
+// it is refused before anything renders.
+TEST_F(Cli, BenchFiltersReportsEveryFilterAndWhetherOidnRan) {
+  const std::string env = "env -u OIDN_TRAINING -u OIDN_WEIGHTS";
+  const CliResult r = kiln("bench filters " + cornell +
+                               " -D resx=16 -D resy=16 --reference-spp 64 --spp 2 --seeds 1 "
+                               "--threads 2 --reference " +
+                               out("ref.exr"),
+                           env);
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const std::string& f : filterNames()) {
+    if (f == "box") continue;
+    EXPECT_NE(r.output.find("\n" + f + " "), std::string::npos) << f << r.output;
+  }
+  EXPECT_NE(r.output.find("oidn: not run (give --oidn-training and --oidn-weights"),
+            std::string::npos)
+      << r.output;
+  const CliResult bad = kiln("bench filters " + cornell + " --oidn-training " + out("nowhere") +
+                                 " --oidn-weights " + out("nothing.tza"),
+                             env);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("nowhere"), std::string::npos) << bad.output;
 }
 
 // The consistency bench reports every filter with a verdict, and refuses

@@ -1,4 +1,5 @@
 // `kiln bench`: benchmarks that print figures (run by hand, not asserted).
+#include <cstdlib>
 #include <memory>
 
 #include "bench/bench.h"
@@ -40,7 +41,8 @@ void addBenchSpeed(CLI::App* bench) {
   const auto [spd, args] = addCommand<BenchSpeedArgs>(
       *bench, "speed",
       "What a user waits for, as whole kiln processes: start-up (--help, a 64x64 render), each "
-      "sampler's seconds and relMSE at --spp and its efficiency 1/(relMSE*s), and a --side "
+      "sampler's seconds and relMSE at --spp and its efficiency 1/(relMSE*s) beside Blender's "
+      "Cycles on the same scene at the same samples (its render call timed), and a --side "
       "square render at 1 spp: process against render time, bytes per pixel, and reconstruct's "
       "process against its filtering");
   addBenchSceneOptions(spd, *args);
@@ -51,6 +53,11 @@ void addBenchSpeed(CLI::App* bench) {
       ->check(CLI::Range(1, 100));
   spd->add_option("--folder", args->folder,
                   "Where the runs' files go, removed after (default out)");
+  spd->add_option("--blender", args->blender,
+                  "Blender binary whose Cycles renders the scene for comparison (default blender, "
+                  "found on PATH; Debian: apt-get install blender); none skips it. Cycles reads "
+                  "rectangles, cubes, OBJ meshes, diffuse BSDFs and area lights: other scenes "
+                  "print why it did not run");
   spd->callback(recorded(spd, [args] { runBenchSpeed(*args); }));
 }
 
@@ -79,7 +86,7 @@ void addBenchFilters(CLI::App* bench) {
       *bench, "filters",
       "Every reconstruction filter on the scene's render at --spp (box pixel filter) against a "
       "reference: relMSE, seconds (with and without the error estimate), seconds per "
-      "megapixel");
+      "megapixel; Open Image Denoise beside them where its network is given");
   addBenchSceneOptions(flt, *fargs);
   addSppOption(flt, fargs->spp, "Input samples per pixel (default 16)");
   flt->add_option("--seeds", fargs->seeds,
@@ -90,6 +97,20 @@ void addBenchFilters(CLI::App* bench) {
   flt->add_option("--sampler", fargs->sampler,
                   "Sample pattern of the inputs: " + samplers + " (default independent)")
       ->check(CLI::IsMember(samplerNames()));
+  if (const char* e = std::getenv("OIDN_TRAINING")) fargs->oidnTraining = e;
+  if (const char* e = std::getenv("OIDN_WEIGHTS")) fargs->oidnWeights = e;
+  flt->add_option("--oidn-training", fargs->oidnTraining,
+                  "Open Image Denoise 1.4.3's training/ folder (default $OIDN_TRAINING): with "
+                  "--oidn-weights, OIDN's network runs beside the filters through "
+                  "../shared/anchors/oidn/oidn_torch.py (needs apt-get install python3-torch "
+                  "python3-openimageio; "
+                  "its README says where the folder and weights come from)")
+      ->check(CLI::ExistingDirectory);
+  flt->add_option("--oidn-weights", fargs->oidnWeights,
+                  "OIDN's weight file, e.g. rt_hdr_alb_nrm.tza (default $OIDN_WEIGHTS)")
+      ->check(CLI::ExistingFile);
+  flt->add_option("--folder", fargs->folder,
+                  "Where OIDN's input and output images go, removed after (default out)");
   flt->callback(recorded(flt, [fargs] { runBenchFilters(*fargs); }));
 }
 
