@@ -17,6 +17,9 @@
 
 #include "render/core/error.h"
 #include "render/film/film.h"
+#include "render/integrators/mlt.h"
+#include "render/integrators/renderer.h"
+#include "render/samplers/sampler.h"
 #include "tests/render_helpers.h"
 
 namespace kiln::test {
@@ -488,6 +491,49 @@ TEST(ClosedForm, DegenerateTrianglesInAnEmitterChangeNothing) {
   for (const char* integrator : {"path", "bdpt"})
     expectAnswer(renderScene(*scene, integrator, 256, 0, 7), 1.0,
                  std::string(integrator) + ", emitter with degenerate triangles");
+}
+
+// The Metropolis integrators on the emitting sphere at depth 12 (every
+// pixel Le (1 - 0.5^12) / (1 - 0.5)), far from the origin, at small and
+// large scales and radiances. Their samples are correlated, so the test is
+// not on the pixels' variance estimates: a Metropolis image's mean is the
+// normalisation b its passes were scaled by (without the pilot's importance),
+// estimated from independent bootstrap and large-step samples with its own
+// standard error, and that b is
+// z-tested (4 standard errors, as the corpus) against the answer; the image
+// mean must equal b up to the splats' float rounding.
+TEST(ClosedForm, MetropolisNormalisesToTheAnswerEverywhere) {
+  struct Case {
+    double offset, scale, Le;
+  };
+  const Case cases[] = {{0, 1, 0.5}, {1e5, 1, 0.5}, {0, 1e-4, 0.5}, {0, 1e4, 0.5}, {0, 1, 5e8}};
+  const std::string depth =
+      R"(<scene version="3.0.0"><integrator type="path"><integer name="max_depth" value="12"/></integrator>)";
+  for (const char* name : {"pssmlt", "mmlt"})
+    for (const Case& c : cases) {
+      std::string xml = insideSphere(c.offset, c.scale, c.Le);
+      xml.replace(0, std::string(R"(<scene version="3.0.0">)").size(), depth);
+      auto scene = sceneFromString(xml);
+      auto integrator = createIntegrator(name, scene->integratorNode());
+      // Without the pilot's importance, whose b is the mean of L w instead.
+      dynamic_cast<MetropolisIntegrator&>(*integrator).pilotSpp = 0;
+      auto sampler = createSampler("independent", 5, 1);
+      Film f(scene->width(), scene->height());
+      RenderOptions opt;
+      opt.spp = 256;
+      const RenderStats st = renderFilm(*scene, *integrator, *sampler, f, opt);
+      const double answer = 2 * c.Le * (1 - std::pow(0.5, 12));
+      const std::string what = std::string(name) + ", offset " + num(c.offset) + ", scale " +
+                               num(c.scale) + ", Le " + num(c.Le);
+      std::printf("%-48s b %.6g +- %.2g (answer %.6g), image %.6g\n", what.c_str(),
+                  st.mltNormalisation, st.mltNormalisationError, answer, imageMean(f).mean);
+      ASSERT_EQ(f.rejectedSamples(), 0u) << what;
+      EXPECT_NEAR(st.mltNormalisation, answer,
+                  4 * st.mltNormalisationError + 1e-5 * answer + kFilmResolution)
+          << what;
+      EXPECT_NEAR(imageMean(f).mean, st.mltPassNormalisation, 1e-4 * st.mltPassNormalisation)
+          << what;
+    }
 }
 
 }  // namespace

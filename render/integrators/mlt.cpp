@@ -605,8 +605,10 @@ class MetropolisRun {
     if (mlt_.pilotSpp > 0)
       est_.importance = pilotImportance(scene_, mlt_, seed_, sampler_, opt_, loop_.rays,
                                         &loop_.stats.mltPilotSpp);
-    const int nBoot = mlt_.bootstrapSamples > 0 ? mlt_.bootstrapSamples
-                                                : int(std::min<uint64_t>(pixels_, 1 << 24));
+    const uint64_t least = MetropolisIntegrator::kMinBootstrapPerLength * uint64_t(est_.lengths());
+    const int nBoot = mlt_.bootstrapSamples > 0
+                          ? mlt_.bootstrapSamples
+                          : int(std::clamp<uint64_t>(pixels_, least, 1 << 24));
     const int perLength = perLengthOf(est_, nBoot), K = est_.lengths();
     pattern_ = bootstrapPattern(sampler_, seed_, perLength * K);
     const std::vector<double> lum =

@@ -62,7 +62,12 @@ class MetropolisIntegrator final : public Integrator {
   // mean luminance.
   int pilotSpp = 16;
   Kind kind;
-  int bootstrapSamples = 0;  // 0: one per pixel
+  int bootstrapSamples = 0;  // 0: one per pixel, at least kMinBootstrapPerLength a length
+  // A length the bootstrap saw no light at gets no chain. On an 8 x 8
+  // furnace at max_depth 12, one sample per pixel (about 5 a length) left
+  // lengths 4 and up without chains, and mmlt's image lost their eighth of
+  // the light.
+  static constexpr uint64_t kMinBootstrapPerLength = 1000;
   int chains = 64;
   float largeStep = 0.3f, sigma = 0.01f;
 };

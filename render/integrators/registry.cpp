@@ -38,7 +38,8 @@ std::vector<ParameterSpec> withShared(const std::vector<ParameterSpec>& own) {
 
 const std::vector<ParameterSpec> kMetropolisParameters = {
     {"bootstrap", "integer", "0", ">= 0",
-     "independent samples for the normalisation and the chains' starts (0: one per pixel)"},
+     "independent samples for the normalisation and the chains' starts (0: one per pixel, at "
+     "least 1000 per path length)"},
     {"chains", "integer", "64", "even, >= 2", "Markov chains, split into two halves"},
     {"large_step", "float", "0.3", "[0, 1]", "probability of a fresh state"},
     {"sigma", "float", "0.01", "> 0", "width of a small step"},
