@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <sstream>
 
@@ -71,6 +72,34 @@ std::string insideSphereScene(double albedo, double emit, int size) {
     <float name="radius" value="2"/>
 )" << furnaceWalls(albedo, emit);
   return s.str();
+}
+
+std::string emittingSphereAt(double offset, double scale, double Le, int size) {
+  auto num = [](double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::string(b);
+  };
+  auto at = [&](double x, double y, double z) {
+    return num(offset + x * scale) + "," + num(offset + y * scale) + "," + num(offset + z * scale);
+  };
+  return R"(<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="100"/>
+<float name="near_clip" value=")" +
+         num(1e-3 * scale) + R"("/><float name="far_clip" value=")" + num(1e3 * scale) + R"("/>
+<transform name="to_world"><lookat origin=")" +
+         at(0.3, -0.2, 0.1) + R"(" target=")" + at(1, 1, 1) + R"("/></transform>
+<film type="hdrfilm"><integer name="width" value=")" +
+         std::to_string(size) + R"("/><integer name="height" value=")" + std::to_string(size) +
+         R"("/>
+<rfilter type="box"/></film></sensor>
+<shape type="sphere"><point name="center" x=")" +
+         num(offset) + R"(" y=")" + num(offset) + R"(" z=")" + num(offset) +
+         R"("/><float name="radius" value=")" + num(2 * scale) + R"("/>
+<boolean name="flip_normals" value="true"/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+<emitter type="area"><rgb name="radiance" value=")" +
+         num(Le) + R"("/></emitter></shape></scene>)";
 }
 
 std::string furnaceScene(double albedo, double emit, int maxDepth,

@@ -28,6 +28,12 @@ std::string furnaceScene(double albedo, double emit, int maxDepth,
 // A camera inside a closed sphere (flip_normals) of diffuse albedo a emitting
 // e, at size x size pixels: L = e / (1 - a) everywhere.
 std::string insideSphereScene(double albedo, double emit, int size);
+// A camera inside a closed diffuse sphere (albedo 0.5) that emits Le inward,
+// on a size x size film: every pixel sees Le / (1 - 0.5) = 2 Le. The sphere
+// has radius 2 * scale, its centre at (offset, offset, offset); the camera's
+// clipping planes scale with it (Mitsuba's defaults, 0.01 and 1e4, would clip
+// a scene of another size, as they should).
+std::string emittingSphereAt(double offset, double scale, double Le, int size);
 std::string sharedPath(const std::string& rel);  // under ../shared
 // A w x h image of the value v in every channel.
 RGBImage constantImage(int w, int h, float v);

@@ -320,30 +320,11 @@ TEST(ClosedForm, IntegratorsThatCannotSeeDeltaLightsSaySo) {
   }
 }
 
-// A camera inside a closed diffuse sphere (albedo 0.5) that emits Le inward:
-// every pixel sees Le / (1 - 0.5) = 2 Le. The sphere has radius 2 * scale,
-// its centre at (offset, offset, offset); the camera's clipping planes scale
-// with it (Mitsuba's defaults, 0.01 and 1e4, would clip a scene of another
-// size, as they should).
+// A camera inside a closed diffuse sphere (albedo 0.5) that emits Le inward,
+// at `offset` from the origin and `scale` (render_helpers.h): every pixel sees
+// Le / (1 - 0.5) = 2 Le.
 std::string insideSphere(double offset, double scale, double Le) {
-  auto at = [&](double x, double y, double z) {
-    return num(offset + x * scale) + "," + num(offset + y * scale) + "," + num(offset + z * scale);
-  };
-  return R"(<scene version="3.0.0">
-<sensor type="perspective"><float name="fov" value="100"/>
-<float name="near_clip" value=")" +
-         num(1e-3 * scale) + R"("/><float name="far_clip" value=")" + num(1e3 * scale) + R"("/>
-<transform name="to_world"><lookat origin=")" +
-         at(0.3, -0.2, 0.1) + R"(" target=")" + at(1, 1, 1) + R"("/></transform>
-<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
-<rfilter type="box"/></film></sensor>
-<shape type="sphere"><point name="center" x=")" +
-         num(offset) + R"(" y=")" + num(offset) + R"(" z=")" + num(offset) +
-         R"("/><float name="radius" value=")" + num(2 * scale) + R"("/>
-<boolean name="flip_normals" value="true"/>
-<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
-<emitter type="area"><rgb name="radiance" value=")" +
-         num(Le) + R"("/></emitter></shape></scene>)";
+  return emittingSphereAt(offset, scale, Le, 8);
 }
 
 // The film resolves 2^-33 absolutely (film.h); a mean is off by at most that.

@@ -283,6 +283,21 @@ TEST(IrradianceCache, InsideAnEmittingSphereSeesTheGeometricSeries) {
   expectEveryPixelOne(renderIc(*scene, s, 16, 0), "inside the sphere");
 }
 
+// The emitting sphere far from the origin and at small and large scales
+// (render_helpers.h: every pixel 1), through the cache's records, their
+// radii and the fallback. Tolerances as above.
+TEST(IrradianceCache, FarFromTheOriginAndAtAnyScaleSeesTheSeries) {
+  CacheSettings s;
+  s.hemisphereRays = 4096;
+  for (const auto& [offset, scale] :
+       std::vector<std::pair<double, double>>{{1e5, 1}, {0, 1e-4}, {0, 1e4}}) {
+    auto scene = sceneFromString(emittingSphereAt(offset, scale, 0.5, 16));
+    const std::string what =
+        "offset " + std::to_string(offset) + ", scale " + std::to_string(scale);
+    expectEveryPixelOne(renderIc(*scene, s, 16, 0), what.c_str());
+  }
+}
+
 // The same sphere lit only by a point light of intensity 4 pi at its centre:
 // the wall's direct irradiance is I / R^2 everywhere and its indirect one
 // pi L, so L = rho I / (pi R^2 (1 - rho)) = 1 for rho 0.5, R 2. Direct light
