@@ -100,6 +100,34 @@ TEST(BitmapTexture, ACheckerImageRendersTheCheckerboardBitwise) {
   EXPECT_GT(total, 0);  // the floor is lit: the comparison compared something
 }
 
+// Only textures read uvs, so a mesh keeps them only where a texture is
+// nested under it: in its BSDF, a referenced BSDF, a bump map's height or a
+// twosided's inner BSDF.
+TEST(BitmapTexture, MeshesKeepUvsOnlyForTextures) {
+  const std::string checker = R"(<texture name="reflectance" type="checkerboard"/>)";
+  const std::string shapes[] = {
+      R"(<bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>)",
+      R"(<bsdf type="diffuse">)" + checker + "</bsdf>",
+      R"(<bsdf type="bumpmap"><texture type="checkerboard"/><bsdf type="diffuse"/></bsdf>)",
+      R"(<ref id="textured"/>)",
+      R"(<bsdf type="twosided"><bsdf type="diffuse">)" + checker + "</bsdf></bsdf>",
+      ""};
+  const bool expected[] = {false, true, true, true, true, false};
+  std::string xml =
+      R"(<scene version="3.0.0"><sensor type="perspective"/><bsdf type="diffuse" id="textured">)" +
+      checker + "</bsdf>";
+  for (size_t i = 0; i < std::size(shapes); ++i)
+    xml += R"(<shape type="rectangle"><transform name="to_world"><translate x=")" +
+           std::to_string(3 * i) + R"("/></transform>)" + shapes[i] + "</shape>";
+  auto scene = sceneFromString(xml + "</scene>");
+  ASSERT_EQ(scene->shapes().size(), std::size(shapes));
+  for (size_t i = 0; i < std::size(shapes); ++i) {
+    const auto* mesh = dynamic_cast<const TriangleMesh*>(scene->shapes()[i].get());
+    ASSERT_NE(mesh, nullptr);
+    EXPECT_EQ(mesh->hasUVs(), expected[i]) << shapes[i];
+  }
+}
+
 TEST(BitmapTexture, BilinearWrapModesAndGradient) {
   // A 4 x 2 grey ramp along x: texel x holds 0.1 + 0.2 x (luminance alike).
   auto texels = loadTexels(

@@ -70,6 +70,16 @@ const PluginTable<ShapeFactory>& shapeTable() {
   return table;
 }
 
+namespace {
+// Whether a texture is nested anywhere under `node` (its BSDF, a referenced
+// one, masks, bump and normal maps, a textured emitter).
+bool holdsTexture(const PluginNode& node) {
+  for (const auto& c : node.children)
+    if (c->tag == "texture" || holdsTexture(*c)) return true;
+  return false;
+}
+}  // namespace
+
 std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& directory,
                                    ShapeStats& stats, const Transform& worldShift) {
   const ShapeContext ctx{directory, worldShift * node.getTransform("to_world"),
@@ -102,6 +112,8 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
     node.fail(
         "a masked shape cannot emit (light sampling would pick points the mask cuts "
         "away); give the light its own shape without the mask");
+  if (auto* mesh = dynamic_cast<TriangleMesh*>(shape.get()); mesh && !holdsTexture(node))
+    mesh->dropUVs();
   node.checkAllRead();
   return shape;
 }

@@ -115,6 +115,10 @@ class TriangleMesh final : public Shape {
   // sample onto the parallelogram directly, which keeps a stratified or QMC
   // pattern stratified over the light instead of splitting it by triangle.
   void markParallelograms();
+  // Only textures read uvs: a mesh whose materials have none frees them
+  // (its hits then carry barycentrics as uv, as a mesh without uvs does).
+  void dropUVs() { std::vector<Vec2>().swap(uv_); }
+  bool hasUVs() const { return !uv_.empty(); }
 
  private:
   std::vector<Vec3> p_, n_;
