@@ -135,7 +135,8 @@ TEST(Ply, AnElementWithoutPropertiesIsSkippedAtOnce) {
 }
 
 // Through a scene: to_world moves the points, the normals are the file's
-// (turned by to_world), the uvs are kept as written (flip_tex_coords false).
+// (turned by to_world), the uvs are kept as written (flip_tex_coords false)
+// for the texture that reads them.
 TEST(Ply, AShapeLoadsWithItsNormalsAndUVs) {
   const std::string dir = testing::TempDir();
   std::ofstream(dir + "/mesh.ply", std::ios::binary) << binary(true);
@@ -144,7 +145,8 @@ TEST(Ply, AShapeLoadsWithItsNormalsAndUVs) {
 <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>
 <shape type="ply"><string name="filename" value=")" +
                                dir + R"(/mesh.ply"/>
-<transform name="to_world"><translate x="10"/></transform></shape></scene>)");
+<transform name="to_world"><translate x="10"/></transform>
+<bsdf type="diffuse"><texture name="reflectance" type="checkerboard"/></bsdf></shape></scene>)");
   ASSERT_EQ(scene->shapes().size(), 1u);
   const auto* mesh = dynamic_cast<const TriangleMesh*>(scene->shapes()[0].get());
   ASSERT_NE(mesh, nullptr);
