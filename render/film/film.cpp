@@ -70,10 +70,17 @@ UInt192 fromDouble(double x) {  // x >= 0, rounded down to an integer
   return r;
 }
 
-// s = a * n + r with 0 <= r < n (floor division).
+// s = a * n + r with 0 <= r < n (floor division). Sums of ordinary values
+// fit 64 bits, whose division is a fraction of the cost of a 128-bit one.
 void divideFloor(Int128 s, uint32_t n, Int128& a, Int128& r) {
-  a = s / n;
-  r = s % n;
+  if (s >= INT64_MIN && s <= INT64_MAX) {
+    const int64_t s64 = int64_t(s);
+    a = s64 / int64_t(n);
+    r = s64 % int64_t(n);
+  } else {
+    a = s / n;
+    r = s % n;
+  }
   if (r < 0) {
     r += n;
     a -= 1;
@@ -89,6 +96,18 @@ double meanOf(Int128 s, uint32_t n) {
 
 // sumSq - (a^2 n + 2 a r), modulo 2^192, for s = a n + r.
 UInt192 squaresAboutMean(const UInt192& sumSq, Int128 a, Int128 r, uint32_t n) {
+  // Ordinary pixels (sumSq < 2^126, |a| < 2^47): every term and the result
+  // fit a signed 128-bit integer, sign-extended to the same value mod 2^192.
+  if (sumSq.w[2] == 0 && (sumSq.w[1] >> 62) == 0 && a > -(Int128(1) << 47) &&
+      a < (Int128(1) << 47)) {
+    const Int128 d = Int128(UInt128(sumSq.w[0]) | (UInt128(sumSq.w[1]) << 64)) - a * a * n -
+                     2 * a * r;
+    UInt192 out;
+    out.w[0] = uint64_t(UInt128(d));
+    out.w[1] = uint64_t(UInt128(d) >> 64);
+    out.w[2] = d < 0 ? ~uint64_t(0) : 0;
+    return out;
+  }
   const UInt128 ua = UInt128(a < 0 ? -a : a);
   UInt192 d = sumSq;
   d.add(negate(multiply(square(ua), n)));
