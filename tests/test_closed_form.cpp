@@ -8,6 +8,7 @@
 // nearly all alike and the standard error nearly zero.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -515,6 +516,107 @@ TEST(ClosedForm, MetropolisNormalisesToTheAnswerEverywhere) {
       EXPECT_NEAR(imageMean(f).mean, st.mltPassNormalisation, 1e-4 * st.mltPassNormalisation)
           << what;
     }
+}
+
+// A closed icosphere (radius 2, 320 flat faces) around the camera, emitting
+// 0.5 on its front and diffuse (albedo 0.5, one-sided) there: written with
+// its faces wound `inward` or not, each face's own normal given as `vn`
+// pointing in or out (or none), and flip_normals. The front is where the
+// authored normals point, else where the winding says, flip_normals turning
+// either: seen from inside, a front facing inward gives every pixel
+// 0.5 / (1 - 0.5) = 1; one facing outward is black from inside (the
+// emitter and Mitsuba's diffuse are one-sided).
+std::string icosphereObj(bool inwardWinding, int normals /* 0 none, 1 out, -1 in */) {
+  std::vector<std::array<double, 3>> v;
+  std::vector<std::array<int, 3>> f;
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  for (const auto& p : std::vector<std::array<double, 3>>{{-1, t, 0},
+                                                          {1, t, 0},
+                                                          {-1, -t, 0},
+                                                          {1, -t, 0},
+                                                          {0, -1, t},
+                                                          {0, 1, t},
+                                                          {0, -1, -t},
+                                                          {0, 1, -t},
+                                                          {t, 0, -1},
+                                                          {t, 0, 1},
+                                                          {-t, 0, -1},
+                                                          {-t, 0, 1}})
+    v.push_back(p);
+  f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (int level = 0; level < 2; ++level) {
+    std::vector<std::array<int, 3>> next;
+    auto mid = [&](int a, int b) {
+      v.push_back({(v[a][0] + v[b][0]) / 2, (v[a][1] + v[b][1]) / 2, (v[a][2] + v[b][2]) / 2});
+      return int(v.size()) - 1;
+    };
+    for (const auto& tri : f) {
+      const int a = mid(tri[0], tri[1]), b = mid(tri[1], tri[2]), c = mid(tri[2], tri[0]);
+      next.insert(next.end(), {{tri[0], a, c}, {tri[1], b, a}, {tri[2], c, b}, {a, b, c}});
+    }
+    f = next;
+  }
+  std::string obj;
+  for (auto& p : v) {
+    const double l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    obj += "v " + num(2 * p[0] / l) + " " + num(2 * p[1] / l) + " " + num(2 * p[2] / l) + "\n";
+  }
+  auto at = [&](int i) {
+    const double l = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    return std::array<double, 3>{2 * v[i][0] / l, 2 * v[i][1] / l, 2 * v[i][2] / l};
+  };
+  for (size_t k = 0; k < f.size(); ++k) {
+    const auto a = at(f[k][0]), b = at(f[k][1]), c = at(f[k][2]);
+    // The face's own normal, outward (the icosahedron's faces are wound outward).
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                 e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                   e1[0] * e2[1] - e1[1] * e2[0]};
+    const double nl = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * (normals < 0 ? -1 : 1);
+    if (normals != 0)
+      obj += "vn " + num(n[0] / nl) + " " + num(n[1] / nl) + " " + num(n[2] / nl) + "\n";
+    int i0 = f[k][0] + 1, i1 = f[k][1] + 1, i2 = f[k][2] + 1;
+    if (inwardWinding) std::swap(i1, i2);
+    const std::string vn = normals != 0 ? "//" + std::to_string(k + 1) : "";
+    obj += "f " + std::to_string(i0) + vn + " " + std::to_string(i1) + vn + " " +
+           std::to_string(i2) + vn + "\n";
+  }
+  return obj;
+}
+
+TEST(ClosedForm, AMeshEmitsAndReflectsOnTheSideItsNormalsDefine) {
+  struct Case {
+    bool inwardWinding;
+    int normals;
+    bool flip;
+    double answer;
+    std::string what;
+  };
+  const Case cases[] = {{false, 0, true, 1, "outward winding, flip_normals"},
+                        {true, 0, false, 1, "inward winding"},
+                        {false, 0, false, 0, "outward winding (front outside)"},
+                        {false, -1, false, 1, "outward winding, normals inward"},
+                        {true, 1, true, 1, "inward winding, normals outward, flip_normals"},
+                        {true, 1, false, 0, "inward winding, normals outward (front outside)"}};
+  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "kiln_icosphere";
+  std::filesystem::create_directories(dir);
+  for (const Case& c : cases) {
+    const std::string obj = (dir / "sphere.obj").string();
+    std::ofstream(obj) << icosphereObj(c.inwardWinding, c.normals);
+    std::string xml = insideSphere(0, 1, 0.5);
+    const size_t from = xml.find("<shape"), to = xml.find("</shape>") + 8;
+    xml.replace(from, to - from,
+                R"(<shape type="obj"><string name="filename" value=")" + obj +
+                    R"("/><boolean name="flip_normals" value=")" + (c.flip ? "true" : "false") +
+                    R"("/><bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf>
+<emitter type="area"><rgb name="radiance" value="0.5"/></emitter></shape>)");
+    auto scene = sceneFromString(xml);
+    for (const char* integrator : {"bsdf", "nee", "path", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 64, 0, 3), c.answer,
+                   std::string(integrator) + ", " + c.what);
+  }
 }
 
 }  // namespace
