@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include "bench/bench.h"
 #include "bench/child_process.h"
@@ -136,16 +137,33 @@ void runBenchSpeed(const BenchSpeedArgs& a) {
   const std::string side = std::to_string(a.side);
   const std::string big = tmp + "-" + side + ".exr";
   const ChildRun tiny = runKiln(small);
-  const ChildRun large = runKiln(
-      withScene({"render", "-D", "resx=" + side, "-D", "resy=" + side, "--spp", "1", "-o", big}));
-  // Whatever the scene's integrator: "WxH, 1 spp, NAME, SECONDS s".
-  const double render = stageSeconds(large.output, "spp");
+  // The render's own time varies between whole runs here (3.4 s or 5.8 s for
+  // the Cornell box at 2048^2), so each figure is the median of --repeats runs.
+  std::vector<double> processes, renders, ratios;
+  double peak = 0;
+  for (int i = 0; i < a.repeats; ++i) {
+    const ChildRun large = runKiln(
+        withScene({"render", "-D", "resx=" + side, "-D", "resy=" + side, "--spp", "1", "-o", big}));
+    // Whatever the scene's integrator: "WxH, 1 spp, NAME, SECONDS s".
+    const double render = stageSeconds(large.output, "spp");
+    processes.push_back(large.seconds);
+    renders.push_back(render);
+    ratios.push_back(large.seconds / render);
+    peak = std::max(peak, large.peakBytes);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
   const double pixels = double(a.side) * a.side - 64.0 * 64.0;
-  std::printf("\n%sx%s at 1 spp\n", side.c_str(), side.c_str());
-  std::printf("  render process %.2f s, of it rendering %.2f s: %.2fx\n", large.seconds, render,
-              large.seconds / render);
+  std::printf("\n%sx%s at 1 spp (medians of %d runs)\n", side.c_str(), side.c_str(), a.repeats);
+  std::printf(
+      "  render process %.2f s, of it rendering %.2f s; process/render %.2fx (%.2f-%.2fx)\n",
+      median(processes), median(renders), median(ratios),
+      *std::min_element(ratios.begin(), ratios.end()),
+      *std::max_element(ratios.begin(), ratios.end()));
   std::printf("  memory: %.0f bytes per pixel (peak RSS minus the 64x64 render's)\n",
-              (large.peakBytes - tiny.peakBytes) / pixels);
+              (peak - tiny.peakBytes) / pixels);
   const ChildRun rec = runKiln({"reconstruct", big, "--filter", "box", "-o", tmp + "-box.exr"});
   const double filtering = stageSeconds(rec.output, "box");
   std::printf("  reconstruct --filter box process %.2f s, of it filtering %.2f s: %.2fx\n",

@@ -49,7 +49,8 @@ void addBenchSpeed(CLI::App* bench) {
   addSppOption(spd, args->spp, "Samples per pixel of the sampler runs (default 64)");
   spd->add_option("--side", args->side, "Side of the large render (default 2048)")
       ->check(CLI::Range(128, 8192));
-  spd->add_option("--repeats", args->repeats, "Runs per start-up figure, median (default 5)")
+  spd->add_option("--repeats", args->repeats,
+                  "Runs per start-up and large-render figure, their median (default 5)")
       ->check(CLI::Range(1, 100));
   spd->add_option("--folder", args->folder,
                   "Where the runs' files go, removed after (default out)");
