@@ -174,7 +174,7 @@ UNIT_CUBE = ([(x, y, z) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)],
              [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)])
 
 bsdfs = {b.get("id"): b for b in root.findall("bsdf") if b.get("id")}
-max_depth = 65
+max_depth = -1  # Mitsuba's path integrator without an <integrator>: unlimited
 for el in root:
     if el.tag in ("default", "bsdf", "sensor"):
         continue
@@ -233,13 +233,18 @@ sensor = root.find("sensor")
 if sensor is None or sensor.get("type") != "perspective":
     fail("%s: needs a perspective sensor" % scene_file)
 film = sensor.find("film")
-width, height = int(param(film, "integer", "width")), int(param(film, "integer", "height"))
+# Mitsuba's hdrfilm defaults.
+width = int((param(film, "integer", "width") if film is not None else None) or 768)
+height = int((param(film, "integer", "height") if film is not None else None) or 576)
+fov = param(sensor, "float", "fov")
+if fov is None:
+    fail("%s: the sensor needs a fov (this script does not read focal_length)" % where(sensor))
 cam_data = bpy.data.cameras.new("camera")
 fov_axis = param(sensor, "string", "fov_axis") or "x"
 if fov_axis not in ("x", "y"):
     fail("%s: fov_axis %s is not read by this script" % (where(sensor), fov_axis))
 cam_data.sensor_fit = "HORIZONTAL" if fov_axis == "x" else "VERTICAL"
-cam_data.angle = math.radians(float(param(sensor, "float", "fov")))
+cam_data.angle = math.radians(float(fov))
 cam_data.clip_start = 1e-4
 cam_data.clip_end = 1e8
 camera = bpy.data.objects.new("camera", cam_data)
