@@ -137,8 +137,8 @@ void runBenchSpeed(const BenchSpeedArgs& a) {
   const std::string side = std::to_string(a.side);
   const std::string big = tmp + "-" + side + ".exr";
   const ChildRun tiny = runKiln(small);
-  // The render's own time varies between whole runs here (3.4 s or 5.8 s for
-  // the Cornell box at 2048^2), so each figure is the median of --repeats runs.
+  // The render's own time varies between whole runs on this machine kind
+  // (docs/speed.md), so each figure is the median of --repeats runs.
   std::vector<double> processes, renders, ratios;
   double peak = 0;
   for (int i = 0; i < a.repeats; ++i) {

@@ -63,10 +63,9 @@ class MetropolisIntegrator final : public Integrator {
   int pilotSpp = 16;
   Kind kind;
   int bootstrapSamples = 0;  // 0: one per pixel, at least kMinBootstrapPerLength a length
-  // A length the bootstrap saw no light at gets no chain. On an 8 x 8
-  // furnace at max_depth 12, one sample per pixel (about 5 a length) left
-  // lengths 4 and up without chains, and mmlt's image lost their eighth of
-  // the light.
+  // A length the bootstrap saw no light at gets no chain, and its light is
+  // lost: a small image's one sample per pixel is too few a length
+  // (docs/integrators.md).
   static constexpr uint64_t kMinBootstrapPerLength = 1000;
   int chains = 64;
   float largeStep = 0.3f, sigma = 0.01f;

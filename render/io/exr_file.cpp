@@ -136,9 +136,9 @@ Imf::Header flatHeader(int width, int height, const std::vector<std::string>& ch
                        const ExrAttributes& attributes, ExrCompression compression) {
   Imf::Header header(width, height);
   header.compression() = imfCompression(compression);
-  // zlib's fastest level: stage files are written once and read once, and
-  // on noisy floats level 4 (OpenEXR's default) saves 4% of the size for
-  // 10% of a large render's process (docs/speed.md).
+  // zlib's fastest level: stage files are written once and read once, and on
+  // noisy floats OpenEXR's default level saves little size for much time
+  // (docs/speed.md).
   header.zipCompressionLevel() = 1;
   for (const std::string& c : channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
   insertAttributes(header, attributes);
