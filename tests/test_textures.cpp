@@ -237,6 +237,53 @@ TEST(BumpMap, ARampTiltsThePlanesNormalAsItsGradientSays) {
   }
 }
 
+// Estevez et al.'s shadowing term on a ramp (bumpedPlane's, scale 2: the
+// normal tilted to n_p = (-1.6, 0, 2) / |.|, tan^2 of the tilt 0.64, so
+// alpha^2 = 0.08) under a directional light 70 degrees from the plane's
+// normal, on the side the normal leans to: each pixel over the ramp's
+// interior is (rho / pi) E (n_p . l) G, G = 2 / (1 + sqrt(1 + alpha^2
+// tan^2(70 degrees))) = 0.882 with use_shadowing_function (Mitsuba's default)
+// and 1 without; for path, nee and direct (deterministic: to 1e-5) and bdpt,
+// whose light tracing makes it random (4 standard errors plus 1e-5).
+TEST(BumpMap, TheShadowingTermSoftensTheTerminatorAsMitsubasDoes) {
+  const std::string ramp =
+      writeTexture("bump.exr", 4, 2, [](int x, int) { return Color(0.1f + 0.2f * x); });
+  const double theta = 70 * kPi / 180;
+  const Vec3 toLight(-float(std::sin(theta)), 0, float(std::cos(theta)));
+  const Vec3 np = normalize(Vec3(-1.6f, 0, 2));
+  const double tan2 = std::tan(theta) * std::tan(theta);
+  for (bool shadowing : {true, false}) {
+    const double G = shadowing ? 2 / (1 + std::sqrt(1 + 0.08 * tan2)) : 1.0;
+    const double expected = 0.5 / kPi * 2.0 * dot(np, toLight) * G;
+    std::string xml =
+        bumpedPlane(R"(<boolean name="use_shadowing_function" value=")" +
+                        std::string(shadowing ? "true" : "false") +
+                        R"("/><texture type="bitmap"><string name="filename" value=")" + ramp +
+                        R"("/></texture>)",
+                    2.0);
+    const size_t from = xml.find(R"(<shape type="sphere")"), to = xml.find("</scene>");
+    xml.replace(from, to - from,
+                R"(<emitter type="directional"><vector name="direction" x=")" +
+                    std::to_string(-toLight.x) + R"(" y="0" z=")" + std::to_string(-toLight.z) +
+                    R"("/><rgb name="irradiance" value="2"/></emitter>)");
+    auto scene = sceneFromString(xml);
+    for (const char* integrator : {"path", "nee", "direct", "bdpt"}) {
+      const Film f = renderScene(*scene, integrator, 64, 0, 5);
+      int compared = 0;
+      for (int y = 4; y < 12; ++y)
+        for (int x = 5; x < 11; ++x) {
+          const PixelStats p = f.pixel(x, y);
+          EXPECT_NEAR(p.mean[0], expected, 4 * std::sqrt(p.varianceOfMean(0)) + 1e-5 * expected)
+              << integrator << " shadowing " << shadowing << " pixel " << x << "," << y;
+          ++compared;
+        }
+      std::printf("%s, shadowing %d: pixel (8, 8) %.6f, expected %.6f (G %.4f)\n", integrator,
+                  int(shadowing), f.pixel(8, 8).mean[0], expected, G);
+      EXPECT_EQ(compared, 48);
+    }
+  }
+}
+
 TEST(BumpMap, AFlatHeightChangesNothing) {
   auto flat = sceneFromString(bumpedPlane(R"(<texture type="checkerboard"/>)", 3));
   auto plain = sceneFromString(R"(<scene version="3.0.0">

@@ -24,8 +24,9 @@ std::shared_ptr<BSDF> createBumpMap(const PluginNode& node) {
     node.fail("bumpmap needs exactly one nested <bsdf> and one nested <texture>");
   const float scale = float(node.getFloat("scale", 1));
   if (!std::isfinite(scale)) node.fail("scale must be a finite number");
-  readPerturbedNormalFlags(node);
-  return std::make_shared<BumpMapBSDF>(createBSDF(*bsdfs[0]), createTexture(*textures[0]), scale);
+  const bool shadowing = readPerturbedNormalFlags(node);
+  return std::make_shared<BumpMapBSDF>(createBSDF(*bsdfs[0]), createTexture(*textures[0]), scale,
+                                       shadowing);
 }
 
 }  // namespace kiln

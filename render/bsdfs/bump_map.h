@@ -11,8 +11,11 @@ namespace kiln {
 
 class BumpMapBSDF final : public PerturbedNormalBSDF {
  public:
-  BumpMapBSDF(std::shared_ptr<BSDF> nested, std::shared_ptr<Texture> height, float scale)
-      : PerturbedNormalBSDF(std::move(nested)), height_(std::move(height)), scale_(scale) {}
+  BumpMapBSDF(std::shared_ptr<BSDF> nested, std::shared_ptr<Texture> height, float scale,
+              bool shadowing)
+      : PerturbedNormalBSDF(std::move(nested), shadowing),
+        height_(std::move(height)),
+        scale_(scale) {}
   void perturbNormal(Hit& hit, const Vec3& wo) const override;
 
  private:

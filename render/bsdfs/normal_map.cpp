@@ -25,8 +25,8 @@ std::shared_ptr<BSDF> createNormalMap(const PluginNode& node) {
   if (bsdfs.size() != 1 || !texture || node.children.size() != 2)
     node.fail(
         "normalmap needs one nested <bsdf> and one <texture name=\"normalmap\"> (a raw bitmap)");
-  readPerturbedNormalFlags(node);
-  return std::make_shared<NormalMapBSDF>(createBSDF(*bsdfs[0]), createTexture(*texture));
+  const bool shadowing = readPerturbedNormalFlags(node);
+  return std::make_shared<NormalMapBSDF>(createBSDF(*bsdfs[0]), createTexture(*texture), shadowing);
 }
 
 }  // namespace kiln

@@ -12,8 +12,8 @@ namespace kiln {
 
 class NormalMapBSDF final : public PerturbedNormalBSDF {
  public:
-  NormalMapBSDF(std::shared_ptr<BSDF> nested, std::shared_ptr<Texture> normals)
-      : PerturbedNormalBSDF(std::move(nested)), normals_(std::move(normals)) {}
+  NormalMapBSDF(std::shared_ptr<BSDF> nested, std::shared_ptr<Texture> normals, bool shadowing)
+      : PerturbedNormalBSDF(std::move(nested), shadowing), normals_(std::move(normals)) {}
   void perturbNormal(Hit& hit, const Vec3& wo) const override;
 
  private:

@@ -29,7 +29,7 @@ const std::vector<ParameterSpec> kConductorParameters = {
 
 const std::vector<ParameterSpec> kPerturbedNormalParameters = {
     {"use_shadowing_function", "boolean", "true", "",
-     "accepted; Kiln does not soften the shadow terminator"},
+     "soften the shadow terminator with Estevez et al.'s shadowing term (Mitsuba's default)"},
     {"flip_invalid_normals", "boolean", "true", "true",
      "mirror normals the ray would see from behind"}};
 

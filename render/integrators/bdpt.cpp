@@ -1,5 +1,7 @@
 #include "render/integrators/bdpt.h"
 
+#include "render/bsdfs/shadow_terminator.h"
+
 #include <cmath>
 
 #include "render/core/error.h"
@@ -124,7 +126,8 @@ float shadingCorrection(const Vertex& v, const Vec3& wo, const Vec3& wi) {
 // (no refraction scaling, shading-normal correction) for light subpaths.
 Color evalAt(const Vertex& v, const Vec3& wi, bool importance) {
   const Vec3 woL = v.frame.toLocal(v.wo), wiL = v.frame.toLocal(wi);
-  Color f = v.bsdf->eval(woL, wiL, v.hit.uv);
+  // The shadowing term takes the light side's direction in both transports.
+  Color f = v.bsdf->eval(woL, wiL, v.hit.uv) * shadowTerminator(v.hit, importance ? v.wo : wi);
   if (importance) f = f * (v.bsdf->adjointScale(woL, wiL) * shadingCorrection(v, v.wo, wi));
   return f;
 }
@@ -168,7 +171,7 @@ bool scatterAt(const RussianRoulette& rr, float rrScale, const Hit& hit, Sampler
   BSDFSample bs;
   if (!cur.bsdf->sample(woL, uLobe, sampler.get2D(), bs, hit.uv)) return false;
   const Vec3 wi = cur.frame.toWorld(bs.wi);
-  Color w = bs.weight;
+  Color w = bs.weight * shadowTerminator(hit, importance ? cur.wo : wi);
   if (importance) w = w * (cur.bsdf->adjointScale(woL, bs.wi) * shadingCorrection(cur, cur.wo, wi));
   double pdfRevDir = 0;
   if (bs.delta) {

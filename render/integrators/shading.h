@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "render/bsdfs/bsdf.h"
+#include "render/bsdfs/shadow_terminator.h"
 #include "render/core/math.h"
 #include "render/core/warp.h"
 #include "render/integrators/integrator.h"
@@ -114,10 +115,11 @@ inline bool scatterByBSDF(const RussianRoulette& rr, const Hit& hit, const Shadi
                           Sampler& sampler, int depth, Color& beta, Ray& ray, BSDFSample& bs) {
   const float uLobe = sampler.get1D();
   if (!sp.bsdf->sample(sp.woLocal, uLobe, sampler.get2D(), bs, sp.uv)) return false;
-  beta *= bs.weight;
+  const Vec3 wi = sp.frame.toWorld(bs.wi);
+  beta *= bs.weight * shadowTerminator(hit, wi);
   if (isBlack(beta)) return false;
   if (!rr.survive(beta, depth, sampler.get1D())) return false;
-  ray = spawnRay(hit, sp.frame.toWorld(bs.wi));
+  ray = spawnRay(hit, wi);
   return true;
 }
 
@@ -127,9 +129,11 @@ inline bool reflectUniformly(const Hit& hit, const ShadingPoint& sp, Sampler& sa
                              float pReflect, Color& beta, Ray& ray) {
   Vec3 wi = squareToUniformHemisphere(sampler.get2D());
   if (sp.woLocal.z < 0) wi.z = -wi.z;
-  beta = beta * sp.bsdf->eval(sp.woLocal, wi, sp.uv) / (kInv2Pi * pReflect);
+  const Vec3 wiWorld = sp.frame.toWorld(wi);
+  beta = beta * sp.bsdf->eval(sp.woLocal, wi, sp.uv) *
+         (shadowTerminator(hit, wiWorld) / (kInv2Pi * pReflect));
   if (isBlack(beta)) return false;
-  ray = spawnRay(hit, sp.frame.toWorld(wi));
+  ray = spawnRay(hit, wiWorld);
   return true;
 }
 
@@ -142,7 +146,7 @@ inline Color sampleDirect(const Scene& scene, const Hit& hit, const ShadingPoint
   if (!scene.sampleLight(hit.p, uLight, uSelect, u, ls) || isBlack(ls.Le)) return Color(0);
   const Vec3 wi = ls.infinite ? ls.dir : normalize(ls.p - hit.p);
   const Vec3 wiLocal = sp.frame.toLocal(wi);
-  const Color f = sp.bsdf->eval(sp.woLocal, wiLocal, sp.uv);
+  const Color f = sp.bsdf->eval(sp.woLocal, wiLocal, sp.uv) * shadowTerminator(hit, wi);
   if (isBlack(f)) return Color(0);
   // Shading normals must not let light through the geometric surface: each
   // direction's side of it must be its side of the shading frame (light

@@ -348,6 +348,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit) const {
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit.t = rh.ray.tfar;
   hit.hasTangents = false;  // callers reuse one Hit along a path
+  hit.terminatorAlpha2 = 0;
   if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
     completeInstancedHit(instances_[size_t(geomToInstance_[rh.hit.instID[0]])], ray, rh.hit, hit);
     return true;

@@ -42,6 +42,11 @@ struct Hit {
   // that perturb normals (the shape itself knows only its group's space).
   bool hasTangents = false;
   Vec3 dpdu, dpdv;
+  // Where a bump or normal map replaced ns and softens its shadow terminator
+  // (shadow_terminator.h): the shading normal before, and the term's alpha^2
+  // (0: no term).
+  Vec3 nsBase;
+  float terminatorAlpha2 = 0;
 };
 
 // dp/du and dp/dv at a hit (Shape::tangents, or the instanced hit's own).
