@@ -130,8 +130,8 @@ inline bool reflectUniformly(const Hit& hit, const ShadingPoint& sp, Sampler& sa
   Vec3 wi = squareToUniformHemisphere(sampler.get2D());
   if (sp.woLocal.z < 0) wi.z = -wi.z;
   const Vec3 wiWorld = sp.frame.toWorld(wi);
-  beta = beta * sp.bsdf->eval(sp.woLocal, wi, sp.uv) *
-         (shadowTerminator(hit, wiWorld) / (kInv2Pi * pReflect));
+  beta = beta * sp.bsdf->eval(sp.woLocal, wi, sp.uv) / (kInv2Pi * pReflect) *
+         shadowTerminator(hit, wiWorld);
   if (isBlack(beta)) return false;
   ray = spawnRay(hit, wiWorld);
   return true;
