@@ -74,12 +74,13 @@ std::string insideSphereScene(double albedo, double emit, int size) {
   return s.str();
 }
 
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
 std::string emittingSphereAt(double offset, double scale, double Le, int size) {
-  auto num = [](double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.17g", v);
-    return std::string(b);
-  };
   auto at = [&](double x, double y, double z) {
     return num(offset + x * scale) + "," + num(offset + y * scale) + "," + num(offset + z * scale);
   };

@@ -34,6 +34,8 @@ std::string insideSphereScene(double albedo, double emit, int size);
 // clipping planes scale with it (Mitsuba's defaults, 0.01 and 1e4, would clip
 // a scene of another size, as they should).
 std::string emittingSphereAt(double offset, double scale, double Le, int size);
+// v with every digit a double holds, for scene XML.
+std::string num(double v);
 std::string sharedPath(const std::string& rel);  // under ../shared
 // A w x h image of the value v in every channel.
 RGBImage constantImage(int w, int h, float v);

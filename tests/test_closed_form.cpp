@@ -51,12 +51,6 @@ void expectAnswer(const Film& f, double answer, const std::string& what) {
   EXPECT_NEAR(e.mean, answer, 4 * e.sigma + 1e-5 * answer) << what;
 }
 
-std::string num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
 // A diffuse floor (albedo 0.5) seen straight down through a `fov`-degree
 // view, with `light` (shapes or emitters, XML) above it.
 std::string floorUnder(const std::string& light, const std::string& fov = "2") {
@@ -559,16 +553,13 @@ std::string icosphereObj(bool inwardWinding, int normals /* 0 none, 1 out, -1 in
     f = next;
   }
   std::string obj;
-  for (auto& p : v) {
-    const double l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    obj += "v " + num(2 * p[0] / l) + " " + num(2 * p[1] / l) + " " + num(2 * p[2] / l) + "\n";
+  for (auto& p : v) {  // onto the sphere of radius 2
+    const double l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / 2;
+    for (double& x : p) x /= l;
+    obj += "v " + num(p[0]) + " " + num(p[1]) + " " + num(p[2]) + "\n";
   }
-  auto at = [&](int i) {
-    const double l = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-    return std::array<double, 3>{2 * v[i][0] / l, 2 * v[i][1] / l, 2 * v[i][2] / l};
-  };
   for (size_t k = 0; k < f.size(); ++k) {
-    const auto a = at(f[k][0]), b = at(f[k][1]), c = at(f[k][2]);
+    const auto &a = v[size_t(f[k][0])], &b = v[size_t(f[k][1])], &c = v[size_t(f[k][2])];
     // The face's own normal, outward (the icosahedron's faces are wound outward).
     const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
                  e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};

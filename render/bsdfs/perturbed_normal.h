@@ -2,7 +2,7 @@
 // normalmap): every lobe is the nested BSDF's, evaluated in the frame of the
 // normal perturbNormal() put into the hit. With use_shadowing_function (the
 // default, as Mitsuba's) the hit also carries Estevez et al.'s shadowing
-// term, which the integrators apply (render/integrators/shadow_terminator.h).
+// term, which the integrators apply (render/bsdfs/shadow_terminator.h).
 #pragma once
 
 #include "render/bsdfs/nested.h"

@@ -1,9 +1,8 @@
 #include "render/integrators/bdpt.h"
 
-#include "render/bsdfs/shadow_terminator.h"
-
 #include <cmath>
 
+#include "render/bsdfs/shadow_terminator.h"
 #include "render/core/error.h"
 #include "render/integrators/shading.h"
 #include "render/samplers/sampler.h"

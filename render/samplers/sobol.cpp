@@ -113,4 +113,6 @@ Vec2 SobolSampler::get2D() {
   return {point(idx, d, a.scramble), point(idx, d + 1, b.scramble)};
 }
 
+#undef KILN_HOT
+
 }  // namespace kiln
