@@ -417,8 +417,8 @@ TEST(ClosedForm, DepthTenThousand) {
 // rough down to alpha 1e-4, where the distribution is a spike that a float
 // half-vector must still resolve (single-scattering loss there is of order
 // alpha^2, far below the 1e-5 the comparison allows). Beckmann and GGX, for
-// every integrator that renders glossy surfaces. At alpha 1 the microfacets
-// lose a known-only-numerically part of the energy (no closed form).
+// every integrator that renders glossy surfaces. At alpha 1 the loss is large
+// and known in closed form for GGX: the next test.
 TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
   struct Case {
     std::string bsdf, what;
@@ -440,6 +440,43 @@ TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
     for (const char* integrator : {"path", "bdpt"})
       expectAnswer(renderScene(*scene, integrator, 256, 0, 3), 1.0,
                    std::string(integrator) + ", " + c.what);
+  }
+}
+
+// GGX at alpha 1 has D = 1/pi everywhere, and its Smith term is G1(v) =
+// 2 cos(v) / (1 + cos(v)). So a perfect mirror (F = 1) of it under a sky of
+// radiance 1 reflects its directional albedo,
+//   E(mu_o) = G1(mu_o) / (4 pi mu_o) * integral of G1 over the hemisphere
+//           = 2 (1 - ln 2) / (1 + mu_o),
+// for Kiln's (and Mitsuba's) separable G = G1(wi) G1(wo); the height-correlated
+// form would give 1 - mu_o ln(1 + 1 / mu_o) instead, which differs by 10% at
+// 60 degrees. A rectangle seen through a 1-degree view at 0 and 60 degrees
+// off its normal, so mu_o is constant to 1e-4 over the image and its
+// first-order variation averages out; every integrator that renders glossy
+// surfaces, and every sampler with path.
+TEST(ClosedForm, GgxOfRoughnessOneReflectsItsClosedFormAlbedo) {
+  for (double degrees : {0.0, 60.0}) {
+    const double theta = degrees * M_PI / 180, mu = std::cos(theta);
+    const std::string xml =
+        R"(<scene version="3.0.0"><integrator type="path"/>
+<sensor type="perspective"><float name="fov" value="1"/>
+<transform name="to_world"><lookat origin="0,)" +
+        num(-std::sin(theta)) + "," + num(mu) + R"(" target="0,0,0" up="1,0,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+<rfilter type="box"/></film></sensor>
+<shape type="rectangle"><transform name="to_world"><scale value="1000"/></transform>
+<bsdf type="roughconductor"><string name="material" value="none"/>
+<string name="distribution" value="ggx"/><float name="alpha" value="1"/></bsdf></shape>
+<emitter type="constant"><rgb name="radiance" value="1"/></emitter></scene>)";
+    auto scene = sceneFromString(xml);
+    const double answer = 2 * (1 - std::log(2.0)) / (1 + mu);
+    const std::string what = "GGX alpha 1 at " + num(degrees) + " degrees";
+    for (const char* integrator : {"path", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 2048, 0, 5), answer,
+                   std::string(integrator) + ", " + what);
+    for (const char* sampler : {"stratified", "lhs", "sobol"})
+      expectAnswer(renderScene(*scene, "path", 512, 0, 5, sampler), answer,
+                   std::string("path with ") + sampler + ", " + what);
   }
 }
 
