@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 
+#include "reconstruct/filters/coarse_scale.h"
 #include "reconstruct/filters/filter.h"
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/filters/nlmeans.h"
@@ -684,6 +685,61 @@ TEST(SharedScenesFilters, EveryFilterRemovesBidirsFireflies) {
     EXPECT_LT(10 * whole, wholeIn) << f;
     EXPECT_LT(10 * edge, edgeIn) << f;
   }
+}
+
+// nfor's coarse scale: inputs are downsampled as means, variances of the
+// mean and counts; a change moves a flat region toward the coarse output by
+// the error estimates' weight g = e_D / (e_D + e_C), and a fine pixel unlike
+// every coarse pixel near it takes only its like neighbours' changes.
+TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
+  std::map<std::string, Plane> in;
+  in["color"] = Plane(4, 2, 3);
+  in["variance"] = Plane(4, 2, 3);
+  in["spp"] = Plane(4, 2, 1);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 4; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        in["color"].at(x, y, c) = float(x + 4 * y);
+        in["variance"].at(x, y, c) = 2;
+      }
+      in["spp"].at(x, y, 0) = 16;
+    }
+  const auto out = downsampleInputs(in);
+  ASSERT_EQ(out.at("color").width, 2);
+  ASSERT_EQ(out.at("color").height, 1);
+  EXPECT_FLOAT_EQ(out.at("color").at(0, 0, 0), (0 + 1 + 4 + 5) / 4.0f);
+  EXPECT_FLOAT_EQ(out.at("color").at(1, 0, 2), (2 + 3 + 6 + 7) / 4.0f);
+  EXPECT_FLOAT_EQ(out.at("variance").at(1, 0, 1), 4 * 2 / 16.0f);
+  EXPECT_FLOAT_EQ(out.at("spp").at(0, 0, 0), 64);
+}
+
+TEST(CoarseScale, MovesLikePixelsByTheErrorWeightAndKeepsUnlikeOnes) {
+  const int W = 16, H = 16;
+  Plane out(W, H, 3, 1.0f), error(W, H, 3, 3.0f);
+  // A bright block in the right half's top corner; the rest is flat at 1.
+  for (int y = 0; y < 4; ++y)
+    for (int x = 12; x < 16; ++x)
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = 100;
+  // The coarse output is 1.2 everywhere the fine one is flat, with a third
+  // of the fine error: g = 3 / (3 + 1) = 0.75, so flat pixels become 1.15.
+  Plane coarse(W / 2, H / 2, 3, 1.2f), coarseError(W / 2, H / 2, 3, 1.0f);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 6; x < 8; ++x)
+      for (int c = 0; c < 3; ++c) coarse.at(x, y, c) = 60;
+  const Plane fineOut = out;
+  addCoarseScale(coarse, coarseError, {}, {}, out, error);
+  EXPECT_NEAR(out.at(2, 8, 0), 1.15f, 1e-5f);
+  EXPECT_NEAR(error.at(2, 8, 0), 3 + 0.75f * (1 - 3), 1e-5f);
+  // The bright block moves by g (60 - 100), and the flat pixel beside it,
+  // whose coarse neighbours include the block, takes only its like
+  // neighbours' change (the block's would make it negative).
+  EXPECT_NEAR(out.at(13, 1, 0), 100 + 0.75f * (60 - 100), 1e-3f);
+  EXPECT_GT(out.at(11, 1, 0), 1.0f);
+  EXPECT_LE(out.at(11, 1, 0), 1.15f + 1e-5f);
+  // With equal error estimates the two scales count alike: g = 1/2.
+  Plane o2 = fineOut, e2(W, H, 3, 1.0f);
+  addCoarseScale(coarse, coarseError, {}, {}, o2, e2);
+  EXPECT_NEAR(o2.at(2, 8, 0), 1.1f, 1e-5f);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@ add_library(kiln_reconstruct_filters OBJECT
   box.cpp
   filter.cpp
   filter_io.cpp
+  coarse_scale.cpp
   nfor.cpp
   nlmeans.cpp
   plane_ops.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "reconstruct/filters/coarse_scale.h"
 #include "reconstruct/filters/huge_page_allocator.h"
 #include "reconstruct/filters/nlmeans.h"
 #include "reconstruct/filters/plane_ops.h"
@@ -396,6 +397,7 @@ struct Settings {
   float varFeature;
   int featRadius, featPatch;
   float featK;
+  int coarse;
 };
 
 Settings readSettings(const std::function<double(const char*)>& param) {
@@ -424,6 +426,7 @@ Settings readSettings(const std::function<double(const char*)>& param) {
   s.featRadius = int(param("feature_radius"));
   s.featPatch = int(param("feature_patch"));
   s.featK = float(param("feature_k"));
+  s.coarse = int(param("coarse"));
   auto within = [](int v, int lo, int hi) { return v >= lo && v <= hi; };
   if (!within(s.radius, 1, 16) || !within(s.patch, 0, 5) || !within(s.secondPatch, 0, 5) ||
       !(s.ridge > 0) || !(s.featNoise >= 0) || !within(s.stride, 1, s.radius) || !(s.kLow > 0) ||
@@ -431,14 +434,14 @@ Settings readSettings(const std::function<double(const char*)>& param) {
       !within(s.varRadius, 0, 16) || !(s.varFeature >= 0) || !(s.kWide >= 0) ||
       !(s.secondScale > 0) || !(tileMB >= 1) || !within(s.secondRadius, 1, 16) ||
       !within(s.secondStride, 1, s.secondRadius) || !within(s.featRadius, 0, 16) ||
-      !within(s.featPatch, 0, 5) || !(s.featK > 0))
+      !within(s.featPatch, 0, 5) || !(s.featK > 0) || !within(s.coarse, 0, 4))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "feature_noise >= 0, 1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
         "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0, "
         "second_scale > 0, tile_mb >= 1, 1 <= second_radius <= 16, "
         "1 <= second_stride <= second_radius, 0 <= feature_radius <= 16, "
-        "0 <= feature_patch <= 5 and feature_k > 0");
+        "0 <= feature_patch <= 5, feature_k > 0 and 0 <= coarse <= 4");
   s.tileBytes = size_t(tileMB * double(1 << 20));
   return s;
 }
@@ -630,9 +633,37 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   std::vector<Plane> sel;
   blendByError(cand.outs, cand.sels, cand.errs, st.sharpness, out, blendError_, &sel);
   blendSelection_ = blendByWeights(cand.choices, sel);
-  if (!st.secondPass || !full) return;
-  secondPass(dual, st, cand, sel, out, blendError_, blendSelection_);
+  if (!full) return;
+  if (st.secondPass) secondPass(dual, st, cand, sel, out, blendError_, blendSelection_);
+  if (st.coarse > 0 && w >= 8 && h >= 8) coarseScale(st.coarse, out);
   if (progress) progress(1.0);
+}
+
+// The inputs as this filter holds them after commit() (the rest of the
+// radiance, its fireflies clamped) go to an nfor of one fewer scale at half
+// the size, with the same parameters and no second clamp.
+void NFORFilter::coarseScale(int scales, Plane& out) {
+  NFORFilter coarse;
+  const std::map<std::string, Plane> inputs = downsampleInputs(allInputs());
+  for (const auto& [name, p] : inputs) coarse.setInput(name, p);
+  for (const ParameterInfo& pi : parameters()) coarse.setParameter(pi.name, param(pi.name));
+  coarse.setParameter("coarse", scales - 1);
+  coarse.setParameter("fireflies", 0);
+  coarse.execute();
+  std::map<std::string, Plane> fine;
+  for (const char* f : {"albedo", "normal", "depth"})
+    if (hasInput(f)) fine[f] = input(f);
+  // The reported estimates are compared, each smoothed as it is reported.
+  Plane error = boxBlur(blendError_, reportBlur());
+  const Plane before = error;
+  addCoarseScale(coarse.output(), coarse.errorEstimate(), fine, inputs, out, error);
+  // The estimates keep their own smoothing: each moves by the reported
+  // estimate's change.
+  for (size_t i = 0; i < error.data.size(); ++i) {
+    const float d = error.data[i] - before.data[i];
+    blendError_.data[i] = std::max(0.0f, blendError_.data[i] + d);
+    blendSelection_.data[i] = std::max(0.0f, blendSelection_.data[i] + d);
+  }
 }
 
 // The candidates were chosen on finely resolved estimates (select_blur);

@@ -83,6 +83,9 @@ class NFORFilter final : public BlendingFilter {
             {"feature_radius", 5, "NL-means window radius of the feature prefilter (sec. 4.1)"},
             {"feature_patch", 1, "its patch radius"},
             {"feature_k", 0.5, "its sensitivity"},
+            {"coarse", 0,
+             "coarser scales (each half the last's size) whose nfor output replaces the "
+             "finer one's low frequencies where its error estimate is lower; 0: none"},
             {"tile_mb", 128,
              "megabytes of window weights computed at a time (rows of the image; two such "
              "tiles are held): bounds the memory on large frames; the output is the same up to "
@@ -96,6 +99,9 @@ class NFORFilter final : public BlendingFilter {
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
   int reportBlur() const override;
+
+ private:
+  void coarseScale(int scales, Plane& out);
 };
 
 }  // namespace kiln

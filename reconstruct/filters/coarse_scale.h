@@ -1,0 +1,37 @@
+// A coarser scale for a filter's residual low-frequency noise. A regression
+// over a 9x9 window leaves noise at wavelengths longer than its window:
+// blotches over whole walls. The same filter run on the image downsampled by
+// two sees those blotches at half their size and removes them; its output
+// replaces the fine output's low frequencies where its error estimate says
+// it is better (Hasselgren et al. 2020 and OIDN's U-Net both work across
+// scales for this reason).
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "reconstruct/filters/plane.h"
+
+namespace kiln {
+
+// Every filter input downsampled by two (2x2 boxes; an odd last row or
+// column is dropped): means averaged, variances of the mean summed and
+// divided by 16, sample counts summed.
+std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>& inputs);
+
+// The fine output's low frequencies moved toward the coarse output's. Per
+// coarse pixel c the change is g (C_c - D_c), D the fine output's 2x2 mean
+// and g = e_D / (e_D + e_C) from the two error estimates (the fine one
+// averaged over the box): an inverse-error weighting of two estimates of
+// the same mean. Each fine pixel takes its four nearest coarse pixels'
+// changes with bilinear weights times their likeness (features and colour),
+// and the sum is not renormalised: a fine pixel unlike every coarse pixel
+// near it (a dark pixel beside a light) keeps its own value. The error
+// estimate moves by the same weights. `features` are the fine inputs
+// (albedo, normal, depth; any may be absent), `coarseFeatures` theirs
+// downsampled.
+void addCoarseScale(const Plane& coarseOut, const Plane& coarseError,
+                    const std::map<std::string, Plane>& features,
+                    const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error);
+
+}  // namespace kiln
