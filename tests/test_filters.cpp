@@ -727,7 +727,7 @@ TEST(CoarseScale, MovesLikePixelsByTheErrorWeightAndKeepsUnlikeOnes) {
     for (int x = 6; x < 8; ++x)
       for (int c = 0; c < 3; ++c) coarse.at(x, y, c) = 60;
   const Plane fineOut = out;
-  addCoarseScale(coarse, coarseError, {}, {}, out, error);
+  addCoarseScale(coarse, coarseError, Plane(W / 2, H / 2, 3, 3.0f), {}, {}, out, error);
   EXPECT_NEAR(out.at(2, 8, 0), 1.15f, 1e-5f);
   EXPECT_NEAR(error.at(2, 8, 0), 3 + 0.75f * (1 - 3), 1e-5f);
   // The bright block moves by g (60 - 100), and the flat pixel beside it,
@@ -738,7 +738,7 @@ TEST(CoarseScale, MovesLikePixelsByTheErrorWeightAndKeepsUnlikeOnes) {
   EXPECT_LE(out.at(11, 1, 0), 1.15f + 1e-5f);
   // With equal error estimates the two scales count alike: g = 1/2.
   Plane o2 = fineOut, e2(W, H, 3, 1.0f);
-  addCoarseScale(coarse, coarseError, {}, {}, o2, e2);
+  addCoarseScale(coarse, coarseError, Plane(W / 2, H / 2, 3, 1.0f), {}, {}, o2, e2);
   EXPECT_NEAR(o2.at(2, 8, 0), 1.1f, 1e-5f);
 }
 

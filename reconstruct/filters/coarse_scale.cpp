@@ -44,11 +44,12 @@ std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>
   return out;
 }
 
-void addCoarseScale(const Plane& coarseOut, const Plane& coarseError,
+void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
                     const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error) {
   const int W = out.width, H = out.height, w = coarseOut.width, h = coarseOut.height;
-  const Plane D = downsample(out, 0.25f), eD = downsample(error, 0.25f);
+  const Plane D = downsample(out, 0.25f);
+  const Plane& eD = boxError;
   // Per coarse pixel and channel: the change, and the change of the error.
   Plane change(w, h, 3), errorChange(w, h, 3);
   for (size_t i = 0; i < change.data.size(); ++i) {

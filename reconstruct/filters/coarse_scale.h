@@ -21,16 +21,17 @@ std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>
 
 // The fine output's low frequencies moved toward the coarse output's. Per
 // coarse pixel c the change is g (C_c - D_c), D the fine output's 2x2 mean
-// and g = e_D / (e_D + e_C) from the two error estimates (the fine one
-// averaged over the box): an inverse-error weighting of two estimates of
-// the same mean. Each fine pixel takes its four nearest coarse pixels'
+// and g = e_D / (e_D + e_C) from the two error estimates (e_D = boxError,
+// the estimate of D itself; the mean of the fine pixels' estimates would
+// count their independent errors four times over): an inverse-error
+// weighting of two estimates of the same mean. Each fine pixel takes its four nearest coarse pixels'
 // changes with bilinear weights times their likeness (features and colour),
 // and the sum is not renormalised: a fine pixel unlike every coarse pixel
 // near it (a dark pixel beside a light) keeps its own value. The error
 // estimate moves by the same weights. `features` are the fine inputs
 // (albedo, normal, depth; any may be absent), `coarseFeatures` theirs
 // downsampled.
-void addCoarseScale(const Plane& coarseOut, const Plane& coarseError,
+void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
                     const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error);
 

@@ -576,7 +576,8 @@ struct Candidates {
 // in dark regions (the max(0, .) of a noisy bias term), the first pass's
 // more.
 void secondPass(const DualRegression& dual, const Settings& st, Candidates& cand,
-                const std::vector<Plane>& sel, Plane& out, Plane& error, Plane& choice) {
+                const std::vector<Plane>& sel, Plane& out, Plane& error, Plane& choice, Plane& outA,
+                Plane& outB) {
   const Plane SA = blendByWeights(cand.outsA, sel), SB = blendByWeights(cand.outsB, sel),
               selError = blendByWeights(cand.sels, sel);
   Plane sVar(SA.width, SA.height, 3);
@@ -595,6 +596,8 @@ void secondPass(const DualRegression& dual, const Settings& st, Candidates& cand
   std::vector<Plane> finalWeights;
   blendByError(finals, finalSels, finalErrs, 2.0, out, error, &finalWeights);
   choice = blendByWeights({choice, pass2.Q}, finalWeights);
+  outA = blendByWeights({SA, pass2.FA}, finalWeights);
+  outB = blendByWeights({SB, pass2.FB}, finalWeights);
 }
 
 }  // namespace
@@ -634,15 +637,24 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   blendByError(cand.outs, cand.sels, cand.errs, st.sharpness, out, blendError_, &sel);
   blendSelection_ = blendByWeights(cand.choices, sel);
   if (!full) return;
-  if (st.secondPass) secondPass(dual, st, cand, sel, out, blendError_, blendSelection_);
-  if (st.coarse > 0 && w >= 8 && h >= 8) coarseScale(st.coarse, out);
+  // The output's own halves (each filtered with weights from the other),
+  // for the coarse scale's error estimate.
+  Plane outA, outB;
+  if (st.secondPass)
+    secondPass(dual, st, cand, sel, out, blendError_, blendSelection_, outA, outB);
+  else if (st.coarse > 0) {
+    outA = blendByWeights(cand.outsA, sel);
+    outB = blendByWeights(cand.outsB, sel);
+  }
+  if (st.coarse > 0 && w >= 8 && h >= 8) coarseScale(st.coarse, out, outA, outB);
+
   if (progress) progress(1.0);
 }
 
 // The inputs as this filter holds them after commit() (the rest of the
 // radiance, its fireflies clamped) go to an nfor of one fewer scale at half
 // the size, with the same parameters and no second clamp.
-void NFORFilter::coarseScale(int scales, Plane& out) {
+void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB) {
   NFORFilter coarse;
   const std::map<std::string, Plane> inputs = downsampleInputs(allInputs());
   for (const auto& [name, p] : inputs) coarse.setInput(name, p);
@@ -653,10 +665,22 @@ void NFORFilter::coarseScale(int scales, Plane& out) {
   std::map<std::string, Plane> fine;
   for (const char* f : {"albedo", "normal", "depth"})
     if (hasInput(f)) fine[f] = input(f);
-  // The reported estimates are compared, each smoothed as it is reported.
+  // The fine output's 2x2 means get their own dual-buffer estimate, from
+  // its halves and the input halves downsampled alike, smoothed as the
+  // coarse filter's reported estimate is: both are then estimates of the
+  // same kind, of the same coarse pixels.
+  const std::map<std::string, Plane> halves = downsampleInputs({{"A", outA},
+                                                                {"B", outB},
+                                                                {"halfA", input("halfA")},
+                                                                {"halfB", input("halfB")},
+                                                                {"variance", input("variance")}});
+  const Plane boxError =
+      boxBlur(dualBufferMSE(halves.at("A"), halves.at("B"), halves.at("halfA"), halves.at("halfB"),
+                            halfVariance(halves.at("variance"))),
+              coarse.reportBlur());
   Plane error = boxBlur(blendError_, reportBlur());
   const Plane before = error;
-  addCoarseScale(coarse.output(), coarse.errorEstimate(), fine, inputs, out, error);
+  addCoarseScale(coarse.output(), coarse.errorEstimate(), boxError, fine, inputs, out, error);
   // The estimates keep their own smoothing: each moves by the reported
   // estimate's change.
   for (size_t i = 0; i < error.data.size(); ++i) {

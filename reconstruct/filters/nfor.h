@@ -101,7 +101,7 @@ class NFORFilter final : public BlendingFilter {
   int reportBlur() const override;
 
  private:
-  void coarseScale(int scales, Plane& out);
+  void coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB);
 };
 
 }  // namespace kiln
