@@ -691,6 +691,40 @@ TEST(SharedScenesFilters, EveryFilterRemovesBidirsFireflies) {
 // mean and counts; a change moves a flat region toward the coarse output by
 // the error estimates' weight g = e_D / (e_D + e_C), and a fine pixel unlike
 // every coarse pixel near it takes only its like neighbours' changes.
+// nfor with its coarse scale on images of odd size (the last row and column
+// have no 2x2 box of their own): with identical halves (zero variance) it
+// gives back the input, and on a noisy horizontal gradient (a wall's falloff,
+// which no feature carries) it leaves less error than nfor without it. The
+// image is fixed (hashed Gaussian noise), so the comparison is
+// deterministic. Without the screen offsets among the coarse pass's
+// regressors it failed: MSE 1.11e-4 against 9.46e-5 without the coarse
+// scale, the error at the borders, where the coarse windows are one-sided.
+TEST(CoarseScale, NforWithItGivesBackExactInputAndFollowsAGradient) {
+  Synthetic exact = makeSynthetic(
+      45, 31, 0.0f, [](int x, int y) { return 0.1f + 0.03f * float((x * 7 + y * 13) % 11); },
+      [](int, int) { return 0.7f; });
+  auto f = make("nfor", exact);
+  f->setParameter("coarse", 1);
+  ASSERT_TRUE(f->execute());
+  for (size_t i = 0; i < exact.color.data.size(); ++i)
+    ASSERT_NEAR(f->output().data[i], exact.color.data[i], 1e-5f) << i;
+  Synthetic noisy = makeSynthetic(
+      45, 31, 0.01f, [](int x, int) { return 0.3f + 0.004f * float(x); },
+      [](int, int) { return 0.7f; });
+  double err[2];
+  for (int coarse = 0; coarse < 2; ++coarse) {
+    auto g = make("nfor", noisy);
+    g->setParameter("coarse", coarse);
+    ASSERT_TRUE(g->execute());
+    for (float v : g->output().data) ASSERT_TRUE(std::isfinite(v));
+    for (float v : g->errorEstimate().data) ASSERT_TRUE(std::isfinite(v) && v >= 0);
+    err[coarse] = mse(g->output(), noisy.clean);
+  }
+  std::printf("noisy gradient 45x31: nfor MSE %.4g, with the coarse scale %.4g (input %.4g)\n",
+              err[0], err[1], mse(noisy.color, noisy.clean));
+  EXPECT_LT(err[1], err[0]);
+}
+
 TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
   std::map<std::string, Plane> in;
   in["color"] = Plane(4, 2, 3);

@@ -24,11 +24,10 @@ std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>
 // and g = e_D / (e_D + e_C) from the two error estimates (e_D = boxError,
 // the estimate of D itself; the mean of the fine pixels' estimates would
 // count their independent errors four times over): an inverse-error
-// weighting of two estimates of the same mean. Each fine pixel takes its four nearest coarse pixels'
-// changes with bilinear weights times their likeness (features and colour),
-// and the sum is not renormalised: a fine pixel unlike every coarse pixel
-// near it (a dark pixel beside a light) keeps its own value. The error
-// estimate moves by the same weights. `features` are the fine inputs
+// weighting of two estimates of the same mean. Each fine pixel takes its four nearest coarse
+// pixels' changes with bilinear weights times their likeness (features and colour), and the sum is
+// not renormalised: a fine pixel unlike every coarse pixel near it (a dark pixel beside a light)
+// keeps its own value. The error estimate moves by the same weights. `features` are the fine inputs
 // (albedo, normal, depth; any may be absent), `coarseFeatures` theirs
 // downsampled.
 void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,

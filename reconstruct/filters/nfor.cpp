@@ -653,7 +653,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
 
 // The inputs as this filter holds them after commit() (the rest of the
 // radiance, its fireflies clamped) go to an nfor of one fewer scale at half
-// the size, with the same parameters and no second clamp.
+// the size, with the same parameters but the spatial regressors and no
+// second clamp.
 void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB) {
   NFORFilter coarse;
   const std::map<std::string, Plane> inputs = downsampleInputs(allInputs());
@@ -661,6 +662,10 @@ void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Pl
   for (const ParameterInfo& pi : parameters()) coarse.setParameter(pi.name, param(pi.name));
   coarse.setParameter("coarse", scales - 1);
   coarse.setParameter("fireflies", 0);
+  // Its windows span twice the fine ones' width in the image, over which a
+  // gradient the features do not carry (a wall's falloff from a light) is no
+  // longer flat: the screen offsets join the regressors.
+  coarse.setParameter("spatial", 1);
   coarse.execute();
   std::map<std::string, Plane> fine;
   for (const char* f : {"albedo", "normal", "depth"})

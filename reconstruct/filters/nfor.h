@@ -36,6 +36,10 @@
 //      regression of themselves (each with weights from the other, larger
 //      patches and window: the guide is far less noisy now), blended with the
 //      first pass's output by the same error estimate (`second_scale`).
+// Then a coarser scale (`coarse`, coarse_scale.h): nfor on the inputs
+// downsampled by two replaces the output's low frequencies where the error
+// estimates favour it, which removes the blotches of residual noise wider
+// than the window.
 // The paper's NL-means filtering of the selection maps is replaced by the
 // smoothing of the MSE estimates. Half A is filtered with weights from B and
 // vice versa; the output is their mean. As the variance falls the NL-means
@@ -83,7 +87,7 @@ class NFORFilter final : public BlendingFilter {
             {"feature_radius", 5, "NL-means window radius of the feature prefilter (sec. 4.1)"},
             {"feature_patch", 1, "its patch radius"},
             {"feature_k", 0.5, "its sensitivity"},
-            {"coarse", 0,
+            {"coarse", 1,
              "coarser scales (each half the last's size) whose nfor output replaces the "
              "finer one's low frequencies where its error estimate is lower; 0: none"},
             {"tile_mb", 128,
