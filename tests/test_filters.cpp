@@ -725,6 +725,44 @@ TEST(CoarseScale, NforWithItGivesBackExactInputAndFollowsAGradient) {
   EXPECT_LT(err[1], err[0]);
 }
 
+// A cluster of fireflies (3x3 pixels, each with one outlier sample in half
+// A): every pixel of it has bright neighbours, so the fine clamp takes it for
+// a feature and keeps it, and nfor spreads it. At the coarse scale it is one
+// outlier among its coarse neighbours: the coarse filter, given the colour
+// before the fine clamp, clamps it there, and what it removed raises the
+// error estimate. Measured in the test output; with the coarse filter fed
+// the fine clamp's output and no clamp of its own (the first version) it
+// failed.
+TEST(CoarseScale, AClusterOfFirefliesIsClampedAtTheCoarseScale) {
+  Synthetic s = makeSynthetic(
+      32, 32, 0.0004f, [](int, int) { return 0.5f; }, [](int, int) { return 0.7f; });
+  for (int y = 14; y < 17; ++y)
+    for (int x = 14; x < 17; ++x)
+      for (int c = 0; c < 3; ++c) {
+        s.halfA.at(x, y, c) += 40;
+        s.color.at(x, y, c) += 20;
+        s.variance.at(x, y, c) = 400;  // of the mean, for one sample in 16 at +320
+      }
+  double excess[2], err[2];
+  for (int coarse = 0; coarse < 2; ++coarse) {
+    auto f = make("nfor", s);
+    f->setParameter("coarse", coarse);
+    ASSERT_TRUE(f->execute());
+    excess[coarse] = err[coarse] = 0;
+    for (int y = 8; y < 23; ++y)
+      for (int x = 8; x < 23; ++x) {
+        excess[coarse] += f->output().at(x, y, 1) - 0.5;
+        err[coarse] += f->errorEstimate().at(x, y, 1);
+      }
+  }
+  std::printf(
+      "firefly cluster: excess energy %.4g without the coarse scale, %.4g with it; "
+      "error estimates %.4g and %.4g (input excess %.4g)\n",
+      excess[0], excess[1], err[0], err[1], 9 * 20.0);
+  EXPECT_LT(excess[1], 0.5 * excess[0]);
+  EXPECT_GT(err[1], err[0]);
+}
+
 TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
   std::map<std::string, Plane> in;
   in["color"] = Plane(4, 2, 3);

@@ -33,6 +33,9 @@ class AutoFilter final : public BlendingFilter {
  protected:
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
+  // nfor's coarse scale, among the candidates, clamps from the colour
+  // before auto's clamp.
+  bool keepsUnclamped() const override { return true; }
 };
 
 }  // namespace kiln

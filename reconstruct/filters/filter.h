@@ -36,6 +36,13 @@ class ReconstructionFilter {
   const Plane& input(const std::string& name) const;
   // Parameters by name; unknown names are an error at commit().
   void setParameter(const std::string& name, double value);
+  // For a filter run inside another on inputs that filter clamped already
+  // (auto's candidates): the colour and halves before that clamp, which
+  // then stand for this filter's own unclamped().
+  void setUnclamped(std::map<std::string, Plane> planes) {
+    unclamped_ = std::move(planes);
+    unclampedGiven_ = true;
+  }
   // Checks inputs and parameters; throws kiln::Error saying what is wrong.
   void commit();
   // Runs the filter; returns false when the callback cancelled.
@@ -87,6 +94,11 @@ class ReconstructionFilter {
   }
   // The inputs as set (sanitised after commit), for filters that run others.
   const std::map<std::string, Plane>& allInputs() const { return inputs_; }
+  // The colour and halves as they were before the firefly clamp: kept only
+  // for a filter whose keepsUnclamped() says it reads them, and empty when
+  // the clamp did not run.
+  const std::map<std::string, Plane>& unclamped() const { return unclamped_; }
+  virtual bool keepsUnclamped() const { return false; }
 
  private:
   void splitEmission();
@@ -99,6 +111,8 @@ class ReconstructionFilter {
   Plane output_, error_, selection_;
   Plane emission_, emissionVariance_;  // split off by commit(), added back by execute()
   Plane removed_;                      // what the firefly clamp took from the colour
+  std::map<std::string, Plane> unclamped_;
+  bool unclampedGiven_ = false;
   std::vector<std::string> warnings_;
   bool committed_ = false;
   double outputSeconds_ = 0;

@@ -652,16 +652,21 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
 }
 
 // The inputs as this filter holds them after commit() (the rest of the
-// radiance, its fireflies clamped) go to an nfor of one fewer scale at half
-// the size, with the same parameters but the spatial regressors and no
-// second clamp.
+// radiance) go to an nfor of one fewer scale at half the size, with the
+// same parameters and the spatial regressors.
 void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB) {
   NFORFilter coarse;
-  const std::map<std::string, Plane> inputs = downsampleInputs(allInputs());
+  // The colour and halves go before the firefly clamp: the coarse filter
+  // clamps at its own scale, where a cluster of outliers that the fine
+  // clamp took for a feature (each of its pixels has bright neighbours) is
+  // one outlier among its coarse neighbours.
+  std::map<std::string, Plane> given = allInputs();
+  for (const auto& [name, p] : unclamped()) given[name] = p;
+  const std::map<std::string, Plane> inputs = downsampleInputs(given);
   for (const auto& [name, p] : inputs) coarse.setInput(name, p);
   for (const ParameterInfo& pi : parameters()) coarse.setParameter(pi.name, param(pi.name));
   coarse.setParameter("coarse", scales - 1);
-  coarse.setParameter("fireflies", 0);
+  coarse.setParameter("fireflies", param("fireflies"));
   // Its windows span twice the fine ones' width in the image, over which a
   // gradient the features do not carry (a wall's falloff from a light) is no
   // longer flat: the screen offsets join the regressors.

@@ -103,6 +103,9 @@ class NFORFilter final : public BlendingFilter {
   void filter(const Plane& color, const Plane& variance, Plane& out,
               const ProgressCallback& progress) override;
   int reportBlur() const override;
+  // The coarse scale clamps fireflies at its own scale, from the colour
+  // before the fine clamp.
+  bool keepsUnclamped() const override { return param("coarse") > 0; }
 
  private:
   void coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB);
