@@ -3,8 +3,8 @@
 // blotches over whole walls. The same filter run on the image downsampled by
 // two sees those blotches at half their size and removes them; its output
 // replaces the fine output's low frequencies where its error estimate says
-// it is better (Hasselgren et al. 2020 and OIDN's U-Net both work across
-// scales for this reason).
+// it is better (the multi-scale reconstruction of Vogels et al. 2018, with
+// the weight from error estimates instead of a network).
 #pragma once
 
 #include <map>
@@ -24,12 +24,13 @@ std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>
 // and g = e_D / (e_D + e_C) from the two error estimates (e_D = boxError,
 // the estimate of D itself; the mean of the fine pixels' estimates would
 // count their independent errors four times over): an inverse-error
-// weighting of two estimates of the same mean. Each fine pixel takes its four nearest coarse
-// pixels' changes with bilinear weights times their likeness (features and colour), and the sum is
-// not renormalised: a fine pixel unlike every coarse pixel near it (a dark pixel beside a light)
-// keeps its own value. The error estimate moves by the same weights. `features` are the fine inputs
-// (albedo, normal, depth; any may be absent), `coarseFeatures` theirs
-// downsampled.
+// weighting of two estimates of the same mean. Each fine pixel takes its
+// four nearest coarse pixels' changes with bilinear weights times their
+// likeness (features and colour), and the sum is not renormalised: a fine
+// pixel unlike every coarse pixel near it (a dark pixel beside a light)
+// keeps its own value. The error estimate moves by the same weights.
+// `features` are the fine inputs (albedo, normal, depth; any may be
+// absent), `coarseFeatures` theirs downsampled.
 void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
                     const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error);

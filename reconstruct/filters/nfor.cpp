@@ -647,7 +647,6 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     outB = blendByWeights(cand.outsB, sel);
   }
   if (st.coarse > 0 && w >= 8 && h >= 8) coarseScale(st.coarse, out, outA, outB);
-
   if (progress) progress(1.0);
 }
 
