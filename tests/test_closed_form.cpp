@@ -451,8 +451,10 @@ TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
 // for Kiln's (and Mitsuba's) separable G = G1(wi) G1(wo); the height-correlated
 // form would give 1 - mu_o ln(1 + 1 / mu_o) instead, which differs by 10% at
 // 60 degrees. A rectangle seen through a 1-degree view at 0 and 60 degrees
-// off its normal, so mu_o is constant to 1e-4 over the image and its
-// first-order variation averages out; every integrator that renders glossy
+// off its normal: mu_o varies over the image by up to 8e-5 and 8e-3, mostly
+// linearly, and the image's mean of E(mu_o) differs from E at the centre by
+// 1.3e-5 and 1.7e-5 of itself (integrated numerically over the view), under
+// a hundredth of the 4 standard errors. Every integrator that renders glossy
 // surfaces, and every sampler with path.
 TEST(ClosedForm, GgxOfRoughnessOneReflectsItsClosedFormAlbedo) {
   for (double degrees : {0.0, 60.0}) {

@@ -57,8 +57,13 @@ Synthetic makeSynthetic(int w, int h, float v, const std::function<float(int, in
   return s;
 }
 
-std::unique_ptr<ReconstructionFilter> make(const std::string& name, const Synthetic& s) {
+// The filter with the synthetic inputs and `params`, committed. Parameters
+// go in before commit(), as the CLI sets them: a later commit() clamps the
+// already clamped inputs again.
+std::unique_ptr<ReconstructionFilter> make(const std::string& name, const Synthetic& s,
+                                           const std::map<std::string, double>& params = {}) {
   auto f = createFilter(name);
+  for (const auto& [n, v] : params) f->setParameter(n, v);
   f->setInput("color", s.color);
   f->setInput("variance", s.variance);
   f->setInput("halfA", s.halfA);
@@ -687,10 +692,6 @@ TEST(SharedScenesFilters, EveryFilterRemovesBidirsFireflies) {
   }
 }
 
-// nfor's coarse scale: inputs are downsampled as means, variances of the
-// mean and counts; a change moves a flat region toward the coarse output by
-// the error estimates' weight g = e_D / (e_D + e_C), and a fine pixel unlike
-// every coarse pixel near it takes only its like neighbours' changes.
 // nfor with its coarse scale on images of odd size (the last row and column
 // have no 2x2 box of their own): with identical halves (zero variance) it
 // gives back the input, and on a noisy horizontal gradient (a wall's falloff,
@@ -703,8 +704,7 @@ TEST(CoarseScale, NforWithItGivesBackExactInputAndFollowsAGradient) {
   Synthetic exact = makeSynthetic(
       45, 31, 0.0f, [](int x, int y) { return 0.1f + 0.03f * float((x * 7 + y * 13) % 11); },
       [](int, int) { return 0.7f; });
-  auto f = make("nfor", exact);
-  f->setParameter("coarse", 1);
+  auto f = make("nfor", exact, {{"coarse", 1}});
   ASSERT_TRUE(f->execute());
   for (size_t i = 0; i < exact.color.data.size(); ++i)
     ASSERT_NEAR(f->output().data[i], exact.color.data[i], 1e-5f) << i;
@@ -713,8 +713,7 @@ TEST(CoarseScale, NforWithItGivesBackExactInputAndFollowsAGradient) {
       [](int, int) { return 0.7f; });
   double err[2];
   for (int coarse = 0; coarse < 2; ++coarse) {
-    auto g = make("nfor", noisy);
-    g->setParameter("coarse", coarse);
+    auto g = make("nfor", noisy, {{"coarse", coarse}});
     ASSERT_TRUE(g->execute());
     for (float v : g->output().data) ASSERT_TRUE(std::isfinite(v));
     for (float v : g->errorEstimate().data) ASSERT_TRUE(std::isfinite(v) && v >= 0);
@@ -745,8 +744,7 @@ TEST(CoarseScale, AClusterOfFirefliesIsClampedAtTheCoarseScale) {
       }
   double excess[2], err[2];
   for (int coarse = 0; coarse < 2; ++coarse) {
-    auto f = make("nfor", s);
-    f->setParameter("coarse", coarse);
+    auto f = make("nfor", s, {{"coarse", coarse}});
     ASSERT_TRUE(f->execute());
     excess[coarse] = err[coarse] = 0;
     for (int y = 8; y < 23; ++y)
@@ -763,6 +761,10 @@ TEST(CoarseScale, AClusterOfFirefliesIsClampedAtTheCoarseScale) {
   EXPECT_GT(err[1], err[0]);
 }
 
+// nfor's coarse scale: inputs are downsampled as means, variances of the
+// mean and counts; a change moves a flat region toward the coarse output by
+// the error estimates' weight g = e_D / (e_D + e_C), and a fine pixel unlike
+// every coarse pixel near it takes only its like neighbours' changes.
 TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
   std::map<std::string, Plane> in;
   in["color"] = Plane(4, 2, 3);
@@ -776,7 +778,8 @@ TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
       }
       in["spp"].at(x, y, 0) = 16;
     }
-  const auto out = downsampleInputs(in);
+  std::map<std::string, Plane> out;
+  for (const auto& [name, p] : in) out[name] = downsampleInput(name, p);
   ASSERT_EQ(out.at("color").width, 2);
   ASSERT_EQ(out.at("color").height, 1);
   EXPECT_FLOAT_EQ(out.at("color").at(0, 0, 0), (0 + 1 + 4 + 5) / 4.0f);

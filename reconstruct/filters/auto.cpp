@@ -17,7 +17,7 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
   for (size_t k = 0; k < candidates.size(); ++k) {
     auto f = createFilter(candidates[k]);
     for (const auto& [n, p] : allInputs()) f->setInput(n, p);
-    if (!unclamped().empty()) f->setUnclamped(unclamped());
+    if (!unclamped().empty()) f->setUnclamped(&unclamped());
     f->commit();
     if (!f->execute([&](double p) {
           return !progress || progress((double(k) + p) / double(candidates.size()));

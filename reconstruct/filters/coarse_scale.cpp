@@ -37,18 +37,19 @@ constexpr float kAlbedoSpread = 0.05f, kNormalSpread = 0.05f, kDepthSpread = 0.0
 
 }  // namespace
 
-std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>& inputs) {
-  std::map<std::string, Plane> out;
-  for (const auto& [name, p] : inputs)
-    out[name] = downsample(p, isVariance(name) ? 1 / 16.0f : name == "spp" ? 1.0f : 0.25f);
-  return out;
+Plane downsampleMean(const Plane& p) {
+  return downsample(p, 0.25f);
+}
+
+Plane downsampleInput(const std::string& name, const Plane& p) {
+  return downsample(p, isVariance(name) ? 1 / 16.0f : name == "spp" ? 1.0f : 0.25f);
 }
 
 void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
                     const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error) {
   const int W = out.width, H = out.height, w = coarseOut.width, h = coarseOut.height;
-  const Plane D = downsample(out, 0.25f);
+  const Plane D = downsampleMean(out);
   const Plane& eD = boxError;
   // Per coarse pixel and channel: the change, and the change of the error.
   Plane change(w, h, 3), errorChange(w, h, 3);
@@ -72,8 +73,8 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
     if (f != features.end() && c != coarseFeatures.end())
       guides.push_back({&f->second, &c->second, spread, relative});
   }
-  const Plane fine = out;
-  const Plane fineError = error;
+  // Each pixel reads only its own fine value and error before writing
+  // them, so both are changed in place.
   tbb::parallel_for(0, H, [&](int y) {
     // The coarse pixel centres around this one, and its bilinear weights
     // (which sum to 1; at the borders both taps are the edge pixel).
@@ -99,7 +100,7 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
             }
           }
           for (int c = 0; c < 3; ++c) {
-            const float f = fine.at(x, y, c), d = D.at(u, v, c);
+            const float f = out.at(x, y, c), d = D.at(u, v, c);
             e += (f - d) * (f - d) / (kColourSpread * kColourSpread * (f * f + d * d + 1e-2f));
           }
           const float wt = bilinear * expNonPositive(-e);
@@ -111,8 +112,8 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
         }
       const float norm = 1 / std::max(ws, 1.0f);
       for (int c = 0; c < 3; ++c) {
-        out.at(x, y, c) = std::max(0.0f, fine.at(x, y, c) + acc[c] * norm);
-        error.at(x, y, c) = std::max(0.0f, fineError.at(x, y, c) + accE[c] * norm);
+        out.at(x, y, c) = std::max(0.0f, out.at(x, y, c) + acc[c] * norm);
+        error.at(x, y, c) = std::max(0.0f, error.at(x, y, c) + accE[c] * norm);
       }
     }
   });

@@ -14,10 +14,12 @@
 
 namespace kiln {
 
-// Every filter input downsampled by two (2x2 boxes; an odd last row or
-// column is dropped): means averaged, variances of the mean summed and
-// divided by 16, sample counts summed.
-std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>& inputs);
+// A plane downsampled by two (2x2 boxes; an odd last row or column is
+// dropped): its means averaged.
+Plane downsampleMean(const Plane& p);
+// The filter input called `name` downsampled so: means averaged, variances
+// of the mean summed and divided by 16, sample counts summed.
+Plane downsampleInput(const std::string& name, const Plane& p);
 
 // The fine output's low frequencies moved toward the coarse output's. Per
 // coarse pixel c the change is g (C_c - D_c), D the fine output's 2x2 mean
@@ -29,8 +31,8 @@ std::map<std::string, Plane> downsampleInputs(const std::map<std::string, Plane>
 // likeness (features and colour), and the sum is not renormalised: a fine
 // pixel unlike every coarse pixel near it (a dark pixel beside a light)
 // keeps its own value. The error estimate moves by the same weights.
-// `features` are the fine inputs (albedo, normal, depth; any may be
-// absent), `coarseFeatures` theirs downsampled.
+// `features` are the fine inputs (albedo, normal and depth are read; any may
+// be absent), `coarseFeatures` theirs downsampled.
 void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
                     const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error);

@@ -226,10 +226,10 @@ void ReconstructionFilter::prepareHalves() {
 // the error estimate (removed_), so the estimate still sees it.
 void ReconstructionFilter::clampFireflies() {
   removed_ = Plane();
-  if (!unclampedGiven_) unclamped_.clear();
+  unclamped_.clear();
   const double k = param("fireflies");
   if (!(k > 0)) return;
-  if (keepsUnclamped() && !unclampedGiven_)
+  if (keepsUnclamped() && !unclampedFrom_)
     for (const char* n : {"color", "halfA", "halfB"})
       if (hasInput(n)) unclamped_[n] = inputs_[n];
   const Plane* spp = hasInput("spp") ? &inputs_["spp"] : nullptr;

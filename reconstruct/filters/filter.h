@@ -38,11 +38,9 @@ class ReconstructionFilter {
   void setParameter(const std::string& name, double value);
   // For a filter run inside another on inputs that filter clamped already
   // (auto's candidates): the colour and halves before that clamp, which
-  // then stand for this filter's own unclamped().
-  void setUnclamped(std::map<std::string, Plane> planes) {
-    unclamped_ = std::move(planes);
-    unclampedGiven_ = true;
-  }
+  // then stand for this filter's own unclamped(). Not copied: they must
+  // outlive execute().
+  void setUnclamped(const std::map<std::string, Plane>* planes) { unclampedFrom_ = planes; }
   // Checks inputs and parameters; throws kiln::Error saying what is wrong.
   void commit();
   // Runs the filter; returns false when the callback cancelled.
@@ -97,7 +95,9 @@ class ReconstructionFilter {
   // The colour and halves as they were before the firefly clamp: kept only
   // for a filter whose keepsUnclamped() says it reads them, and empty when
   // the clamp did not run.
-  const std::map<std::string, Plane>& unclamped() const { return unclamped_; }
+  const std::map<std::string, Plane>& unclamped() const {
+    return unclampedFrom_ ? *unclampedFrom_ : unclamped_;
+  }
   virtual bool keepsUnclamped() const { return false; }
 
  private:
@@ -112,7 +112,7 @@ class ReconstructionFilter {
   Plane emission_, emissionVariance_;  // split off by commit(), added back by execute()
   Plane removed_;                      // what the firefly clamp took from the colour
   std::map<std::string, Plane> unclamped_;
-  bool unclampedGiven_ = false;
+  const std::map<std::string, Plane>* unclampedFrom_ = nullptr;
   std::vector<std::string> warnings_;
   bool committed_ = false;
   double outputSeconds_ = 0;

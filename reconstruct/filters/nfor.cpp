@@ -659,9 +659,11 @@ void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Pl
   // clamps at its own scale, where a cluster of outliers that the fine
   // clamp took for a feature (each of its pixels has bright neighbours) is
   // one outlier among its coarse neighbours.
-  std::map<std::string, Plane> given = allInputs();
-  for (const auto& [name, p] : unclamped()) given[name] = p;
-  const std::map<std::string, Plane> inputs = downsampleInputs(given);
+  std::map<std::string, Plane> inputs;
+  for (const auto& [name, p] : allInputs()) {
+    const auto u = unclamped().find(name);
+    inputs[name] = downsampleInput(name, u != unclamped().end() ? u->second : p);
+  }
   for (const auto& [name, p] : inputs) coarse.setInput(name, p);
   for (const ParameterInfo& pi : parameters()) coarse.setParameter(pi.name, param(pi.name));
   coarse.setParameter("coarse", scales - 1);
@@ -671,25 +673,19 @@ void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Pl
   // longer flat: the screen offsets join the regressors.
   coarse.setParameter("spatial", 1);
   coarse.execute();
-  std::map<std::string, Plane> fine;
-  for (const char* f : {"albedo", "normal", "depth"})
-    if (hasInput(f)) fine[f] = input(f);
   // The fine output's 2x2 means get their own dual-buffer estimate, from
   // its halves and the input halves downsampled alike, smoothed as the
   // coarse filter's reported estimate is: both are then estimates of the
   // same kind, of the same coarse pixels.
-  const std::map<std::string, Plane> halves = downsampleInputs({{"A", outA},
-                                                                {"B", outB},
-                                                                {"halfA", input("halfA")},
-                                                                {"halfB", input("halfB")},
-                                                                {"variance", input("variance")}});
   const Plane boxError =
-      boxBlur(dualBufferMSE(halves.at("A"), halves.at("B"), halves.at("halfA"), halves.at("halfB"),
-                            halfVariance(halves.at("variance"))),
+      boxBlur(dualBufferMSE(downsampleMean(outA), downsampleMean(outB),
+                            downsampleMean(input("halfA")), downsampleMean(input("halfB")),
+                            halfVariance(downsampleInput("variance", input("variance")))),
               coarse.reportBlur());
   Plane error = boxBlur(blendError_, reportBlur());
   const Plane before = error;
-  addCoarseScale(coarse.output(), coarse.errorEstimate(), boxError, fine, inputs, out, error);
+  addCoarseScale(coarse.output(), coarse.errorEstimate(), boxError, allInputs(), inputs, out,
+                 error);
   // The estimates keep their own smoothing: each moves by the reported
   // estimate's change.
   for (size_t i = 0; i < error.data.size(); ++i) {
