@@ -3,7 +3,11 @@
 // NaN/Inf rejection.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "render/core/hash.h"
 #include "render/film/film.h"
@@ -124,6 +128,67 @@ TEST(Film, SumsGiveTwoPassStatisticsForNegativeAndLargeValues) {
   // A film copied or merged carries the count.
   const Film copy = film;
   EXPECT_EQ(copy.outOfRangeSamples(), 1u);
+}
+
+// The film keeps a pixel in 64- and 128-bit sums while they fit and moves it
+// to the wide sums when one would overflow; either way its sums must be the
+// exact ones, bitwise, through adds, copies, setPixel and merges.
+TEST(Film, PixelsLeaveTheNarrowFormExactlyWhenTheirSumsOutgrowIt) {
+  Film film(4, 1);
+  std::array<PixelSums, 4> exact;
+  auto value = [](int x, uint64_t i) {
+    PathSample s = sampleValue(i);
+    if (x == 1) s.L.x = 1e9f;                      // the sum passes 2^31 at the third
+    if (x == 2 && i == 5) s.depth = 1e12f;         // one value past 2^30 at once
+    if (x == 3) s.L.y = i % 2 ? 5.4e8f : -5.4e8f;  // squares pass 2^64 in value units
+    return s;
+  };
+  for (uint64_t i = 0; i < 200; ++i)
+    for (int x = 0; x < 4; ++x) {
+      const PathSample s = value(x, i);
+      ASSERT_TRUE(film.add(x, 0, i, s));
+      const Color rest = s.L - s.emission;
+      exact[size_t(x)].add(
+          {s.L.x, s.L.y, s.L.z, s.albedo.x, s.albedo.y, s.albedo.z, s.normal.x, s.normal.y,
+           s.normal.z, s.depth, s.emission.x, s.emission.y, s.emission.z, rest.x, rest.y, rest.z},
+          halfOfSample(i));
+    }
+  EXPECT_EQ(film.widePixels(), 3u);
+  auto expectExact = [&](const Film& f, const char* what) {
+    for (int x = 0; x < 4; ++x) {
+      EXPECT_TRUE(f.sums(x, 0) == exact[size_t(x)]) << what << " pixel " << x;
+      const PixelStats p = f.pixel(x, 0), q = statsOf(exact[size_t(x)]);
+      for (int k = 0; k < kSampleValues; ++k) {
+        EXPECT_EQ(p.mean[k], q.mean[k]) << what << " pixel " << x << " value " << k;
+        EXPECT_EQ(p.m2[k], q.m2[k]) << what << " pixel " << x << " value " << k;
+        EXPECT_EQ(p.meanA[k], q.meanA[k]) << what << " pixel " << x << " value " << k;
+      }
+    }
+  };
+  expectExact(film, "added");
+  const Film copy = film;
+  expectExact(copy, "copied");
+  Film set(4, 1);
+  for (int x = 0; x < 4; ++x) set.setPixel(x, 0, exact[size_t(x)], 0);
+  EXPECT_EQ(set.widePixels(), 3u);
+  expectExact(set, "set");
+  // Shards whose own sums fit the narrow form merge into a pixel whose sum does not.
+  Film a(4, 1), b(4, 1);
+  for (int x = 0; x < 4; ++x) b.setFirst(x, 0, 2);
+  for (uint64_t i = 0; i < 200; ++i)
+    for (int x = 0; x < 4; ++x) (i < 2 ? a : b).add(x, 0, i, value(x, i));
+  expectExact(mergeFilms({&b, &a}, {"b", "a"}), "merged");
+}
+
+// README.md states the film's memory; the machine check in newFilm uses it.
+TEST(Film, MemoryPerPixelIsWhatTheReadmeSays) {
+  std::ifstream in(std::string(KILN_SOURCE_DIR) + "/README.md");
+  const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string claim = "The Film takes " + std::to_string(Film::kBytesPerPixel) +
+                            " bytes per pixel",
+                    wide = "takes " + std::to_string(sizeof(PixelSums)) + " more";
+  EXPECT_NE(readme.find(claim), std::string::npos) << "README.md lacks: " << claim;
+  EXPECT_NE(readme.find(wide), std::string::npos) << "README.md lacks: " << wide;
 }
 
 TEST(Film, HalvesSplitEveryAlignedBlockEvenly) {

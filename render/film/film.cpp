@@ -100,8 +100,8 @@ UInt192 squaresAboutMean(const UInt192& sumSq, Int128 a, Int128 r, uint32_t n) {
   // fit a signed 128-bit integer, sign-extended to the same value mod 2^192.
   if (sumSq.w[2] == 0 && (sumSq.w[1] >> 62) == 0 && a > -(Int128(1) << 47) &&
       a < (Int128(1) << 47)) {
-    const Int128 d = Int128(UInt128(sumSq.w[0]) | (UInt128(sumSq.w[1]) << 64)) - a * a * n -
-                     2 * a * r;
+    const Int128 d =
+        Int128(UInt128(sumSq.w[0]) | (UInt128(sumSq.w[1]) << 64)) - a * a * n - 2 * a * r;
     UInt192 out;
     out.w[0] = uint64_t(UInt128(d));
     out.w[1] = uint64_t(UInt128(d) >> 64);
@@ -116,6 +116,35 @@ UInt192 squaresAboutMean(const UInt192& sumSq, Int128 a, Int128 r, uint32_t n) {
   tw.add(UInt128(t < 0 ? -t : t));
   d.add(t < 0 ? tw : negate(tw));
   return d;
+}
+
+// Value k's statistics from its sums, for p.n > 0.
+void valueStats(Int128 sum, Int128 sumA, const UInt192& sumSq, int k, PixelStats& p) {
+  Int128 a, r;
+  divideFloor(sum, p.n, a, r);
+  p.mean[k] = (double(a) + double(r) / p.n) / kTwo32;
+  // sum of (q - mean)^2 = sumSq - sum^2 / n = d - r^2 / n, with d >= r^2 / n.
+  const UInt192 d = squaresAboutMean(sumSq, a, r, p.n);
+  const double rr = double(r) * double(r) / p.n;
+  p.m2[k] = std::max(0.0, toDouble(d) - rr) / kTwo64;
+  p.meanA[k] = meanOf(sumA, p.nA);
+  p.meanB[k] = meanOf(sum - sumA, p.nB);
+}
+
+UInt192 toUInt192(UInt128 v) {
+  UInt192 r;
+  r.w[0] = uint64_t(v);
+  r.w[1] = uint64_t(v >> 64);
+  return r;
+}
+
+template <class Sums>
+PixelStats countsOf(const Sums& s) {
+  PixelStats p;
+  p.n = s.n;
+  p.nA = s.nA;
+  p.nB = s.nB;
+  return p;
 }
 
 }  // namespace
@@ -154,23 +183,70 @@ void PixelSums::add(const PixelSums& o) {
 }
 
 PixelStats statsOf(const PixelSums& s) {
-  PixelStats p;
-  p.n = s.n;
-  p.nA = s.nA;
-  p.nB = s.nB;
+  PixelStats p = countsOf(s);
   if (s.n == 0) return p;
-  for (int k = 0; k < kSampleValues; ++k) {
-    Int128 a, r;
-    divideFloor(s.sum[k], s.n, a, r);
-    p.mean[k] = (double(a) + double(r) / s.n) / kTwo32;
-    // sum of (q - mean)^2 = sumSq - sum^2 / n = d - r^2 / n, with d >= r^2 / n.
-    const UInt192 d = squaresAboutMean(s.sumSq[k], a, r, s.n);
-    const double rr = double(r) * double(r) / s.n;
-    p.m2[k] = std::max(0.0, toDouble(d) - rr) / kTwo64;
-    p.meanA[k] = meanOf(s.sumA[k], s.nA);
-    p.meanB[k] = meanOf(s.sum[k] - s.sumA[k], s.nB);
-  }
+  for (int k = 0; k < kSampleValues; ++k) valueStats(s.sum[k], s.sumA[k], s.sumSq[k], k, p);
   return p;
+}
+
+PixelStats statsOf(const CompactSums& s) {
+  PixelStats p = countsOf(s);
+  if (s.n == 0) return p;
+  for (int k = 0; k < kSampleValues; ++k)
+    valueStats(s.sum[k], s.sumA[k], toUInt192(s.sumSq[k]), k, p);
+  return p;
+}
+
+bool CompactSums::add(const std::array<float, kSampleValues>& v, int half) {
+  std::array<int64_t, kSampleValues> s, sa;
+  std::array<UInt128, kSampleValues> sq;
+  for (int k = 0; k < kSampleValues; ++k) {
+    // toFixed's rounding, for the values whose fixed point fits 63 bits.
+    const double d = double(v[k]) * kTwo32;
+    if (!(std::fabs(d) < 0x1p62)) return false;
+    const int64_t q = std::llrint(d);
+    if (__builtin_add_overflow(sum[k], q, &s[k])) return false;
+    sa[k] = sumA[k];
+    if (half == 0 && __builtin_add_overflow(sumA[k], q, &sa[k])) return false;
+    const uint64_t m = q < 0 ? uint64_t(0) - uint64_t(q) : uint64_t(q);
+    if (__builtin_add_overflow(sumSq[k], UInt128(m) * m, &sq[k])) return false;
+  }
+  sum = s;
+  sumA = sa;
+  sumSq = sq;
+  ++n;
+  ++(half == 0 ? nA : nB);
+  return true;
+}
+
+bool CompactSums::assign(const PixelSums& s) {
+  for (int k = 0; k < kSampleValues; ++k)
+    if (s.sum[k] < INT64_MIN || s.sum[k] > INT64_MAX || s.sumA[k] < INT64_MIN ||
+        s.sumA[k] > INT64_MAX || s.sumSq[k].w[2] != 0)
+      return false;
+  n = s.n;
+  nA = s.nA;
+  nB = s.nB;
+  wide = 0;
+  for (int k = 0; k < kSampleValues; ++k) {
+    sum[k] = int64_t(s.sum[k]);
+    sumA[k] = int64_t(s.sumA[k]);
+    sumSq[k] = UInt128(s.sumSq[k].w[0]) | (UInt128(s.sumSq[k].w[1]) << 64);
+  }
+  return true;
+}
+
+PixelSums CompactSums::widen() const {
+  PixelSums s;
+  s.n = n;
+  s.nA = nA;
+  s.nB = nB;
+  for (int k = 0; k < kSampleValues; ++k) {
+    s.sum[k] = sum[k];
+    s.sumA[k] = sumA[k];
+    s.sumSq[k] = toUInt192(sumSq[k]);
+  }
+  return s;
 }
 
 PixelSums sumsFrom(const PixelStats& p) {
@@ -223,7 +299,17 @@ bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
     if (finite) outOfRange_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  px_[i].add(v, halfOfSample(sampleIndex));
+  const int half = halfOfSample(sampleIndex);
+  CompactSums& c = px_[i];
+  if (c.wide == 0 && !c.add(v, half)) {
+    // Only this thread adds to this pixel, so no other can promote it meanwhile.
+    c.wide = uint32_t(wide_.push_back(c.widen()) - wide_.begin()) + 1;
+  }
+  if (c.wide != 0) {
+    wide_[c.wide - 1].add(v, half);
+    ++c.n;
+    ++(half == 0 ? c.nA : c.nB);
+  }
   if (keep_) stored_[i].push_back({v, sampleIndex});
   return true;
 }
@@ -240,7 +326,14 @@ void Film::setFirst(int x, int y, uint64_t index) {
 void Film::setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_t first) {
   const size_t i = size_t(y) * w_ + x;
   blank_.store(false);
-  px_[i] = s;
+  CompactSums& c = px_[i];
+  if (c.wide != 0)
+    wide_[c.wide - 1] = s;
+  else if (!c.assign(s))
+    c.wide = uint32_t(wide_.push_back(s) - wide_.begin()) + 1;
+  c.n = s.n;
+  c.nA = s.nA;
+  c.nB = s.nB;
   rejected_[i] = rejected;
   setFirst(x, y, first);
 }

@@ -9,7 +9,10 @@
 // bitwise the same whatever the thread count, the tile order, the passes or
 // the shards its samples came from, and merging films (kiln merge) gives
 // bitwise the film of one render with all their samples. Means and variances
-// are derived from the sums when asked for.
+// are derived from the sums when asked for. The sums are kept in 64 and 128
+// bits while they fit (CompactSums) and in 128 and 192 bits (PixelSums) once
+// a pixel's would not, so the film is exact over its whole range and an
+// ordinary pixel takes little more than half the wide form's memory.
 #pragma once
 
 #include <array>
@@ -17,6 +20,8 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <tbb/concurrent_vector.h>
 
 #include "render/core/zeroed_allocator.h"
 #include "render/integrators/integrator.h"
@@ -64,6 +69,25 @@ struct PixelSums {
   bool operator==(const PixelSums& o) const = default;
 };
 
+// The same exact state in the narrow form a Film keeps a pixel in while its
+// sums fit: 64-bit sums and 128-bit sums of squares, 32 bytes a value instead
+// of 56. Every ordinary pixel fits (a sum reaches 2^63 only past 2^31 in
+// value units, a sum of squares 2^128 only past 2^64), so the film takes a
+// little over half the memory; a pixel that would overflow moves, whole and
+// exact, to a PixelSums of its own (Film::add), so nothing is rounded.
+struct CompactSums {
+  uint32_t n = 0, nA = 0, nB = 0;
+  uint32_t wide = 0;  // 0, or 1 + the index of this pixel's PixelSums in the film's wide table
+  std::array<int64_t, kSampleValues> sum{}, sumA{};
+  std::array<UInt128, kSampleValues> sumSq{};
+  // Adds the sample and returns true, or returns false and changes nothing
+  // when a sum would no longer fit.
+  bool add(const std::array<float, kSampleValues>& v, int half);
+  // False when `s` does not fit the narrow form.
+  bool assign(const PixelSums& s);
+  PixelSums widen() const;
+};
+
 // What a pixel's sums mean, in double.
 struct PixelStats {
   uint32_t n = 0, nA = 0, nB = 0;
@@ -73,6 +97,7 @@ struct PixelStats {
   double varianceOfMean(int k) const { return n >= 2 ? m2[k] / (double(n) * (n - 1)) : 0.0; }
 };
 PixelStats statsOf(const PixelSums& s);
+PixelStats statsOf(const CompactSums& s);  // bitwise statsOf(s.widen())
 // The nearest sums to given statistics (a film read back from its EXR floats).
 PixelSums sumsFrom(const PixelStats& p);
 
@@ -87,8 +112,16 @@ class Film {
   // value beyond kFilmValueLimit (counted in outOfRangeSamples too).
   bool add(int x, int y, uint64_t sampleIndex, const PathSample& s);
 
-  PixelStats pixel(int x, int y) const { return statsOf(sums(x, y)); }
-  const PixelSums& sums(int x, int y) const { return px_[size_t(y) * w_ + x]; }
+  PixelStats pixel(int x, int y) const {
+    const CompactSums& c = px_[size_t(y) * w_ + x];
+    return c.wide ? statsOf(wide_[c.wide - 1]) : statsOf(c);
+  }
+  PixelSums sums(int x, int y) const {
+    const CompactSums& c = px_[size_t(y) * w_ + x];
+    return c.wide ? wide_[c.wide - 1] : c.widen();
+  }
+  // Pixels whose sums outgrew the narrow form.
+  size_t widePixels() const { return wide_.size(); }
   // Samples dropped at this pixel.
   uint32_t rejected(int x, int y) const { return rejected_[size_t(y) * w_ + x]; }
   // Each pixel holds the contiguous sample indices [first, taken): its first
@@ -114,7 +147,8 @@ class Film {
   // Samples taken over all pixels, kept or dropped.
   uint64_t takenSamples() const { return totalSamples() + rejectedSamples(); }
   // Memory one pixel takes, for refusing a film the machine cannot hold.
-  static constexpr size_t kBytesPerPixel = sizeof(PixelSums) + sizeof(uint32_t) + sizeof(uint64_t);
+  static constexpr size_t kBytesPerPixel =
+      sizeof(CompactSums) + sizeof(uint32_t) + sizeof(uint64_t);
 
   // One entry per accepted sample when keepSamples was set: the values and the
   // sample index.
@@ -137,7 +171,11 @@ class Film {
   bool keep_ = false;
   // Zeroed by the system, not cleared up front: a large film's pages are
   // first touched by the threads that render into them.
-  std::vector<PixelSums, ZeroedAllocator<PixelSums>> px_;
+  // px_[i].n, nA and nB are the pixel's counts in either form.
+  std::vector<CompactSums, ZeroedAllocator<CompactSums>> px_;
+  // The pixels that left the narrow form; a pixel is only ever added to by
+  // one thread at a time, but different threads may append here at once.
+  tbb::concurrent_vector<PixelSums> wide_;
   std::vector<uint32_t, ZeroedAllocator<uint32_t>> rejected_;  // per pixel: no shared counter
   std::vector<uint64_t> first_;  // empty while every pixel starts at 0
   std::vector<std::vector<StoredSample>> stored_;
