@@ -418,7 +418,7 @@ TEST(ClosedForm, DepthTenThousand) {
 // half-vector must still resolve (single-scattering loss there is of order
 // alpha^2, far below the 1e-5 the comparison allows). Beckmann and GGX, for
 // every integrator that renders glossy surfaces. At alpha 1 the loss is large
-// and known in closed form for GGX: the next test.
+// and known: the next test.
 TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
   struct Case {
     std::string bsdf, what;
@@ -443,42 +443,77 @@ TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
   }
 }
 
-// GGX at alpha 1 has D = 1/pi everywhere, and its Smith term is G1(v) =
-// 2 cos(v) / (1 + cos(v)). So a perfect mirror (F = 1) of it under a sky of
-// radiance 1 reflects its directional albedo,
-//   E(mu_o) = G1(mu_o) / (4 pi mu_o) * integral of G1 over the hemisphere
-//           = 2 (1 - ln 2) / (1 + mu_o),
-// for Kiln's (and Mitsuba's) separable G = G1(wi) G1(wo); the height-correlated
-// form would give 1 - mu_o ln(1 + 1 / mu_o) instead, which differs by 10% at
-// 60 degrees. A rectangle seen through a 1-degree view at 0 and 60 degrees
-// off its normal: mu_o varies over the image by up to 8e-5 and 8e-3, mostly
-// linearly, and the image's mean of E(mu_o) differs from E at the centre by
-// 1.3e-5 and 1.7e-5 of itself (integrated numerically over the view), under
-// a hundredth of the 4 standard errors. Every integrator that renders glossy
-// surfaces, and every sampler with path.
-TEST(ClosedForm, GgxOfRoughnessOneReflectsItsClosedFormAlbedo) {
+// A perfect mirror (F = 1) of roughness alpha 1 under a sky of radiance 1
+// reflects its directional albedo: with Kiln's (and Mitsuba's) separable
+// G = G1(wi) G1(wo),
+//   E(mu_o) = G1(mu_o) / (4 mu_o) * integral over the hemisphere of D(h) G1(wi).
+// GGX at alpha 1 has D = 1/pi everywhere and G1(v) = 2 cos(v) / (1 + cos(v)),
+// so E = 2 (1 - ln 2) / (1 + mu_o) in closed form (the height-correlated G
+// would give 1 - mu_o ln(1 + 1 / mu_o) instead, 10% apart at 60 degrees).
+// Beckmann's has no closed form; the test integrates its D and exact Smith
+// G1 (Walter et al. 2007, eq. 27 with erf, no rational fit) by the midpoint
+// rule, written here apart from the renderer's code, and the same rule gives
+// GGX's closed form to 1e-6 of itself. A rectangle seen through a 1-degree
+// view at 0 and 60 degrees off its normal: mu_o varies over the image by up
+// to 8e-5 and 8e-3, mostly linearly, and the image's mean of E(mu_o) differs
+// from E at the centre by 1.3e-5 and 1.7e-5 of itself for GGX (integrated
+// numerically over the view), under a hundredth of the 4 standard errors.
+// Every integrator that renders glossy surfaces, and every sampler with path.
+double roughnessOneAlbedo(bool ggx, double muO) {
+  auto lambda = [&](double mu) {  // Smith's Lambda at alpha 1
+    const double t2 = (1 - mu * mu) / (mu * mu);
+    if (ggx) return (std::sqrt(1 + t2) - 1) / 2;
+    const double a = 1 / std::sqrt(t2);
+    return (std::erf(a) - 1) / 2 + std::exp(-a * a) / (2 * a * std::sqrt(M_PI));
+  };
+  auto D = [&](double cosH) {
+    const double c2 = cosH * cosH, t2 = (1 - c2) / c2;
+    return ggx ? 1 / (M_PI * c2 * c2 * (1 + t2) * (1 + t2)) : std::exp(-t2) / (M_PI * c2 * c2);
+  };
+  const double sinO = std::sqrt(1 - muO * muO);
+  // wi = (sin cos phi, sin sin phi, mu), d omega = d mu d phi; symmetric in phi.
+  const int n = 1500;
+  double integral = 0;
+  for (int i = 0; i < n; ++i) {
+    const double mu = (i + 0.5) / n, sinI = std::sqrt(1 - mu * mu), g1 = 1 / (1 + lambda(mu));
+    for (int j = 0; j < n; ++j) {
+      const double phi = M_PI * (j + 0.5) / n;
+      const double hx = sinI * std::cos(phi) + sinO, hy = sinI * std::sin(phi), hz = mu + muO;
+      integral += D(hz / std::sqrt(hx * hx + hy * hy + hz * hz)) * g1;
+    }
+  }
+  integral *= 2 * M_PI / (double(n) * n);
+  return integral / (1 + lambda(muO)) / (4 * muO);
+}
+
+TEST(ClosedForm, MirrorsOfRoughnessOneReflectTheirDirectionalAlbedo) {
   for (double degrees : {0.0, 60.0}) {
     const double theta = degrees * M_PI / 180, mu = std::cos(theta);
-    const std::string xml =
-        R"(<scene version="3.0.0"><integrator type="path"/>
+    const double ggx = 2 * (1 - std::log(2.0)) / (1 + mu);
+    ASSERT_NEAR(roughnessOneAlbedo(true, mu), ggx, 1e-6 * ggx) << "the quadrature at " << degrees;
+    for (const char* dist : {"ggx", "beckmann"}) {
+      const std::string xml =
+          R"(<scene version="3.0.0"><integrator type="path"/>
 <sensor type="perspective"><float name="fov" value="1"/>
 <transform name="to_world"><lookat origin="0,)" +
-        num(-std::sin(theta)) + "," + num(mu) + R"(" target="0,0,0" up="1,0,0"/></transform>
+          num(-std::sin(theta)) + "," + num(mu) + R"(" target="0,0,0" up="1,0,0"/></transform>
 <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
 <rfilter type="box"/></film></sensor>
 <shape type="rectangle"><transform name="to_world"><scale value="1000"/></transform>
 <bsdf type="roughconductor"><string name="material" value="none"/>
-<string name="distribution" value="ggx"/><float name="alpha" value="1"/></bsdf></shape>
+<string name="distribution" value=")" +
+          dist + R"("/><float name="alpha" value="1"/></bsdf></shape>
 <emitter type="constant"><rgb name="radiance" value="1"/></emitter></scene>)";
-    auto scene = sceneFromString(xml);
-    const double answer = 2 * (1 - std::log(2.0)) / (1 + mu);
-    const std::string what = "GGX alpha 1 at " + num(degrees) + " degrees";
-    for (const char* integrator : {"path", "bdpt"})
-      expectAnswer(renderScene(*scene, integrator, 2048, 0, 5), answer,
-                   std::string(integrator) + ", " + what);
-    for (const char* sampler : {"stratified", "lhs", "sobol"})
-      expectAnswer(renderScene(*scene, "path", 512, 0, 5, sampler), answer,
-                   std::string("path with ") + sampler + ", " + what);
+      auto scene = sceneFromString(xml);
+      const double answer = std::string(dist) == "ggx" ? ggx : roughnessOneAlbedo(false, mu);
+      const std::string what = std::string(dist) + " alpha 1 at " + num(degrees) + " degrees";
+      for (const char* integrator : {"path", "bdpt"})
+        expectAnswer(renderScene(*scene, integrator, 2048, 0, 5), answer,
+                     std::string(integrator) + ", " + what);
+      for (const char* sampler : {"stratified", "lhs", "sobol"})
+        expectAnswer(renderScene(*scene, "path", 512, 0, 5, sampler), answer,
+                     std::string("path with ") + sampler + ", " + what);
+    }
   }
 }
 
