@@ -179,6 +179,37 @@ TEST(Sampler, SobolSecondDimensionIsItsDirectionNumbers) {
   for (uint32_t i : indices) ASSERT_EQ(sobolDimension(i, 1), byDefinition(i)) << i;
 }
 
+// A block of values, computed as the sampler does (the GFNI build where the
+// processor has it) and by the portable loops, against the definition from
+// the building blocks: a pair's index shuffled by a nested uniform scramble
+// (not in the first pair of the first block), each dimension's Sobol point
+// scrambled by its own seed, kept to 24 bits.
+TEST(Sampler, SobolBlocksAreTheirDefinitionOnEveryBuild) {
+  constexpr uint32_t n = SobolSampler::kBlock;
+  for (uint64_t t = 0; t < 20000; ++t) {
+    const uint32_t index = t < 64 ? uint32_t(t) : uint32_t(mix64(t));
+    const bool first = t % 3 == 0;
+    uint32_t shuffle[n / 2], scramble[n];
+    for (uint32_t j = 0; j < n; ++j) {
+      scramble[j] = uint32_t(mix64(t * 97 + j + 1));
+      if (j % 2 == 0) shuffle[j / 2] = uint32_t(mix64(t * 89 + j + 7));
+    }
+    float fast[n], portable[n];
+    sobolBlockValues(index, first, shuffle, scramble, fast);
+    sobolBlockValues(index, first, shuffle, scramble, portable, true);
+    for (uint32_t j = 0; j < n; ++j) {
+      const uint32_t pairIndex =
+          first && j < 2 ? index : nestedUniformScramble(index, shuffle[j / 2]);
+      const float expected =
+          float(nestedUniformScramble(sobolDimension(pairIndex, int(j % 2)), scramble[j]) >> 8) *
+          0x1p-24f;
+      ASSERT_EQ(portable[j], expected) << "portable, index " << index << " dimension " << j;
+      ASSERT_EQ(fast[j], expected)
+          << (sobolUsesGfni() ? "GFNI" : "portable") << ", index " << index << " dimension " << j;
+    }
+  }
+}
+
 TEST(Sampler, UnknownNameIsAnError) {
   EXPECT_THROW(createSampler("halton", 0, 4), std::exception);
 }

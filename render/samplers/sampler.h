@@ -40,7 +40,15 @@ class Sampler {
   Sampler(uint64_t seed, int spp) : seed_(seed), spp_(spp < 1 ? 1 : spp) {}
   // A hash of (seed, pixel, dimension, extra), the same for every sample.
   uint64_t pixelDimensionHash(uint32_t dimension, uint64_t extra = 0) const {
-    return hash4(seed_ ^ 0x5bd1e995ULL, pixel_, (uint64_t(dimension) << 32) | 0x9e37U, extra);
+    return dimensionHash(pixelHash(), dimension, extra);
+  }
+  // The same in two steps, hash4's first levels and its last two, for a
+  // sampler that draws many dimensions of one pixel.
+  uint64_t pixelHash() const {
+    return hashCombine(mix64((seed_ ^ 0x5bd1e995ULL) + 0x632be59bd9b4e019ULL), pixel_);
+  }
+  static uint64_t dimensionHash(uint64_t pixelHash, uint32_t dimension, uint64_t extra) {
+    return hashCombine(hashCombine(pixelHash, (uint64_t(dimension) << 32) | 0x9e37U), extra);
   }
   // The next dimension, one sample per stratum of width 1/spp in each pass of
   // spp samples: a hashed permutation of the strata, jittered.

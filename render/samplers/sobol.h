@@ -25,25 +25,39 @@ class SobolSampler final : public Sampler {
   float get1D() override;
   Vec2 get2D() override;
 
+  // Dimensions whose values are computed together (fillBlock).
+  static constexpr uint32_t kBlock = 16;
+
  private:
-  // The two scramble seeds of a dimension depend on (seed, pixel, dimension)
-  // alone, and a pixel's samples are traced one after another: computed for a
-  // pixel's first sample, they serve the rest. An entry is valid while its
-  // stamp is that of the current pixel.
-  struct Seeds {
-    uint32_t shuffle = 0, scramble = 0, stamp = 0;
-  };
-  Seeds seeds(uint32_t dimension);
-  // The same, where the entry is not yet valid (kept out of line).
-  [[gnu::noinline]] Seeds freshSeeds(uint32_t dimension);
-  // The sample index as the pair sees it (pairs after the first shuffle it).
-  uint32_t pairIndex(uint32_t pair, uint32_t shuffle) const;
-  static float point(uint32_t pairIndex, uint32_t dimension, uint32_t scramble);
-  static constexpr uint32_t kCachedDimensions = 64;
-  std::array<Seeds, kCachedDimensions> seeds_{};
+  // Dimension d's value for the current sample.
+  float value(uint32_t d);
+  // The values of the first kCachedDimensions dimensions are computed a block
+  // at a time: each is a chain of dependent bit reversals, hashes and
+  // multiplies, and a block's chains are independent of one another, so the
+  // processor and the compiler's vector units run them side by side. The
+  // block of dimensions [block_ * kBlock, + kBlock) holds the values of
+  // sample blockIndex_ of pixel blockPixel_.
+  [[gnu::noinline]] void fillBlock(uint32_t block);
+  // Dimensions past those, one at a time.
+  [[gnu::noinline]] float deepValue(uint32_t d);
+  // Starts the seeds of a new pixel.
+  void newPixel();
+  static constexpr uint32_t kCachedDimensions = 64, kBlocks = kCachedDimensions / kBlock;
+  std::array<float, kBlock> values_{};
+  uint64_t blockIndex_ = ~0ull;
+  uint32_t blockPixel_ = ~0u, block_ = ~0u;
+  // A dimension's scramble seed and its pair's shuffle seed depend on (seed,
+  // pixel, dimension) alone, and a pixel's samples are traced one after
+  // another: computed for a pixel's first sample, they serve the rest. A
+  // block's seeds are valid while its stamp is the current pixel's.
+  std::array<uint32_t, kCachedDimensions / 2> shuffle_{};
+  std::array<uint32_t, kCachedDimensions> scramble_{};
+  std::array<uint32_t, kBlocks> blockStamp_{};
   uint32_t stamp_ = 0, stampPixel_ = ~0u;
-  // The last shuffled index and what it is a function of: two 1-D requests
-  // in a row take the two values of one pair and shuffle its index once.
+  uint64_t pixelHash_ = 0;  // pixelHash() of stampPixel_
+  // The last shuffled index past the cached dimensions and what it is a
+  // function of: two 1-D requests in a row take the two values of one pair
+  // and shuffle its index once.
   struct LastPair {
     uint64_t index = ~0ull;
     uint32_t pixel = ~0u, pair = ~0u, shuffled = 0;
@@ -53,5 +67,12 @@ class SobolSampler final : public Sampler {
 // The building blocks, exposed for the tests.
 uint32_t sobolDimension(uint32_t index, int dim);  // dim 0 or 1, unscrambled
 uint32_t nestedUniformScramble(uint32_t x, uint32_t seed);
+// The values of dimensions [0, kBlock) of a block from the pairs' shuffle
+// seeds and the dimensions' scramble seeds, as the sampler computes them (with
+// GFNI and AVX2 where the processor has both: sobolUsesGfni) or by the
+// portable code.
+void sobolBlockValues(uint32_t index, bool firstBlock, const uint32_t* shuffle,
+                      const uint32_t* scramble, float* out, bool portable = false);
+bool sobolUsesGfni();
 
 }  // namespace kiln
