@@ -70,6 +70,23 @@ TEST_F(Cli, BadInputIsAClearError) {
       << r.output;
 }
 
+// A repeatable option takes one value per occurrence, so options may come
+// before the positionals; `--sampler best` names the sampler docs/speed.md
+// measures best.
+TEST_F(Cli, OptionsMayPrecedeThePositionalsAndBestNamesASampler) {
+  const std::string exr = out("d.exr");
+  const CliResult r =
+      kiln("render --sampler best -D resx=8 -D resy=6 " + cornell + " --spp 2 -o " + exr);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Image img = readImage(exr);
+  EXPECT_EQ(img.width, 8);
+  EXPECT_EQ(img.height, 6);
+  EXPECT_EQ(img.metadata.at("kiln:sampler"), kBestSampler);
+  const CliResult c = kiln("compare --metric relmse,psnr " + exr + " --ref " + exr);
+  ASSERT_EQ(c.code, 0) << c.output;
+  EXPECT_NE(c.output.find("psnr"), std::string::npos) << c.output;
+}
+
 TEST_F(Cli, RendersExrPngAndDeepSamples) {
   const std::string exr = out("c.exr"), png = out("c.png"), deep = out("s.exr");
   const CliResult r = kiln("render " + cornell + " -D resx=16 -D resy=12 --spp 4 --seed 2 -o " +

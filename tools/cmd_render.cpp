@@ -113,7 +113,10 @@ void addRenderCommand(CLI::App& app) {
   addCacheOptions(cmd, r.cache, true);
   const std::string snames = joinNames(samplerNames());
   cmd->add_option("--sampler", r.sampler,
-                  "Sample pattern: " + snames + " (overrides the scene's sampler)");
+                  "Sample pattern: " + snames + ", or best (" + kBestSampler +
+                      ": the least error per second on every shared scene, docs/speed.md); "
+                      "overrides the scene's sampler")
+      ->transform([](std::string name) { return name == "best" ? kBestSampler : name; });
   addThreadsOption(cmd, r.threads);
   addSeedOption(cmd, r.seed);
   cmd->add_option("--rfilter", r.rfilter, "Pixel filter: box, tent or gaussian (overrides)");

@@ -40,6 +40,19 @@ void useHugePagesForTheHeap(char** argv) {
   execv("/proc/self/exe", argv);
 }
 
+// CLI11 lets a repeatable option take every argument that follows it, so
+// `kiln render -D resx=64 scene.xml` would read the scene as a second -D. Each
+// occurrence of a named repeatable option takes one value (lists go
+// comma-separated where an option says so); positionals keep taking the rest.
+void oneValuePerOccurrence(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options())
+    if (opt->nonpositional() &&
+        opt->get_items_expected_max() >= CLI::detail::expected_max_vector_size)
+      opt->allow_extra_args(false);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    oneValuePerOccurrence(*sub);
+}
+
 void addCommands(CLI::App& app) {
   app.set_version_flag("--version", std::string("kiln ") + KILN_VERSION);
   app.require_subcommand(1);
@@ -53,6 +66,7 @@ void addCommands(CLI::App& app) {
   kiln::cli::addBenchCommand(app);
   kiln::cli::addListCommand(app);
   app.footer("Run `kiln COMMAND --help` for a command's options.");
+  oneValuePerOccurrence(app);
 }
 
 // Parses and runs the command; the exit status: 0, 1 for an error, 2 for a

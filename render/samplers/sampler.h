@@ -75,6 +75,10 @@ class IndependentSampler final : public Sampler {
 using SamplerFactory = std::unique_ptr<Sampler> (*)(uint64_t seed, int spp);
 const PluginTable<SamplerFactory>& samplerTable();
 std::vector<std::string> samplerNames();
+// What `--sampler best` names: the sampler with the lowest error per second of
+// whole render on every shared scene where one ranks the samplers
+// (docs/speed.md).
+inline constexpr const char* kBestSampler = "sobol";
 // Throws kiln::Error for an unknown name, listing the known ones. `spp` is the
 // per-pixel sample count that stratified patterns are built for.
 std::unique_ptr<Sampler> createSampler(const std::string& name, uint64_t seed, int spp);
