@@ -456,8 +456,10 @@ TEST(ClosedForm, PerfectMirrorsOfTinyRoughnessAreInvisible) {
 // GGX's closed form to 1e-6 of itself. A rectangle seen through a 1-degree
 // view at 0 and 60 degrees off its normal: mu_o varies over the image by up
 // to 8e-5 and 8e-3, mostly linearly, and the image's mean of E(mu_o) differs
-// from E at the centre by 1.3e-5 and 1.7e-5 of itself for GGX (integrated
-// numerically over the view), under a hundredth of the 4 standard errors.
+// from E at the centre by 1.3e-5 and 1.7e-5 of itself for GGX, 3.4e-5 and
+// 6e-7 for Beckmann (E fitted by a quadratic in mu_o through quadrature
+// values, averaged over 32 x 32 rays of the view), under a hundredth of the
+// 4 standard errors.
 // Every integrator that renders glossy surfaces, and every sampler with path.
 double roughnessOneAlbedo(bool ggx, double muO) {
   auto lambda = [&](double mu) {  // Smith's Lambda at alpha 1
