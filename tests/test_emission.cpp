@@ -11,6 +11,7 @@
 #include "cache/priming.h"
 #include "reconstruct/filters/filter.h"
 #include "reconstruct/filters/filter_io.h"
+#include "render/core/error.h"
 #include "render/film/film.h"
 #include "render/io/image_io.h"
 #include "render/scene/scene.h"
@@ -133,6 +134,36 @@ TEST(Emission, IdentityFilterGivesBackTheColour) {
   const RGBImage in = rgbOf(img, "input"), out = rgbOf(r.color);
   for (size_t i = 0; i < in.rgb.size(); ++i)
     EXPECT_NEAR(out.rgb[i], in.rgb[i], 1e-5f * (1 + in.rgb[i])) << i;
+}
+
+// commit() prepares the inputs in place. Committing again after a parameter
+// change must neither split the emission off twice (it was lost: the output
+// lacked the lights) nor clamp the clamped colour again: with the colour
+// kept from before the clamp (nfor) the output and its error are bitwise a
+// single commit's; without it (box) the filter asks for the inputs again.
+TEST(Emission, CommittingAgainKeepsTheLightsAndClampsOnce) {
+  auto scene = emissionScene(32);
+  const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 5), {});
+  auto run = [&](const std::string& name, bool twice, double fireflies) {
+    auto f = createFilter(name);
+    setFilterInputs(*f, img, "input");
+    f->setParameter("fireflies", fireflies);
+    f->commit();
+    if (twice) f->setParameter("fireflies", fireflies);
+    f->execute();
+    return std::make_pair(f->output(), f->errorEstimate());
+  };
+  const auto once = run("nfor", false, 3), again = run("nfor", true, 3);
+  EXPECT_TRUE(once.first.data == again.first.data);
+  EXPECT_TRUE(once.second.data == again.second.data);
+  const auto box = run("box", false, 0), boxAgain = run("box", true, 0);
+  EXPECT_TRUE(box.first.data == boxAgain.first.data);
+  try {
+    run("box", true, 3);
+    ADD_FAILURE() << "box re-committed after its clamp without its inputs";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("set the inputs again"), std::string::npos) << e.what();
+  }
 }
 
 // A light of radiance 3000 far smaller than a pixel, hit by about 1 sample in

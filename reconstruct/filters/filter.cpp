@@ -43,7 +43,7 @@ void ReconstructionFilter::setInput(const std::string& name, Plane p) {
     throw Error("filter input \"" + name + "\" needs " + std::to_string(it->second) +
                 " channels, got " + std::to_string(p.channels));
   inputs_[name] = std::move(p);
-  committed_ = false;
+  committed_ = prepared_ = false;
 }
 
 const Plane& ReconstructionFilter::input(const std::string& name) const {
@@ -88,9 +88,21 @@ void ReconstructionFilter::commit() {
   for (auto& [k, d] : known)
     if (!params_.count(k)) params_[k] = d;
   if (param("fireflies") < 0) throw Error("fireflies must be 0 (off) or a positive k");
-  sanitise();
-  splitEmission();
-  prepareHalves();
+  if (!prepared_) {
+    sanitise();
+    splitEmission();
+    prepareHalves();
+  } else if (!removed_.empty()) {
+    // The last commit() clamped the colour and halves in place: clamp again
+    // from them as they were, where they were kept, and never twice.
+    if (unclamped_.empty())
+      throw Error("filter " + name() +
+                  ": a parameter changed after commit(), whose firefly clamp changed the inputs "
+                  "in place; set the inputs again before committing");
+    for (const auto& [n, plane] : unclamped_) inputs_[n] = plane;
+    std::erase_if(warnings_, [](const std::string& w) { return w.starts_with("fireflies:"); });
+  }
+  prepared_ = true;
   clampFireflies();
   committed_ = true;
 }

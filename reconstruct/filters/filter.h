@@ -42,6 +42,10 @@ class ReconstructionFilter {
   // outlive execute().
   void setUnclamped(const std::map<std::string, Plane>* planes) { unclampedFrom_ = planes; }
   // Checks inputs and parameters; throws kiln::Error saying what is wrong.
+  // The inputs are then prepared in place (the emission split off, the
+  // fireflies clamped); committing again after a parameter change keeps
+  // the split and clamps again from the colour as it was, where the filter
+  // kept it (keepsUnclamped), and otherwise asks for the inputs again.
   void commit();
   // Runs the filter; returns false when the callback cancelled.
   bool execute(const ProgressCallback& progress = {});
@@ -115,6 +119,7 @@ class ReconstructionFilter {
   const std::map<std::string, Plane>* unclampedFrom_ = nullptr;
   std::vector<std::string> warnings_;
   bool committed_ = false;
+  bool prepared_ = false;  // commit() split and sanitised the inputs as set
   double outputSeconds_ = 0;
 };
 
