@@ -114,7 +114,8 @@ void addRenderCommand(CLI::App& app) {
   const std::string snames = joinNames(samplerNames());
   cmd->add_option("--sampler", r.sampler,
                   "Sample pattern: " + snames + ", or best (" + kBestSampler +
-                      ": the least error per second on every shared scene, docs/speed.md); "
+                      ": the least error per second on every shared scene that ranks the samplers, "
+                      "docs/speed.md); "
                       "overrides the scene's sampler")
       ->transform([](std::string name) { return name == "best" ? kBestSampler : name; });
   addThreadsOption(cmd, r.threads);
