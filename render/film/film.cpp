@@ -201,10 +201,9 @@ bool CompactSums::add(const std::array<float, kSampleValues>& v, int half) {
   std::array<int64_t, kSampleValues> s, sa;
   std::array<UInt128, kSampleValues> sq;
   for (int k = 0; k < kSampleValues; ++k) {
-    // toFixed's rounding, for the values whose fixed point fits 63 bits.
-    const double d = double(v[k]) * kTwo32;
-    if (!(std::fabs(d) < 0x1p62)) return false;
-    const int64_t q = std::llrint(d);
+    const Int128 fixed = toFixed(v[k]);
+    if (fixed <= -(Int128(1) << 62) || fixed >= (Int128(1) << 62)) return false;
+    const int64_t q = int64_t(fixed);
     if (__builtin_add_overflow(sum[k], q, &s[k])) return false;
     sa[k] = sumA[k];
     if (half == 0 && __builtin_add_overflow(sumA[k], q, &sa[k])) return false;
@@ -301,10 +300,8 @@ bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
   }
   const int half = halfOfSample(sampleIndex);
   CompactSums& c = px_[i];
-  if (c.wide == 0 && !c.add(v, half)) {
-    // Only this thread adds to this pixel, so no other can promote it meanwhile.
-    c.wide = uint32_t(wide_.push_back(c.widen()) - wide_.begin()) + 1;
-  }
+  // Only this thread adds to this pixel, so no other can promote it meanwhile.
+  if (c.wide == 0 && !c.add(v, half)) promote(c, c.widen());
   if (c.wide != 0) {
     wide_[c.wide - 1].add(v, half);
     ++c.n;
@@ -312,6 +309,10 @@ bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
   }
   if (keep_) stored_[i].push_back({v, sampleIndex});
   return true;
+}
+
+void Film::promote(CompactSums& c, const PixelSums& s) {
+  c.wide = uint32_t(wide_.push_back(s) - wide_.begin()) + 1;
 }
 
 void Film::setFirst(int x, int y, uint64_t index) {
@@ -330,7 +331,7 @@ void Film::setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_
   if (c.wide != 0)
     wide_[c.wide - 1] = s;
   else if (!c.assign(s))
-    c.wide = uint32_t(wide_.push_back(s) - wide_.begin()) + 1;
+    promote(c, s);
   c.n = s.n;
   c.nA = s.nA;
   c.nB = s.nB;

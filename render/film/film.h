@@ -176,6 +176,8 @@ class Film {
   // The pixels that left the narrow form; a pixel is only ever added to by
   // one thread at a time, but different threads may append here at once.
   tbb::concurrent_vector<PixelSums> wide_;
+  // Moves the pixel c to the wide table, holding s.
+  void promote(CompactSums& c, const PixelSums& s);
   std::vector<uint32_t, ZeroedAllocator<uint32_t>> rejected_;  // per pixel: no shared counter
   std::vector<uint64_t> first_;  // empty while every pixel starts at 0
   std::vector<std::vector<StoredSample>> stored_;
