@@ -304,6 +304,71 @@ TEST_F(Cli, ExrCompressionChangesTheFileNotThePixels) {
   EXPECT_NE(bad.output.find("--exr-compression"), std::string::npos) << bad.output;
 }
 
+// The default film EXR leaves out the rest's mean and halves, which no stage
+// reads (they are the colour's less the emission's); --aovs all writes them.
+// Every other channel, and what a filter makes of the file, is the same.
+TEST_F(Cli, AovsAllAddsOnlyTheDerivableRestChannels) {
+  auto channelsOf = [](const std::string& path) {
+    std::map<std::string, std::vector<float>> planes;
+    auto in = OIIO::ImageInput::open(path);
+    EXPECT_TRUE(in) << path;
+    if (!in) return planes;
+    const OIIO::ImageSpec& spec = in->spec();
+    std::vector<float> px(size_t(spec.image_pixels()) * spec.nchannels);
+    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    for (int c = 0; c < spec.nchannels; ++c)
+      for (size_t i = 0; i < size_t(spec.image_pixels()); ++i)
+        planes[spec.channelnames[size_t(c)]].push_back(px[i * spec.nchannels + size_t(c)]);
+    return planes;
+  };
+  const std::string base = cornell + " -D resx=24 -D resy=16 --spp 8 -q";
+  ASSERT_EQ(kiln("render " + base + " -o " + out("stages.exr")).code, 0);
+  const CliResult all = kiln("render " + base + " --aovs all -o " + out("all.exr"));
+  ASSERT_EQ(all.code, 0) << all.output;
+  const auto s = channelsOf(out("stages.exr")), a = channelsOf(out("all.exr"));
+  for (const std::string c : {"R", "G", "B"}) {
+    EXPECT_EQ(s.count("rest." + c), 0u) << c;
+    EXPECT_EQ(s.count("restHalfA." + c), 0u) << c;
+    EXPECT_EQ(s.count("restHalfB." + c), 0u) << c;
+    EXPECT_EQ(s.count("restVariance." + c), 1u) << c;
+    ASSERT_EQ(a.count("rest." + c), 1u) << c;
+    ASSERT_EQ(a.count("restHalfA." + c), 1u) << c;
+    struct Layers {
+      const char *colour, *emission, *rest;
+    };
+    for (const Layers& l :
+         {Layers{"", "emission.", "rest."}, Layers{"halfA.", "emissionHalfA.", "restHalfA."},
+          Layers{"halfB.", "emissionHalfB.", "restHalfB."}}) {
+      const std::vector<float>&colour = a.at(l.colour + c), &emission = a.at(l.emission + c),
+            &rest = a.at(l.rest + c);
+      for (size_t i = 0; i < colour.size(); ++i)
+        EXPECT_NEAR(rest[i], colour[i] - emission[i], 1e-6 * (1 + std::abs(colour[i])))
+            << l.rest << c << " " << i;
+    }
+  }
+  EXPECT_EQ(a.size(), s.size() + 9);
+  for (const auto& [name, plane] : s) {
+    ASSERT_EQ(a.count(name), 1u) << name;
+    EXPECT_EQ(a.at(name), plane) << name;
+  }
+  for (const std::string f : {"auto", "nlmeans"}) {
+    ASSERT_EQ(kiln("reconstruct " + out("stages.exr") + " --filter " + f + " -q -o " +
+                   out("stages-f.exr"))
+                  .code,
+              0);
+    ASSERT_EQ(kiln("reconstruct " + out("all.exr") + " --filter " + f + " -q --aovs all -o " +
+                   out("all-f.exr"))
+                  .code,
+              0);
+    const auto sf = channelsOf(out("stages-f.exr")), af = channelsOf(out("all-f.exr"));
+    for (const std::string c : {"R", "G", "B", "error.R", "error.G", "error.B"})
+      EXPECT_EQ(sf.at(c), af.at(c)) << f << " " << c;
+  }
+  const CliResult bad = kiln("render " + base + " --aovs some -o " + out("x.exr"));
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("--aovs"), std::string::npos) << bad.output;
+}
+
 // --record writes what the bench printed, headed by the command, and the
 // bench still prints it; an unwritable record fails before the bench runs.
 TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {

@@ -176,6 +176,7 @@ void addMergeCommand(CLI::App& app) {
   cmd->add_option("--png", args->png, "Also write a tone-mapped sRGB PNG here");
   cmd->add_option("--exposure", args->exposure, "Exposure in stops for --png (default 0)");
   addExrCompressionOption(cmd);
+  addAovsOption(cmd);
   cmd->callback([args] { runMerge(*args); });
 }
 

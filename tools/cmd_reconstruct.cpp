@@ -67,6 +67,7 @@ void addReconstructCommand(CLI::App& app) {
   cmd->add_option("--png", args->png, "Also write the filtered image as a tone-mapped PNG");
   addQuietFlag(cmd, args->quiet);
   addExrCompressionOption(cmd);
+  addAovsOption(cmd);
   cmd->callback([args] { runReconstruct(*args); });
 }
 

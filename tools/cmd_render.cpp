@@ -172,6 +172,7 @@ void addRenderCommand(CLI::App& app) {
       ->check(CLI::Range(int64_t(1), int64_t(1) << 40));
   addQuietFlag(cmd, args->quiet);
   addExrCompressionOption(cmd);
+  addAovsOption(cmd);
   // What cannot be combined (each pair is refused both ways).
   auto opt = [cmd](const char* name) { return cmd->get_option(name); };
   opt("--budget")->needs(opt("--adaptive"));

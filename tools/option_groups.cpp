@@ -4,6 +4,7 @@
 
 #include "reconstruct/filters/filter.h"
 #include "render/io/exr_file.h"
+#include "render/io/image_io.h"
 #include "tools/commands.h"
 
 namespace kiln::cli {
@@ -44,6 +45,16 @@ void addExrCompressionOption(CLI::App* cmd) {
          "Lossless compression of the EXRs written: " + joinNames(exrCompressionNames()) +
              " (default zip; rle and none write faster and larger, docs/speed.md)")
       ->check(CLI::IsMember(exrCompressionNames()));
+}
+
+void addAovsOption(CLI::App* cmd) {
+  cmd->add_option_function<std::string>(
+         "--aovs",
+         [](const std::string& v) { setFilmAovs(v == "all" ? FilmAovs::All : FilmAovs::Stages); },
+         "Channels of the film EXRs written: stages (default: what a later stage reads; "
+         "leaves out rest.R/G/B and restHalfA/B.*, which are R,G,B and halfA/B less "
+         "emission's) or all (every AOV the film keeps)")
+      ->check(CLI::IsMember({"stages", "all"}));
 }
 
 void addAdaptiveOptions(CLI::App* cmd, AdaptiveArgs& a, bool withFilter) {

@@ -46,6 +46,9 @@ void addSeedOption(CLI::App* cmd, int64_t& seed);
 void addQuietFlag(CLI::App* cmd, bool& quiet);
 // --exr-compression: what the command's EXRs are written with (process-wide).
 void addExrCompressionOption(CLI::App* cmd);
+// --aovs stages|all: which channels, at which precision, the command's film
+// EXRs hold (process-wide; render/io/image_io.h).
+void addAovsOption(CLI::App* cmd);
 
 // --spp as one count or a comma-separated list of counts (1 to 2^20).
 void addSppOption(CLI::App* cmd, int& spp, const std::string& description);

@@ -119,9 +119,15 @@ struct FilmChannel {
   std::string name;
   int k;
   Stat s;
+  // Held only with `--aovs all`: the rest's mean and halves, which are the
+  // colour's minus the emission's.
+  bool derived = false;
 };
 
-const std::vector<FilmChannel>& filmChannels() {
+FilmAovs processAovs = FilmAovs::Stages;
+
+// Every channel a film's EXR can hold, in file order.
+const std::vector<FilmChannel>& allFilmChannels() {
   static const std::vector<FilmChannel> chans = [] {
     std::vector<FilmChannel> ch;
     const char* rgb[3] = {"R", "G", "B"};
@@ -158,11 +164,24 @@ const std::vector<FilmChannel>& filmChannels() {
                                                     {"HalfA", Stat::HalfA},
                                                     {"HalfB", Stat::HalfB}};
       for (const auto& [suffix, st] : stats)
-        for (int c = 0; c < f.count; ++c) ch.push_back({nm(base + suffix, c), f.first + c, st});
+        for (int c = 0; c < f.count; ++c)
+          ch.push_back(
+              {nm(base + suffix, c), f.first + c, st, f.first == kRestValue && st != Stat::Var});
     }
     return ch;
   }();
   return chans;
+}
+
+// The channels written under the current `--aovs`.
+const std::vector<FilmChannel>& filmChannels() {
+  static const std::vector<FilmChannel> stages = [] {
+    std::vector<FilmChannel> ch;
+    for (const FilmChannel& c : allFilmChannels())
+      if (!c.derived) ch.push_back(c);
+    return ch;
+  }();
+  return processAovs == FilmAovs::All ? allFilmChannels() : stages;
 }
 
 // Integers are stored in float channels: exact up to 2^24.
@@ -203,11 +222,25 @@ void fillFilmPixel(const Film& film, int x, int y, float* d) {
   }
 }
 
+std::vector<std::string> namesOf(const std::vector<FilmChannel>& chans) {
+  std::vector<std::string> names;
+  for (const FilmChannel& c : chans) names.push_back(c.name);
+  return names;
+}
+
 }  // namespace
+
+void setFilmAovs(FilmAovs aovs) {
+  processAovs = aovs;
+}
+FilmAovs filmAovs() {
+  return processAovs;
+}
 
 Image filmToImage(const Film& film, const RenderMetadata& meta) {
   const std::vector<FilmChannel>& chans = filmChannels();
   const int w = film.width(), h = film.height(), nc = int(chans.size());
+  const std::vector<std::string> names = namesOf(chans);
   std::vector<float> data(size_t(w) * h * nc);
   // Rows in parallel: deriving the statistics from the exact sums is most of
   // the cost of writing a large film.
@@ -217,7 +250,7 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
   Image img;
   img.width = w;
   img.height = h;
-  for (const FilmChannel& c : chans) img.channels.push_back(c.name);
+  img.channels = names;
   img.data = std::move(data);
   for (const auto& [k, v] : meta.strings) img.metadata[fileKey(k)] = v;
   for (const auto& [k, v] : meta.numbers) {
@@ -229,11 +262,11 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
 }
 
 Film filmFromImage(const Image& img, const std::string& path) {
-  const std::vector<FilmChannel>& chans = filmChannels();
+  const std::vector<FilmChannel>& chans = allFilmChannels();
   std::vector<int> index;
   for (const FilmChannel& ch : chans) {
     const int i = img.channel(ch.name);
-    if (i < 0)
+    if (i < 0 && !ch.derived)
       throw Error(path, 0,
                   "has no channel '" + ch.name +
                       "', so its statistics cannot be continued; pass an EXR that kiln render "
@@ -269,6 +302,14 @@ Film filmFromImage(const Image& img, const std::string& path) {
                         "): sppHalfA + sppHalfB != spp; the file is corrupt");
       for (size_t c = 0; c < chans.size(); ++c) {
         const FilmChannel& ch = chans[c];
+        if (index[c] < 0) {
+          // Not written (`--aovs stages`): the colour's less the emission's.
+          const int k = ch.k - kRestValue;
+          if (ch.s == Stat::Mean) p.mean[ch.k] = p.mean[k] - p.mean[kEmissionValue + k];
+          if (ch.s == Stat::HalfA) p.meanA[ch.k] = p.meanA[k] - p.meanA[kEmissionValue + k];
+          if (ch.s == Stat::HalfB) p.meanB[ch.k] = p.meanB[k] - p.meanB[kEmissionValue + k];
+          continue;
+        }
         const double v = d[index[c]];
         if (!std::isfinite(v))
           throw Error(path, 0,
@@ -336,8 +377,7 @@ void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadat
                   const std::vector<ExtraChannels>& extra) {
   const std::vector<FilmChannel>& chans = filmChannels();
   const int w = film.width(), h = film.height();
-  std::vector<std::string> names;
-  for (const FilmChannel& c : chans) names.push_back(c.name);
+  std::vector<std::string> names = namesOf(chans);
   for (const ExtraChannels& e : extra) {
     if (e.values.size() != size_t(w) * h * e.names.size())
       throw Error(path, 0, "extra channels do not fit the film");

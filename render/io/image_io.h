@@ -19,6 +19,14 @@ struct RenderMetadata {
 
 struct Image;
 
+// What a film's EXR holds (`--aovs`, process-wide). `Stages`, the default:
+// the channels a later stage reads, which leaves out the rest's mean and
+// halves (the colour's less the emission's; filmFromImage derives them when
+// it continues a film). `All`: every AOV the film keeps.
+enum class FilmAovs { Stages, All };
+void setFilmAovs(FilmAovs aovs);
+FilmAovs filmAovs();
+
 // Channels written after the film's: names, and values interleaved per pixel
 // (names.size() floats each, row-major, the film's size).
 struct ExtraChannels {
@@ -44,7 +52,8 @@ void writeImageEXR(const ExrRowFiller& fill, int width, int height,
 // The Film as the flat EXR would hold it (channels and metadata as strings).
 Image filmToImage(const Film& film, const RenderMetadata& meta);
 // The Film back from such an image, to continue rendering into it: needs every
-// channel filmToImage writes (including sppHalfA/B and sppRejected). M2 is
+// channel filmToImage writes (including sppHalfA/B and sppRejected) under
+// either `--aovs`. M2 is
 // rebuilt from the variance of the mean. Throws kiln::Error naming `path` and
 // the missing channel or corrupt pixel.
 Film filmFromImage(const Image& img, const std::string& path);
