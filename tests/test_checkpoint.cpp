@@ -6,10 +6,12 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 
+#include "render/core/binary_io.h"
 #include "render/core/error.h"
 #include "render/film/checkpoint.h"
 #include "render/io/image_io.h"
@@ -63,6 +65,34 @@ TEST(Checkpoint, DamagedFilesAreClearErrors) {
   test::expectDamageRefused([](const std::string& p) { readCheckpoint(p); }, dir, "damaged", "ckpt",
                             bytes, "not a kiln checkpoint");
   EXPECT_THROW(readCheckpoint((fs::path(dir) / "missing.ckpt").string()), Error);
+}
+
+// A pixel whose counts cannot be, in a file whose checksum is sound, is
+// named; the same pixel in a file that fails its checksum is called damaged.
+TEST(Checkpoint, AnImpossiblePixelIsNamedOnlyInAnIntactFile) {
+  auto scene = sceneFromString(furnaceScene(0.5, 1.0, 3));
+  const Film film = renderScene(*scene, "path", 2);
+  const std::string dir = testing::TempDir();
+  const std::string path = (fs::path(dir) / "counts.ckpt").string();
+  writeCheckpoint(film, {1, 2, 2, 3, "independent", "path", "s.xml", 0, ""}, path);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The pixels are the last width * height records before the checksum; a
+  // record is the first index, four counts, then per value two 128-bit sums
+  // and a 192-bit sum of squares. It starts with the first index, then n.
+  const size_t record = 8 + 4 * 4 + size_t(kSampleValues) * 7 * 8;
+  const size_t pixels = bytes.size() - 8 - record * size_t(film.width() * film.height());
+  const size_t n = pixels + record * size_t(film.width() + 1) + 8;  // pixel (1, 1)
+  bytes[n] ^= 0x40;
+  auto reseal = [](std::string b) {
+    const uint64_t sum = fnv1a(b.substr(0, b.size() - 8));
+    std::memcpy(b.data() + b.size() - 8, &sum, 8);
+    return b;
+  };
+  test::expectRefused([](const std::string& p) { readCheckpoint(p); }, dir, "impossible.ckpt",
+                      reseal(bytes), "pixel (1, 1) has impossible sample counts");
+  test::expectRefused([](const std::string& p) { readCheckpoint(p); }, dir, "unsealed.ckpt", bytes,
+                      "checksum");
 }
 
 // Every channel of the two EXRs is bitwise equal.

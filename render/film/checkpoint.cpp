@@ -1,5 +1,9 @@
 #include "render/film/checkpoint.h"
 
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+
 #include "render/core/binary_io.h"
 #include "render/core/error.h"
 #include "render/io/image_io.h"
@@ -16,48 +20,81 @@ constexpr size_t kBytesPerPixel =
 
 }  // namespace
 
+// The file is made and written a band of rows at a time, its checksum
+// carried along: a whole film's bytes (kBytesPerPixel each) never exist in
+// memory at once beside the film.
 uint64_t writeCheckpoint(const Film& film, const CheckpointInfo& info, const std::string& path) {
-  BinaryWriter w;
-  w.reserve(256 + info.scene.size() + size_t(film.width()) * film.height() * kBytesPerPixel);
-  w.bytes().append(kMagic, sizeof(kMagic));
-  w.put(kCheckpointVersion);
-  w.put(uint32_t(film.width()));
-  w.put(uint32_t(film.height()));
-  w.put(info.seed);
-  w.put(int32_t(info.targetSpp));
-  w.put(int32_t(info.patternSpp));
-  w.put(int32_t(info.maxDepth));
-  w.put(info.sceneIdentity);
-  w.putString(info.sampler);
-  w.putString(info.integrator);
-  w.putString(info.scene);
-  w.putString(info.part);
-  for (int y = 0; y < film.height(); ++y)
-    for (int x = 0; x < film.width(); ++x) {
-      const PixelSums& p = film.sums(x, y);
-      w.put(film.first(x, y));
-      w.put(p.n);
-      w.put(p.nA);
-      w.put(p.nB);
-      w.put(film.rejected(x, y));
-      for (const auto* a : {&p.sum, &p.sumA})
-        for (Int128 v : *a) {
-          w.put(uint64_t(UInt128(v)));
-          w.put(uint64_t(UInt128(v) >> 64));
-        }
-      for (const UInt192& v : p.sumSq)
-        for (uint64_t word : v.w) w.put(word);
+  uint64_t checksum = fnv1a({});
+  writeStreamFile(path, [&](std::ostream& out) {
+    BinaryWriter w;
+    auto flush = [&] {
+      checksum = fnv1a(w.bytes(), checksum);
+      out.write(w.bytes().data(), std::streamsize(w.bytes().size()));
+      w.bytes().clear();
+    };
+    w.bytes().append(kMagic, sizeof(kMagic));
+    w.put(kCheckpointVersion);
+    w.put(uint32_t(film.width()));
+    w.put(uint32_t(film.height()));
+    w.put(info.seed);
+    w.put(int32_t(info.targetSpp));
+    w.put(int32_t(info.patternSpp));
+    w.put(int32_t(info.maxDepth));
+    w.put(info.sceneIdentity);
+    w.putString(info.sampler);
+    w.putString(info.integrator);
+    w.putString(info.scene);
+    w.putString(info.part);
+    constexpr int kBand = 64;
+    w.reserve(size_t(kBand) * film.width() * kBytesPerPixel);
+    for (int y = 0; y < film.height(); ++y) {
+      for (int x = 0; x < film.width(); ++x) {
+        const PixelSums& p = film.sums(x, y);
+        w.put(film.first(x, y));
+        w.put(p.n);
+        w.put(p.nA);
+        w.put(p.nB);
+        w.put(film.rejected(x, y));
+        for (const auto* a : {&p.sum, &p.sumA})
+          for (Int128 v : *a) {
+            w.put(uint64_t(UInt128(v)));
+            w.put(uint64_t(UInt128(v) >> 64));
+          }
+        for (const UInt192& v : p.sumSq)
+          for (uint64_t word : v.w) w.put(word);
+      }
+      if ((y + 1) % kBand == 0) flush();
     }
-  const uint64_t checksum = fnv1a(w.bytes());
-  w.put(checksum);
-  writeTextFile(path, w.bytes());
+    flush();
+    w.put(checksum);
+    out.write(w.bytes().data(), std::streamsize(w.bytes().size()));
+  });
   return checksum;
 }
 
+// Read as it is written, a band of rows at a time, the checksum carried
+// along; a pixel with impossible counts is reported only once the checksum
+// has shown the file intact (a damaged file is called damaged).
 Checkpoint readCheckpoint(const std::string& path) {
-  const ChecksummedFile file = readChecksummedFile(path, kMagic, "checkpoint",
-                                                   "is not a kiln checkpoint (no KILNCKPT magic)");
-  BinaryReader r(file.body, path, "checkpoint");
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw Error(path, 0, "cannot open the checkpoint; check the path");
+  const std::streamoff fileSize = in.tellg();
+  in.seekg(0);
+  const size_t size = fileSize > 0 ? size_t(fileSize) : 0;
+  auto readBytes = [&](size_t n) {
+    std::string b(n, '\0');
+    if (!in.read(b.data(), std::streamsize(n))) throw Error(path, 0, "cannot read the checkpoint");
+    return b;
+  };
+  // The header's strings hold at most 2^16 bytes each.
+  constexpr size_t kHeaderBytes = 8 + 4 + 8 + 8 + 12 + 8 + 4 * (4 + (1 << 16));
+  const std::string head = readBytes(std::min(size, kHeaderBytes));
+  if (head.size() < sizeof(kMagic) || std::memcmp(head.data(), kMagic, sizeof(kMagic)) != 0)
+    throw Error(path, 0, "is not a kiln checkpoint (no KILNCKPT magic)");
+  if (size < sizeof(kMagic) + 8) throw Error(path, 0, "ends early; the checkpoint is truncated");
+  const size_t bodySize = size - 8;  // everything before the checksum
+  const std::string headBody = head.substr(0, std::min(head.size(), bodySize));
+  BinaryReader r(headBody, path, "checkpoint");
   r.expectVersion(kCheckpointVersion, "checkpoint");
   const uint32_t w = r.get<uint32_t>(), h = r.get<uint32_t>();
   Checkpoint c;
@@ -70,37 +107,54 @@ Checkpoint readCheckpoint(const std::string& path) {
   c.info.integrator = r.getString();
   c.info.scene = r.getString();
   c.info.part = r.getString();
-  c.checksum = file.checksum;
-  const size_t perPixel = kBytesPerPixel;
+  const size_t pixelsAt = headBody.size() - r.remaining();
   if (w == 0 || h == 0 || w > uint32_t(kMaxImageSide) || h > uint32_t(kMaxImageSide) ||
-      r.remaining() != size_t(w) * h * perPixel)
+      bodySize - pixelsAt != size_t(w) * h * kBytesPerPixel)
     throw Error(path, 0,
                 "is damaged or truncated: its size does not match a " + std::to_string(w) + "x" +
                     std::to_string(h) + " film");
-  if (!file.intact()) throw Error(path, 0, "is damaged: its checksum does not match its contents");
+  uint64_t checksum = fnv1a(headBody.substr(0, pixelsAt));
   c.film = Film(int(w), int(h));
-  for (uint32_t y = 0; y < h; ++y)
-    for (uint32_t x = 0; x < w; ++x) {
-      PixelSums p;
-      const uint64_t first = r.get<uint64_t>();
-      p.n = r.get<uint32_t>();
-      p.nA = r.get<uint32_t>();
-      p.nB = r.get<uint32_t>();
-      const uint32_t rejected = r.get<uint32_t>();
-      if (p.nA + p.nB != p.n || p.n > kMaxPixelSamples || rejected > kMaxPixelSamples ||
-          first > UINT64_MAX / 2)
-        throw Error(path, 0,
-                    "is damaged: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
-                        ") has impossible sample counts");
-      for (auto* a : {&p.sum, &p.sumA})
-        for (Int128& v : *a) {
-          const uint64_t lo = r.get<uint64_t>(), hi = r.get<uint64_t>();
-          v = Int128(UInt128(lo) | (UInt128(hi) << 64));
+  std::string damage;  // the first impossible pixel, if any
+  in.seekg(std::streamoff(pixelsAt));
+  constexpr uint32_t kBand = 64;
+  for (uint32_t y0 = 0; y0 < h; y0 += kBand) {
+    const uint32_t y1 = std::min(h, y0 + kBand);
+    const std::string band = readBytes(size_t(y1 - y0) * w * kBytesPerPixel);
+    checksum = fnv1a(band, checksum);
+    BinaryReader pr(band, path, "checkpoint");
+    for (uint32_t y = y0; y < y1; ++y)
+      for (uint32_t x = 0; x < w; ++x) {
+        PixelSums p;
+        const uint64_t first = pr.get<uint64_t>();
+        p.n = pr.get<uint32_t>();
+        p.nA = pr.get<uint32_t>();
+        p.nB = pr.get<uint32_t>();
+        const uint32_t rejected = pr.get<uint32_t>();
+        for (auto* a : {&p.sum, &p.sumA})
+          for (Int128& v : *a) {
+            const uint64_t lo = pr.get<uint64_t>(), hi = pr.get<uint64_t>();
+            v = Int128(UInt128(lo) | (UInt128(hi) << 64));
+          }
+        for (UInt192& v : p.sumSq)
+          for (uint64_t& word : v.w) word = pr.get<uint64_t>();
+        if (p.nA + p.nB != p.n || p.n > kMaxPixelSamples || rejected > kMaxPixelSamples ||
+            first > UINT64_MAX / 2) {
+          if (damage.empty())
+            damage = "is damaged: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                     ") has impossible sample counts";
+          continue;
         }
-      for (UInt192& v : p.sumSq)
-        for (uint64_t& word : v.w) word = r.get<uint64_t>();
-      c.film.setPixel(int(x), int(y), p, rejected, first);
-    }
+        c.film.setPixel(int(x), int(y), p, rejected, first);
+      }
+  }
+  uint64_t recorded = 0;
+  const std::string tail = readBytes(8);
+  std::memcpy(&recorded, tail.data(), 8);
+  if (checksum != recorded)
+    throw Error(path, 0, "is damaged: its checksum does not match its contents");
+  if (!damage.empty()) throw Error(path, 0, damage);
+  c.checksum = recorded;
   return c;
 }
 

@@ -77,23 +77,15 @@ double srgbEncode(double v) {
 }
 
 void writeTextFile(const std::string& path, const std::string& text) {
-  checkWritable(path);
-  const std::string tmp = tempNameFor(path);
-  {
+  writeStreamFile(path, [&](std::ostream& out) { out << text; });
+}
+
+void writeStreamFile(const std::string& path, const std::function<void(std::ostream&)>& body) {
+  writeAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(path, 0, "cannot write the file");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(path, 0, "cannot move the finished file into place: " + ec.message());
-  }
+    body(out);
+    if (!out.flush()) throw Error(path, 0, "cannot write the file");
+  });
 }
 
 void checkWritable(const std::string& path) {

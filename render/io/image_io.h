@@ -3,6 +3,7 @@
 // and a reader that gives any image's channels by name.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -89,6 +90,9 @@ double srgbEncode(double linear);
 // A file of these bytes (CSV, JSON, SVG, a checkpoint), written atomically like
 // the images.
 void writeTextFile(const std::string& path, const std::string& text);
+// The same, its bytes written by `body` onto the file as it makes them, for
+// files too large to hold whole in memory (a large film's checkpoint).
+void writeStreamFile(const std::string& path, const std::function<void(std::ostream&)>& body);
 
 // Creates the output's folder check up front: throws when `path` cannot be
 // written (missing folder, no permission), before any work is done.
