@@ -106,28 +106,55 @@ RenderMetadata mergedMetadata(const std::vector<Image>& images, const Checkpoint
   return meta;
 }
 
-// Channels that are not statistics (the cache's debug AOVs) come from a
-// deterministic pass every shard repeats; they are kept when all agree.
-void keepAgreeingChannels(const std::vector<Image>& images, Image& out) {
-  for (size_t c = 0; c < images[0].channels.size(); ++c) {
-    const std::string& name = images[0].channels[c];
-    if (out.channel(name) >= 0) continue;
-    Plane p(out.width, out.height, 1);
+// A part's channels that are not the film's statistics (the cache's debug
+// AOVs, an adaptive render's error), and no pixels of the rest: the film
+// comes from the part's exact state.
+Image channelsBesideTheFilm(Image img) {
+  Image out;
+  out.width = img.width;
+  out.height = img.height;
+  out.metadata = std::move(img.metadata);
+  std::vector<int> keep;
+  for (size_t c = 0; c < img.channels.size(); ++c)
+    if (!isFilmChannel(img.channels[c])) {
+      keep.push_back(int(c));
+      out.channels.push_back(img.channels[c]);
+    }
+  out.data.reserve(size_t(img.width) * img.height * keep.size());
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
+    for (int c : keep) out.data.push_back(img.data[i * img.channels.size() + size_t(c)]);
+  return out;
+}
+
+// Those channels come from a deterministic pass every shard repeats; they are
+// kept when all agree.
+struct KeptChannel {
+  std::vector<std::string> name;
+  std::vector<float> values;
+};
+std::vector<KeptChannel> agreeingChannels(const std::vector<Image>& images) {
+  std::vector<KeptChannel> kept;
+  const Image& first = images[0];
+  for (size_t c = 0; c < first.channels.size(); ++c) {
+    const std::string& name = first.channels[c];
+    KeptChannel k{{name}, {}};
     bool same = true;
-    for (int y = 0; y < out.height && same; ++y)
-      for (int x = 0; x < out.width && same; ++x) {
-        p.at(x, y, 0) = images[0].at(x, y, int(c));
-        for (size_t k = 1; k < images.size() && same; ++k) {
-          const int ck = images[k].channel(name);
-          same = ck >= 0 && images[k].at(x, y, ck) == p.at(x, y, 0);
+    for (int y = 0; y < first.height && same; ++y)
+      for (int x = 0; x < first.width && same; ++x) {
+        const float v = first.at(x, y, int(c));
+        k.values.push_back(v);
+        for (size_t i = 1; i < images.size() && same; ++i) {
+          const int ci = images[i].channel(name);
+          same = ci >= 0 && images[i].at(x, y, ci) == v;
         }
       }
     if (same)
-      setChannels(out, {name}, p);
+      kept.push_back(std::move(k));
     else
       std::fprintf(stderr, "kiln: warning: channel %s differs between the parts; left out\n",
                    name.c_str());
   }
+  return kept;
 }
 
 void runMerge(const MergeArgs& a) {
@@ -140,8 +167,9 @@ void runMerge(const MergeArgs& a) {
   std::vector<Image> images;
   std::vector<LoadedFilm> films;
   for (const std::string& p : a.parts) {
-    images.push_back(readImage(p));
-    films.push_back(loadFilm(images.back(), p, true));
+    Image img = readImage(p);
+    films.push_back(loadFilm(img, p, true));
+    images.push_back(channelsBesideTheFilm(std::move(img)));
     checkSameSources(images[0], images.back(), a.parts[0], p);
     checkSameRender(films[0].info, films.back().info, a.parts[0], p);
   }
@@ -153,9 +181,10 @@ void runMerge(const MergeArgs& a) {
   info.part = "merged";
   for (const LoadedFilm& f : films) info.targetSpp = std::max(info.targetSpp, f.info.targetSpp);
   writeFilmState(merged, info, a.output, meta);
-  Image out = filmToImage(merged, meta);
-  keepAgreeingChannels(images, out);
-  writeImageEXR(out.data, out.width, out.height, out.channels, a.output, meta);
+  const std::vector<KeptChannel> kept = agreeingChannels(images);
+  std::vector<ExtraChannels> extra;
+  for (const KeptChannel& k : kept) extra.push_back({k.name, k.values});
+  writeFilmEXR(merged, a.output, meta, extra);
   if (!a.png.empty()) writeFilmPNG(merged, a.png, float(a.exposure));
   std::printf("kiln merge: %zu parts, %dx%d, %.4g spp, %llu NaN/Inf samples dropped -> %s\n",
               a.parts.size(), merged.width(), merged.height(), meta.numbers["spp"],

@@ -229,6 +229,12 @@ FilmAovs filmAovs() {
   return processAovs;
 }
 
+bool isFilmChannel(const std::string& name) {
+  for (const FilmChannel& c : allFilmChannels())
+    if (c.name == name) return true;
+  return false;
+}
+
 Image filmToImage(const Film& film, const RenderMetadata& meta) {
   const std::vector<FilmChannel>& chans = filmChannels();
   const int w = film.width(), h = film.height(), nc = int(chans.size());

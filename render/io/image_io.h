@@ -50,6 +50,9 @@ void writeImageEXR(const std::vector<float>& data, int width, int height,
 void writeImageEXR(const ExrRowFiller& fill, int width, int height,
                    const std::vector<std::string>& channels, const std::string& path,
                    const RenderMetadata& meta);
+// Whether a channel of that name is one of the film's statistics, under
+// either `--aovs`.
+bool isFilmChannel(const std::string& name);
 // The Film as the flat EXR would hold it (channels and metadata as strings).
 Image filmToImage(const Film& film, const RenderMetadata& meta);
 // The Film back from such an image, to continue rendering into it: needs every
