@@ -35,6 +35,7 @@ add_executable(kiln_tests
   stats.cpp
   cli_helpers.cpp
   damaged_files.cpp
+  temp_dir.cpp
   render_helpers.cpp
 )
 target_include_directories(kiln_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
