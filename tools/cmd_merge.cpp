@@ -164,22 +164,24 @@ void runMerge(const MergeArgs& a) {
     for (size_t j = 0; j < i; ++j)
       if (a.parts[i] == a.parts[j])
         throw Error(a.parts[i] + " is given twice; merge each shard once");
+  // One part's film at a time beside the merged one.
   std::vector<Image> images;
-  std::vector<LoadedFilm> films;
+  std::vector<CheckpointInfo> infos;
+  FilmMerger merger;
   for (const std::string& p : a.parts) {
     Image img = readImage(p);
-    films.push_back(loadFilm(img, p, true));
+    LoadedFilm film = loadFilm(img, p, true);
     images.push_back(channelsBesideTheFilm(std::move(img)));
     checkSameSources(images[0], images.back(), a.parts[0], p);
-    checkSameRender(films[0].info, films.back().info, a.parts[0], p);
+    checkSameRender(infos.empty() ? film.info : infos[0], film.info, a.parts[0], p);
+    infos.push_back(film.info);
+    merger.add(film.film, p);
   }
-  std::vector<const Film*> parts;
-  for (const LoadedFilm& f : films) parts.push_back(&f.film);
-  const Film merged = mergeFilms(parts, a.parts);
-  RenderMetadata meta = mergedMetadata(images, films[0].info, merged);
-  CheckpointInfo info = films[0].info;
+  const Film merged = merger.finish();
+  RenderMetadata meta = mergedMetadata(images, infos[0], merged);
+  CheckpointInfo info = infos[0];
   info.part = "merged";
-  for (const LoadedFilm& f : films) info.targetSpp = std::max(info.targetSpp, f.info.targetSpp);
+  for (const CheckpointInfo& i : infos) info.targetSpp = std::max(info.targetSpp, i.targetSpp);
   writeFilmState(merged, info, a.output, meta);
   const std::vector<KeptChannel> kept = agreeingChannels(images);
   std::vector<ExtraChannels> extra;

@@ -345,63 +345,89 @@ void Film::merge(const Film& o) {
 
 Film mergeFilms(const std::vector<const Film*>& parts, const std::vector<std::string>& names) {
   if (parts.empty()) throw Error("no films to merge");
-  const Film& p0 = *parts[0];
-  for (size_t k = 1; k < parts.size(); ++k)
-    if (parts[k]->width() != p0.width() || parts[k]->height() != p0.height())
-      throw Error(names[k] + " is " + std::to_string(parts[k]->width()) + "x" +
-                  std::to_string(parts[k]->height()) + " but " + names[0] + " is " +
-                  std::to_string(p0.width()) + "x" + std::to_string(p0.height()) +
-                  "; merge only shards of one render");
-  const bool keep =
-      std::all_of(parts.begin(), parts.end(), [](const Film* f) { return f->keepsSamples(); });
-  Film out(p0.width(), p0.height(), keep);
-  for (const Film* f : parts) out.outOfRange_ += f->outOfRangeSamples();
+  FilmMerger m;
+  for (size_t k = 0; k < parts.size(); ++k) m.add(*parts[k], names[k]);
+  return m.finish();
+}
+
+void FilmMerger::add(const Film& part, const std::string& name) {
+  const int w = part.width(), h = part.height();
+  if (names_.empty()) {
+    out_ = Film(w, h, part.keepsSamples());
+  } else if (w != out_.width() || h != out_.height()) {
+    throw Error(name + " is " + std::to_string(w) + "x" + std::to_string(h) + " but " + names_[0] +
+                " is " + std::to_string(out_.width()) + "x" + std::to_string(out_.height()) +
+                "; merge only shards of one render");
+  }
+  names_.push_back(name);
+  keep_ = keep_ && part.keepsSamples();
+  out_.outOfRange_ += part.outOfRangeSamples();
+  std::vector<Span>& spans = spans_.emplace_back(size_t(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = size_t(y) * w + x;
+      spans[i] = {part.first(x, y), part.taken(x, y)};
+      if (spans[i].end == spans[i].first) continue;
+      PixelSums sums = part.sums(x, y);
+      if (names_.size() > 1) sums.add(out_.sums(x, y));
+      out_.setPixel(x, y, sums, out_.rejected(x, y) + part.rejected(x, y));
+      if (keep_) {
+        const auto& src = part.samples(x, y);
+        auto& dst = out_.stored_[i];
+        dst.insert(dst.end(), src.begin(), src.end());
+      }
+    }
+}
+
+Film FilmMerger::finish() {
+  if (names_.empty()) throw Error("no films to merge");
+  const int w = out_.width(), h = out_.height();
   struct Range {
     uint64_t first, end;
     size_t part;
   };
   std::vector<Range> ranges;
-  for (int y = 0; y < p0.height(); ++y)
-    for (int x = 0; x < p0.width(); ++x) {
+  auto span = [](uint64_t a, uint64_t b) {
+    return "[" + std::to_string(a) + ", " + std::to_string(b) + ")";
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = size_t(y) * w + x;
       ranges.clear();
       uint64_t lowest = UINT64_MAX;
-      for (size_t k = 0; k < parts.size(); ++k) {
-        const Film& f = *parts[k];
-        lowest = std::min(lowest, f.first(x, y));
-        if (f.taken(x, y) > f.first(x, y)) ranges.push_back({f.first(x, y), f.taken(x, y), k});
+      for (size_t k = 0; k < spans_.size(); ++k) {
+        const Span& s = spans_[k][i];
+        lowest = std::min(lowest, s.first);
+        if (s.end > s.first) ranges.push_back({s.first, s.end, k});
       }
       std::sort(ranges.begin(), ranges.end(),
                 [](const Range& a, const Range& b) { return a.first < b.first; });
-      auto span = [](uint64_t a, uint64_t b) {
-        return "[" + std::to_string(a) + ", " + std::to_string(b) + ")";
-      };
       const std::string where = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + "): ";
-      PixelSums sums;
-      uint32_t rejected = 0;
-      for (size_t i = 0; i < ranges.size(); ++i) {
-        const Range& r = ranges[i];
-        if (i > 0 && r.first < ranges[i - 1].end)
-          throw Error(where + names[r.part] + " holds samples " + span(r.first, r.end) +
-                      ", which overlap " + names[ranges[i - 1].part] + "'s " +
-                      span(ranges[i - 1].first, ranges[i - 1].end) +
+      for (size_t r = 1; r < ranges.size(); ++r) {
+        const Range &a = ranges[r - 1], &b = ranges[r];
+        if (b.first < a.end)
+          throw Error(where + names_[b.part] + " holds samples " + span(b.first, b.end) +
+                      ", which overlap " + names_[a.part] + "'s " + span(a.first, a.end) +
                       "; merge each shard once, and only shards of disjoint sample ranges");
-        if (i > 0 && r.first > ranges[i - 1].end)
-          throw Error(where + "no film holds samples " + span(ranges[i - 1].end, r.first) +
-                      " (between " + names[ranges[i - 1].part] + " and " + names[r.part] +
-                      "); a shard is missing");
-        sums.add(parts[r.part]->sums(x, y));
-        rejected += parts[r.part]->rejected(x, y);
+        if (b.first > a.end)
+          throw Error(where + "no film holds samples " + span(a.end, b.first) + " (between " +
+                      names_[a.part] + " and " + names_[b.part] + "); a shard is missing");
       }
-      out.setPixel(x, y, sums, rejected, ranges.empty() ? lowest : ranges[0].first);
-      if (keep) {
-        auto& dst = out.stored_[size_t(y) * out.w_ + x];
-        for (const Range& r : ranges) {
-          const auto& src = parts[r.part]->samples(x, y);
-          dst.insert(dst.end(), src.begin(), src.end());
-        }
-      }
+      out_.setFirst(x, y, ranges.empty() ? lowest : ranges[0].first);
+      if (keep_)
+        // Added part by part: in the order of the samples' indices, as one
+        // render would have kept them.
+        std::stable_sort(out_.stored_[i].begin(), out_.stored_[i].end(),
+                         [](const Film::StoredSample& a, const Film::StoredSample& b) {
+                           return a.index < b.index;
+                         });
     }
-  return out;
+  if (!keep_) {
+    out_.keep_ = false;
+    out_.stored_.clear();
+  }
+  spans_.clear();
+  return std::move(out_);
 }
 
 uint64_t Film::rejectedSamples() const {

@@ -166,7 +166,7 @@ class Film {
   void merge(const Film& other);
 
  private:
-  friend Film mergeFilms(const std::vector<const Film*>&, const std::vector<std::string>&);
+  friend class FilmMerger;
   int w_ = 0, h_ = 0;
   bool keep_ = false;
   // Zeroed by the system, not cleared up front: a large film's pages are
@@ -205,5 +205,26 @@ class Film {
 // kiln::Error naming the pixel and the parts (by `names`) otherwise, or when
 // the sizes differ.
 Film mergeFilms(const std::vector<const Film*>& parts, const std::vector<std::string>& names);
+
+// The same, one part at a time: each part's sums go into the merged film as
+// it is added, and of the part only its per-pixel sample range (16 bytes a
+// pixel) is kept, so a caller need hold one part beside the merged film, not
+// all of them. The sums are integers, so the order of the parts changes
+// nothing; finish() checks the ranges as mergeFilms does.
+class FilmMerger {
+ public:
+  // Throws when the part's size differs from the first's.
+  void add(const Film& part, const std::string& name);
+  Film finish();
+
+ private:
+  struct Span {
+    uint64_t first, end;
+  };
+  Film out_;
+  bool keep_ = true;
+  std::vector<std::string> names_;
+  std::vector<std::vector<Span>> spans_;  // per part, per pixel
+};
 
 }  // namespace kiln
