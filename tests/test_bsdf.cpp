@@ -4,9 +4,11 @@
 // reciprocity and energy.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <memory>
 
 #include "render/bsdfs/conductor.h"
+#include "render/bsdfs/conductor_presets.h"
 #include "render/bsdfs/dielectric.h"
 #include "render/bsdfs/fresnel.h"
 #include "render/bsdfs/plastic.h"
@@ -414,6 +416,60 @@ TEST(ThinDielectric, ALosslessSheetInAUniformLightFieldIsInvisible) {
       for (int x = 0; x < film.width(); ++x)
         ASSERT_NEAR(film.pixel(x, y).mean[0], 1.0, 1e-6) << integrator << " " << x << " " << y;
   }
+}
+
+// A named conductor is its preset's eta and k: gold's mirror under a white
+// sky renders bitwise as the same conductor with the preset's values given
+// as <rgb>, smooth and rough. The presets are plausible metals: at normal
+// incidence gold reflects red most and blue least, copper likewise, silver
+// and aluminium above 0.85 in every channel.
+TEST(ConductorPresets, ANamedMaterialIsItsPresetsIndex) {
+  auto scene = [](const std::string& bsdf) {
+    return sceneFromString(R"(<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="60"/>
+<transform name="to_world"><lookat origin="0,0,1" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="6"/><integer name="height" value="6"/></film></sensor>
+<shape type="rectangle">)" +
+                           bsdf + R"(</shape>
+<shape type="sphere"><float name="radius" value="10"/><boolean name="flip_normals" value="true"/>
+<bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+<emitter type="area"><rgb name="radiance" value="1"/></emitter></shape></scene>)");
+  };
+  const ConductorPreset* au = findConductorPreset("Au");
+  ASSERT_NE(au, nullptr);
+  for (const std::string type : {"conductor", "roughconductor"}) {
+    const std::string named =
+        "<bsdf type=\"" + type + "\"><string name=\"material\" value=\"Au\"/></bsdf>";
+    // %.9g: the preset's floats exactly.
+    char eta[96], k[96];
+    std::snprintf(eta, sizeof eta, "%.9g, %.9g, %.9g", au->eta.x, au->eta.y, au->eta.z);
+    std::snprintf(k, sizeof k, "%.9g, %.9g, %.9g", au->k.x, au->k.y, au->k.z);
+    const std::string given = "<bsdf type=\"" + type + "\"><rgb name=\"eta\" value=\"" + eta +
+                              "\"/><rgb name=\"k\" value=\"" + k + "\"/></bsdf>";
+    const Film a = renderScene(*scene(named), "path", 4, 2, 3);
+    const Film b = renderScene(*scene(given), "path", 4, 2, 3);
+    for (int y = 0; y < a.height(); ++y)
+      for (int x = 0; x < a.width(); ++x)
+        for (int c = 0; c < 3; ++c)
+          ASSERT_EQ(a.pixel(x, y).mean[c], b.pixel(x, y).mean[c]) << type << " " << x << " " << y;
+    EXPECT_GT(a.pixel(3, 3).mean[0], a.pixel(3, 3).mean[2]) << type << ": gold is not blue";
+  }
+  auto f0 = [](const char* name) {
+    const ConductorPreset* p = findConductorPreset(name);
+    EXPECT_NE(p, nullptr) << name;
+    return p ? fresnelConductor(1, p->eta, p->k) : Color(0);
+  };
+  for (const char* warm : {"Au", "Cu"}) {
+    const Color F = f0(warm);
+    EXPECT_GT(F.x, F.y) << warm;
+    EXPECT_GT(F.y, F.z) << warm;
+  }
+  for (const char* white : {"Ag", "Al"}) {
+    const Color F = f0(white);
+    for (int c = 0; c < 3; ++c) EXPECT_GT(F[c], 0.85f) << white << " " << c;
+  }
+  EXPECT_EQ(findConductorPreset("gold"), nullptr);
+  EXPECT_EQ(conductorPresetNames().size(), 71u);
 }
 
 }  // namespace

@@ -57,6 +57,23 @@ TEST(SceneXml, MissingParameterNamesTheFix) {
               {"<string>:2:", "$res", "-D res="});
 }
 
+// A named conductor that Mitsuba does not have is refused with the names it
+// has; a material and eta/k together are refused, as Mitsuba refuses them.
+TEST(SceneXml, ConductorPresetsAreCheckedByName) {
+  auto withBsdf = [](const std::string& bsdf) {
+    return "<scene version=\"3.0.0\">" + kSensor + "<shape type=\"sphere\">" + bsdf +
+           "</shape></scene>";
+  };
+  expectError(withBsdf(R"(<bsdf type="conductor"><string name="material" value="Gold"/></bsdf>)"),
+              {"unknown conductor material \"Gold\"", "Au", "Ag", "Cu_palik", "W"});
+  expectError(withBsdf(R"(<bsdf type="roughconductor"><string name="material" value="Au"/>
+<rgb name="eta" value="1"/></bsdf>)"),
+              {"material=\"Au\"", "not both"});
+  EXPECT_NO_THROW(Scene::fromString(
+      withBsdf(R"(<bsdf type="roughconductor"><string name="material" value="Cu_palik"/></bsdf>)"),
+      "."));
+}
+
 TEST(SceneXml, TransformsComposeInOrder) {
   const std::string xml = R"(<scene version="3.0.0">
   <shape type="rectangle" id="r">

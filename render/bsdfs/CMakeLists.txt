@@ -2,6 +2,7 @@ add_library(kiln_render_bsdfs OBJECT
   bsdf.cpp
   bump_map.cpp
   conductor.cpp
+  conductor_presets.cpp
   dielectric.cpp
   fresnel.cpp
   mask.cpp

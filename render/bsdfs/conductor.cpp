@@ -1,5 +1,7 @@
 #include "render/bsdfs/conductor.h"
 
+#include "render/bsdfs/conductor_presets.h"
+
 #include "render/bsdfs/fresnel.h"
 #include "render/scene/scene_xml.h"
 
@@ -59,13 +61,23 @@ std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough) {
   allowOnlyTextures(node, {"specular_reflectance", "eta", "k", "alpha"}, "a conductor");
   const std::string material = node.getString("material", "none");
   // Mitsuba's "none" is a perfect mirror: eta 0, k 1 give F = 1 at every angle.
-  if (material != "none" && !(node.has("eta") && node.has("k")))
-    node.fail(
-        "named conductor materials need spectral data Kiln does not ship; give <rgb "
-        "name=\"eta\"> and <rgb name=\"k\"> instead of material=\"" +
-        material + "\"");
-  ConductorTints tints(readNonNegativeTexture(node, "eta", Color(0)),
-                       readNonNegativeTexture(node, "k", Color(1)),
+  Color eta(0), k(1);
+  if (material != "none") {
+    if (node.has("eta") || node.has("k"))
+      node.fail("give either material=\"" + material +
+                "\" or eta and k, not both (as Mitsuba requires)");
+    const ConductorPreset* preset = findConductorPreset(material);
+    if (!preset) {
+      std::string names;
+      for (const std::string& n : conductorPresetNames()) names += (names.empty() ? "" : ", ") + n;
+      node.fail("unknown conductor material \"" + material + "\"; Mitsuba's presets are none, " +
+                names + " (or give eta and k)");
+    }
+    eta = preset->eta;
+    k = preset->k;
+  }
+  ConductorTints tints(readNonNegativeTexture(node, "eta", eta),
+                       readNonNegativeTexture(node, "k", k),
                        readNonNegativeTexture(node, "specular_reflectance", Color(1)));
   if (!rough) return std::make_shared<SmoothConductorBSDF>(std::move(tints));
   return std::make_shared<RoughConductorBSDF>(readMicrofacetMap(node), std::move(tints));

@@ -21,7 +21,9 @@ const ParameterSpec kSpecularReflectance = {"specular_reflectance", "rgb or text
                                             "scales the specular reflection"};
 
 const std::vector<ParameterSpec> kConductorParameters = {
-    {"material", "string", "none", "none (a perfect mirror; named materials need eta and k given)",
+    {"material", "string", "none",
+     "none (a perfect mirror) or one of Mitsuba 3's presets (Au, Ag, Al, Cu, Cr, ...; "
+     "docs/scenes.md lists them)",
      "Mitsuba's conductor name"},
     {"eta", "rgb or texture", "0", ">= 0", "real part of the complex index of refraction"},
     {"k", "rgb or texture", "1", ">= 0", "imaginary part (absorption) of the index of refraction"},
