@@ -114,6 +114,47 @@ TEST(SceneXml, ValuesParseInEveryForm) {
   EXPECT_EQ(sphere->children[0].get(), d.root->children[0].get());
 }
 
+// As Mitsuba reads its own Cornell box: a <ref> may come before the object
+// it names, a top-level area light or texture that a <ref> names belongs to
+// the objects that refer to it, and <ref name="..."> gives the object the
+// parameter it fills there. A ref to nothing and a ref cycle are refused.
+TEST(SceneXml, RefsResolveAcrossTheSceneAndNameTheirParameter) {
+  const std::string sensor = R"(<sensor type="perspective"><float name="fov" value="30"/>
+<float name="focus_distance" value="3"/>
+<transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>
+<film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>)";
+  const std::string later = "<scene version=\"3.0.0\">" + sensor + R"(
+<shape type="rectangle"><ref name="bsdf" id="white"/><ref id="light"/></shape>
+<bsdf type="diffuse" id="white"><ref name="reflectance" id="tex"/></bsdf>
+<texture type="checkerboard" id="tex"><rgb name="color0" value="0.2"/></texture>
+<emitter type="area" id="light"><rgb name="radiance" value="2"/></emitter></scene>)";
+  const std::string inline_ = "<scene version=\"3.0.0\">" + sensor + R"(
+<shape type="rectangle"><bsdf type="diffuse"><texture type="checkerboard" name="reflectance">
+<rgb name="color0" value="0.2"/></texture></bsdf>
+<emitter type="area"><rgb name="radiance" value="2"/></emitter></shape></scene>)";
+  const Film a = renderScene(*sceneFromString(later), "path", 2, 1, 1);
+  const Film b = renderScene(*sceneFromString(inline_), "path", 2, 1, 1);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) {
+      EXPECT_NEAR(a.pixel(x, y).mean[0], 2.0, 1e-6) << x << " " << y;
+      for (int k = 0; k < kSampleValues; ++k)
+        ASSERT_EQ(a.pixel(x, y).mean[k], b.pixel(x, y).mean[k]) << x << " " << y << " " << k;
+    }
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<shape type=\"rectangle\"><ref id=\"nope\"/></shape></scene>",
+              {"<string>:3:", "<ref id=\"nope\">", "names nothing defined in the scene"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<bsdf type=\"twosided\" id=\"loop\"><ref id=\"loop\"/></bsdf></scene>",
+              {"<string>:3:", "holds a <ref> to itself"});
+  expectError("<scene version=\"3.0.0\">" + kSensor +
+                  "\n<emitter type=\"area\" id=\"unused\"><rgb name=\"radiance\" value=\"1\"/>"
+                  "</emitter></scene>",
+              {"<string>:3:", "belongs inside a <shape>"});
+  std::string bad = sensor;
+  bad.replace(bad.find("value=\"3\""), 9, "value=\"0\"");
+  expectError("<scene version=\"3.0.0\">" + bad + "</scene>", {"focus_distance must be > 0"});
+}
+
 TEST(SceneXml, ErrorsNameFileLineAndWhatToDo) {
   expectError("<scene version=\"3.0.0\">\n<shape type=\"rectangle\">\n</scene>",
               {"<string>:3:", "malformed XML"});

@@ -110,6 +110,10 @@ const PluginNode& Scene::readTopLevel(const SceneDescription& d, const SceneOver
     }
   std::shared_ptr<PluginNode> sensorNode;
   for (auto& c : root.children) {
+    // A top-level light or texture that a <ref> names is a declaration: it
+    // belongs to the objects that refer to it, which build it.
+    if ((c->tag == "emitter" || c->tag == "texture") && !c->id.empty() && d.referenced.count(c->id))
+      continue;
     if (c->tag == "shape" && c->type == "shapegroup") {
       readShapeGroup(*c, d);
     } else if (c->tag == "shape" && c->type == "instance") {
@@ -246,6 +250,9 @@ void Scene::readCamera(const PluginNode& sensor) {
   const float nearClip = float(sensor.getFloat("near_clip", 1e-2));
   const float farClip = float(sensor.getFloat("far_clip", 1e4));
   if (!(nearClip > 0) || !(farClip > nearClip)) sensor.fail("need 0 < near_clip < far_clip");
+  // Mitsuba reads it for every projective camera; a pinhole has everything
+  // in focus, so it changes nothing here.
+  if (!(sensor.getFloat("focus_distance", farClip) > 0)) sensor.fail("focus_distance must be > 0");
   camera_ = PerspectiveCamera(worldShift_ * sensor.getTransform("to_world"), fov, axis, width_,
                               height_, nearClip, farClip);
   sensor.checkAllRead();

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -191,6 +192,17 @@ struct ParseState {
   std::map<std::string, std::string> overrides;
   std::set<std::string> usedParams;
   std::map<std::string, std::shared_ptr<PluginNode>> ids;
+  // Every <ref>: the slot it fills in its owner (empty while its object is
+  // not yet defined: Mitsuba resolves refs once the whole scene is read),
+  // the parameter name it gives the object there, and where it was written.
+  struct RefSlot {
+    PluginNode* owner;
+    size_t index;
+    std::string id, name, file;
+    int line;
+  };
+  std::vector<RefSlot> refs;
+  std::set<std::string> referenced;
   std::vector<std::string> searchPath;  // highest priority first
   std::vector<std::string> includeChain;
   std::vector<std::pair<std::string, std::string>> includes;
@@ -555,14 +567,11 @@ struct Parser {
       }
       if (tag == "ref") {
         checkAttributes(c, {"id", "name"});
-        const std::string id = attr(c, "id");
+        const std::string id = attr(c, "id"), name = attr(c, "name", false);
+        st.referenced.insert(id);
         auto it = ids.find(id);
-        if (it == ids.end())
-          fail(c, "<ref id=\"" + id +
-                      "\"> names nothing defined before it; define the object "
-                      "with id=\"" +
-                      id + "\" earlier in the file");
-        owner.children.push_back(it->second);
+        st.refs.push_back({&owner, owner.children.size(), id, name, file, lineOf(c)});
+        owner.children.push_back(it == ids.end() ? nullptr : it->second);
         continue;
       }
       if (tag == "include") {
@@ -662,6 +671,57 @@ struct Parser {
     }
   }
 
+  // The object a <ref name="n" id="x"/> puts in its owner: x itself, or,
+  // where the ref gives x the parameter name it fills there (a texture
+  // declared at the top level, named by each BSDF that uses it), a copy of x
+  // under that name that shares x's contents.
+  static std::shared_ptr<PluginNode> named(const std::shared_ptr<PluginNode>& target,
+                                           const std::string& name) {
+    if (name.empty() || name == target->name) return target;
+    auto copy = std::make_shared<PluginNode>(*target);
+    copy->name = name;
+    return copy;
+  }
+
+  // Fills the <ref>s written before their object, refuses a reference cycle
+  // (an object that holds itself, which only such refs can make), then gives
+  // each referred object its parameter name, children first, so that a copy
+  // shares children that are complete.
+  void resolveRefs(PluginNode& root) {
+    std::map<std::pair<const PluginNode*, size_t>, std::string> names;
+    for (const ParseState::RefSlot& r : st.refs) {
+      if (!r.owner->children[r.index]) {
+        auto it = ids.find(r.id);
+        if (it == ids.end())
+          throw Error(r.file, r.line,
+                      "<ref id=\"" + r.id + "\"> names nothing defined in the scene; define " +
+                          "the object with id=\"" + r.id + "\"");
+        r.owner->children[r.index] = it->second;
+      }
+      if (!r.name.empty()) names[{r.owner, r.index}] = r.name;
+    }
+    std::set<const PluginNode*> open;
+    std::function<void(const PluginNode&)> visit = [&](const PluginNode& n) {
+      if (!open.insert(&n).second)
+        throw Error(n.file, n.line,
+                    "<" + n.tag + " id=\"" + n.id + "\"> holds a <ref> to itself; a scene " +
+                        "object cannot contain itself");
+      for (const auto& c : n.children) visit(*c);
+      open.erase(&n);
+    };
+    visit(root);
+    std::set<const PluginNode*> done;
+    std::function<void(PluginNode&)> name = [&](PluginNode& n) {
+      if (!done.insert(&n).second) return;
+      for (size_t i = 0; i < n.children.size(); ++i) {
+        name(*n.children[i]);
+        auto it = names.find({&n, i});
+        if (it != names.end()) n.children[i] = named(n.children[i], it->second);
+      }
+    };
+    name(root);
+  }
+
   // An included file: its scene's children join `owner`.
   void includeInto(const std::string& xml, PluginNode& owner) {
     pugi::xml_document doc;
@@ -682,7 +742,9 @@ struct Parser {
     node->file = file;
     node->line = lineOf(root);
     body(root, *node);
+    resolveRefs(*node);
     desc.root = node;
+    desc.referenced = st.referenced;
     desc.includes = st.includes;
     desc.parameters = params;
     for (auto& [k, v] : overrides)

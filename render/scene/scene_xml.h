@@ -7,6 +7,7 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,10 @@ struct SceneDescription {
   std::vector<std::pair<std::string, std::string>> includes;
   std::shared_ptr<PluginNode> root;               // tag "scene"
   std::map<std::string, std::string> parameters;  // after defaults and -D
+  // Every id some <ref> names: a top-level object so named is a declaration
+  // of the objects that refer to it (Mitsuba's cbox declares its area light
+  // at the top level for the shape that refers to it).
+  std::set<std::string> referenced;
 };
 
 // Parses FILE; `overrides` are `-D name=value` pairs and win over <default>.
