@@ -688,6 +688,17 @@ struct Parser {
   // each referred object its parameter name, children first, so that a copy
   // shares children that are complete.
   void resolveRefs(PluginNode& root) {
+    try {
+      linkRefs(root);
+    } catch (...) {
+      // The scene is dropped: unlink every ref so that a cycle of shared
+      // nodes does not keep itself alive.
+      for (const ParseState::RefSlot& r : st.refs) r.owner->children[r.index] = nullptr;
+      throw;
+    }
+  }
+
+  void linkRefs(PluginNode& root) {
     std::map<std::pair<const PluginNode*, size_t>, std::string> names;
     for (const ParseState::RefSlot& r : st.refs) {
       if (!r.owner->children[r.index]) {
