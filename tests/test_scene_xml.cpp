@@ -91,6 +91,39 @@ TEST(SceneXml, TransformsComposeInOrder) {
   EXPECT_NEAR(back.y, 2, 1e-6);
 }
 
+// Without a fov, Mitsuba's perspective camera takes focal_length (50mm by
+// default) in 35 mm film units: the diagonal fov of a 36 x 24 mm frame, laid
+// on the image's own diagonal. So a square image sees 2 atan(tan(23.4 deg) /
+// sqrt 2) = 34.0 degrees across, a 3:2 one 39.6 (Mitsuba 3's own test scenes
+// are framed so: their references match only with this).
+TEST(SceneXml, WithoutAFovTheCameraIsMitsubasFiftyMillimetreLens) {
+  auto halfAngleAcross = [](int w, int h, const std::string& lens) {
+    const std::string xml = "<scene version=\"3.0.0\"><sensor type=\"perspective\">" + lens +
+                            "<film type=\"hdrfilm\"><integer name=\"width\" value=\"" +
+                            std::to_string(w) + "\"/><integer name=\"height\" value=\"" +
+                            std::to_string(h) + "\"/></film></sensor></scene>";
+    auto scene = Scene::fromString(xml, ".");
+    const Ray left = scene->camera().generateRay(0.0f, 0.5f * float(h));
+    const Ray centre = scene->camera().generateRay(0.5f * float(w), 0.5f * float(h));
+    return std::acos(dot(normalize(left.d), normalize(centre.d))) * 180 / kPi;
+  };
+  const double diagonal = std::atan(std::sqrt(36.0 * 36 + 24 * 24) / 100);  // half, 50mm
+  EXPECT_NEAR(halfAngleAcross(48, 48, ""),
+              std::atan(std::tan(diagonal) / std::sqrt(2.0)) * 180 / kPi, 1e-3);
+  EXPECT_NEAR(halfAngleAcross(48, 48, ""), 17.0, 0.05);
+  EXPECT_NEAR(halfAngleAcross(60, 40, ""),
+              std::atan(std::tan(diagonal) * 1.5 / std::sqrt(1.5 * 1.5 + 1)) * 180 / kPi, 1e-3);
+  EXPECT_NEAR(halfAngleAcross(48, 48, R"(<string name="focal_length" value="35mm"/>)"),
+              std::atan(std::sqrt(36.0 * 36 + 24 * 24) / 70 / std::sqrt(2.0)) * 180 / kPi, 1e-3);
+  EXPECT_NEAR(halfAngleAcross(48, 48, R"(<float name="fov" value="40"/>)"), 20.0, 1e-3);
+  expectError(R"(<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="40"/>
+<string name="focal_length" value="35mm"/></sensor></scene>)",
+              {"either fov or focal_length"});
+  expectError(R"(<scene version="3.0.0"><sensor type="perspective">
+<string name="focal_length" value="wide"/></sensor></scene>)",
+              {"focal_length must be a positive length"});
+}
+
 TEST(SceneXml, LookAtMatchesMitsuba) {
   auto t = Transform::lookAt(Vec3(0, 0, 5), Vec3(0, 0, 0), Vec3(0, 1, 0));
   ASSERT_TRUE(t);

@@ -241,10 +241,27 @@ void Scene::readSampler(const PluginNode& sn) {
   if (spp_ <= 0) sn.fail("sample_count must be at least 1");
 }
 
+// Mitsuba's field of view: `fov` along `fov_axis`, or else from
+// `focal_length` in 35 mm film units (default 50mm), which sets the diagonal
+// fov of a 36 x 24 mm frame, applied to the image's own diagonal.
 void Scene::readCamera(const PluginNode& sensor) {
-  const float fov = float(sensor.getFloat("fov", 39.3077));
+  float fov = 0;
+  std::string axis = "diagonal";
+  if (sensor.has("fov")) {
+    if (sensor.has("focal_length")) sensor.fail("give either fov or focal_length, not both");
+    fov = float(sensor.getFloat("fov", 0));
+    axis = sensor.getString("fov_axis", "x");
+  } else {
+    std::string f = sensor.getString("focal_length", "50mm");
+    if (f.size() > 2 && f.ends_with("mm")) f.resize(f.size() - 2);
+    char* end = nullptr;
+    const double mm = std::strtod(f.c_str(), &end);
+    if (f.empty() || *end != '\0' || !(mm > 0))
+      sensor.fail("focal_length must be a positive length like \"35mm\"");
+    fov = float(2 * std::atan(std::sqrt(36.0 * 36.0 + 24.0 * 24.0) / (2 * mm)) * 180 / kPi);
+    if (sensor.has("fov_axis")) sensor.getString("fov_axis", "x");  // Mitsuba ignores it here
+  }
   if (!(fov > 0 && fov < 180)) sensor.fail("fov must lie strictly between 0 and 180 degrees");
-  const std::string axis = sensor.getString("fov_axis", "x");
   if (axis != "x" && axis != "y" && axis != "diagonal" && axis != "smaller" && axis != "larger")
     sensor.fail("fov_axis must be x, y, diagonal, smaller or larger");
   const float nearClip = float(sensor.getFloat("near_clip", 1e-2));
