@@ -363,7 +363,17 @@ TEST_F(Cli, AovsAllAddsOnlyTheDerivableRestChannels) {
     const auto sf = channelsOf(out("stages-f.exr")), af = channelsOf(out("all-f.exr"));
     for (const std::string c : {"R", "G", "B", "error.R", "error.G", "error.B"})
       EXPECT_EQ(sf.at(c), af.at(c)) << f << " " << c;
+    EXPECT_EQ(af.count("restHalfB.G"), 1u) << f;
   }
+  // A reconstruction keeps its input's channels, but for the rest's unless
+  // --aovs all.
+  ASSERT_EQ(kiln("reconstruct " + out("all.exr") + " --filter box -q -o " + out("all-s.exr")).code,
+            0);
+  const auto reduced = channelsOf(out("all-s.exr"));
+  EXPECT_EQ(reduced.count("rest.R"), 0u);
+  EXPECT_EQ(reduced.count("restHalfA.B"), 0u);
+  EXPECT_EQ(reduced.count("restVariance.R"), 1u);
+  EXPECT_EQ(reduced.count("emissionHalfA.R"), 1u);
   const CliResult bad = kiln("render " + base + " --aovs some -o " + out("x.exr"));
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("--aovs"), std::string::npos) << bad.output;

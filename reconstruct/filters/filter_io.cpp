@@ -152,14 +152,19 @@ void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
     size_t stride;
   };
   const size_t inNc = img.channels.size();
-  std::vector<std::string> names = img.channels;
+  // The input's channels pass through, but for those only `--aovs all` keeps.
+  std::vector<std::string> names;
   std::vector<Source> source;
-  for (size_t c = 0; c < inNc; ++c) source.push_back({img.data.data() + c, inNc});
+  for (size_t c = 0; c < inNc; ++c)
+    if (filmAovs() == FilmAovs::All || !isDerivedFilmChannel(img.channels[c])) {
+      names.push_back(img.channels[c]);
+      source.push_back({img.data.data() + c, inNc});
+    }
   auto place = [&](const std::string& name, const Plane& p, int c) {
     const Source s{p.data.data() + c, 3};
-    const int i = img.channel(name);
-    if (i >= 0) {
-      source[size_t(i)] = s;
+    const auto at = std::find(names.begin(), names.end(), name);
+    if (at != names.end()) {
+      source[size_t(at - names.begin())] = s;
     } else {
       names.push_back(name);
       source.push_back(s);

@@ -229,6 +229,12 @@ FilmAovs filmAovs() {
   return processAovs;
 }
 
+bool isDerivedFilmChannel(const std::string& name) {
+  for (const FilmChannel& c : allFilmChannels())
+    if (c.derived && c.name == name) return true;
+  return false;
+}
+
 bool isFilmChannel(const std::string& name) {
   for (const FilmChannel& c : allFilmChannels())
     if (c.name == name) return true;

@@ -53,6 +53,8 @@ void writeImageEXR(const ExrRowFiller& fill, int width, int height,
 // Whether a channel of that name is one of the film's statistics, under
 // either `--aovs`.
 bool isFilmChannel(const std::string& name);
+// Whether it is one that only `--aovs all` writes (the rest's mean and halves).
+bool isDerivedFilmChannel(const std::string& name);
 // The Film as the flat EXR would hold it (channels and metadata as strings).
 Image filmToImage(const Film& film, const RenderMetadata& meta);
 // The Film back from such an image, to continue rendering into it: needs every
