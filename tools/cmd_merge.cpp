@@ -8,7 +8,6 @@
 
 #include "pipeline/film_state.h"
 #include "pipeline/version.h"
-#include "reconstruct/filters/filter_io.h"
 #include "render/core/error.h"
 #include "render/io/image_io.h"
 #include "render/scene/scene_sources.h"
@@ -129,7 +128,7 @@ Image channelsBesideTheFilm(Image img) {
 // Those channels come from a deterministic pass every shard repeats; they are
 // kept when all agree.
 struct KeptChannel {
-  std::vector<std::string> name;
+  std::vector<std::string> names;  // one: ExtraChannels takes a list
   std::vector<float> values;
 };
 std::vector<KeptChannel> agreeingChannels(const std::vector<Image>& images) {
@@ -185,7 +184,7 @@ void runMerge(const MergeArgs& a) {
   writeFilmState(merged, info, a.output, meta);
   const std::vector<KeptChannel> kept = agreeingChannels(images);
   std::vector<ExtraChannels> extra;
-  for (const KeptChannel& k : kept) extra.push_back({k.name, k.values});
+  for (const KeptChannel& k : kept) extra.push_back({k.names, k.values});
   writeFilmEXR(merged, a.output, meta, extra);
   if (!a.png.empty()) writeFilmPNG(merged, a.png, float(a.exposure));
   std::printf("kiln merge: %zu parts, %dx%d, %.4g spp, %llu NaN/Inf samples dropped -> %s\n",

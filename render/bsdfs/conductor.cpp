@@ -1,7 +1,6 @@
 #include "render/bsdfs/conductor.h"
 
 #include "render/bsdfs/conductor_presets.h"
-
 #include "render/bsdfs/fresnel.h"
 #include "render/scene/scene_xml.h"
 
@@ -68,10 +67,10 @@ std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough) {
                 "\" or eta and k, not both (as Mitsuba requires)");
     const ConductorPreset* preset = findConductorPreset(material);
     if (!preset) {
-      std::string names;
-      for (const std::string& n : conductorPresetNames()) names += (names.empty() ? "" : ", ") + n;
-      node.fail("unknown conductor material \"" + material + "\"; Mitsuba's presets are none, " +
-                names + " (or give eta and k)");
+      std::vector<std::string> names = {"none"};
+      for (const std::string& n : conductorPresetNames()) names.push_back(n);
+      node.fail(unknownNameMessage("conductor material", material, names) +
+                " (Mitsuba's presets), or give eta and k");
     }
     eta = preset->eta;
     k = preset->k;

@@ -229,22 +229,26 @@ FilmAovs filmAovs() {
   return processAovs;
 }
 
-bool isDerivedFilmChannel(const std::string& name) {
+namespace {
+const FilmChannel* findFilmChannel(const std::string& name) {
   for (const FilmChannel& c : allFilmChannels())
-    if (c.derived && c.name == name) return true;
-  return false;
+    if (c.name == name) return &c;
+  return nullptr;
+}
+}  // namespace
+
+bool isDerivedFilmChannel(const std::string& name) {
+  const FilmChannel* c = findFilmChannel(name);
+  return c && c->derived;
 }
 
 bool isFilmChannel(const std::string& name) {
-  for (const FilmChannel& c : allFilmChannels())
-    if (c.name == name) return true;
-  return false;
+  return findFilmChannel(name) != nullptr;
 }
 
 Image filmToImage(const Film& film, const RenderMetadata& meta) {
   const std::vector<FilmChannel>& chans = filmChannels();
   const int w = film.width(), h = film.height(), nc = int(chans.size());
-  const std::vector<std::string> names = namesOf(chans);
   std::vector<float> data(size_t(w) * h * nc);
   // Rows in parallel: deriving the statistics from the exact sums is most of
   // the cost of writing a large film.
@@ -254,7 +258,7 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
   Image img;
   img.width = w;
   img.height = h;
-  img.channels = names;
+  img.channels = namesOf(chans);
   img.data = std::move(data);
   for (const auto& [k, v] : meta.strings) img.metadata[fileKey(k)] = v;
   for (const auto& [k, v] : meta.numbers) {

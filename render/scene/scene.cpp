@@ -245,12 +245,14 @@ void Scene::readSampler(const PluginNode& sn) {
 // `focal_length` in 35 mm film units (default 50mm), which sets the diagonal
 // fov of a 36 x 24 mm frame, applied to the image's own diagonal.
 void Scene::readCamera(const PluginNode& sensor) {
+  // Mitsuba reads fov_axis only with a fov.
+  const std::string givenAxis = sensor.getString("fov_axis", "x");
   float fov = 0;
   std::string axis = "diagonal";
   if (sensor.has("fov")) {
     if (sensor.has("focal_length")) sensor.fail("give either fov or focal_length, not both");
     fov = float(sensor.getFloat("fov", 0));
-    axis = sensor.getString("fov_axis", "x");
+    axis = givenAxis;
   } else {
     std::string f = sensor.getString("focal_length", "50mm");
     if (f.size() > 2 && f.ends_with("mm")) f.resize(f.size() - 2);
@@ -259,7 +261,6 @@ void Scene::readCamera(const PluginNode& sensor) {
     if (f.empty() || *end != '\0' || !(mm > 0))
       sensor.fail("focal_length must be a positive length like \"35mm\"");
     fov = float(2 * std::atan(std::sqrt(36.0 * 36.0 + 24.0 * 24.0) / (2 * mm)) * 180 / kPi);
-    if (sensor.has("fov_axis")) sensor.getString("fov_axis", "x");  // Mitsuba ignores it here
   }
   if (!(fov > 0 && fov < 180)) sensor.fail("fov must lie strictly between 0 and 180 degrees");
   if (axis != "x" && axis != "y" && axis != "diagonal" && axis != "smaller" && axis != "larger")

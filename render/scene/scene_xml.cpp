@@ -202,7 +202,6 @@ struct ParseState {
     int line;
   };
   std::vector<RefSlot> refs;
-  std::set<std::string> referenced;
   std::vector<std::string> searchPath;  // highest priority first
   std::vector<std::string> includeChain;
   std::vector<std::pair<std::string, std::string>> includes;
@@ -568,7 +567,6 @@ struct Parser {
       if (tag == "ref") {
         checkAttributes(c, {"id", "name"});
         const std::string id = attr(c, "id"), name = attr(c, "name", false);
-        st.referenced.insert(id);
         auto it = ids.find(id);
         st.refs.push_back({&owner, owner.children.size(), id, name, file, lineOf(c)});
         owner.children.push_back(it == ids.end() ? nullptr : it->second);
@@ -711,26 +709,24 @@ struct Parser {
       }
       if (!r.name.empty()) names[{r.owner, r.index}] = r.name;
     }
-    std::set<const PluginNode*> open;
-    std::function<void(const PluginNode&)> visit = [&](const PluginNode& n) {
+    // One depth-first pass: a node met again while open is a cycle; a node
+    // already done (shared by several refs) is not walked again.
+    std::set<const PluginNode*> open, done;
+    std::function<void(PluginNode&)> link = [&](PluginNode& n) {
+      if (done.count(&n)) return;
       if (!open.insert(&n).second)
         throw Error(n.file, n.line,
                     "<" + n.tag + " id=\"" + n.id + "\"> holds a <ref> to itself; a scene " +
                         "object cannot contain itself");
-      for (const auto& c : n.children) visit(*c);
-      open.erase(&n);
-    };
-    visit(root);
-    std::set<const PluginNode*> done;
-    std::function<void(PluginNode&)> name = [&](PluginNode& n) {
-      if (!done.insert(&n).second) return;
       for (size_t i = 0; i < n.children.size(); ++i) {
-        name(*n.children[i]);
+        link(*n.children[i]);
         auto it = names.find({&n, i});
         if (it != names.end()) n.children[i] = named(n.children[i], it->second);
       }
+      open.erase(&n);
+      done.insert(&n);
     };
-    name(root);
+    link(root);
   }
 
   // An included file: its scene's children join `owner`.
@@ -755,7 +751,7 @@ struct Parser {
     body(root, *node);
     resolveRefs(*node);
     desc.root = node;
-    desc.referenced = st.referenced;
+    for (const ParseState::RefSlot& r : st.refs) desc.referenced.insert(r.id);
     desc.includes = st.includes;
     desc.parameters = params;
     for (auto& [k, v] : overrides)
