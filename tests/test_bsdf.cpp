@@ -16,6 +16,7 @@
 #include "render/bsdfs/rough_plastic.h"
 #include "render/bsdfs/thin_dielectric.h"
 #include "render/core/hash.h"
+#include "render/core/warp.h"
 #include "tests/direction_chi2.h"
 #include "tests/render_helpers.h"
 #include "tests/stats.h"
@@ -582,6 +583,122 @@ TEST(RoughDielectricLimit, NearlySmoothIsTheSmoothDielectric) {
         EXPECT_EQ(reflected, n);
       }
     }
+}
+
+}  // namespace
+}  // namespace kiln::test
+
+namespace kiln::test {
+namespace {
+
+// Anisotropic roughness (alpha_u along x, alpha_v along y) on roughconductor
+// and roughdielectric: sampling against the pdf (chi-squared at 1e-3 per
+// case) from directions off both axes, weight = eval / pdf, reciprocity, a
+// white conductor's albedo at most 1 (one-sided z at 1e-3), and the lobe's
+// orientation. A 0.05-wide lobe is kept off the pole, where the expected
+// counts' quadrature at the dielectric's subdivision is too coarse for it.
+struct AnisoCase {
+  Microfacet::Type type;
+  float alphaU, alphaV, theta, phi;
+};
+
+void PrintTo(const AnisoCase& c, std::ostream* os) {
+  *os << (c.type == Microfacet::Type::GGX ? "ggx" : "beckmann") << " alpha_u=" << c.alphaU
+      << " alpha_v=" << c.alphaV << " theta=" << c.theta << " phi=" << c.phi;
+}
+
+Vec3 fromAngles(float theta, float phi) {
+  const float t = theta * kPi / 180, p = phi * kPi / 180;
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
+
+class AnisotropicRough : public testing::TestWithParam<AnisoCase> {
+ protected:
+  Microfacet dist() const { return {GetParam().type, GetParam().alphaU, GetParam().alphaV}; }
+  Vec3 wo() const { return fromAngles(GetParam().theta, GetParam().phi); }
+};
+
+TEST_P(AnisotropicRough, ConductorSamplingFitsThePdf) {
+  const RoughConductorBSDF bo(dist(), ConductorTints(kEta, kK, Color(1)));
+  int dof = 0;
+  EXPECT_GT(samplingPValue(bo, wo(), 0, 48, dof), 1e-3) << "dof " << dof;
+}
+
+TEST_P(AnisotropicRough, DielectricSamplingFitsThePdfFromBothSides) {
+  const RoughDielectricBSDF bo(dist(), 1.5f, Color(1), Color(1));
+  for (float side : {1.0f, -1.0f}) {
+    Vec3 w = wo();
+    w.z *= side;
+    int dof = 0;
+    EXPECT_GT(samplingPValue(bo, w, -1, 32, dof), 1e-3) << "side " << side << " dof " << dof;
+  }
+}
+
+TEST_P(AnisotropicRough, ConductorWeightIsEvalOverPdfReciprocalAndAtMostOne) {
+  const RoughConductorBSDF bo(dist(), ConductorTints(Color(0), Color(1), Color(1)));
+  const BSDF& b = bo;
+  const Vec3 w = wo();
+  Welford albedo;
+  for (size_t i = 0; i < 20000; ++i) {
+    BSDFSample s;
+    if (!b.sample(w, 0, {rnd(i, 1), rnd(i, 2)}, s)) {
+      albedo.add(0);
+      continue;
+    }
+    const float f = b.eval(w, s.wi).x, pdf = b.pdf(w, s.wi);
+    ASSERT_GT(pdf, 0);
+    EXPECT_NEAR(pdf, s.pdf, 1e-3f * pdf);
+    EXPECT_NEAR(f / pdf, s.weight.x, 2e-3f * s.weight.x + 1e-6f);
+    const float fwd = f / s.wi.z, rev = b.eval(s.wi, w).x / w.z;
+    EXPECT_NEAR(fwd, rev, 1e-3f * fwd + 1e-6f);
+    albedo.add(s.weight.x);
+  }
+  EXPECT_LE(albedo.mean, 1 + normalCritical(1e-3) * std::sqrt(albedo.varianceOfMean()));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, AnisotropicRough,
+    testing::Values(AnisoCase{Microfacet::Type::Beckmann, 0.05f, 0.3f, 40, 30},
+                    AnisoCase{Microfacet::Type::Beckmann, 0.4f, 0.1f, 70, 120},
+                    AnisoCase{Microfacet::Type::Beckmann, 0.3f, 0.05f, 15, 200},
+                    AnisoCase{Microfacet::Type::GGX, 0.05f, 0.3f, 60, 75},
+                    AnisoCase{Microfacet::Type::GGX, 0.5f, 0.15f, 20, 300},
+                    AnisoCase{Microfacet::Type::GGX, 0.1f, 0.6f, 85, 10}),
+    [](const testing::TestParamInfo<AnisoCase>& i) {
+      const AnisoCase& c = i.param;
+      return std::string(c.type == Microfacet::Type::GGX ? "ggx" : "beckmann") + "_u" +
+             std::to_string(int(c.alphaU * 100)) + "_v" + std::to_string(int(c.alphaV * 100)) +
+             "_theta" + std::to_string(int(c.theta)) + "_phi" + std::to_string(int(c.phi));
+    });
+
+// alpha_u roughens along x: swapping the two alphas is the same lobe mirrored
+// about x = y, a small alpha_u keeps reflections tight along x and spreads
+// them along y, and equal alphas are the isotropic distribution exactly.
+TEST(AnisotropicMicrofacet, AlphaUIsTheRoughnessAlongX) {
+  for (auto type : {Microfacet::Type::Beckmann, Microfacet::Type::GGX}) {
+    const Microfacet uv(type, 0.05f, 0.4f), vu(type, 0.4f, 0.05f), iso(type, 0.2f),
+        isoPair(type, 0.2f, 0.2f);
+    for (size_t i = 0; i < 200; ++i) {
+      const Vec3 m = squareToUniformHemisphere({rnd(i, 3), rnd(i, 4)});
+      const Vec3 v = squareToUniformHemisphere({rnd(i, 5), rnd(i, 6)});
+      const Vec3 mSwap(m.y, m.x, m.z), vSwap(v.y, v.x, v.z);
+      EXPECT_NEAR(uv.D(m), vu.D(mSwap), 1e-4f * uv.D(m) + 1e-12f);
+      EXPECT_NEAR(uv.G1(v, m), vu.G1(vSwap, mSwap), 1e-5f);
+      EXPECT_EQ(iso.D(m), isoPair.D(m));
+      EXPECT_EQ(iso.G1(v, m), isoPair.G1(v, m));
+    }
+    // Reflections at normal incidence: mean squared x and y of wi.
+    const RoughConductorBSDF bo(uv, ConductorTints(Color(0), Color(1), Color(1)));
+    const BSDF& b = bo;
+    Welford x2, y2;
+    for (size_t i = 0; i < 20000; ++i) {
+      BSDFSample s;
+      if (!b.sample(Vec3(0, 0, 1), 0, {rnd(i, 1), rnd(i, 2)}, s)) continue;
+      x2.add(s.wi.x * s.wi.x);
+      y2.add(s.wi.y * s.wi.y);
+    }
+    EXPECT_LT(x2.mean * 10, y2.mean);
+  }
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // shape placed by the instance's transform would. The two scenes below
 // differ only in that; with the same seed their samples see the same
 // geometry to within float rounding, so the images agree to within
-// rounding, through five bounces, bump mapping and a mask.
+// rounding, through five bounces, anisotropic roughness (oriented by dp/du), bump mapping
+// and a mask.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,8 @@
 
 #include "render/core/error.h"
 #include "render/film/film.h"
+#include "render/scene/scene.h"
+#include "render/shapes/shape.h"
 #include "tests/render_helpers.h"
 
 namespace kiln::test {
@@ -21,7 +24,7 @@ namespace {
 // an instance's box widens): both scenes then draw the same samples.
 const std::string kShapes[] = {
     R"(<shape type="sphere"><point name="center" x="0.3" y="0.2" z="0.1"/><float name="radius" value="0.35"/>
-<bsdf type="roughconductor"><float name="alpha" value="0.2"/></bsdf>$T</shape>)",
+<bsdf type="roughconductor"><float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.3"/></bsdf>$T</shape>)",
     R"(<shape type="cube">$T<bsdf type="bumpmap"><texture type="checkerboard"><transform name="to_uv"><scale value="4"/></transform></texture>
 <float name="scale" value="0.2"/><bsdf type="diffuse"><texture name="reflectance" type="checkerboard">
 <rgb name="color0" value="0.8, 0.2, 0.2"/><rgb name="color1" value="0.2, 0.8, 0.2"/></texture></bsdf></bsdf></shape>)",
@@ -101,6 +104,57 @@ TEST(Instancing, AnInstanceRendersAsTheShapePlacedByItsTransform) {
   // that rounding sends onto another path may differ; a few are allowed.
   EXPECT_LT(sumDiff / sumA, 1e-5);
   EXPECT_LE(differing, 5);
+}
+
+// An anisotropic BSDF's shading frame has its x axis along dp/du, as
+// Mitsuba's: on a rectangle turned 30 degrees about its normal, placed
+// directly or through an instance, and on a sphere (dp/du along +phi). An
+// isotropic BSDF keeps the frame of its normal alone.
+TEST(Instancing, AnAnisotropicFrameFollowsDpDu) {
+  const std::string aniso =
+      R"(<bsdf type="roughconductor"><float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.4"/></bsdf>)";
+  const std::string turn =
+      R"(<transform name="to_world"><rotate z="1" angle="30"/><translate z="0.5"/></transform>)";
+  const std::string rect = R"(<shape type="rectangle">)" + aniso;
+  const struct {
+    std::string body;
+    Vec3 origin, s;
+  } cases[] = {
+      {rect + turn + "</shape>", {0.1f, 0.2f, 3}, {0.8660254f, 0.5f, 0}},
+      {R"(<shape type="shapegroup" id="g">)" + rect + R"(</shape></shape>
+<shape type="instance"><ref id="g"/>)" +
+           turn + "</shape>",
+       {0.1f, 0.2f, 3},
+       {0.8660254f, 0.5f, 0}},
+      {R"(<shape type="sphere"><float name="radius" value="0.5"/><point name="center" x="0" y="0" z="1"/>)" +
+           aniso + "</shape>",
+       {3, 0, 1.2f},
+       {0, 1, 0}},
+      {R"(<shape type="shapegroup" id="g"><shape type="sphere"><float name="radius" value="0.5"/>)" +
+           aniso +
+           R"(</shape></shape><shape type="instance"><ref id="g"/><transform name="to_world"><translate z="1"/></transform></shape>)",
+       {3, 0, 1.2f},
+       {0, 1, 0}},
+  };
+  for (const auto& c : cases) {
+    auto scene = sceneFromString(sceneWith(c.body));
+    Hit hit;
+    const Vec3 d = c.origin.x == 3 ? Vec3(-1, 0, 0) : Vec3(0, 0, -1);
+    // The scene is held shifted so that the camera sits at the origin.
+    ASSERT_TRUE(scene->intersect(Ray{scene->worldShift().point(c.origin), d}, hit)) << c.body;
+    ASSERT_TRUE(hit.shape->anisotropic) << c.body;
+    const Frame f = shadingFrame(hit);
+    EXPECT_GT(dot(f.s, c.s), 0.9999f) << c.body;
+    EXPECT_NEAR(dot(f.s, f.n), 0, 1e-6f);
+    EXPECT_NEAR(length(f.t), 1, 1e-6f);
+  }
+  auto scene = sceneFromString(sceneWith(""));
+  Hit hit;
+  ASSERT_TRUE(scene->intersect(Ray{scene->worldShift().point({0.1f, 0.2f, 3}), {0, 0, -1}}, hit));
+  EXPECT_FALSE(hit.shape->anisotropic);
+  const Frame f = shadingFrame(hit), g(hit.ns);
+  EXPECT_EQ(f.s.x, g.s.x);
+  EXPECT_EQ(f.s.y, g.s.y);
 }
 
 TEST(Instancing, WhatItCannotMeanIsAnError) {

@@ -6,6 +6,8 @@
 // deterministic: exact or to float rounding, no statistical tolerance.
 #include <gtest/gtest.h>
 
+#include <Imath/half.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +65,19 @@ TEST(BitmapTexture, ACheckerImageIsTheCheckerboardAtEveryLookup) {
     ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z) << uv.x << " " << uv.y;
   }
   EXPECT_FLOAT_EQ(image.meanValue(), procedural.meanValue());
+}
+
+// Read as one number (roughness, opacity) the checkerboard takes the other
+// colour, as Mitsuba 3's eval_1 does; a bitmap reads as its luminance.
+TEST(CheckerboardTexture, ReadAsANumberItsColoursSwapAsMitsubasEval1) {
+  const CheckerboardTexture t(Color(0.1f), Color(0.7f), Transform());
+  EXPECT_EQ(t.eval({0.25f, 0.25f}).x, 0.1f);
+  EXPECT_EQ(t.evalScalar({0.25f, 0.25f}), luminance(Color(0.7f)));
+  EXPECT_EQ(t.eval({0.75f, 0.25f}).x, 0.7f);
+  EXPECT_EQ(t.evalScalar({0.75f, 0.25f}), luminance(Color(0.1f)));
+  BitmapTexture image(loadTexels(checkerImage(), false), BitmapTexture::Filter::Nearest,
+                      BitmapTexture::Wrap::Repeat, Transform());
+  EXPECT_EQ(image.evalScalar({0.25f, 0.25f}), luminance(image.eval({0.25f, 0.25f})));
 }
 
 std::string texturedFloor(const std::string& texture) {
@@ -169,6 +184,43 @@ TEST(BitmapTexture, EightBitImagesAreDecodedFromSRGBUnlessRaw) {
   EXPECT_NEAR(decoded->at(0).x, 0.5f, 0.005f);
   // Decoded once: a second texture of the same file shares the texels.
   EXPECT_EQ(loadTexels(png, false).get(), decoded.get());
+}
+
+// Mitsuba's `format` changes only how texels are stored: an 8-bit image
+// looks up the same values as floats; half precision rounds each value to
+// the nearest half; bytes clamp a float image to [0, 1] and round it to
+// 1/255. Each format is decoded once, apart from the others.
+TEST(BitmapTexture, TheFormatIsTheTexelsStorage) {
+  const std::string png = tempFile("format.png");
+  std::vector<float> linear(3 * 4);
+  for (size_t i = 0; i < linear.size(); ++i) linear[i] = 0.05f + 0.08f * float(i);
+  writeRGBPNG(linear, 2, 2, png);
+  const auto bytes = loadTexels(png, false), floats = loadTexels(png, false, TexelFormat::Variant);
+  EXPECT_FALSE(bytes->bytes.empty());
+  EXPECT_TRUE(floats->bytes.empty());
+  for (size_t i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(bytes->at(i)[k], floats->at(i)[k]);
+  const std::string exr = writeTexture("format.exr", 3, 1, [](int x, int) {
+    return Color(x == 0 ? 0.1f : x == 1 ? 1.7f : -0.2f, 0.3337f, 1e-3f);
+  });
+  const auto full = loadTexels(exr, false), halves = loadTexels(exr, false, TexelFormat::Float16),
+             eight = loadTexels(exr, false, TexelFormat::UInt8);
+  EXPECT_NE(full.get(), halves.get());
+  for (size_t i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const float v = full->at(i)[k];
+      EXPECT_EQ(halves->at(i)[k], float(half(v)));
+      EXPECT_NEAR(eight->at(i)[k], std::clamp(v, 0.0f, 1.0f), 0.5f / 255 + 1e-7f);
+    }
+  EXPECT_NE(halves->at(0).y, full->at(0).y);  // 0.3337 is no half
+  EXPECT_EQ(eight->at(1).x, 1.0f);
+  EXPECT_EQ(eight->at(2).x, 0.0f);
+  const std::string huge = writeTexture("huge.exr", 1, 1, [](int, int) { return Color(1e5f); });
+  EXPECT_THROW(loadTexels(huge, false, TexelFormat::Float16), Error);
+  EXPECT_THROW(sceneFromString(texturedFloor(
+                   R"(<texture name="reflectance" type="bitmap"><string name="filename" value=")" +
+                   png + R"("/><string name="format" value="int8"/></texture>)")),
+               Error);
 }
 
 TEST(BitmapTexture, AMissingOrUnreadableFileIsAClearError) {
@@ -382,7 +434,8 @@ TEST(TexturedTints, EverySpecularTintFollowsItsTexture) {
 // Roughness and a conductor's complex index may be textures too (Mitsuba's
 // alpha, eta and k): at a uv in either checkerboard square the textured BSDF
 // is exactly the BSDF with that square's constant (eval, pdf and a sample's
-// weight and direction).
+// weight and direction). A checkerboard read as a number (the roughnesses)
+// has its colours the other way round, as Mitsuba's eval_1.
 TEST(TexturedTints, RoughnessAndConductorIndicesFollowTheirTextures) {
   auto checker = [](const std::string& name, const std::string& v0, const std::string& v1) {
     return R"(<texture name=")" + name + R"(" type="checkerboard"><rgb name="color0" value=")" +
@@ -399,10 +452,10 @@ TEST(TexturedTints, RoughnessAndConductorIndicesFollowTheirTextures) {
   };
   const std::string ggx = R"(<string name="distribution" value="ggx"/>)";
   const std::vector<Case> cases = {
-      {R"(<bsdf type="roughconductor">)" + ggx + checker("alpha", "0.05", "0.6") + "</bsdf>",
+      {R"(<bsdf type="roughconductor">)" + ggx + checker("alpha", "0.6", "0.05") + "</bsdf>",
        R"(<bsdf type="roughconductor">)" + ggx + R"(<float name="alpha" value="0.05"/></bsdf>)",
        R"(<bsdf type="roughconductor">)" + ggx + R"(<float name="alpha" value="0.6"/></bsdf>)"},
-      {R"(<bsdf type="roughdielectric">)" + checker("alpha", "0.1", "0.4") + "</bsdf>",
+      {R"(<bsdf type="roughdielectric">)" + checker("alpha", "0.4", "0.1") + "</bsdf>",
        R"(<bsdf type="roughdielectric"><float name="alpha" value="0.1"/></bsdf>)",
        R"(<bsdf type="roughdielectric"><float name="alpha" value="0.4"/></bsdf>)"},
       {R"(<bsdf type="roughconductor"><float name="alpha" value="0.3"/>)" +
@@ -413,7 +466,17 @@ TEST(TexturedTints, RoughnessAndConductorIndicesFollowTheirTextures) {
       {R"(<bsdf type="conductor">)" + checker("eta", "0.2, 0.9, 1.1", "1.5, 0.4, 0.3") +
            checker("k", "3, 2.5, 2", "1, 4, 5") + "</bsdf>",
        R"(<bsdf type="conductor"><rgb name="eta" value="0.2, 0.9, 1.1"/><rgb name="k" value="3, 2.5, 2"/></bsdf>)",
-       R"(<bsdf type="conductor"><rgb name="eta" value="1.5, 0.4, 0.3"/><rgb name="k" value="1, 4, 5"/></bsdf>)"}};
+       R"(<bsdf type="conductor"><rgb name="eta" value="1.5, 0.4, 0.3"/><rgb name="k" value="1, 4, 5"/></bsdf>)"},
+      {R"(<bsdf type="roughconductor">)" + checker("alpha_u", "0.3", "0.05") +
+           checker("alpha_v", "0.05", "0.3") + "</bsdf>",
+       R"(<bsdf type="roughconductor"><float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.3"/></bsdf>)",
+       R"(<bsdf type="roughconductor"><float name="alpha_u" value="0.3"/><float name="alpha_v" value="0.05"/></bsdf>)"},
+      {R"(<bsdf type="roughdielectric">)" + ggx + R"(<float name="alpha_u" value="0.2"/>)" +
+           checker("alpha_v", "0.5", "0.05") + "</bsdf>",
+       R"(<bsdf type="roughdielectric">)" + ggx +
+           R"(<float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.05"/></bsdf>)",
+       R"(<bsdf type="roughdielectric">)" + ggx +
+           R"(<float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.5"/></bsdf>)"}};
   const Vec3 wo = normalize(Vec3(0.3f, 0.1f, 0.9f)), wi = normalize(Vec3(-0.4f, 0.2f, 0.8f));
   for (const Case& c : cases) {
     auto t = bsdfOf(c.textured);
@@ -435,6 +498,31 @@ TEST(TexturedTints, RoughnessAndConductorIndicesFollowTheirTextures) {
                Error);
   EXPECT_THROW(bsdfOf(R"(<bsdf type="roughplastic">)" + checker("alpha", "0.1", "0.2") + "</bsdf>"),
                Error);
+  // Anisotropy as Mitsuba reads it: alpha_u and alpha_v together, not with
+  // alpha; roughplastic isotropic only; the BSDF says it needs dp/du.
+  EXPECT_TRUE(bsdfOf(cases[4].square0)->isAnisotropic());
+  EXPECT_TRUE(bsdfOf(cases[4].textured)->isAnisotropic());
+  EXPECT_FALSE(bsdfOf(cases[0].textured)->isAnisotropic());
+  EXPECT_FALSE(
+      bsdfOf(
+          R"(<bsdf type="twosided"><bsdf type="roughconductor"><float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.2"/></bsdf></bsdf>)")
+          ->isAnisotropic());
+  EXPECT_TRUE(bsdfOf(R"(<bsdf type="twosided">)" + cases[5].square1 + "</bsdf>")->isAnisotropic());
+  const std::string bad[] = {
+      R"(<bsdf type="roughconductor"><float name="alpha_u" value="0.2"/></bsdf>)",
+      R"(<bsdf type="roughconductor">)" + checker("alpha_v", "0.1", "0.2") + "</bsdf>",
+      R"(<bsdf type="roughconductor"><float name="alpha" value="0.2"/><float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.1"/></bsdf>)",
+      R"(<bsdf type="roughdielectric">)" + checker("alpha", "0.1", "0.2") +
+          R"(<float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.1"/></bsdf>)",
+      R"(<bsdf type="roughconductor"><float name="alpha_u" value="0.2"/>)" +
+          checker("alpha_v", "0.1", "4.5") + "</bsdf>",
+      R"(<bsdf type="roughplastic"><float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.1"/></bsdf>)",
+      R"(<bsdf type="roughplastic"><float name="alpha_u" value="0.2"/></bsdf>)"};
+  for (const std::string& xml : bad) EXPECT_THROW(bsdfOf(xml), Error) << xml;
+  EXPECT_FALSE(
+      bsdfOf(
+          R"(<bsdf type="roughplastic"><float name="alpha_u" value="0.2"/><float name="alpha_v" value="0.2"/></bsdf>)")
+          ->isAnisotropic());
 }
 
 }  // namespace

@@ -63,6 +63,10 @@ class BSDF {
   // True when reflection is Lambertian (albedo / pi) on each side that
   // reflects: the irradiance cache may shade such hits from irradiance.
   virtual bool isDiffuse() const { return false; }
+  // True when a lobe depends on the azimuth about the normal (anisotropic
+  // roughness): the shading frame's x axis then follows dp/du, as Mitsuba's
+  // does. Isotropic BSDFs take any frame about the normal.
+  virtual bool isAnisotropic() const { return false; }
 };
 
 // Microfacet lobes narrower than this count as near-specular (Cycles treats
@@ -117,6 +121,7 @@ class TwoSidedBSDF final : public BSDF {
   bool isNearSpecular() const override {
     return front_->isNearSpecular() && back_->isNearSpecular();
   }
+  bool isAnisotropic() const override { return front_->isAnisotropic() || back_->isAnisotropic(); }
 
  private:
   std::shared_ptr<BSDF> front_, back_;

@@ -57,7 +57,8 @@ Color RoughConductorBSDF::albedo(const Vec3& wo, Vec2 uv) const {
 }
 
 std::shared_ptr<BSDF> createConductor(const PluginNode& node, bool rough) {
-  allowOnlyTextures(node, {"specular_reflectance", "eta", "k", "alpha"}, "a conductor");
+  allowOnlyTextures(node, {"specular_reflectance", "eta", "k", "alpha", "alpha_u", "alpha_v"},
+                    "a conductor");
   const std::string material = node.getString("material", "none");
   // Mitsuba's "none" is a perfect mirror: eta 0, k 1 give F = 1 at every angle.
   Color eta(0), k(1);

@@ -48,6 +48,7 @@ class RoughConductorBSDF final : public BSDF {
   bool sample(const Vec3& wo, float uLobe, Vec2 u, BSDFSample& out, Vec2 uv) const override;
   Color albedo(const Vec3& wo, Vec2 uv) const override;
   bool isNearSpecular() const override { return dist_.maxAlpha() < kNearSpecularAlpha; }
+  bool isAnisotropic() const override { return dist_.isAnisotropic(); }
 
  private:
   MicrofacetMap dist_;

@@ -60,7 +60,9 @@ float readIOR(const PluginNode& node, const std::string& name, const std::string
 
 DielectricTints readDielectricTints(const PluginNode& node, const std::string& what, bool rough) {
   if (rough)
-    allowOnlyTextures(node, {"specular_reflectance", "specular_transmittance", "alpha"}, what);
+    allowOnlyTextures(
+        node, {"specular_reflectance", "specular_transmittance", "alpha", "alpha_u", "alpha_v"},
+        what);
   else
     allowOnlyTextures(node, {"specular_reflectance", "specular_transmittance"}, what);
   return DielectricTints(readNonNegativeTexture(node, "specular_reflectance", Color(1)),

@@ -49,25 +49,41 @@ float tanTheta(const Vec3& v) {
 
 }  // namespace
 
+float Microfacet::slopeAlpha2(const Vec3& m) const {
+  if (alphaU_ == alphaV_) return alphaU_ * alphaU_;
+  const float x2 = m.x * m.x, y2 = m.y * m.y;
+  if (x2 + y2 == 0) return alphaU_ * alphaV_;
+  return (x2 + y2) / (x2 / (alphaU_ * alphaU_) + y2 / (alphaV_ * alphaV_));
+}
+
+float Microfacet::profileAlpha(const Vec3& v) const {
+  if (alphaU_ == alphaV_) return alphaU_;
+  const float x2 = v.x * v.x, y2 = v.y * v.y;
+  if (x2 + y2 == 0) return alphaU_;
+  return std::sqrt((x2 * alphaU_ * alphaU_ + y2 * alphaV_ * alphaV_) / (x2 + y2));
+}
+
 float Microfacet::D(const Vec3& m) const {
   if (m.z <= 0) return 0;
-  const float c2 = m.z * m.z, t2 = std::max(0.0f, 1 - c2) / c2, a2 = alpha_ * alpha_;
-  if (type_ == Type::Beckmann) return std::exp(-t2 / a2) / (kPi * a2 * c2 * c2);
+  const float c2 = m.z * m.z, t2 = std::max(0.0f, 1 - c2) / c2, a2 = slopeAlpha2(m),
+              area = alphaU_ * alphaV_;
+  if (type_ == Type::Beckmann) return std::exp(-t2 / a2) / (kPi * area * c2 * c2);
   const float d = 1 + t2 / a2;
-  return 1 / (kPi * a2 * c2 * c2 * d * d);
+  return 1 / (kPi * area * c2 * c2 * d * d);
 }
 
 float Microfacet::G1(const Vec3& v, const Vec3& m) const {
   if (dot(v, m) * v.z <= 0) return 0;
   const float t = std::abs(tanTheta(v));
   if (t == 0) return 1;
+  const float alpha = profileAlpha(v);
   if (type_ == Type::Beckmann) {
-    const double a = 1.0 / (alpha_ * t);
+    const double a = 1.0 / (alpha * t);
     if (a > 6) return 1;  // Lambda < 1e-17
     const double lambda = 0.5 * (std::erf(a) - 1) + std::exp(-a * a) / (2 * a * kSqrtPi);
     return float(1 / (1 + lambda));
   }
-  const float at = alpha_ * t;
+  const float at = alpha * t;
   return 2 / (1 + std::sqrt(1 + at * at));
 }
 
@@ -102,7 +118,7 @@ Vec2 Microfacet::sampleVisible11(float cosThetaI, Vec2 u) const {
 Vec3 Microfacet::sampleVisible(const Vec3& wo, Vec2 u) const {
   if (type_ == Type::GGX) {
     // Heitz 2018: a point on the hemisphere's projected half-disk.
-    const Vec3 vh = normalize(Vec3(alpha_ * wo.x, alpha_ * wo.y, wo.z));
+    const Vec3 vh = normalize(Vec3(alphaU_ * wo.x, alphaV_ * wo.y, wo.z));
     const float lensq = vh.x * vh.x + vh.y * vh.y;
     const Vec3 t1 = lensq > 0 ? Vec3(-vh.y, vh.x, 0) / std::sqrt(lensq) : Vec3(1, 0, 0);
     const Vec3 t2 = cross(vh, t1);
@@ -112,15 +128,15 @@ Vec3 Microfacet::sampleVisible(const Vec3& wo, Vec2 u) const {
     const float s = 0.5f * (1 + vh.z);
     p2 = (1 - s) * std::sqrt(std::max(0.0f, 1 - p1 * p1)) + s * p2;
     const Vec3 nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::max(0.0f, 1 - p1 * p1 - p2 * p2));
-    return normalize(Vec3(alpha_ * nh.x, alpha_ * nh.y, std::max(1e-6f, nh.z)));
+    return normalize(Vec3(alphaU_ * nh.x, alphaV_ * nh.y, std::max(1e-6f, nh.z)));
   }
   // Beckmann: stretch to alpha = 1, sample slopes, rotate back and unstretch.
-  const Vec3 wi = normalize(Vec3(alpha_ * wo.x, alpha_ * wo.y, wo.z));
+  const Vec3 wi = normalize(Vec3(alphaU_ * wo.x, alphaV_ * wo.y, wo.z));
   const float sinT = std::sqrt(std::max(0.0f, 1 - wi.z * wi.z));
   const float cosP = sinT > 0 ? wi.x / sinT : 1, sinP = sinT > 0 ? wi.y / sinT : 0;
   Vec2 sl = sampleVisible11(wi.z, u);
-  const float sx = (cosP * sl.x - sinP * sl.y) * alpha_;
-  const float sy = (sinP * sl.x + cosP * sl.y) * alpha_;
+  const float sx = (cosP * sl.x - sinP * sl.y) * alphaU_;
+  const float sy = (sinP * sl.x + cosP * sl.y) * alphaV_;
   return normalize(Vec3(-sx, -sy, 1));
 }
 
@@ -129,8 +145,13 @@ float Microfacet::pdfVisible(const Vec3& wo, const Vec3& m) const {
   return G1(wo, m) * std::max(0.0f, dot(wo, m)) * D(m) / wo.z;
 }
 
-MicrofacetMap::MicrofacetMap(Microfacet::Type type, std::shared_ptr<Texture> alpha)
-    : type_(type), alpha_(std::move(alpha)), maxAlpha_(clampAlpha(alpha_->maxValue())) {}
+MicrofacetMap::MicrofacetMap(Microfacet::Type type, std::shared_ptr<Texture> alphaU,
+                             std::shared_ptr<Texture> alphaV)
+    : type_(type),
+      alphaU_(std::move(alphaU)),
+      alphaV_(std::move(alphaV)),
+      maxAlpha_(clampAlpha(std::max(alphaU_->maxValue(), alphaV_->maxValue()))),
+      anisotropic_(alphaU_ != alphaV_) {}
 
 namespace {
 
@@ -143,33 +164,63 @@ Microfacet::Type readDistribution(const PluginNode& node) {
   return Microfacet::Type::Beckmann;
 }
 
+bool hasTexture(const PluginNode& node, const std::string& name) {
+  for (auto& c : node.children)
+    if (c->tag == "texture" && c->name == name) return true;
+  return false;
+}
+
+// Mitsuba's rule: `alpha` alone, or `alpha_u` and `alpha_v` together, each a
+// value or a nested texture. True for the pair.
+bool readsAlphaPair(const PluginNode& node) {
+  const bool u = node.has("alpha_u") || hasTexture(node, "alpha_u"),
+             v = node.has("alpha_v") || hasTexture(node, "alpha_v");
+  if (!u && !v) return false;
+  if (!u || !v) node.fail("give both alpha_u and alpha_v (or one alpha), as Mitsuba requires");
+  if (node.has("alpha") || hasTexture(node, "alpha"))
+    node.fail("give either alpha or alpha_u and alpha_v, not both (as Mitsuba requires)");
+  return true;
+}
+
+float readAlpha(const PluginNode& node, const std::string& name) {
+  const float alpha = float(node.getFloat(name, 0.1));
+  if (!(alpha > 0) || alpha > 4)
+    node.fail(name + " must lie in (0, 4]; got " + std::to_string(alpha));
+  // Below ~1e-4 the lobe is narrower than float directions resolve.
+  return std::max(alpha, 1e-4f);
+}
+
+std::shared_ptr<Texture> readAlphaTexture(const PluginNode& node, const std::string& name) {
+  if (!hasTexture(node, name))
+    return std::make_shared<ConstantTexture>(Color(readAlpha(node, name)));
+  auto alpha = readTexture(node, name, Color(0.1f));
+  if (alpha->minValue() < 0 || alpha->maxValue() > 4 || !std::isfinite(alpha->maxValue()))
+    node.fail("the " + name + " texture's values must lie in [0, 4]");
+  return alpha;
+}
+
 }  // namespace
 
 MicrofacetMap readMicrofacetMap(const PluginNode& node) {
-  bool textured = false;
-  for (auto& c : node.children) textured |= c->tag == "texture" && c->name == "alpha";
-  if (!textured) return readMicrofacet(node);
-  if (node.has("alpha_u") || node.has("alpha_v"))
-    node.fail("give the roughness as one alpha texture (anisotropic roughness is not supported)");
-  auto alpha = readTexture(node, "alpha", Color(0.1f));
-  if (alpha->minValue() < 0 || alpha->maxValue() > 4 || !std::isfinite(alpha->maxValue()))
-    node.fail("the alpha texture's values must lie in [0, 4]");
-  return MicrofacetMap(readDistribution(node), alpha);
+  if (readsAlphaPair(node)) {
+    if (!hasTexture(node, "alpha_u") && !hasTexture(node, "alpha_v"))
+      return Microfacet(readDistribution(node), readAlpha(node, "alpha_u"),
+                        readAlpha(node, "alpha_v"));
+    return MicrofacetMap(readDistribution(node), readAlphaTexture(node, "alpha_u"),
+                         readAlphaTexture(node, "alpha_v"));
+  }
+  if (!hasTexture(node, "alpha")) return readMicrofacet(node);
+  auto alpha = readAlphaTexture(node, "alpha");
+  return MicrofacetMap(readDistribution(node), alpha, alpha);
 }
 
 Microfacet readMicrofacet(const PluginNode& node) {
   const Microfacet::Type type = readDistribution(node);
-  float alpha = float(node.getFloat("alpha", 0.1));
-  if (node.has("alpha_u") || node.has("alpha_v")) {
-    const float au = float(node.getFloat("alpha_u", alpha)),
-                av = float(node.getFloat("alpha_v", alpha));
-    if (au != av) node.fail("anisotropic roughness (alpha_u != alpha_v) is not supported");
-    alpha = au;
-  }
-  if (!(alpha > 0) || alpha > 4)
-    node.fail("alpha must lie in (0, 4]; got " + std::to_string(alpha));
-  // Below ~1e-4 the lobe is narrower than float directions resolve.
-  return Microfacet(type, std::max(alpha, 1e-4f));
+  if (!readsAlphaPair(node)) return Microfacet(type, readAlpha(node, "alpha"));
+  const float au = readAlpha(node, "alpha_u"), av = readAlpha(node, "alpha_v");
+  if (au != av)
+    node.fail("anisotropic roughness (alpha_u != alpha_v) is not supported here, as in Mitsuba");
+  return Microfacet(type, au);
 }
 
 }  // namespace kiln

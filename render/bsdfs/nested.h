@@ -32,6 +32,7 @@ class NestedBSDF : public BSDF {
   bool isDelta() const override { return nested_->isDelta(); }
   bool isNearSpecular() const override { return nested_->isNearSpecular(); }
   bool isDiffuse() const override { return nested_->isDiffuse(); }
+  bool isAnisotropic() const override { return nested_->isAnisotropic(); }
 
  protected:
   std::shared_ptr<BSDF> nested_;

@@ -8,13 +8,9 @@ namespace kiln {
 void NormalMapBSDF::perturbNormal(Hit& hit, const Vec3& wo) const {
   Vec3 dpdu, dpdv;
   hitTangents(hit, dpdu, dpdv);
-  const Vec3 n = hit.ns;
-  Vec3 s = dpdu - n * dot(n, dpdu);
-  const float len = length(s);
-  s = len > 0 && std::isfinite(len) ? s / len : Frame(n).s;
-  const Vec3 t = cross(n, s);
+  const Frame f(hit.ns, dpdu);
   const Color c = normals_->eval(hit.uv);
-  replaceNormal(hit, wo, s * (2 * c.x - 1) + t * (2 * c.y - 1) + n * (2 * c.z - 1));
+  replaceNormal(hit, wo, f.s * (2 * c.x - 1) + f.t * (2 * c.y - 1) + f.n * (2 * c.z - 1));
 }
 
 std::shared_ptr<BSDF> createNormalMap(const PluginNode& node) {

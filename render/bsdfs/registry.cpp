@@ -35,16 +35,20 @@ const std::vector<ParameterSpec> kPerturbedNormalParameters = {
     {"flip_invalid_normals", "boolean", "true", "true",
      "mirror normals the ray would see from behind"}};
 
-// `textured`: alpha may be a texture (roughconductor, roughdielectric; not
-// roughplastic, whose coating tables are built for one alpha, as Mitsuba's).
+// `textured`: each alpha may be a texture and alpha_u may differ from alpha_v
+// (roughconductor, roughdielectric; not roughplastic, whose coating tables
+// are built for one isotropic alpha, as Mitsuba's).
 std::vector<ParameterSpec> microfacetParameters(bool textured) {
+  const std::string type = textured ? "float or texture" : "float";
+  const std::string range = textured ? "(0, 4]; a texture's luminance in [0, 4]" : "(0, 4]";
+  const std::string pair = "give both or neither; not with alpha";
   return {
       {"distribution", "string", "beckmann", "beckmann, ggx", "microfacet distribution"},
-      {"alpha", textured ? "float or texture" : "float", "0.1",
-       textured ? "(0, 4]; a texture's luminance in [0, 4]" : "(0, 4]",
-       "roughness (the distribution's width)"},
-      {"alpha_u", "float", "alpha", "= alpha_v", "roughness along u (isotropic only)"},
-      {"alpha_v", "float", "alpha", "= alpha_u", "roughness along v (isotropic only)"},
+      {"alpha", type, "0.1", range, "roughness (the distribution's width)"},
+      {"alpha_u", type, "alpha", textured ? range + "; " + pair : "= alpha_v; " + pair,
+       "roughness along the surface's u direction (dp/du)"},
+      {"alpha_v", type, "alpha", textured ? range + "; " + pair : "= alpha_u; " + pair,
+       "roughness across it"},
       {"sample_visible", "boolean", "true", "true", "sample visible normals (Kiln always does)"}};
 }
 

@@ -24,6 +24,7 @@ class RoughDielectricBSDF final : public BSDF {
   Color albedo(const Vec3&, Vec2) const override { return Color(1); }
   float adjointScale(const Vec3& wo, const Vec3& wi) const override;
   bool isNearSpecular() const override { return dist_.maxAlpha() < kNearSpecularAlpha; }
+  bool isAnisotropic() const override { return dist_.isAnisotropic(); }
 
  private:
   // The half vector of wo and wi (on the +z side) and the relative IOR on

@@ -97,7 +97,7 @@ float RoughCoating::transmittanceAt(float mu) const {
 std::shared_ptr<const RoughCoating> roughCoating(const Microfacet& dist, float eta) {
   static std::mutex mutex;
   static std::map<std::tuple<int, float, float>, std::shared_ptr<const RoughCoating>> cache;
-  const auto key = std::make_tuple(int(dist.type()), dist.alpha(), eta);
+  const auto key = std::make_tuple(int(dist.type()), dist.alphaU(), eta);
   std::lock_guard<std::mutex> lock(mutex);
   auto& slot = cache[key];
   if (!slot) slot = std::make_shared<RoughCoating>(computeCoating(dist, eta));

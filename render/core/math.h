@@ -119,12 +119,22 @@ struct Vec2 {
 struct Frame {
   Vec3 s, t, n;
   Frame() = default;
+  Frame(const Vec3& s_, const Vec3& t_, const Vec3& n_) : s(s_), t(t_), n(n_) {}
   explicit Frame(const Vec3& normal) : n(normal) {
     const float sign = std::copysign(1.0f, n.z);
     const float a = -1.0f / (sign + n.z);
     const float b = n.x * n.y * a;
     s = Vec3(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
     t = Vec3(b, sign + n.y * n.y * a, -n.y);
+  }
+  // The frame about `normal` whose s is `tangent` made orthogonal to it, or
+  // Frame(normal) where the tangent is degenerate or parallel to it.
+  Frame(const Vec3& normal, const Vec3& tangent) : Frame(normal) {
+    const Vec3 s2 = tangent - normal * dot(normal, tangent);
+    const float len = length(s2);
+    if (!(len > 0) || !std::isfinite(len)) return;
+    s = s2 / len;
+    t = cross(normal, s);
   }
   Vec3 toLocal(const Vec3& v) const { return {dot(v, s), dot(v, t), dot(v, n)}; }
   Vec3 toWorld(const Vec3& v) const { return s * v.x + t * v.y + n * v.z; }

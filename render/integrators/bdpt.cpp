@@ -138,7 +138,7 @@ Vertex surfaceVertex(const Hit& hit, const Vec3& rayDir, const Color& beta) {
   v.p = hit.p;
   v.ng = hit.ng;
   v.pError = hit.pError;
-  v.frame = Frame(hit.ns);
+  v.frame = shadingFrame(hit);
   v.wo = -rayDir;
   v.bsdf = hit.shape->bsdf.get();
   v.nearSpecular = v.bsdf->isNearSpecular();

@@ -21,7 +21,7 @@ struct ShadingPoint {
   Vec2 uv;
 
   ShadingPoint(const Hit& hit, const Vec3& rayDir)
-      : frame(hit.ns),
+      : frame(shadingFrame(hit)),
         wo(-rayDir),
         woLocal(frame.toLocal(-rayDir)),
         bsdf(hit.shape->bsdf.get()),

@@ -400,9 +400,10 @@ void Scene::completeInstancedHit(const Instance& in, const Ray& ray, const RTCHi
   local.o = Vec3(float(o[0]), float(o[1]), float(o[2]));
   local.d = T.inverseVector(ray.d);
   hit.shape->completeHit(local, rh, hit);
-  if (hit.shape->perturbsNormal) {
-    // Bump and normal maps perturb in the world, as for a shape placed
-    // directly (a non-uniform scale does not commute with them).
+  if (hit.shape->perturbsNormal || hit.shape->anisotropic) {
+    // Bump and normal maps perturb, and anisotropic lobes orient, in the
+    // world, as for a shape placed directly (a non-uniform scale does not
+    // commute with them).
     Vec3 dpdu, dpdv;
     hit.shape->tangents(hit, dpdu, dpdv);
     hit.dpdu = T.vector(dpdu);

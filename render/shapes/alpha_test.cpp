@@ -78,7 +78,7 @@ void alphaTest(const RTCFilterFunctionNArguments* args) {
     Hit hit;
     hit.t = RTCRayN_tfar(args->ray, N, i);  // the candidate's distance, during the filter
     shape->completeHit(ray, h, hit);
-    const float a = luminance(shape->opacity->eval(hit.uv));
+    const float a = shape->opacity->evalScalar(hit.uv);
     if (a >= 1) continue;
     const uint64_t rayKey = hash4(bitsOf(ray.o.x, ray.o.y) ^ currentSampleKey,
                                   bitsOf(ray.o.z, ray.d.x), bitsOf(ray.d.y, ray.d.z), 0x6d61736bU);

@@ -107,12 +107,14 @@ std::shared_ptr<Shape> createShape(const PluginNode& node, const std::string& di
   // Mitsuba's default material.
   if (!shape->bsdf) shape->bsdf = std::make_shared<DiffuseBSDF>(Color(0.5f));
   shape->perturbsNormal = shape->bsdf->perturbsNormal();
+  shape->anisotropic = shape->bsdf->isAnisotropic();
   shape->opacity = shape->bsdf->opacity();
   if (shape->opacity && shape->isEmitter())
     node.fail(
         "a masked shape cannot emit (light sampling would pick points the mask cuts "
         "away); give the light its own shape without the mask");
-  if (auto* mesh = dynamic_cast<TriangleMesh*>(shape.get()); mesh && !holdsTexture(node))
+  if (auto* mesh = dynamic_cast<TriangleMesh*>(shape.get());
+      mesh && !shape->anisotropic && !holdsTexture(node))
     mesh->dropUVs();
   node.checkAllRead();
   return shape;

@@ -49,6 +49,13 @@ void hitTangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) {
   }
 }
 
+Frame shadingFrame(const Hit& hit) {
+  if (!hit.shape->anisotropic) return Frame(hit.ns);
+  Vec3 dpdu, dpdv;
+  hitTangents(hit, dpdu, dpdv);
+  return Frame(hit.ns, dpdu);
+}
+
 unsigned Shape::commitAndAttach(RTCGeometry g, RTCScene scene) const {
   if (opacity) installAlphaTest(g, *this);
   rtcCommitGeometry(g);
@@ -242,18 +249,22 @@ void Sphere::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
   hit.p = c_ + n * r_;
   hit.pError = sphereError(hit.p);
   hit.ng = hit.ns = flip_ ? -n : n;
-  hit.uv = {std::atan2(n.y, n.x) * kInv2Pi + 0.5f,
-            std::acos(std::clamp(n.z, -1.0f, 1.0f)) * kInvPi};
+  // Mitsuba's: u = phi / 2pi with phi in [0, 2pi), v = theta / pi, both in
+  // the sphere's own axes.
+  const Vec3 l = axes_.toLocal(n);
+  float phi = std::atan2(l.y, l.x);
+  if (phi < 0) phi += 2 * kPi;
+  hit.uv = {phi * kInv2Pi, std::acos(std::clamp(l.z, -1.0f, 1.0f)) * kInvPi};
 }
 
 void Sphere::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
-  // Of completeHit's mapping u = phi / 2pi + 1/2, v = theta / pi.
-  const Vec3 n = normalize(hit.p - c_);
-  const float sinT = std::sqrt(n.x * n.x + n.y * n.y);
+  // Of completeHit's mapping u = phi / 2pi, v = theta / pi in the sphere's axes.
+  const Vec3 n = normalize(hit.p - c_), l = axes_.toLocal(n);
+  const float sinT = std::sqrt(l.x * l.x + l.y * l.y);
   if (sinT < 1e-6f) return frameTangents(n, dpdu, dpdv);
-  const float cosP = n.x / sinT, sinP = n.y / sinT;
-  dpdu = Vec3(-n.y, n.x, 0) * (2 * kPi * r_);
-  dpdv = Vec3(n.z * cosP, n.z * sinP, -sinT) * (kPi * r_);
+  const float cosP = l.x / sinT, sinP = l.y / sinT;
+  dpdu = axes_.toWorld(Vec3(-l.y, l.x, 0) * (2 * kPi * r_));
+  dpdv = axes_.toWorld(Vec3(l.z * cosP, l.z * sinP, -sinT) * (kPi * r_));
 }
 
 Disk::Disk(Vec3 center, Vec3 axisX, Vec3 axisY, bool flipNormals)
@@ -632,7 +643,13 @@ std::shared_ptr<Shape> createSphere(const PluginNode& node, const ShapeContext& 
             "a sphere's to_world must scale uniformly (Mitsuba's takes no other); for an "
             "ellipsoid, instance a sphere (shapegroup + instance) or use a mesh");
     }
-  return std::make_shared<Sphere>(cw, r * scale, ctx.flip);
+  // Its axes: to_world's columns over the scale (a reflection keeps its sign).
+  Vec3 axes[3];
+  for (int j = 0; j < 3; ++j)
+    axes[j] =
+        Vec3(float(ctx.toWorld.m[0][j]), float(ctx.toWorld.m[1][j]), float(ctx.toWorld.m[2][j])) /
+        scale;
+  return std::make_shared<Sphere>(cw, r * scale, ctx.flip, Frame(axes[0], axes[1], axes[2]));
 }
 
 }  // namespace kiln

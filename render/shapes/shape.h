@@ -51,6 +51,9 @@ struct Hit {
 
 // dp/du and dp/dv at a hit (Shape::tangents, or the instanced hit's own).
 void hitTangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv);
+// The shading frame at a hit: about ns, its x axis along dp/du where the
+// shape's BSDF is anisotropic (Mitsuba's sh_frame), any axis otherwise.
+Frame shadingFrame(const Hit& hit);
 
 // A point on a shape sampled from a reference point, density per solid angle.
 struct ShapeSample {
@@ -89,6 +92,8 @@ class Shape {
   bool isEmitter() const { return areaLight != nullptr; }
   // bsdf->perturbsNormal(), asked once when the shape is made.
   bool perturbsNormal = false;
+  // bsdf->isAnisotropic(), asked once too: hits then need dp/du.
+  bool anisotropic = false;
   // bsdf->opacity() (Mitsuba's mask), asked once: every ray is alpha-tested
   // against it by an Embree filter; null for an opaque shape.
   const Texture* opacity = nullptr;
@@ -138,8 +143,11 @@ class TriangleMesh final : public Shape {
 
 class Sphere final : public Shape {
  public:
-  Sphere(Vec3 center, float radius, bool flipNormals)
-      : c_(center), r_(radius), flip_(flipNormals) {}
+  // `axes`: the world directions of the sphere's own x, y and z (its
+  // to_world's rotation), which its uv parametrisation follows.
+  Sphere(Vec3 center, float radius, bool flipNormals,
+         const Frame& axes = Frame(Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)))
+      : c_(center), r_(radius), flip_(flipNormals), axes_(axes) {}
   unsigned attach(RTCDevice device, RTCScene scene) const override;
   void completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const override;
   void tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const override;
@@ -153,6 +161,7 @@ class Sphere final : public Shape {
   Vec3 c_;
   float r_;
   bool flip_;
+  Frame axes_;  // s, t, n: the sphere's x, y, z
 };
 
 // Mitsuba's `disk`: the unit disk in z = 0 facing +z, placed by to_world,

@@ -6,6 +6,8 @@
 #include <map>
 #include <mutex>
 
+#include <Imath/half.h>
+
 #include "render/core/error.h"
 #include "render/io/image_decoder.h"
 #include "render/scene/scene_xml.h"
@@ -50,7 +52,7 @@ const std::array<float, 256>& byteTable(bool srgb) {
   return srgb ? encoded : linear;
 }
 
-std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
+std::shared_ptr<Texels> decode(const std::string& path, bool raw, TexelFormat format) {
   DecodedImage img = decodeImageFile(path, true);
   auto t = std::make_shared<Texels>();
   t->width = img.width;
@@ -68,19 +70,40 @@ std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
     for (size_t i = 0; i < count; ++i)
       for (int k = 0; k < keep; ++k) out[i * keep + k] = all[i * nc + k];
   };
+  const auto where = [&](size_t i) {
+    return path + ": texel (" + std::to_string(i / keep % img.width) + ", " +
+           std::to_string(i / keep / img.width) + ")";
+  };
   if (is8) {
     compact(img.bytes, t->bytes);
     t->byteToLinear = byteTable(srgb).data();
   } else {
     compact(img.values, t->values);
-    for (size_t i = 0; i < t->values.size(); ++i) {
-      float& v = t->values[i];
-      if (!std::isfinite(v))
-        throw Error(path + ": texel (" + std::to_string(i / keep % img.width) + ", " +
-                    std::to_string(i / keep / img.width) + ") is not a finite number");
-      if (srgb) v = srgbToLinear(v);
+    for (size_t i = 0; i < t->values.size(); ++i)
+      if (!std::isfinite(t->values[i])) throw Error(where(i) + " is not a finite number");
+    if (format == TexelFormat::UInt8) {
+      // The values as they are encoded (sRGB for integer images), in bytes.
+      t->bytes.resize(t->values.size());
+      for (size_t i = 0; i < t->values.size(); ++i)
+        t->bytes[i] = uint8_t(std::lround(std::clamp(t->values[i], 0.0f, 1.0f) * 255));
+      t->values.clear();
+      t->byteToLinear = byteTable(srgb).data();
+    } else if (srgb) {
+      for (float& v : t->values) v = srgbToLinear(v);
     }
   }
+  if (!t->bytes.empty() && (format == TexelFormat::Variant || format == TexelFormat::Float16)) {
+    t->values.resize(t->bytes.size());
+    for (size_t i = 0; i < t->bytes.size(); ++i) t->values[i] = t->byteToLinear[t->bytes[i]];
+    t->bytes.clear();
+  }
+  if (format == TexelFormat::Float16)
+    for (size_t i = 0; i < t->values.size(); ++i) {
+      float& v = t->values[i];
+      if (std::abs(v) > HALF_MAX)
+        throw Error(where(i) + " exceeds half precision's range (65504); use format=\"variant\"");
+      v = float(half(v));
+    }
   double sum[3] = {0, 0, 0};
   for (size_t i = 0; i < count; ++i) {
     const Color c = t->at(i);
@@ -94,7 +117,7 @@ std::shared_ptr<Texels> decode(const std::string& path, bool raw) {
 
 }  // namespace
 
-std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw) {
+std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw, TexelFormat format) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
@@ -103,13 +126,13 @@ std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw) {
   // Keyed by what identifies the decoded content; a file rewritten in the
   // same process is decoded again.
   const std::string key = fs::absolute(path).lexically_normal().string() + (raw ? "|raw|" : "|") +
-                          std::to_string(size) + "|" +
+                          std::to_string(int(format)) + "|" + std::to_string(size) + "|" +
                           std::to_string(stamp.time_since_epoch().count());
   static std::mutex mutex;
   static std::map<std::string, std::weak_ptr<const Texels>> cache;
   std::lock_guard<std::mutex> lock(mutex);
   if (auto hit = cache[key].lock()) return hit;
-  std::shared_ptr<const Texels> t = decode(path, raw);
+  std::shared_ptr<const Texels> t = decode(path, raw, format);
   cache[key] = t;
   return t;
 }
@@ -184,9 +207,20 @@ std::shared_ptr<Texture> createBitmap(const PluginNode& node) {
   if (w != "repeat" && w != "mirror" && w != "clamp")
     node.fail("wrap_mode must be repeat, mirror or clamp, not \"" + w + "\"");
   const bool raw = node.getBool("raw", false);
+  const std::string fmt = node.getString("format", "auto");
+  TexelFormat format = TexelFormat::Auto;
+  if (fmt == "variant") {
+    format = TexelFormat::Variant;
+  } else if (fmt == "float16" || fmt == "fp16") {
+    format = TexelFormat::Float16;
+  } else if (fmt == "uint8") {
+    format = TexelFormat::UInt8;
+  } else if (fmt != "auto") {
+    node.fail(unknownNameMessage("bitmap format", fmt, {"auto", "variant", "float16", "uint8"}));
+  }
   std::shared_ptr<const Texels> texels;
   try {
-    texels = loadTexels(path.string(), raw);
+    texels = loadTexels(path.string(), raw, format);
   } catch (const Error& e) {
     node.fail(*fp, e.what());
   }

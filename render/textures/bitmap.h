@@ -52,9 +52,18 @@ class BitmapTexture final : public Texture {
   Transform toUV_;
 };
 
+// How texels are stored (Mitsuba's `format`): `Auto` keeps 8-bit images as
+// bytes and everything else as floats; `Variant` stores floats throughout;
+// `Float16` rounds every value to half precision; `UInt8` stores bytes
+// throughout (a float image's linear values clamped to [0, 1], a 16-bit
+// image's encoded ones, each rounded to 8 bits). Lookups decode the same way
+// in every format.
+enum class TexelFormat { Auto, Variant, Float16, UInt8 };
+
 // Reads and decodes `path` (or returns the copy already decoded); throws
 // kiln::Error naming the file when it cannot be read.
-std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw);
+std::shared_ptr<const Texels> loadTexels(const std::string& path, bool raw,
+                                         TexelFormat format = TexelFormat::Auto);
 
 std::shared_ptr<Texture> createBitmap(const PluginNode& node);
 

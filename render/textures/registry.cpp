@@ -24,6 +24,9 @@ const PluginTable<TextureFactory>& textureTable() {
              {"wrap_mode", "string", "repeat", "repeat, mirror, clamp", "beyond [0, 1]"},
              {"raw", "boolean", "false", "",
               "use integer images' values as they are (no sRGB decoding)"},
+             {"format", "string", "auto", "auto, variant, float16 (or fp16), uint8",
+              "texel storage: auto keeps 8-bit images in bytes and others in floats; variant "
+              "floats; float16 half floats; uint8 bytes (float images clamped to [0, 1])"},
              {"to_uv", "transform", "identity", "", "maps the shape's uv before the lookup"}}},
            createBitmap},
       });

@@ -6,10 +6,18 @@
 
 namespace kiln {
 
-Color CheckerboardTexture::eval(Vec2 uv) const {
+bool CheckerboardTexture::firstColourAt(Vec2 uv) const {
   const Vec3 t = toUV_.point(Vec3(uv.x, uv.y, 0));
   const float u = t.x - std::floor(t.x), v = t.y - std::floor(t.y);
-  return (u > 0.5f) == (v > 0.5f) ? c0_ : c1_;
+  return (u > 0.5f) == (v > 0.5f);
+}
+
+Color CheckerboardTexture::eval(Vec2 uv) const {
+  return firstColourAt(uv) ? c0_ : c1_;
+}
+
+float CheckerboardTexture::evalScalar(Vec2 uv) const {
+  return luminance(firstColourAt(uv) ? c1_ : c0_);
 }
 
 std::shared_ptr<Texture> createCheckerboard(const PluginNode& node) {

@@ -19,6 +19,9 @@ class Texture {
  public:
   virtual ~Texture() = default;
   virtual Color eval(Vec2 uv) const = 0;
+  // The texture read as one number (Mitsuba's eval_1: roughness, opacity):
+  // the luminance of eval unless a texture defines it otherwise.
+  virtual float evalScalar(Vec2 uv) const { return luminance(eval(uv)); }
   // The largest value in any channel, anywhere (for validation).
   virtual float maxValue() const = 0;
   virtual float minValue() const = 0;
@@ -46,16 +49,21 @@ class ConstantTexture final : public Texture {
 };
 
 // Mitsuba 3's checkerboard: after to_uv, color0 where frac(u) > 1/2 and
-// frac(v) > 1/2 agree, color1 elsewhere.
+// frac(v) > 1/2 agree, color1 elsewhere. Read as one number it is the other
+// way round, as Mitsuba's eval_1 is (a checkerboard roughness or opacity
+// takes color1 where its colour is color0): scenes made for Mitsuba render
+// as they do there.
 class CheckerboardTexture final : public Texture {
  public:
   CheckerboardTexture(Color c0, Color c1, Transform toUV) : c0_(c0), c1_(c1), toUV_(toUV) {}
   Color eval(Vec2 uv) const override;
+  float evalScalar(Vec2 uv) const override;
   float maxValue() const override { return std::max(maxComponent(c0_), maxComponent(c1_)); }
   float minValue() const override { return std::min(minComponent(c0_), minComponent(c1_)); }
   float meanValue() const override { return (c0_.x + c0_.y + c0_.z + c1_.x + c1_.y + c1_.z) / 6; }
 
  private:
+  bool firstColourAt(Vec2 uv) const;
   Color c0_, c1_;
   Transform toUV_;
 };
