@@ -7,6 +7,9 @@
 
 namespace kiln {
 
+AreaLight::AreaLight(const Shape& shape, std::shared_ptr<const Texture> radiance)
+    : shape_(shape), radiance_(radiance->meanValue()), texture_(std::move(radiance)) {}
+
 float AreaLight::power() const {
   return kPi * shape_.area() * std::max(luminance(radiance_), 1e-6f);
 }
@@ -20,7 +23,7 @@ bool AreaLight::sampleLi(const Vec3& ref, float uSelect, Vec2 u, LightSample& ou
   out.n = ss.n;
   out.pError = ss.pError;
   out.light = &shape_;
-  out.Le = dot(ss.n, wo) > 0 ? radiance_ : Color(0);
+  out.Le = dot(ss.n, wo) > 0 ? (texture_ ? texture_->eval(shape_.uvAt(ss)) : radiance_) : Color(0);
   out.pdf = ss.pdf * pmf;
   return out.pdf > 0;
 }
@@ -33,7 +36,7 @@ bool AreaLight::sampleLe(float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& ou
   out.n = ss.n;
   out.pError = ss.pError;
   out.dir = Frame(ss.n).toWorld(local);
-  out.Le = radiance_;
+  out.Le = texture_ ? texture_->eval(shape_.uvAt(ss)) : radiance_;
   out.pdfPos = double(pmf) * double(ss.pdf);
   out.pdfDir = double(local.z) * kInvPi;
   out.light = &shape_;
@@ -42,7 +45,7 @@ bool AreaLight::sampleLe(float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& ou
 }
 
 Color AreaLight::L(const Hit& onLight, const Vec3& wo) const {
-  return dot(onLight.ng, wo) <= 0 ? Color(0) : radiance_;
+  return dot(onLight.ng, wo) <= 0 ? Color(0) : radiance(onLight.uv);
 }
 
 float AreaLight::pdfLi(const Vec3& ref, const Hit& onLight) const {

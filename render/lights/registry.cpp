@@ -18,7 +18,8 @@ const PluginTable<EmitterFactory>& emitterTable() {
       {
           {{"area",
             "emission from a shape's surface (nested in the <shape>)",
-            {{"radiance", "rgb", "1", ">= 0, finite", "emitted radiance"}}},
+            {{"radiance", "rgb or texture", "1", ">= 0, finite",
+              "emitted radiance (a texture over the shape's uv weights each sampled point)"}}},
            nullptr},
           {{"constant",
             "uniform radiance from every direction at infinity",

@@ -1,6 +1,7 @@
 // The shape table: one row per Mitsuba 3 shape plugin Kiln reads. What every
 // shape takes (to_world, flip_normals, a nested BSDF, an area emitter) is
 // read here.
+#include <cmath>
 #include <memory>
 
 #include "render/lights/area.h"
@@ -27,8 +28,15 @@ const std::vector<ParameterSpec> kMeshFileParameters = {
 // An area emitter nested in a shape; one that emits nothing is no light.
 void readAreaEmitter(const PluginNode& c, Shape& shape) {
   if (c.type != "area") c.fail("only \"area\" emitters can be attached to a shape");
+  allowOnlyTextures(c, {"radiance"}, "an area emitter");
+  if (!c.children.empty()) {
+    auto texture = readNonNegativeTexture(c, "radiance", Color(1));
+    if (!std::isfinite(texture->maxValue())) c.fail("the radiance texture must be finite");
+    c.checkAllRead();
+    if (texture->maxValue() > 0) shape.areaLight = std::make_shared<AreaLight>(shape, texture);
+    return;
+  }
   const Color radiance = readEmission(c, "radiance");
-  for (auto& cc : c.children) cc->fail("an area emitter takes no nested plugins here");
   c.checkAllRead();
   if (!isBlack(radiance)) shape.areaLight = std::make_shared<AreaLight>(shape, radiance);
 }

@@ -128,12 +128,19 @@ void TriangleMesh::completeHit(const Ray& ray, const RTCHit& rh, Hit& hit) const
     hit.ng = ng;
     hit.ns = ns;
   }
-  if (!uv_.empty()) {
-    const Vec2 &a = uv_[i0], &b = uv_[i1], &c = uv_[i2];
-    hit.uv = {a.x * b0 + b.x * b1 + c.x * b2, a.y * b0 + b.y * b1 + c.y * b2};
-  } else {
-    hit.uv = {b1, b2};
-  }
+  hit.uv = interpolatedUV(rh.primID, b1, b2);
+}
+
+Vec2 TriangleMesh::interpolatedUV(uint32_t tri, float b1, float b2) const {
+  if (uv_.empty()) return {b1, b2};
+  const float b0 = 1 - b1 - b2;
+  const Vec2 &a = uv_[indices_[3 * tri]], &b = uv_[indices_[3 * tri + 1]],
+             &c = uv_[indices_[3 * tri + 2]];
+  return {a.x * b0 + b.x * b1 + c.x * b2, a.y * b0 + b.y * b1 + c.y * b2};
+}
+
+Vec2 TriangleMesh::uvAt(const ShapeSample& s) const {
+  return interpolatedUV(s.prim, s.bary.x, s.bary.y);
 }
 
 void TriangleMesh::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
@@ -174,6 +181,9 @@ bool TriangleMesh::sampleArea(float uSelect, Vec2 u, ShapeSample& out) const {
     const Vec3 &a = p_[t[0]], &b = p_[t[1]], &d = p_[t[5]];
     out.p = a * (1 - u.x - u.y) + b * u.x + d * u.y;
     out.pError = barycentricError(a, b, d, 1 - u.x - u.y, u.x, u.y);
+    // The point's triangle: (a, b, c) below the diagonal a-c, else (a, c, d).
+    out.prim = uint32_t(2 * q + (u.x >= u.y ? 0 : 1));
+    out.bary = u.x >= u.y ? Vec2{u.x - u.y, u.y} : Vec2{u.x, u.y - u.x};
     Vec3 n = normalize(cross(b - a, d - a));
     out.n = flip_ ? -n : n;
     return true;
@@ -185,6 +195,8 @@ bool TriangleMesh::sampleArea(float uSelect, Vec2 u, ShapeSample& out) const {
   const Vec2 bc = squareToUniformTriangle(u);
   out.p = a * (1 - bc.x - bc.y) + b * bc.x + c * bc.y;
   out.pError = barycentricError(a, b, c, 1 - bc.x - bc.y, bc.x, bc.y);
+  out.prim = uint32_t(t);
+  out.bary = bc;
   Vec3 n = normalize(cross(b - a, c - a));
   if (!faceNormals_) {
     const Vec3 ns = n_[indices_[3 * t]] * (1 - bc.x - bc.y) + n_[indices_[3 * t + 1]] * bc.x +
@@ -249,12 +261,20 @@ void Sphere::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
   hit.p = c_ + n * r_;
   hit.pError = sphereError(hit.p);
   hit.ng = hit.ns = flip_ ? -n : n;
+  hit.uv = uvOf(n);
+}
+
+Vec2 Sphere::uvOf(const Vec3& n) const {
   // Mitsuba's: u = phi / 2pi with phi in [0, 2pi), v = theta / pi, both in
   // the sphere's own axes.
   const Vec3 l = axes_.toLocal(n);
   float phi = std::atan2(l.y, l.x);
   if (phi < 0) phi += 2 * kPi;
-  hit.uv = {phi * kInv2Pi, std::acos(std::clamp(l.z, -1.0f, 1.0f)) * kInvPi};
+  return {phi * kInv2Pi, std::acos(std::clamp(l.z, -1.0f, 1.0f)) * kInvPi};
+}
+
+Vec2 Sphere::uvAt(const ShapeSample& s) const {
+  return uvOf(normalize(s.p - c_));
 }
 
 void Sphere::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {
@@ -374,10 +394,18 @@ void Disk::completeHit(const Ray& ray, const RTCHit&, Hit& hit) const {
   hit.p = p;
   hit.pError = sphereError(p) + sphereError(c_);
   hit.ng = hit.ns = n_;
+  hit.uv = uvOf(p);
+}
+
+Vec2 Disk::uvOf(const Vec3& p) const {
   const Vec2 q = local(p);
   float v = std::atan2(q.y, q.x) * kInv2Pi;
   if (v < 0) v += 1;
-  hit.uv = {std::sqrt(q.x * q.x + q.y * q.y), v};
+  return {std::sqrt(q.x * q.x + q.y * q.y), v};
+}
+
+Vec2 Disk::uvAt(const ShapeSample& s) const {
+  return uvOf(s.p);
 }
 
 void Disk::tangents(const Hit& hit, Vec3& dpdu, Vec3& dpdv) const {

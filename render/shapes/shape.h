@@ -59,6 +59,10 @@ Frame shadingFrame(const Hit& hit);
 struct ShapeSample {
   Vec3 p, n, pError;
   float pdf = 0;
+  // Where on a mesh (the triangle and the barycentrics of its second and
+  // third vertex), for Shape::uvAt.
+  uint32_t prim = 0;
+  Vec2 bary;
 };
 
 // Error bound of a point computed as b0 p0 + b1 p1 + b2 p2 in float.
@@ -85,6 +89,9 @@ class Shape {
   virtual bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const = 0;
   // Solid-angle density of sampleToward(ref) producing the point `onShape`.
   virtual float pdfToward(const Vec3& ref, const Hit& onShape) const = 0;
+  // The texture coordinate of a sampled point, as a hit there would have it
+  // (a textured emitter asks; other lights never do).
+  virtual Vec2 uvAt(const ShapeSample& s) const = 0;
 
   std::shared_ptr<BSDF> bsdf;
   // The area emitter on this shape; null when it emits nothing.
@@ -118,6 +125,7 @@ class TriangleMesh final : public Shape {
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
   bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+  Vec2 uvAt(const ShapeSample& s) const override;
   size_t triangleCount() const { return indices_.size() / 3; }
   size_t skipped = 0;
   // Declares that triangles 2k and 2k+1 are (a,b,c) and (a,c,d) of a
@@ -131,6 +139,9 @@ class TriangleMesh final : public Shape {
   bool hasUVs() const { return !uv_.empty(); }
 
  private:
+  // uv at barycentrics (b1, b2) of triangle `tri` (the barycentrics
+  // themselves without uvs, as completeHit).
+  Vec2 interpolatedUV(uint32_t tri, float b1, float b2) const;
   std::vector<Vec3> p_, n_;
   std::vector<Vec2> uv_;
   std::vector<uint32_t> indices_;
@@ -156,8 +167,10 @@ class Sphere final : public Shape {
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
   bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+  Vec2 uvAt(const ShapeSample& s) const override;
 
  private:
+  Vec2 uvOf(const Vec3& n) const;  // of the unit outward normal
   Vec3 c_;
   float r_;
   bool flip_;
@@ -183,10 +196,12 @@ class Disk final : public Shape {
   bool sampleToward(const Vec3& ref, float uSelect, Vec2 u, ShapeSample& out) const override;
   bool sampleArea(float uSelect, Vec2 u, ShapeSample& out) const override;
   float pdfToward(const Vec3& ref, const Hit& onShape) const override;
+  Vec2 uvAt(const ShapeSample& s) const override;
   // The ray parameter where o + t d meets the disk, or a negative value.
   float intersect(const Vec3& o, const Vec3& d) const;
 
  private:
+  Vec2 uvOf(const Vec3& p) const;  // of a point on the disk
   // The unit disk coordinates of a point in the disk's plane.
   Vec2 local(const Vec3& p) const;
   Vec3 c_, a_, b_, n_;  // centre, the axes' images, unit normal (flip applied)
