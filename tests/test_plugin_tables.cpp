@@ -156,6 +156,11 @@ TEST(PluginTables, EveryBSDFShapeTextureAndPixelFilterDocumentsWhatItReads) {
       n->props.back().kind = Property::Kind::String;
       n->props.back().text = png;
     }
+    if (e.doc.name == "rawconstant") {
+      n->props.push_back({});
+      n->props.back().name = "value";
+      n->props.back().number = 0.5;
+    }
     createTexture(*n);
     expectDocumented(e.doc, *n);
   }

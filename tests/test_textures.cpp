@@ -15,6 +15,7 @@
 #include "render/core/error.h"
 #include "render/core/hash.h"
 #include "render/io/image_io.h"
+#include "render/scene/scene_xml.h"
 #include "render/shapes/shape.h"
 #include "render/textures/bitmap.h"
 #include "tests/render_helpers.h"
@@ -78,6 +79,27 @@ TEST(CheckerboardTexture, ReadAsANumberItsColoursSwapAsMitsubasEval1) {
   BitmapTexture image(loadTexels(checkerImage(), false), BitmapTexture::Filter::Nearest,
                       BitmapTexture::Wrap::Repeat, Transform());
   EXPECT_EQ(image.evalScalar({0.25f, 0.25f}), luminance(image.eval({0.25f, 0.25f})));
+}
+
+// Mitsuba 3's rawconstant: a float fills every channel, a vector is used as
+// it is (negative components too); without a finite value it is an error.
+TEST(RawConstantTexture, IsItsValueAsGiven) {
+  auto textureOf = [](const std::string& body) {
+    const SceneDescription d =
+        parseSceneString(R"(<scene version="3.0.0"><texture type="rawconstant" id="t">)" + body +
+                             "</texture></scene>",
+                         "raw.xml", ".", {});
+    return createTexture(*d.root->children.at(0));
+  };
+  const Color v = textureOf(R"(<vector name="value" value="0.5, -2, 0.3"/>)")->eval({0.3f, 0.7f});
+  EXPECT_EQ(v.x, 0.5f);
+  EXPECT_EQ(v.y, -2.0f);
+  EXPECT_EQ(v.z, 0.3f);
+  const Color f = textureOf(R"(<float name="value" value="0.25"/>)")->eval({});
+  EXPECT_TRUE(f.x == 0.25f && f.y == 0.25f && f.z == 0.25f);
+  EXPECT_THROW(textureOf(""), Error);
+  EXPECT_THROW(textureOf(R"(<rgb name="value" value="1"/>)"), Error);
+  EXPECT_THROW(textureOf(R"(<float name="value" value="inf"/>)"), Error);
 }
 
 std::string texturedFloor(const std::string& texture) {

@@ -29,6 +29,11 @@ const PluginTable<TextureFactory>& textureTable() {
               "floats; float16 half floats; uint8 bytes (float images clamped to [0, 1])"},
              {"to_uv", "transform", "identity", "", "maps the shape's uv before the lookup"}}},
            createBitmap},
+          {{"rawconstant",
+            "one value everywhere, used as given (no colour conversion or range check)",
+            {{"value", "float or vector", "(required)", "finite",
+              "the value (a float fills every channel)"}}},
+           createRawConstant},
       });
   return table;
 }

@@ -20,6 +20,15 @@ float CheckerboardTexture::evalScalar(Vec2 uv) const {
   return luminance(firstColourAt(uv) ? c1_ : c0_);
 }
 
+std::shared_ptr<Texture> createRawConstant(const PluginNode& node) {
+  const Property* p = node.find("value");
+  if (!p) node.fail("rawconstant needs a value (a <float> or a <vector>)");
+  const Color c = p->kind == Property::Kind::Vector ? Color(node.getVector("value", Vec3(0)))
+                                                    : Color(float(node.getFloat("value", 0)));
+  if (!isFinite(c)) node.fail(*p, "the value must be finite");
+  return std::make_shared<ConstantTexture>(c);
+}
+
 std::shared_ptr<Texture> createCheckerboard(const PluginNode& node) {
   return std::make_shared<CheckerboardTexture>(node.getRGB("color0", Color(0.4f)),
                                                node.getRGB("color1", Color(0.2f)),

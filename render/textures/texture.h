@@ -69,6 +69,9 @@ class CheckerboardTexture final : public Texture {
 };
 
 std::shared_ptr<Texture> createCheckerboard(const PluginNode& node);
+// Mitsuba 3's `rawconstant`: a float or vector `value` as it is. (Read as one
+// number a vector is its luminance, where Mitsuba refuses it.)
+std::shared_ptr<Texture> createRawConstant(const PluginNode& node);
 
 // The texture table (textures/registry.cpp).
 using TextureFactory = std::shared_ptr<Texture> (*)(const PluginNode& node);
