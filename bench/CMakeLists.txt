@@ -8,6 +8,7 @@ add_library(kiln_bench STATIC
   bench_filters.cpp
   bench_integrators.cpp
   bench_matrix.cpp
+  bench_mitsuba.cpp
   bench_rays.cpp
   bench_speed.cpp
   bench_reference.cpp

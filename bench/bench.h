@@ -115,4 +115,12 @@ struct BenchIntegratorsArgs {
 };
 void runBenchIntegrators(const BenchIntegratorsArgs& a);
 
+struct BenchMitsubaArgs {
+  std::string scenes;        // mitsuba-data's tests/scenes
+  int64_t budget = 2000000;  // samples per scene, as Mitsuba's test
+  uint64_t seed = 0;
+  int threads = 0;
+};
+void runBenchMitsuba(const BenchMitsubaArgs& a);
+
 }  // namespace kiln::cli

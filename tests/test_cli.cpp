@@ -379,6 +379,54 @@ TEST_F(Cli, AovsAllAddsOnlyTheDerivableRestChannels) {
   EXPECT_NE(bad.output.find("--aovs"), std::string::npos) << bad.output;
 }
 
+// `kiln bench mitsuba` by Mitsuba's rule: a sky of radiance 0.5 against a
+// reference of 0.5 passes, against one of 0.51 fails (its variance image is
+// zero, floored at 1e-4 as Mitsuba floors it: z = 0.01 sqrt(spp / 1e-4));
+// an unknown plugin is refused and named; a scene without its reference
+// says so.
+TEST_F(Cli, BenchMitsubaJudgesByMitsubasRenderTest) {
+  const std::filesystem::path root = out("mts");
+  for (const char* dir : {"sky", "bad", "noref"})
+    std::filesystem::create_directories(root / dir / "refs");
+  const std::string scene = R"(<scene version="3.0.0"><integrator type="direct"/>
+<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/>
+<integer name="height" value="8"/><rfilter type="box"/></film></sensor>
+<emitter type="constant"><rgb name="radiance" value="0.5"/></emitter></scene>)";
+  for (const char* dir : {"sky", "noref"}) {
+    std::ofstream(root / dir / "test_sky_direct.xml") << scene;
+    std::ofstream(root / dir / "test_dim_direct.xml") << scene;
+  }
+  std::ofstream(root / "bad" / "test_cyl_path.xml")
+      << R"(<scene version="3.0.0"><shape type="cylinder"/></scene>)";
+  std::ofstream(root / "bad" / "refs" / "test_cyl_ref_rgb.exr") << "x";
+  std::ofstream(root / "bad" / "refs" / "test_cyl_ref_rgb_var.exr") << "x";
+  auto image = [&](float v, const std::string& name) {
+    writeImageEXR(std::vector<float>(8 * 8 * 3, v), 8, 8, {"R", "G", "B"},
+                  (root / "sky" / "refs" / name).string(), {});
+  };
+  image(0.5f, "test_sky_ref_rgb.exr");
+  image(0.51f, "test_dim_ref_rgb.exr");
+  image(0, "test_sky_ref_rgb_var.exr");
+  image(0, "test_dim_ref_rgb_var.exr");
+  const CliResult r = kiln("bench mitsuba --threads 2 --budget 6400 --scenes " + root.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto line = [&](const std::string& name) {
+    const size_t at = r.output.find(name);
+    return at == std::string::npos ? std::string()
+                                   : r.output.substr(at, r.output.find('\n', at) - at);
+  };
+  EXPECT_NE(line("sky/test_sky_direct.xml").find(" pass "), std::string::npos) << r.output;
+  EXPECT_NE(line("sky/test_dim_direct.xml").find(" FAIL "), std::string::npos) << r.output;
+  EXPECT_NE(line("bad/test_cyl_path.xml").find("unknown shape type \"cylinder\""),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(line("noref/test_sky_direct.xml").find("no RGB reference"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("3 of 5 scenes have an RGB reference; Kiln renders 2 of them, 1 pass"),
+            std::string::npos)
+      << r.output;
+}
+
 // --record writes what the bench printed, headed by the command, and the
 // bench still prints it; an unwritable record fails before the bench runs.
 TEST_F(Cli, BenchRecordWritesWhatItPrintsWithTheCommand) {

@@ -60,6 +60,52 @@ TEST(EnvironmentMap, FollowsMitsubasOrientation) {
   }
 }
 
+// Le is Mitsuba 3's bilinear lookup: texel centres along phi (the seam
+// interpolating the last column with the first), rows from pole to pole
+// along theta.
+TEST(EnvironmentMap, LeInterpolatesAsMitsuba3) {
+  const int w = 8, h = 5;
+  std::vector<float> rgb(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = float(10 * y + x + c);
+  const EnvironmentMap env(rgb, w, h, Transform());
+  auto le = [&](float u, float v) { return env.Le(env.uvToDirection({u, v})).x; };
+  EXPECT_NEAR(le(2.5f / w, 0.5f), 22, 1e-3);                // row 2 at v = 2 / 4, texel 2's centre
+  EXPECT_NEAR(le(3.0f / w, 0.5f), 22.5f, 1e-3);             // halfway between texels 2 and 3
+  EXPECT_NEAR(le(2.5f / w, 0.625f), 27, 1e-3);              // halfway between rows 2 and 3
+  EXPECT_NEAR(le(0.01f / w, 0.25f), 10 + 7 * 0.49f, 1e-3);  // across the seam: 7 and 0
+}
+
+// A map dark but for one texel: the importance-sampled estimate of the
+// integral of Le (Le / pdf, 2e5 samples) equals its quadrature (z-test at
+// 1e-3): sampling reaches everywhere the interpolation spreads the texel to.
+TEST(EnvironmentMap, SamplingCoversTheInterpolatedRadiance) {
+  const int w = 16, h = 8;
+  std::vector<float> rgb(size_t(w) * h * 3, 0.0f);
+  for (int c = 0; c < 3; ++c) rgb[(size_t(3) * w + 5) * 3 + c] = 100;
+  const EnvironmentMap env(rgb, w, h, Transform::rotate(Vec3(0.3f, 1, 0.2f), 40));
+  Welford est;
+  for (size_t i = 0; i < 200000; ++i) {
+    const uint64_t k = hash4(17, i, 0, 0);
+    Vec3 d;
+    float pdf = 0;
+    est.add(env.sample({toUnitFloat(k), toUnitFloat(mix64(k))}, d, pdf) ? env.Le(d).x / pdf : 0.0);
+  }
+  // Quadrature over the sphere in (u, v): dw = 2 pi^2 sin(theta) du dv.
+  double quad = 0;
+  const int n = 2000;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < 2 * n; ++i) {
+      const Vec2 uv{(i + 0.5f) / (2 * n), (j + 0.5f) / n};
+      quad += env.Le(env.uvToDirection(uv)).x * std::sin(kPi * uv.y);
+    }
+  quad *= 2 * kPi * kPi / (2.0 * n * n);
+  EXPECT_GT(quad, 0);
+  EXPECT_LT(std::abs(est.mean - quad) / std::sqrt(est.varianceOfMean()), normalCritical(1e-3))
+      << est.mean << " vs " << quad;
+}
+
 std::string skyScene(const std::string& emitter) {
   return R"(<scene version="3.0.0">
   <sensor type="perspective"><float name="fov" value="30"/>

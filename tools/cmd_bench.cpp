@@ -188,6 +188,25 @@ void addBenchIntegrators(CLI::App* bench) {
   }));
 }
 
+void addBenchMitsuba(CLI::App* bench) {
+  const auto [mts, margs] = addCommand<BenchMitsubaArgs>(
+      *bench, "mitsuba",
+      "Mitsuba 3's own render tests: every scene in the folders of --scenes (mitsuba-data's "
+      "tests/scenes) rendered by Kiln with the integrator its name ends in, at --budget samples, "
+      "and judged against its RGB reference by Mitsuba's test_renders.py rule (per-pixel "
+      "z-tests, Sidak at 0.01, >= 99.75% passing); scenes Kiln refuses print why");
+  mts->add_option("--scenes", margs->scenes,
+                  "mitsuba-data's tests/scenes folder (e.g. a checkout of "
+                  "github.com/mitsuba-renderer/mitsuba-data)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  mts->add_option("--budget", margs->budget, "Samples per scene, over its pixels (default 2e6)")
+      ->check(CLI::Range(int64_t(1000), int64_t(1) << 40));
+  mts->add_option("--seed", margs->seed, "Seed of every render (default 0)");
+  addThreadsOption(mts, margs->threads);
+  mts->callback(recorded(mts, [margs] { runBenchMitsuba(*margs); }));
+}
+
 void addBenchMatrix(CLI::App* bench) {
   const auto [mat, margs] = addCommand<BenchMatrixArgs>(
       *bench, "matrix",
@@ -226,6 +245,7 @@ void addBenchCommand(CLI::App& app) {
   addBenchCache(bench);
   addBenchIntegrators(bench);
   addBenchMatrix(bench);
+  addBenchMitsuba(bench);
 }
 
 }  // namespace kiln::cli

@@ -48,22 +48,52 @@ bool ConstantEnvironment::sample(Vec2 u, Vec3& dir, float& pdf) const {
   return true;
 }
 
+namespace {
+
+// The mean over [t0, t1] of the hat max(0, 1 - |t - j|).
+double hatMean(int j, double t0, double t1) {
+  const auto G = [](double s) { return s - (s < 0 ? -1 : 1) * s * s / 2; };
+  const double s0 = std::clamp(t0 - j, -1.0, 1.0), s1 = std::clamp(t1 - j, -1.0, 1.0);
+  return (G(s1) - G(s0)) / (t1 - t0);
+}
+
+}  // namespace
+
 EnvironmentMap::EnvironmentMap(std::vector<float> rgb, int width, int height,
                                const Transform& toWorld)
     : rgb_(std::move(rgb)), w_(width), h_(height), toWorld_(toWorld) {
   rowCdf_.assign(size_t(h_), 0);
   colCdf_.assign(size_t(w_) * h_, 0);
   pixelPdf_.assign(size_t(w_) * h_, 0);
+  // Each sampling cell (texel x, y of the uv grid) weighs the mean of the
+  // interpolated luminance over it, times sin(theta): positive wherever Le
+  // is, and proportional to it up to the variation within a cell. Along phi
+  // a cell is its texel's footprint, whose mean takes 1/8, 3/4, 1/8 of the
+  // texel and its neighbours; along theta the rows' hats are integrated.
+  std::vector<float> lum(size_t(w_) * h_);
+  for (size_t i = 0; i < lum.size(); ++i)
+    lum[i] = std::max(0.0f, luminance(Color(rgb_[3 * i], rgb_[3 * i + 1], rgb_[3 * i + 2])));
   std::vector<double> weight(size_t(w_) * h_);
   double total = 0, lumSum = 0;
   for (int y = 0; y < h_; ++y) {
     const double sinT = std::sin(kPi * (y + 0.5) / h_);
+    const double t0 = double(y) * (h_ - 1) / h_, t1 = double(y + 1) * (h_ - 1) / h_;
+    std::vector<std::pair<int, double>> rows;
+    if (h_ == 1) {
+      rows.push_back({0, 1.0});
+    } else {
+      for (int j = int(std::floor(t0)); j <= int(std::ceil(t1)) && j < h_; ++j)
+        if (const double m = hatMean(j, t0, t1); m > 0) rows.push_back({j, m});
+    }
     for (int x = 0; x < w_; ++x) {
-      const float* p = &rgb_[(size_t(y) * w_ + x) * 3];
-      const double lum = std::max(0.0f, luminance(Color(p[0], p[1], p[2])));
-      weight[size_t(y) * w_ + x] = lum * sinT;
-      total += lum * sinT;
-      lumSum += lum * sinT;
+      double mean = 0;
+      for (const auto& [j, wj] : rows) {
+        const float* row = &lum[size_t(j) * w_];
+        mean += wj * (0.125 * row[(x + w_ - 1) % w_] + 0.75 * row[x] + 0.125 * row[(x + 1) % w_]);
+      }
+      weight[size_t(y) * w_ + x] = mean * sinT;
+      total += mean * sinT;
+      lumSum += mean * sinT;
     }
   }
   // Mean over the sphere: the sin-weighted average (the pixel solid angles).
@@ -105,11 +135,23 @@ Vec3 EnvironmentMap::uvToDirection(Vec2 uv) const {
   return normalize(toWorld_.vector(d));
 }
 
-Color EnvironmentMap::Le(const Vec3& dir) const {
-  const Vec2 uv = directionToUV(dir);
-  const int x = std::min(w_ - 1, int(uv.x * w_)), y = std::min(h_ - 1, int(uv.y * h_));
+Color EnvironmentMap::texel(int x, int y) const {
+  x %= w_;
+  if (x < 0) x += w_;
+  y = std::clamp(y, 0, h_ - 1);
   const float* p = &rgb_[(size_t(y) * w_ + x) * 3];
   return {p[0], p[1], p[2]};
+}
+
+Color EnvironmentMap::Le(const Vec3& dir) const {
+  const Vec2 uv = directionToUV(dir);
+  // Mitsuba 3's lookup: texel centres along phi (periodic), rows from pole
+  // to pole along theta (row y at v = y / (h - 1)).
+  const float px = uv.x * float(w_) - 0.5f, py = uv.y * float(h_ - 1);
+  const int x0 = int(std::floor(px)), y0 = int(std::floor(py));
+  const float fx = px - float(x0), fy = py - float(y0);
+  return (texel(x0, y0) * (1 - fx) + texel(x0 + 1, y0) * fx) * (1 - fy) +
+         (texel(x0, y0 + 1) * (1 - fx) + texel(x0 + 1, y0 + 1) * fx) * fy;
 }
 
 bool EnvironmentMap::sample(Vec2 u, Vec3& dir, float& pdf) const {

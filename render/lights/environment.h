@@ -66,6 +66,7 @@ class EnvironmentMap final : public Environment {
   Color Le(const Vec3& dir) const override;
   bool sample(Vec2 u, Vec3& dir, float& pdf) const override;
   float pdf(const Vec3& dir) const override;
+  Color texel(int x, int y) const;  // wrapped in x, clamped in y
   float meanLuminance() const override { return meanLum_; }
 
   // The map's (u, v) of a world direction and back.
