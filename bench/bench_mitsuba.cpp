@@ -73,9 +73,13 @@ std::string kilnIntegrator(const std::string& suffix, std::string& note) {
   return suffix;
 }
 
-std::string firstLine(std::string s) {
+// The message's first line, its paths relative to `root`.
+std::string firstLine(std::string s, const std::string& root) {
   const size_t nl = s.find('\n');
   if (nl != std::string::npos) s.resize(nl);
+  std::string prefix = fs::path(root).lexically_normal().string();
+  if (prefix.empty() || prefix.back() != '/') prefix += '/';
+  for (size_t at; (at = s.find(prefix)) != std::string::npos;) s.erase(at, prefix.size());
   return s;
 }
 
@@ -138,7 +142,7 @@ void runBenchMitsuba(const BenchMitsubaArgs& a) {
                   note.c_str());
     } catch (const Error& e) {
       std::printf("%-58s %-9s %5s %9s %8s %10s %7s  %s\n", name.c_str(), "refused", "", "", "", "",
-                  "", firstLine(e.what()).c_str());
+                  "", firstLine(e.what(), a.scenes).c_str());
     }
     std::fflush(stdout);
   }
