@@ -247,6 +247,51 @@ TEST(ClosedForm, ASpotLightProjectsItsTextureAsMitsubaDoes) {
   }
 }
 
+// A projector 10 above the floor aimed straight down (fov 60, a square
+// image): its intensity pi s E(uv) / cos^3 lays pi s E(uv) / d^2 on the
+// floor at every point of the image, however far off the axis, so the
+// floor's radiance is s E / 200. Seen 22 degrees off the axis, a constant
+// image with s E = 200 makes it 1. With a checkerboard the seen point,
+// offset (X, Y) from the foot, looks the image up at the camera's mapping,
+// uv = (1/2 + X / (2 d tan), 1/2 - Y / (2 d tan)) (the lookat with up +y
+// makes local x world -x): placed at uv (1/4, 1/4), (3/4, 1/4) and (1/4, 3/4)
+// it picks color0, color1, color1; a wrong axis or sign picks the other.
+TEST(ClosedForm, AProjectorLaysItsImageOnTheFloorAsMitsubaDoes) {
+  const double h = 10, t = std::tan(30 * kPi / 180);
+  struct Case {
+    double u, v, colour;
+    bool textured;
+  };
+  for (const Case& c : {Case{0.85, 0.5, 1.0, false}, Case{0.25, 0.25, 0.4, true},
+                        Case{0.75, 0.25, 0.9, true}, Case{0.25, 0.75, 0.9, true}}) {
+    const double X = (c.u - 0.5) * 2 * h * t, Y = -(c.v - 0.5) * 2 * h * t;
+    const std::string foot = num(-X) + "," + num(-Y);
+    const std::string image =
+        c.textured
+            ? R"(<texture type="checkerboard" name="irradiance"><rgb name="color0" value="0.4"/>
+<rgb name="color1" value="0.9"/></texture>)"
+            : R"(<rgb name="irradiance" value="2"/>)";
+    auto scene = sceneFromString(
+        floorUnder(R"(<emitter type="projector"><transform name="to_world"><lookat origin=")" +
+                   foot + R"(,10" target=")" + foot + R"(,0" up="0,1,0"/></transform>
+<float name="fov" value="60"/><float name="scale" value=")" +
+                   num(200 / (c.textured ? c.colour : 2.0)) + R"("/>)" + image + "</emitter>"));
+    const std::string what = "projector, uv " + num(c.u) + ", " + num(c.v);
+    for (const char* integrator : {"path", "nee", "direct", "bdpt"})
+      expectAnswer(renderScene(*scene, integrator, 64, 0, 3), 1.0,
+                   std::string(integrator) + ", " + what);
+  }
+  // What a projector cannot mean.
+  for (const std::string& bad :
+       {std::string(R"(<transform name="to_world"><scale value="2"/></transform>)"),
+        std::string(R"(<float name="fov" value="40"/><string name="focal_length" value="35mm"/>)"),
+        std::string(R"(<float name="scale" value="-1"/>)")}) {
+    EXPECT_THROW(sceneFromString(floorUnder(R"(<emitter type="projector">)" + bad + "</emitter>")),
+                 Error)
+        << bad;
+  }
+}
+
 // The floor under a directional light (0.5 E / pi = 1 unmasked) seen
 // through a black masked sheet halfway between it and the camera: the
 // camera ray passes the sheet with probability 1 - opacity and the light's

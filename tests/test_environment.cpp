@@ -187,7 +187,7 @@ TEST(EnvironmentMap, BadInputIsAClearError) {
                                           R"(value="notanimage.exr"/></emitter>)"),
                                  dir.string()),
                Error);
-  EXPECT_THROW(Scene::fromString(skyScene(R"(<emitter type="projector"/>)"), "."), Error);
+  EXPECT_THROW(Scene::fromString(skyScene(R"(<emitter type="sunsky"/>)"), "."), Error);
 }
 
 }  // namespace

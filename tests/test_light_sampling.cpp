@@ -9,8 +9,10 @@
 #include "render/core/error.h"
 #include "render/core/hash.h"
 #include "render/film/film.h"
+#include "render/lights/projector.h"
 #include "tests/direction_chi2.h"
 #include "tests/render_helpers.h"
+#include "tests/stats.h"
 
 namespace kiln::test {
 namespace {
@@ -156,6 +158,47 @@ TEST(LightSampling, ATexturedLightShinesAtASampledPointAsAHitThereSees) {
     EXPECT_GT(lit, tried / 4) << shape;  // both checks are sampled
     EXPECT_LT(differ, tried / 100) << shape << ": " << differ << " of " << tried;
   }
+}
+
+// A projector's light subpaths: the directions sampleLe draws fit
+// pdfEmitDir (chi-squared at 1e-3), the density it reports is that pdf, and
+// the mean of luminance(Le) / pdf over them is its power, the integral of
+// its intensity (z-test at 1e-3; a checkerboard of whole checks has the
+// mean of its colours).
+TEST(LightSampling, AProjectorsLightPathsFollowItsIntensity) {
+  const Frame axes(normalize(Vec3(1, 1, 0)), normalize(Vec3(-1, 1, 0.5f)),
+                   normalize(cross(normalize(Vec3(1, 1, 0)), normalize(Vec3(-1, 1, 0.5f)))));
+  const Frame ortho(axes.s, normalize(cross(axes.n, axes.s)), axes.n);
+  ProjectorLight light(
+      Vec3(0.3f, -0.2f, 1), ortho, 0.8f, 0.45f,
+      std::make_shared<CheckerboardTexture>(Color(0.4f), Color(2.0f), Transform::scale(2, 2, 1)),
+      1.5f);
+  light.pmf = 1;  // the only light
+  DirectionChi2 t;
+  t.subdiv = 64;  // finer: the image rectangle cuts some bins in slivers
+  int dof = 0;
+  const double p = t.pValue(
+      1000000,
+      [&](size_t i, Vec3& d) {
+        const uint64_t h = hash4(31, i, 0, 0);
+        EmissionSample es;
+        if (!light.sampleLe(0, {}, {toUnitFloat(h), toUnitFloat(mix64(h + 1))}, es)) return false;
+        d = es.dir;
+        return true;
+      },
+      [&](const Vec3& d) { return light.pdfEmitDir(d); }, &dof);
+  EXPECT_GT(p, 1e-3) << "dof " << dof;
+  Welford power;
+  for (size_t i = 0; i < 200000; ++i) {
+    const uint64_t h = hash4(32, i, 0, 0);
+    EmissionSample es;
+    ASSERT_TRUE(light.sampleLe(0, {}, {toUnitFloat(h), toUnitFloat(mix64(h + 1))}, es));
+    ASSERT_NEAR(es.pdfDir, light.pdfEmitDir(es.dir), 1e-5 * es.pdfDir);
+    power.add(luminance(es.Le) / es.pdfDir);
+  }
+  EXPECT_LT(std::abs(power.mean - light.power()) / std::sqrt(power.varianceOfMean()),
+            normalCritical(1e-3))
+      << power.mean << " vs " << light.power();
 }
 
 // A texture that is one colour everywhere is that colour: the only light in

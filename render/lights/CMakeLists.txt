@@ -5,4 +5,5 @@ add_library(kiln_render_lights OBJECT
   point_light.cpp
   registry.cpp
   spot_light.cpp
+  projector.cpp
 )

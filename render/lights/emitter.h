@@ -26,7 +26,7 @@ using EmitterFactory = std::unique_ptr<Light> (*)(const PluginNode& node,
                                                   const EmitterContext& ctx);
 const PluginTable<EmitterFactory>& emitterTable();
 // A top-level <emitter>: an environment (constant, envmap) or a delta light
-// (point, spot, directional).
+// (point, spot, directional, projector).
 std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContext& ctx);
 
 // A non-negative, finite radiometric value named `name` (radiance, intensity,

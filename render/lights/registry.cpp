@@ -11,6 +11,7 @@ std::unique_ptr<Light> createEnvironmentMap(const PluginNode& node, const Emitte
 std::unique_ptr<Light> createPointLight(const PluginNode& node, const EmitterContext& ctx);
 std::unique_ptr<Light> createSpotLight(const PluginNode& node, const EmitterContext& ctx);
 std::unique_ptr<Light> createDirectionalLight(const PluginNode& node, const EmitterContext& ctx);
+std::unique_ptr<Light> createProjector(const PluginNode& node, const EmitterContext& ctx);
 
 const PluginTable<EmitterFactory>& emitterTable() {
   static const PluginTable<EmitterFactory> table(
@@ -58,6 +59,18 @@ const PluginTable<EmitterFactory>& emitterTable() {
              {"to_world", "transform", "identity", "",
               "orients local +z as the direction (not with direction)"}}},
            createDirectionalLight},
+          {{"projector",
+            "a pinhole projecting an image, the perspective camera's reciprocal (a delta light)",
+            {{"irradiance", "rgb or texture", "1", ">= 0, finite",
+              "the image on the plane z = 1, where it lands as pi scale irradiance"},
+             {"scale", "float", "1", ">= 0", "multiplies the irradiance"},
+             {"fov", "float", "from focal_length", "(0, 180)", "degrees along fov_axis"},
+             {"fov_axis", "string", "x", "x, y, diagonal, smaller, larger",
+              "the axis fov measures (only with fov)"},
+             {"focal_length", "string", "50mm", "> 0", "35 mm film equivalent (not with fov)"},
+             {"to_world", "transform", "identity", "rotation and translation",
+              "places and aims it (a lookat): local +z forward, x and y orient the image"}}},
+           createProjector},
       });
   return table;
 }
@@ -72,13 +85,13 @@ std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContex
   const auto& entry = emitterTable().find(node.type, node.file, node.line);
   if (!entry.create)
     node.fail("an \"" + node.type + "\" emitter belongs inside a <shape>; the top level takes " +
-              "constant, envmap, point, spot or directional");
+              "constant, envmap, point, spot, directional or projector");
   std::unique_ptr<Light> light = entry.create(node, ctx);
   // Nested plugins are only the textures the emitter documents (the spot
   // light's projected texture); its factory has read them.
   std::vector<std::string> textures;
   for (const auto& p : entry.doc.parameters)
-    if (p.type == "texture") textures.push_back(p.name);
+    if (p.type.find("texture") != std::string::npos) textures.push_back(p.name);
   for (auto& c : node.children) {
     bool documented = false;
     for (const std::string& t : textures) documented |= c->tag == "texture" && c->name == t;

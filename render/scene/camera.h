@@ -11,6 +11,18 @@ namespace kiln {
 
 class PluginNode;
 
+// A field of view as Mitsuba's projective plugins give it: `fov` along
+// `fov_axis`, or else from `focal_length` in 35 mm film units (default
+// 50mm), which sets the diagonal fov of a 36 x 24 mm frame, applied to the
+// image's own diagonal. Fails with the node's line on anything else.
+struct FieldOfView {
+  float degrees;
+  std::string axis;  // x, y, diagonal, smaller or larger
+};
+FieldOfView readFieldOfView(const PluginNode& node);
+// tan of the half angles along x and y of a width x height image.
+void fieldOfViewTangents(const FieldOfView& fov, int width, int height, float& tanX, float& tanY);
+
 class PerspectiveCamera {
  public:
   PerspectiveCamera() = default;

@@ -241,38 +241,16 @@ void Scene::readSampler(const PluginNode& sn) {
   if (spp_ <= 0) sn.fail("sample_count must be at least 1");
 }
 
-// Mitsuba's field of view: `fov` along `fov_axis`, or else from
-// `focal_length` in 35 mm film units (default 50mm), which sets the diagonal
-// fov of a 36 x 24 mm frame, applied to the image's own diagonal.
 void Scene::readCamera(const PluginNode& sensor) {
-  // Mitsuba reads fov_axis only with a fov.
-  const std::string givenAxis = sensor.getString("fov_axis", "x");
-  float fov = 0;
-  std::string axis = "diagonal";
-  if (sensor.has("fov")) {
-    if (sensor.has("focal_length")) sensor.fail("give either fov or focal_length, not both");
-    fov = float(sensor.getFloat("fov", 0));
-    axis = givenAxis;
-  } else {
-    std::string f = sensor.getString("focal_length", "50mm");
-    if (f.size() > 2 && f.ends_with("mm")) f.resize(f.size() - 2);
-    char* end = nullptr;
-    const double mm = std::strtod(f.c_str(), &end);
-    if (f.empty() || *end != '\0' || !(mm > 0))
-      sensor.fail("focal_length must be a positive length like \"35mm\"");
-    fov = float(2 * std::atan(std::sqrt(36.0 * 36.0 + 24.0 * 24.0) / (2 * mm)) * 180 / kPi);
-  }
-  if (!(fov > 0 && fov < 180)) sensor.fail("fov must lie strictly between 0 and 180 degrees");
-  if (axis != "x" && axis != "y" && axis != "diagonal" && axis != "smaller" && axis != "larger")
-    sensor.fail("fov_axis must be x, y, diagonal, smaller or larger");
+  const FieldOfView fov = readFieldOfView(sensor);
   const float nearClip = float(sensor.getFloat("near_clip", 1e-2));
   const float farClip = float(sensor.getFloat("far_clip", 1e4));
   if (!(nearClip > 0) || !(farClip > nearClip)) sensor.fail("need 0 < near_clip < far_clip");
   // Mitsuba reads it for every projective camera; a pinhole has everything
   // in focus, so it changes nothing here.
   if (!(sensor.getFloat("focus_distance", farClip) > 0)) sensor.fail("focus_distance must be > 0");
-  camera_ = PerspectiveCamera(worldShift_ * sensor.getTransform("to_world"), fov, axis, width_,
-                              height_, nearClip, farClip);
+  camera_ = PerspectiveCamera(worldShift_ * sensor.getTransform("to_world"), fov.degrees, fov.axis,
+                              width_, height_, nearClip, farClip);
   sensor.checkAllRead();
 }
 

@@ -40,6 +40,7 @@ class BitmapTexture final : public Texture {
   float maxValue() const override { return maxComponent(t_->hi); }
   float minValue() const override { return minComponent(t_->lo); }
   float meanValue() const override { return (t_->mean.x + t_->mean.y + t_->mean.z) / 3; }
+  std::pair<int, int> resolution() const override { return {t_->width, t_->height}; }
 
  private:
   // Texel (x, y) after the wrap mode.

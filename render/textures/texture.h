@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "render/core/math.h"
 #include "render/core/plugin_table.h"
@@ -22,6 +23,9 @@ class Texture {
   // The texture read as one number (Mitsuba's eval_1: roughness, opacity):
   // the luminance of eval unless a texture defines it otherwise.
   virtual float evalScalar(Vec2 uv) const { return luminance(eval(uv)); }
+  // Width and height in texels (1 x 1 for a procedural texture, as
+  // Mitsuba's): a projector takes its aspect ratio from it.
+  virtual std::pair<int, int> resolution() const { return {1, 1}; }
   // The largest value in any channel, anywhere (for validation).
   virtual float maxValue() const = 0;
   virtual float minValue() const = 0;
