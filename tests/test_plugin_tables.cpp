@@ -63,6 +63,29 @@ TEST(PluginTables, NamesAreUniqueAndEachHasASummary) {
   expectUniqueAndDescribed(filterTable());
 }
 
+// README.md's table of the scene subset names every plugin each table has,
+// in the row of its kind.
+TEST(PluginTables, TheReadmeListsEveryPlugin) {
+  std::ifstream in(std::string(KILN_SOURCE_DIR) + "/README.md");
+  const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto row = [&](const std::string& kind) {
+    const size_t at = readme.find("\n| " + kind + " | ");
+    return at == std::string::npos ? std::string()
+                                   : readme.substr(at, readme.find('\n', at + 1) - at);
+  };
+  auto expectListed = [&](const std::string& kind, const auto& table) {
+    const std::string r = row(kind);
+    ASSERT_FALSE(r.empty()) << "README.md has no row for " << kind;
+    for (const auto& e : table.entries())
+      EXPECT_NE(r.find("`" + e.doc.name + "`"), std::string::npos)
+          << "README.md's " << kind << " row lacks " << e.doc.name;
+  };
+  expectListed("shape", shapeTable());
+  expectListed("bsdf", bsdfTable());
+  expectListed("texture", textureTable());
+  expectListed("emitter", emitterTable());
+}
+
 TEST(PluginTables, UnknownNamesNameTheNearestKnownOne) {
   auto message = [](auto&& make) -> std::string {
     try {
