@@ -164,20 +164,14 @@ Microfacet::Type readDistribution(const PluginNode& node) {
   return Microfacet::Type::Beckmann;
 }
 
-bool hasTexture(const PluginNode& node, const std::string& name) {
-  for (auto& c : node.children)
-    if (c->tag == "texture" && c->name == name) return true;
-  return false;
-}
-
 // Mitsuba's rule: `alpha` alone, or `alpha_u` and `alpha_v` together, each a
 // value or a nested texture. True for the pair.
 bool readsAlphaPair(const PluginNode& node) {
-  const bool u = node.has("alpha_u") || hasTexture(node, "alpha_u"),
-             v = node.has("alpha_v") || hasTexture(node, "alpha_v");
+  const bool u = node.has("alpha_u") || hasNestedTexture(node, "alpha_u"),
+             v = node.has("alpha_v") || hasNestedTexture(node, "alpha_v");
   if (!u && !v) return false;
   if (!u || !v) node.fail("give both alpha_u and alpha_v (or one alpha), as Mitsuba requires");
-  if (node.has("alpha") || hasTexture(node, "alpha"))
+  if (node.has("alpha") || hasNestedTexture(node, "alpha"))
     node.fail("give either alpha or alpha_u and alpha_v, not both (as Mitsuba requires)");
   return true;
 }
@@ -191,7 +185,7 @@ float readAlpha(const PluginNode& node, const std::string& name) {
 }
 
 std::shared_ptr<Texture> readAlphaTexture(const PluginNode& node, const std::string& name) {
-  if (!hasTexture(node, name))
+  if (!hasNestedTexture(node, name))
     return std::make_shared<ConstantTexture>(Color(readAlpha(node, name)));
   auto alpha = readTexture(node, name, Color(0.1f));
   if (alpha->minValue() < 0 || alpha->maxValue() > 4 || !std::isfinite(alpha->maxValue()))
@@ -203,13 +197,13 @@ std::shared_ptr<Texture> readAlphaTexture(const PluginNode& node, const std::str
 
 MicrofacetMap readMicrofacetMap(const PluginNode& node) {
   if (readsAlphaPair(node)) {
-    if (!hasTexture(node, "alpha_u") && !hasTexture(node, "alpha_v"))
+    if (!hasNestedTexture(node, "alpha_u") && !hasNestedTexture(node, "alpha_v"))
       return Microfacet(readDistribution(node), readAlpha(node, "alpha_u"),
                         readAlpha(node, "alpha_v"));
     return MicrofacetMap(readDistribution(node), readAlphaTexture(node, "alpha_u"),
                          readAlphaTexture(node, "alpha_v"));
   }
-  if (!hasTexture(node, "alpha")) return readMicrofacet(node);
+  if (!hasNestedTexture(node, "alpha")) return readMicrofacet(node);
   auto alpha = readAlphaTexture(node, "alpha");
   return MicrofacetMap(readDistribution(node), alpha, alpha);
 }

@@ -10,6 +10,10 @@ namespace kiln {
 AreaLight::AreaLight(const Shape& shape, std::shared_ptr<const Texture> radiance)
     : shape_(shape), radiance_(radiance->meanValue()), texture_(std::move(radiance)) {}
 
+Color AreaLight::radianceAt(const ShapeSample& ss) const {
+  return texture_ ? texture_->eval(shape_.uvAt(ss)) : radiance_;
+}
+
 float AreaLight::power() const {
   return kPi * shape_.area() * std::max(luminance(radiance_), 1e-6f);
 }
@@ -23,7 +27,7 @@ bool AreaLight::sampleLi(const Vec3& ref, float uSelect, Vec2 u, LightSample& ou
   out.n = ss.n;
   out.pError = ss.pError;
   out.light = &shape_;
-  out.Le = dot(ss.n, wo) > 0 ? (texture_ ? texture_->eval(shape_.uvAt(ss)) : radiance_) : Color(0);
+  out.Le = dot(ss.n, wo) > 0 ? radianceAt(ss) : Color(0);
   out.pdf = ss.pdf * pmf;
   return out.pdf > 0;
 }
@@ -36,7 +40,7 @@ bool AreaLight::sampleLe(float uSelect, Vec2 uPos, Vec2 uDir, EmissionSample& ou
   out.n = ss.n;
   out.pError = ss.pError;
   out.dir = Frame(ss.n).toWorld(local);
-  out.Le = texture_ ? texture_->eval(shape_.uvAt(ss)) : radiance_;
+  out.Le = radianceAt(ss);
   out.pdfPos = double(pmf) * double(ss.pdf);
   out.pdfDir = double(local.z) * kInvPi;
   out.light = &shape_;

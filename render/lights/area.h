@@ -13,6 +13,7 @@
 namespace kiln {
 
 struct Hit;
+struct ShapeSample;
 
 class AreaLight final : public Light {
  public:
@@ -34,6 +35,8 @@ class AreaLight final : public Light {
   const Shape& shape() const { return shape_; }
 
  private:
+  // The radiance at a sampled point (its uv asked only when textured).
+  Color radianceAt(const ShapeSample& ss) const;
   const Shape& shape_;
   Color radiance_;
   std::shared_ptr<const Texture> texture_;  // null: radiance_ everywhere

@@ -9,6 +9,7 @@
 #include "render/core/plugin_table.h"
 #include "render/core/transform.h"
 #include "render/lights/light.h"
+#include "render/textures/texture.h"
 
 namespace kiln {
 
@@ -32,5 +33,8 @@ std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContex
 // A non-negative, finite radiometric value named `name` (radiance, intensity,
 // irradiance), or a clear error.
 Color readEmission(const PluginNode& node, const std::string& name);
+// The same given as a nested <texture name="name"> (non-negative and finite
+// everywhere), or null when the parameter is not a texture.
+std::shared_ptr<const Texture> readEmissionTexture(const PluginNode& node, const std::string& name);
 
 }  // namespace kiln

@@ -74,7 +74,7 @@ EnvironmentMap::EnvironmentMap(std::vector<float> rgb, int width, int height,
   for (size_t i = 0; i < lum.size(); ++i)
     lum[i] = std::max(0.0f, luminance(Color(rgb_[3 * i], rgb_[3 * i + 1], rgb_[3 * i + 2])));
   std::vector<double> weight(size_t(w_) * h_);
-  double total = 0, lumSum = 0;
+  double total = 0;
   for (int y = 0; y < h_; ++y) {
     const double sinT = std::sin(kPi * (y + 0.5) / h_);
     const double t0 = double(y) * (h_ - 1) / h_, t1 = double(y + 1) * (h_ - 1) / h_;
@@ -93,13 +93,12 @@ EnvironmentMap::EnvironmentMap(std::vector<float> rgb, int width, int height,
       }
       weight[size_t(y) * w_ + x] = mean * sinT;
       total += mean * sinT;
-      lumSum += mean * sinT;
     }
   }
   // Mean over the sphere: the sin-weighted average (the pixel solid angles).
   double sinSum = 0;
   for (int y = 0; y < h_; ++y) sinSum += std::sin(kPi * (y + 0.5) / h_) * w_;
-  meanLum_ = float(lumSum / sinSum);
+  meanLum_ = float(total / sinSum);
   if (!(total > 0)) {  // a black map: sample uniformly, it emits nothing anyway
     for (double& v : weight) v = 1;
     total = double(w_) * h_;

@@ -57,12 +57,8 @@ double ProjectorLight::weightedSolidAngle() const {
 
 std::unique_ptr<Light> createProjector(const PluginNode& node, const EmitterContext& ctx) {
   const Transform toWorld = node.getTransform("to_world");
-  Vec3 axis[3];
-  for (int j = 0; j < 3; ++j) {
-    Vec3 e(0);
-    e[j] = 1;
-    axis[j] = toWorld.vector(e);
-  }
+  const Vec3 axis[3] = {toWorld.vector(Vec3(1, 0, 0)), toWorld.vector(Vec3(0, 1, 0)),
+                        toWorld.vector(Vec3(0, 0, 1))};
   // Light subpaths sample the image rectangle's directions by their density
   // in the local frame: a scale or shear would change it.
   for (int i = 0; i < 3; ++i)
@@ -71,12 +67,8 @@ std::unique_ptr<Light> createProjector(const PluginNode& node, const EmitterCont
         node.fail("a projector's to_world must be a rotation and a translation (e.g. a lookat)");
   const float scale = float(node.getFloat("scale", 1.0));
   if (!(scale >= 0) || !std::isfinite(scale)) node.fail("scale must be finite and non-negative");
-  bool textured = false;
-  for (auto& c : node.children) textured |= c->tag == "texture" && c->name == "irradiance";
-  std::shared_ptr<const Texture> irradiance =
-      textured ? readNonNegativeTexture(node, "irradiance", Color(1))
-               : std::make_shared<ConstantTexture>(readEmission(node, "irradiance"));
-  if (!std::isfinite(irradiance->maxValue())) node.fail("the irradiance must be finite");
+  std::shared_ptr<const Texture> irradiance = readEmissionTexture(node, "irradiance");
+  if (!irradiance) irradiance = std::make_shared<ConstantTexture>(readEmission(node, "irradiance"));
   const auto [w, h] = irradiance->resolution();
   float tanX, tanY;
   fieldOfViewTangents(readFieldOfView(node), w, h, tanX, tanY);

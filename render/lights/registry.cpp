@@ -1,4 +1,5 @@
 // The emitter table: one row per Mitsuba 3 emitter plugin Kiln reads.
+#include <cmath>
 #include <memory>
 
 #include "render/lights/emitter.h"
@@ -79,6 +80,14 @@ Color readEmission(const PluginNode& node, const std::string& name) {
   const Color c = node.getRadiance(name, Color(1));
   if (!isFinite(c) || minComponent(c) < 0) node.fail(name + " must be finite and non-negative");
   return c;
+}
+
+std::shared_ptr<const Texture> readEmissionTexture(const PluginNode& node,
+                                                   const std::string& name) {
+  if (!hasNestedTexture(node, name)) return nullptr;
+  auto texture = readNonNegativeTexture(node, name, Color(1));
+  if (!std::isfinite(texture->maxValue())) node.fail("the " + name + " texture must be finite");
+  return texture;
 }
 
 std::unique_ptr<Light> createEmitter(const PluginNode& node, const EmitterContext& ctx) {

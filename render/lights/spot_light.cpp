@@ -66,9 +66,7 @@ std::unique_ptr<Light> createSpotLight(const PluginNode& node, const EmitterCont
   if (!(beam > 0 && beam <= cutoff)) node.fail("beam_width must lie in (0, cutoff_angle]");
   auto light = std::make_unique<SpotLight>(p, normalize(axis), readEmission(node, "intensity"),
                                            cutoff, beam);
-  bool textured = false;
-  for (auto& c : node.children) textured |= c->tag == "texture" && c->name == "texture";
-  if (textured) {
+  if (hasNestedTexture(node, "texture")) {
     // Mitsuba takes only a spatially varying texture here (a colour belongs
     // in `intensity`).
     auto texture = readNonNegativeTexture(node, "texture", Color(1));

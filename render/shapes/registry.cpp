@@ -1,7 +1,6 @@
 // The shape table: one row per Mitsuba 3 shape plugin Kiln reads. What every
 // shape takes (to_world, flip_normals, a nested BSDF, an area emitter) is
 // read here.
-#include <cmath>
 #include <memory>
 
 #include "render/lights/area.h"
@@ -29,9 +28,7 @@ const std::vector<ParameterSpec> kMeshFileParameters = {
 void readAreaEmitter(const PluginNode& c, Shape& shape) {
   if (c.type != "area") c.fail("only \"area\" emitters can be attached to a shape");
   allowOnlyTextures(c, {"radiance"}, "an area emitter");
-  if (!c.children.empty()) {
-    auto texture = readNonNegativeTexture(c, "radiance", Color(1));
-    if (!std::isfinite(texture->maxValue())) c.fail("the radiance texture must be finite");
+  if (auto texture = readEmissionTexture(c, "radiance")) {
     c.checkAllRead();
     if (texture->maxValue() > 0) shape.areaLight = std::make_shared<AreaLight>(shape, texture);
     return;

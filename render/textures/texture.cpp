@@ -62,6 +62,12 @@ void allowOnlyTextures(const PluginNode& owner, std::initializer_list<const char
   }
 }
 
+bool hasNestedTexture(const PluginNode& owner, const std::string& name) {
+  for (auto& c : owner.children)
+    if (c->tag == "texture" && c->name == name) return true;
+  return false;
+}
+
 std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def) {
   for (auto& c : owner.children)
     if (c->tag == "texture" && c->name == name) {

@@ -81,6 +81,8 @@ std::shared_ptr<Texture> createRawConstant(const PluginNode& node);
 using TextureFactory = std::shared_ptr<Texture> (*)(const PluginNode& node);
 const PluginTable<TextureFactory>& textureTable();
 std::shared_ptr<Texture> createTexture(const PluginNode& node);
+// Whether `owner` nests a <texture name="name">.
+bool hasNestedTexture(const PluginNode& owner, const std::string& name);
 // The parameter `name` of `owner`: a nested <texture name="name">, an <rgb> or
 // <float> property, or `def` when absent.
 std::shared_ptr<Texture> readTexture(const PluginNode& owner, const std::string& name, Color def);
