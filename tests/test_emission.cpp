@@ -9,6 +9,7 @@
 
 #include "cache/integrator_ic.h"
 #include "cache/priming.h"
+#include "reconstruct/adaptive/error_estimate.h"
 #include "reconstruct/filters/filter.h"
 #include "reconstruct/filters/filter_io.h"
 #include "render/core/error.h"
@@ -188,6 +189,41 @@ TEST(Emission, SubPixelLightKeepsItsEnergyThroughEveryFilter) {
                 energy(out) / inputEnergy);
     EXPECT_NEAR(energy(out) / inputEnergy, 1.0, 0.02) << name;
   }
+}
+
+// Beside the sub-pixel light, the estimate adaptive sampling reads is
+// smoothed relative to each pixel's colour: the dim wall two pixels from
+// the light no longer takes the light's absolute variance as its own (its
+// relative error was overstated by orders of magnitude), while sampling
+// still weighs the light it may hold unseen there. The output is the same.
+TEST(Emission, TheRelativeEstimateBesideALightIsNotTheLightsError) {
+  auto scene = Scene::load(std::string(KILN_SOURCE_DIR) + "/tests/scenes/sub-pixel-light.xml");
+  const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 7), {});
+  const FilterResult absolute = runFilter(img, "nfor", {}, "input");
+  const FilterResult relative = runFilter(img, "nfor", {}, "input", {}, true);
+  EXPECT_TRUE(absolute.color.data == relative.color.data);
+  Plane emission;
+  ASSERT_TRUE(planeFromImage(img, {"emission.R", "emission.G", "emission.B"}, emission));
+  int lx = 0, ly = 0;
+  for (int y = 0; y < emission.height; ++y)
+    for (int x = 0; x < emission.width; ++x)
+      if (emission.at(x, y, 1) > emission.at(lx, ly, 1)) lx = x, ly = y;
+  ASSERT_GT(emission.at(lx, ly, 1), 10) << "the light was not hit";
+  const int x = lx + 2 < emission.width ? lx + 2 : lx - 2, y = ly;
+  ASSERT_EQ(emission.at(x, y, 1), 0) << "the light's pixel is not alone";
+  const float c = relative.color.at(x, y, 1), scale = c * c + 0.01f;
+  const float absRel = absolute.error.at(x, y, 1) / scale;
+  const float relRel = relative.error.at(x, y, 1) / scale;
+  std::printf(
+      "two pixels from the light: relative error estimate %.3g smoothed absolutely, "
+      "%.3g relatively\n",
+      absRel, relRel);
+  EXPECT_GT(absRel, 100.0f);
+  EXPECT_LT(relRel, 1.0f);
+  const PixelErrorEstimate est = estimatePixelError(img, "filtered", "nfor", {}, "input");
+  ASSERT_FALSE(est.unseen.empty());
+  EXPECT_GT(samplingWeight(est).at(x, y, 0), 100.0f);
+  EXPECT_LT(est.error.at(x, y, 0), 1.0f);
 }
 
 }  // namespace

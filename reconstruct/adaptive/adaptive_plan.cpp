@@ -32,7 +32,7 @@ PassPlan planNextPass(const Image& img, double targetSpp, const AdaptiveSettings
   plan.estimate = estimatePixelError(img, s.estimator, s.filter, s.filterParams, path);
   plan.map.width = img.width;
   plan.map.height = img.height;
-  plan.map.samples = allocateSamples(plan.estimate.error, taken, targetSpp, s.allocation);
+  plan.map.samples = allocateSamples(samplingWeight(plan.estimate), taken, targetSpp, s.allocation);
   plan.map.filmSamples = std::accumulate(taken.begin(), taken.end(), uint64_t(0));
   plan.map.budget = targetSpp;
   plan.map.estimator = s.estimator == "filtered" ? "filtered:" + s.filter : s.estimator;

@@ -4,14 +4,13 @@
 
 #include "reconstruct/filters/filter_io.h"
 #include "reconstruct/filters/plane_ops.h"
+#include "reconstruct/metrics/metrics.h"
 #include "render/core/error.h"
 #include "render/core/plugin_table.h"
 
 namespace kiln {
 
 namespace {
-
-constexpr double kRelEps = 0.01;  // relMSE's epsilon (DESIGN.md)
 
 // The channels, with NaN, infinite and negative values replaced by 0 and
 // counted in `bad` (the filters treat their inputs alike).
@@ -34,7 +33,7 @@ Plane relative(const Plane& mse, const Plane& ref) {
       double s = 0;
       for (int c = 0; c < mse.channels; ++c) {
         const double r = ref.at(x, y, c);
-        s += std::max(0.0, double(mse.at(x, y, c))) / (r * r + kRelEps);
+        s += std::max(0.0, double(mse.at(x, y, c))) / (r * r + kRelMSEEpsilon);
       }
       e.at(x, y, 0) = float(s / mse.channels);
     }
@@ -60,8 +59,14 @@ PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estim
   checkErrorEstimator(estimator);
   PixelErrorEstimate out;
   if (estimator == "filtered") {
-    FilterResult r = runFilter(img, filter, params, path);
+    FilterResult r = runFilter(img, filter, params, path, {}, true);
     out.error = relative(r.error, r.color);
+    Plane ev;
+    if (planeFromImage(img, {"emissionVariance.R", "emissionVariance.G", "emissionVariance.B"},
+                       ev)) {
+      zeroInvalidValues(ev);
+      out.unseen = relative(boxBlur(ev, 2), r.color);
+    }
     out.filtered = std::move(r.color);
     out.mse = std::move(r.error);
     out.filterSeconds = r.seconds;
@@ -92,6 +97,13 @@ PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estim
   }
   out.error = relative(boxBlur(d, 1), smooth);
   return out;
+}
+
+Plane samplingWeight(const PixelErrorEstimate& e) {
+  Plane w = e.error;
+  if (!e.unseen.empty())
+    for (size_t i = 0; i < w.data.size(); ++i) w.data[i] += e.unseen.data[i];
+  return w;
 }
 
 double meanError(const Plane& error) {

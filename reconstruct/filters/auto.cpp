@@ -18,6 +18,8 @@ void AutoFilter::filter(const Plane&, const Plane&, Plane& out, const ProgressCa
     auto f = createFilter(candidates[k]);
     for (const auto& [n, p] : allInputs()) f->setInput(n, p);
     if (!unclamped().empty()) f->setUnclamped(&unclamped());
+    // Its reported estimate is blended into auto's as it is.
+    f->setRelativeErrorSmoothing(relativeErrorSmoothing());
     f->commit();
     if (!f->execute([&](double p) {
           return !progress || progress((double(k) + p) / double(candidates.size()));

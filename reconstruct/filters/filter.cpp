@@ -306,7 +306,7 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
     // over the 5 x 5 pixels the dual-buffer estimates cover, as one pixel's
     // squared error is as noisy as the variance is large.
     if (!emissionVariance_.empty()) {
-      const Plane ev = boxBlur(emissionVariance_, 2);
+      const Plane ev = smoothReported(emissionVariance_, 2);
       for (size_t i = 0; i < error_.data.size(); ++i) {
         error_.data[i] += ev.data[i];
         selection_.data[i] += ev.data[i];
@@ -333,8 +333,12 @@ void ReconstructionFilter::estimateError(const ProgressCallback& progress) {
   Plane FA(color.width, color.height, 3), FB(color.width, color.height, 3);
   filter(A, halfVar, FA, [&](double f) { return !progress || progress(f * 0.5); });
   filter(B, halfVar, FB, [&](double f) { return !progress || progress(0.5 + f * 0.5); });
-  error_ = boxBlur(dualBufferMSE(FA, FB, A, B, halfVar), 2);
+  error_ = smoothReported(dualBufferMSE(FA, FB, A, B, halfVar), 2);
   selection_ = dualBufferMSESmoothed(FA, FB, A, B, halfVar, 3);
+}
+
+Plane ReconstructionFilter::smoothReported(const Plane& mse, int r) const {
+  return relativeSmoothing_ ? relativeBoxBlur(mse, output_, r) : boxBlur(mse, r);
 }
 
 void blendByError(const std::vector<Plane>& outs, const std::vector<Plane>& errs, double sharp,
@@ -379,7 +383,7 @@ Plane blendByWeights(const std::vector<Plane>& planes, const std::vector<Plane>&
 
 bool BlendingFilter::ownErrorEstimate(Plane& error, Plane& selection) {
   const int blur = reportBlur();
-  error = blur > 0 ? boxBlur(blendError_, blur) : blendError_;
+  error = blur > 0 ? smoothReported(blendError_, blur) : blendError_;
   selection = blendSelection_;
   return true;
 }

@@ -61,6 +61,14 @@ class ReconstructionFilter {
   // Seconds the last execute() spent on the output alone, without the error
   // estimate (which, for most filters, filters both halves again).
   double outputSeconds() const { return outputSeconds_; }
+  // The reported estimate is smoothed over its pixels as absolute squared
+  // errors (the default: it then tracks the true squared error around each
+  // pixel), or relative to each pixel's colour squared (relativeBoxBlur), so
+  // that a bright pixel's error does not land on its dim neighbours, whose
+  // relative error it would overstate by orders of magnitude beside a
+  // light: what adaptive sampling reads. The output is the same either way.
+  void setRelativeErrorSmoothing(bool on) { relativeSmoothing_ = on; }
+  bool relativeErrorSmoothing() const { return relativeSmoothing_; }
   // Warnings collected by commit/execute (e.g. sanitised NaN input).
   const std::vector<std::string>& warnings() const { return warnings_; }
 
@@ -103,6 +111,9 @@ class ReconstructionFilter {
     return unclampedFrom_ ? *unclampedFrom_ : unclamped_;
   }
   virtual bool keepsUnclamped() const { return false; }
+  // A reported squared-error estimate smoothed over (2r+1)^2 pixels, as
+  // setRelativeErrorSmoothing says.
+  Plane smoothReported(const Plane& mse, int r) const;
 
  private:
   void splitEmission();
@@ -120,6 +131,7 @@ class ReconstructionFilter {
   std::vector<std::string> warnings_;
   bool committed_ = false;
   bool prepared_ = false;  // commit() split and sanitised the inputs as set
+  bool relativeSmoothing_ = false;
   double outputSeconds_ = 0;
 };
 

@@ -76,8 +76,9 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
 
 FilterResult runFilter(const Image& img, const std::string& name,
                        const std::vector<std::string>& params, const std::string& nameForErrors,
-                       const ProgressCallback& progress) {
+                       const ProgressCallback& progress, bool relativeError) {
   auto f = createFilter(name);
+  f->setRelativeErrorSmoothing(relativeError);
   const std::vector<std::string> missing = setFilterInputs(*f, img, nameForErrors);
   for (const std::string& kv : params) {
     const size_t eq = kv.find('=');

@@ -26,9 +26,12 @@ struct FilterResult {
 };
 // Creates the filter, sets the image's inputs and the parameters
 // ("key=value" strings), runs it. Throws kiln::Error on bad names or input.
+// `relativeError`: the error estimate smoothed relative to the colour
+// (ReconstructionFilter::setRelativeErrorSmoothing), as adaptive sampling
+// reads it.
 FilterResult runFilter(const Image& img, const std::string& filter,
                        const std::vector<std::string>& params, const std::string& nameForErrors,
-                       const ProgressCallback& progress = {});
+                       const ProgressCallback& progress = {}, bool relativeError = false);
 
 // Overwrites the named channels of `img` with the plane's, appending those it
 // lacks.

@@ -1,5 +1,7 @@
 #include "reconstruct/filters/plane_ops.h"
 
+#include "reconstruct/metrics/metrics.h"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -30,6 +32,17 @@ Plane boxBlur(const Plane& p, int r) {
       }
   });
   return out;
+}
+
+Plane relativeBoxBlur(const Plane& mse, const Plane& colour, int r) {
+  Plane scale(mse.width, mse.height, mse.channels), rel = scale;
+  for (size_t i = 0; i < rel.data.size(); ++i) {
+    scale.data[i] = float(double(colour.data[i]) * colour.data[i] + kRelMSEEpsilon);
+    rel.data[i] = mse.data[i] / scale.data[i];
+  }
+  rel = boxBlur(rel, r);
+  for (size_t i = 0; i < rel.data.size(); ++i) rel.data[i] *= scale.data[i];
+  return rel;
 }
 
 size_t zeroInvalidValues(Plane& p, bool signedValues) {

@@ -15,6 +15,11 @@ namespace kiln {
 // Mean over the (2r+1)^2 window of each pixel, per channel, counting only the
 // pixels inside the image (so borders are not darkened). Separable.
 Plane boxBlur(const Plane& p, int r);
+// The box blur of a squared-error estimate relative to each pixel's
+// `colour` squared (relMSE's terms), scaled back: a pixel takes its
+// neighbours' relative error, so a bright pixel's large absolute error does
+// not land on the dim pixels beside it.
+Plane relativeBoxBlur(const Plane& mse, const Plane& colour, int r);
 
 // Replaces NaN, infinite and (unless `signedValues`, as a normal's are)
 // negative values by 0: they would poison every weighted sum. Returns how

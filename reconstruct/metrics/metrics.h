@@ -30,6 +30,9 @@ RGBImage rgbOf(const Plane& plane);
 // Box-downsamples by an integer factor (the sizes must divide exactly).
 RGBImage boxDownsample(const RGBImage& img, int factor);
 
+// relMSE's epsilon: dark pixels' errors count as if the pixel had 0.1.
+inline constexpr double kRelMSEEpsilon = 0.01;
+
 // relMSE = mean over pixels and channels of (x - r)^2 / (r^2 + 0.01), over the
 // pixels where mask is non-zero (all when mask is empty). Non-finite x counts
 // as an error of (r^2 + 1e6): large, finite, and visible.
@@ -37,7 +40,7 @@ double relMSE(const RGBImage& x, const RGBImage& ref, const std::vector<unsigned
 // One value's term of relMSE: (x - r)^2 / (r^2 + 0.01), or the large, finite
 // (r^2 + 1e6) / (r^2 + 0.01) for a non-finite x.
 inline double relativeSquaredError(double x, double r) {
-  const double denom = r * r + 0.01;
+  const double denom = r * r + kRelMSEEpsilon;
   return std::isfinite(x) ? (x - r) * (x - r) / denom : (r * r + 1e6) / denom;
 }
 
