@@ -34,6 +34,7 @@ void runAdapt(const AdaptCommandArgs& a) {
     e.width = img.width;
     e.height = img.height;
     setChannels(e, {"error"}, plan.estimate.error);
+    if (!plan.estimate.unseen.empty()) setChannels(e, {"unseen"}, plan.estimate.unseen);
     RenderMetadata md;
     md.strings["adaptiveError"] = plan.map.estimator;
     writeImageEXR(e.data, e.width, e.height, e.channels, a.errorMap, md);
@@ -65,7 +66,9 @@ void addAdaptCommand(CLI::App& app) {
       ->required()
       ->check(CLI::Range(1.0, double(1 << 24)));
   cmd->add_option("--error-map", args->errorMap,
-                  "Also write the per-pixel error estimate (relative MSE) here");
+                  "Also write the per-pixel error estimate (relative MSE) here, as channel "
+                  "`error`; with 'filtered' and an emission AOV also `unseen`, the light its "
+                  "samples may have missed, which sampling weighs beside it (docs/adaptive.md)");
   addAdaptiveOptions(cmd, args->adapt, true);
   cmd->callback([args] { runAdapt(*args); });
 }
