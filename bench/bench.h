@@ -86,6 +86,7 @@ struct BenchAdaptiveArgs : BenchSceneArgs {
   std::string filter = "auto", svg;
   std::vector<int> spps = {4, 16, 64};
   std::vector<std::string> estimators = {"variance", "halves", "filtered"};
+  int seeds = 1;  // each method runs with seeds 1..seeds; the rows are means
   AdaptiveArgs adapt;
 };
 void runBenchAdaptive(const BenchAdaptiveArgs& a);

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <thread>
 
 #include "reconstruct/filters/filter.h"
@@ -492,6 +493,42 @@ TEST_F(Cli, BenchFiltersReportsEveryFilterAndWhetherOidnRan) {
                              env);
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("nowhere"), std::string::npos) << bad.output;
+}
+
+// The adaptive bench over several seeds prints each method's mean relMSE
+// with its min and max: one of them is seed 1's alone, and with two seeds
+// the mean is their midpoint (to the printed digits).
+TEST_F(Cli, BenchAdaptiveAveragesItsMethodsOverTheSeeds) {
+  auto uniformRow = [&](int seeds) {
+    const CliResult r =
+        kiln("bench adaptive " + cornell +
+             " -D resx=16 -D resy=16 --reference-spp 64 --spp 4 --estimators variance "
+             "--filter box --threads 2 --reference " +
+             out("ref.exr") + " --seeds " + std::to_string(seeds));
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::istringstream lines(r.output);
+    for (std::string line; std::getline(lines, line);) {
+      std::istringstream row(line);
+      int spp = 0;
+      std::string method;
+      std::vector<double> values;
+      if (!(row >> spp >> method) || method != "uniform") continue;
+      for (double v; row >> v;) values.push_back(v);
+      return std::make_pair(values, r.output);
+    }
+    ADD_FAILURE() << "no uniform row\n" << r.output;
+    return std::make_pair(std::vector<double>{}, r.output);
+  };
+  const auto [one, oneText] = uniformRow(1);
+  const auto [two, twoText] = uniformRow(2);
+  ASSERT_GE(one.size(), 1u) << oneText;
+  ASSERT_GE(two.size(), 3u) << twoText;
+  EXPECT_NE(twoText.find("means over seeds 1-2"), std::string::npos) << twoText;
+  const double mean = two[0], lo = two[1], hi = two[2];
+  EXPECT_LT(lo, hi) << twoText;
+  EXPECT_TRUE(std::abs(lo - one[0]) <= 1e-3 * one[0] || std::abs(hi - one[0]) <= 1e-3 * one[0])
+      << oneText << twoText;
+  EXPECT_NEAR(mean, 0.5 * (lo + hi), 1e-3 * mean) << twoText;
 }
 
 // The consistency bench reports every filter with a verdict, and refuses

@@ -140,6 +140,10 @@ void addBenchAdaptive(CLI::App* bench) {
                   "Error estimates to compare (default variance,halves,filtered)")
       ->delimiter(',');
   ada->add_option("--filter", aargs->filter, "Reconstruction filter (default auto)");
+  ada->add_option("--seeds", aargs->seeds,
+                  "Every method runs with seeds 1..N; each row is the mean over them, relMSE "
+                  "with its min and max, and the ratios are of the means (default 1)")
+      ->check(CLI::Range(1, 1000));
   addAdaptiveOptions(ada, aargs->adapt, false);
   ada->add_option("--svg", aargs->svg, "Write the relMSE-against-spp plot here");
   ada->callback(recorded(ada, [aargs] { runBenchAdaptive(*aargs); }));
