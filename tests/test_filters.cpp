@@ -524,6 +524,39 @@ TEST(Fireflies, ALightsPartlyCoveredCornerSurvivesButOutliersAreClamped) {
   }
 }
 
+// After adaptive sampling a pixel may hold nine times its neighbours'
+// samples. The clamp's bound takes each neighbour's per-sample deviation at
+// the neighbour's own count: with the pixel's count in its place the
+// neighbours' spread (0.4 a sample here) read as 1.2, and an outlier of 15
+// above a wall of 1 passed (bound 21.8 instead of 7.9). Deterministic.
+TEST(Fireflies, NeighboursSpreadIsTakenAtTheirOwnSampleCount) {
+  const int w = 9, h = 9;
+  Synthetic s = makeSynthetic(
+      w, h, 0.01f, [](int, int) { return 1.0f; }, [](int, int) { return 0.5f; });
+  Plane spp(w, h, 1, 16.0f);
+  spp.at(4, 4, 0) = 144;
+  for (int c = 0; c < 3; ++c) {
+    s.color.at(4, 4, c) = 15;
+    s.halfA.at(4, 4, c) = 29;  // the outlier's samples all in half A
+    s.halfB.at(4, 4, c) = 1;
+    s.variance.at(4, 4, c) = 1.0f;
+  }
+  auto f = createFilter("box");
+  f->setInput("color", s.color);
+  f->setInput("variance", s.variance);
+  f->setInput("halfA", s.halfA);
+  f->setInput("halfB", s.halfB);
+  f->setInput("spp", spp);
+  f->setParameter("fireflies", 5);
+  f->commit();
+  f->execute();
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_LT(f->output().at(4, 4, c), 9.0f) << c;
+    EXPECT_GT(f->output().at(4, 4, c), 6.0f) << c;
+    EXPECT_EQ(f->output().at(3, 4, c), s.color.at(3, 4, c)) << c;
+  }
+}
+
 // Pearson correlation of a filter's estimated squared error (per pixel, the
 // mean over channels) with the true squared error averaged over 5x5 pixels.
 double estimateCorrelation(const RGBImage& out, const RGBImage& ref, const Plane& error) {

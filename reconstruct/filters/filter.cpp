@@ -171,7 +171,11 @@ Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool hal
                       v = std::clamp(y + dy, 0, c.height - 1);
             vals[size_t(m)] = c.at(u, v, ch);
             if (var.at(u, v, ch) <= 0) exact = std::max(exact, c.at(u, v, ch));
-            devs[size_t(m++)] = std::sqrt(float(n) * (half ? 2 : 1) * var.at(u, v, ch));
+            // Each neighbour's per-sample deviation at its own count: after
+            // adaptive sampling the counts differ, and this pixel's would
+            // overstate a sparser neighbour's spread.
+            const float nb = spp ? std::max(1.0f, spp->at(u, v, 0)) : 1.0f;
+            devs[size_t(m++)] = std::sqrt(nb * var.at(u, v, ch));
           }
         std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
         std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
