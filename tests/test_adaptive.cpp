@@ -299,6 +299,33 @@ TEST_F(Cli, AdaptiveRenderSpendsTheBudgetAndStopsOnTargetError) {
   EXPECT_EQ(readImage(o).metadata.at("kiln:spp"), "32");
 }
 
+// kiln adapt's error map holds the estimate and, for `filtered` on a film
+// with an emission AOV, `unseen` beside it: largest beside the sub-pixel
+// light, whose samples saw emission, and not part of the estimate there.
+TEST_F(Cli, AdaptErrorMapHoldsTheEstimateAndUnseen) {
+  const std::string scene = std::string(KILN_SOURCE_DIR) + "/tests/scenes/sub-pixel-light.xml";
+  const std::string p0 = out("p0.exr"), map = out("map.exr"), err = out("err.exr");
+  ASSERT_EQ(kiln("render " + scene + " -q --spp 16 --seed 7 -o " + p0).code, 0);
+  const CliResult r = kiln("adapt " + p0 + " --budget 32 -o " + map + " --error-map " + err);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Image e = readImage(err);
+  const int error = e.channel("error"), unseen = e.channel("unseen");
+  ASSERT_GE(error, 0);
+  ASSERT_GE(unseen, 0);
+  float most = 0, errorThere = 0;
+  for (int y = 0; y < e.height; ++y)
+    for (int x = 0; x < e.width; ++x)
+      if (e.at(x, y, unseen) > most) {
+        most = e.at(x, y, unseen);
+        errorThere = e.at(x, y, error);
+      }
+  EXPECT_GT(most, 10 * errorThere);
+  const CliResult v = kiln("adapt " + p0 + " --budget 32 -o " + map + " --error-map " + err +
+                           " --adaptive-error variance");
+  ASSERT_EQ(v.code, 0) << v.output;
+  EXPECT_LT(readImage(err).channel("unseen"), 0);
+}
+
 TEST_F(Cli, BadSampleMapsAreClearErrors) {
   const std::string scene = cornell + " -D resx=16 -D resy=16 -q";
   const std::string p0 = out("p0.exr"), map = out("map.exr");
