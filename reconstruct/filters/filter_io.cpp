@@ -128,8 +128,11 @@ void setChannels(Image& img, const std::vector<std::string>& names, const Plane&
   if (!added.empty()) {
     const size_t oldNc = img.channels.size(), nc = oldNc + added.size();
     std::vector<float> data(size_t(img.width) * img.height * nc, 0.f);
-    for (size_t px = 0; px < size_t(img.width) * img.height; ++px)
-      std::copy_n(&img.data[px * oldNc], oldNc, &data[px * nc]);
+    // An image without channels yet has no data to copy (nor an element to
+    // point at).
+    if (oldNc > 0)
+      for (size_t px = 0; px < size_t(img.width) * img.height; ++px)
+        std::copy_n(img.data.data() + px * oldNc, oldNc, data.data() + px * nc);
     img.data = std::move(data);
     img.channels.insert(img.channels.end(), added.begin(), added.end());
   }
