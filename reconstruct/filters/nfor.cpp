@@ -524,19 +524,12 @@ struct DualRegression {
   const Plane &A, &B, &halfVar;
   bool full;
   int selectBlur;
-  // The candidates are chosen on MSE estimates smoothed relative to each
-  // pixel's colour squared (what is reported stays the absolute estimate,
-  // smoothed as it is, which tracks the true error better): a bright
-  // pixel's estimate (a light's edge pixel, its halves noisy) would swamp
-  // its dim neighbours' and hide a candidate's leak into them.
-  Plane scale;
-
-  Plane smoothRelative(Plane E) const {
-    for (size_t j = 0; j < E.data.size(); ++j) E.data[j] /= scale.data[j];
-    E = boxBlur(E, selectBlur);
-    for (size_t j = 0; j < E.data.size(); ++j) E.data[j] *= scale.data[j];
-    return E;
-  }
+  // The candidates are chosen on MSE estimates smoothed relative to this
+  // colour squared (relativeBoxBlur; what is reported stays the absolute
+  // estimate, smoothed as it is, which tracks the true error better): a
+  // bright pixel's estimate (a light's edge pixel, its halves noisy) would
+  // swamp its dim neighbours' and hide a candidate's leak into them.
+  const Plane& colour;
 
   Dual operator()(const Plane& yA, const Plane& yB, const Plane& guideVar, int patch, float k,
                   int radius, int stride) const {
@@ -547,7 +540,7 @@ struct DualRegression {
     for (size_t j = 0; j < d.F.data.size(); ++j) d.F.data[j] = 0.5f * (d.FA.data[j] + d.FB.data[j]);
     const Plane mse = dualBufferMSE(d.FA, d.FB, A, B, halfVar);
     d.E = boxBlur(mse, selectBlur);
-    d.S = smoothRelative(mse);
+    d.S = relativeBoxBlur(mse, colour, selectBlur);
     d.Q = dualBufferMSESmoothed(d.FA, d.FB, A, B, halfVar, 3);
     return d;
   }
@@ -624,10 +617,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   std::array<WeightRows, 2> tiles;
   const Regressor regress{pf.values,  pf.variance,  pf.nf,        st.ridge,     st.featNoise,
                           st.spatial, st.symmetric, st.geometric, st.tileBytes, tiles};
-  Plane scale(w, h, 3);
-  for (size_t j = 0; j < scale.data.size(); ++j)
-    scale.data[j] = float(color.data[j] * color.data[j] + 1e-2);
-  const DualRegression dual{regress, A, B, halfVar, full, st.selectBlur, std::move(scale)};
+  const DualRegression dual{regress, A, B, halfVar, full, st.selectBlur, color};
   Candidates cand;
   for (size_t i = 0; i < ks.size(); ++i) {
     cand.add(dual(A, B, sv, st.patch, ks[i], st.radius, st.stride));

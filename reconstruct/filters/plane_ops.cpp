@@ -37,7 +37,7 @@ Plane boxBlur(const Plane& p, int r) {
 Plane relativeBoxBlur(const Plane& mse, const Plane& colour, int r) {
   Plane scale(mse.width, mse.height, mse.channels), rel = scale;
   for (size_t i = 0; i < rel.data.size(); ++i) {
-    scale.data[i] = float(double(colour.data[i]) * colour.data[i] + kRelMSEEpsilon);
+    scale.data[i] = float(colour.data[i] * colour.data[i] + kRelMSEEpsilon);
     rel.data[i] = mse.data[i] / scale.data[i];
   }
   rel = boxBlur(rel, r);
