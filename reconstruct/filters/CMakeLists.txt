@@ -13,7 +13,10 @@ add_library(kiln_reconstruct_filters OBJECT
 )
 # Floating-point compares (max, clamps) in the row loops of these filters may
 # then be if-converted and vectorised; nothing here relies on FP exceptions.
-set_source_files_properties(atrous.cpp bilateral.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# Neither option changes a result: each operation rounds as before.
+set_source_files_properties(atrous.cpp bilateral.cpp nfor.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)
 # The patch distances take a square root per term: without errno it is one
 # vector instruction, not a library call that stops the loop's vectorising.
-set_source_files_properties(nlmeans.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(nlmeans.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-fno-trapping-math")

@@ -90,18 +90,37 @@ void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, 
 // window's weighted feature variance (`featVar`, packed alike, times
 // `featNoise`): a noisy feature (the albedo at a light's edge, whose
 // coverage it samples as the colour does) is trusted less, and an exact one
-// (a wall's normal) is hardly shrunk. The normal equations are accumulated
-// in float over fixed 10-wide rows (the constant, two screen offsets, up to
-// 7 features, zero padding), which the compiler vectorises; features are
+// (a wall's normal) is hardly shrunk. The design row holds the constant,
+// the two screen offsets where `spatial` is on, and the features, padded
+// with zeros to W = 8 or 16 floats, one or two vectors: the normal
+// equations are accumulated in float a vector at a time; features are
 // scaled to unit spread, so float keeps ample precision for the small
-// system, which is then solved in double. With `spatial` off the offset
-// columns stay zero (the ridge keeps the system definite).
-constexpr int M = 1 + kSpatial + kMaxFeatures;
-using DesignRow = std::array<float, M>;
+// system, which is then solved in double. Without the offsets a Cornell
+// box's eight columns fill one vector, where they took two (the offsets'
+// zero columns, which change no other coefficient, were carried along).
+constexpr int kMaxColumns = 1 + kSpatial + kMaxFeatures;
+constexpr int paddedWidth(int columns) {
+  return columns <= 8 ? 8 : 16;
+}
+
+// Every pixel's features placed in a design row of paddedWidth(columns)
+// floats, at the columns they take (after the constant and the offsets),
+// zero elsewhere: a window's row is then its pixel's less the centre's plus
+// the constant and offsets, whole vectors at a time (a row written float by
+// float and read back as vectors stalled the loads that followed).
+std::vector<float> designRows(const std::vector<float>& feat, int nf, bool spatial) {
+  const int f0 = spatial ? 1 + kSpatial : 1, width = paddedWidth(f0 + nf);
+  const size_t pixels = nf > 0 ? feat.size() / size_t(nf) : 0;
+  std::vector<float> rows(pixels * size_t(width), 0.0f);
+  for (size_t i = 0; i < pixels; ++i)
+    for (int j = 0; j < nf; ++j)
+      rows[i * size_t(width) + size_t(f0 + j)] = feat[i * size_t(nf) + size_t(j)];
+  return rows;
+}
 
 // The features and settings every regression of one filter() call shares.
 struct Regressor {
-  const std::vector<float>& feat;
+  const std::vector<float>& rows;  // designRows(), paddedWidth(columns()) floats a pixel
   const std::vector<float>& featVar;
   int nf;
   float ridge, featNoise;
@@ -115,31 +134,38 @@ struct Regressor {
   // the predictions of about (2r + 1)^2 / stride^2 windows.
   Plane operator()(const Plane& y, const Plane& guide, const Plane& guideVar, int patch, float k,
                    int r, int stride) const;
+  // The design row's columns: the constant, the offsets, the features.
+  int columns() const { return 1 + (spatial ? kSpatial : 0) + nf; }
+
+ private:
+  template <int W>
+  Plane regress(const Plane& y, const Plane& guide, const Plane& guideVar, int patch, float k,
+                int r, int stride) const;
 };
 
-// Rows of the normal equations padded to two 8-float vectors.
-constexpr int kPadded = 16;
-static_assert(M <= kPadded);
 using Float8 = float __attribute__((vector_size(32)));
 
 // One window's weighted least-squares system, its design rows, the pixels
 // they belong to and the weight each pixel takes the prediction with.
+template <int W>
 struct WindowSystem {
-  alignas(32) float A[M][kPadded];
-  alignas(32) float B[3][kPadded];
-  alignas(32) float noise[M];  // the window's weighted feature variances
+  static_assert(W % 8 == 0);
+  using Row = std::array<float, W>;
+  alignas(32) float A[W][W];
+  alignas(32) float B[3][W];
+  alignas(32) float noise[W];  // the window's weighted feature variances
   double wsum;
   int rows;
-  std::vector<DesignRow> X;
+  std::vector<Row> X;
   std::vector<int> Q;
-  std::vector<float> W;
+  std::vector<float> Wq;
 
   explicit WindowSystem(int side)
-      : X(size_t(side * side)), Q(size_t(side * side)), W(size_t(side * side)) {}
+      : X(size_t(side * side)), Q(size_t(side * side)), Wq(size_t(side * side)) {}
   void clear() {
-    std::fill(&A[0][0], &A[0][0] + M * kPadded, 0.0f);
-    std::fill(&B[0][0], &B[0][0] + 3 * kPadded, 0.0f);
-    std::fill(noise, noise + M, 0.0f);
+    std::fill(&A[0][0], &A[0][0] + W * W, 0.0f);
+    std::fill(&B[0][0], &B[0][0] + 3 * W, 0.0f);
+    std::fill(noise, noise + W, 0.0f);
     wsum = 0;
     rows = 0;
   }
@@ -147,60 +173,59 @@ struct WindowSystem {
 
 // Cholesky solve of (A + regularisation) beta = B in double over the first
 // m unknowns; false where the system is not positive definite.
-bool solveWindow(const WindowSystem& s, int m, float ridge, float featNoise, float beta[3][M]) {
-  std::array<double, M * M> L{};
+template <int W>
+bool solveWindow(const WindowSystem<W>& s, int m, float ridge, float featNoise, float beta[3][W]) {
+  std::array<double, W * W> L{};
   for (int a = 0; a < m; ++a)
     for (int bb = 0; bb <= a; ++bb) {
       double v = s.A[bb][a] + (a == bb && a > 0 ? ridge * s.wsum + featNoise * s.noise[a] : 0.0);
-      for (int k = 0; k < bb; ++k) v -= L[size_t(a * M + k)] * L[size_t(bb * M + k)];
+      for (int k = 0; k < bb; ++k) v -= L[size_t(a * W + k)] * L[size_t(bb * W + k)];
       if (a == bb) {
         if (!(v > 1e-12)) return false;
-        L[size_t(a * M + a)] = std::sqrt(v);
+        L[size_t(a * W + a)] = std::sqrt(v);
       } else {
-        L[size_t(a * M + bb)] = v / L[size_t(bb * M + bb)];
+        L[size_t(a * W + bb)] = v / L[size_t(bb * W + bb)];
       }
     }
   for (int c = 0; c < 3; ++c) {
-    std::array<double, M> z{}, bt{};
+    std::array<double, W> z{}, bt{};
     for (int a = 0; a < m; ++a) {
       double v = s.B[c][a];
-      for (int k = 0; k < a; ++k) v -= L[size_t(a * M + k)] * z[size_t(k)];
-      z[size_t(a)] = v / L[size_t(a * M + a)];
+      for (int k = 0; k < a; ++k) v -= L[size_t(a * W + k)] * z[size_t(k)];
+      z[size_t(a)] = v / L[size_t(a * W + a)];
     }
     for (int a = m - 1; a >= 0; --a) {
       double v = z[size_t(a)];
-      for (int k = a + 1; k < m; ++k) v -= L[size_t(k * M + a)] * bt[size_t(k)];
-      bt[size_t(a)] = v / L[size_t(a * M + a)];
+      for (int k = a + 1; k < m; ++k) v -= L[size_t(k * W + a)] * bt[size_t(k)];
+      bt[size_t(a)] = v / L[size_t(a * W + a)];
     }
     for (int a = 0; a < m; ++a) beta[c][a] = float(bt[size_t(a)]);
   }
   return true;
 }
 
-// Adds one weighted design row to a window's normal equations, each row of
-// the sums as two 8-float vectors (GCC kept the 10-wide loops scalar). Each
-// sum adds the same products in the same order as a scalar loop, so the
-// result is bitwise the same.
-inline void accumulateRow(WindowSystem& s, const DesignRow& row, float wt, const float* yq) {
-  alignas(32) float x[kPadded] = {};
-  for (int a = 0; a < M; ++a) x[a] = row[size_t(a)];
-  Float8 lo, hi;
-  std::memcpy(&lo, x, sizeof lo);
-  std::memcpy(&hi, x + 8, sizeof hi);
+// Adds one weighted design row to the first m rows of a window's normal
+// equations, each row of the sums as W / 8 vectors (GCC kept the loops
+// scalar). Each sum adds the same products in the same order as a scalar
+// loop, so the result is bitwise the same.
+template <int W>
+inline void accumulateRow(WindowSystem<W>& s, const typename WindowSystem<W>::Row& row, int m,
+                          float wt, const float* yq) {
+  constexpr int V = W / 8;
+  Float8 x[V];
+  std::memcpy(x, row.data(), sizeof x);
   auto add = [&](float* sums, float w) {
-    Float8 a, b;
-    std::memcpy(&a, sums, sizeof a);
-    std::memcpy(&b, sums + 8, sizeof b);
-    a += w * lo;
-    b += w * hi;
-    std::memcpy(sums, &a, sizeof a);
-    std::memcpy(sums + 8, &b, sizeof b);
+    Float8 a[V];
+    std::memcpy(a, sums, sizeof a);
+    for (int v = 0; v < V; ++v) a[v] += w * x[v];
+    std::memcpy(sums, a, sizeof a);
   };
-  for (int a = 0; a < M; ++a) add(s.A[a], wt * x[a]);
+  for (int a = 0; a < m; ++a) add(s.A[a], wt * row[size_t(a)]);
   for (int c = 0; c < 3; ++c) add(s.B[c], wt * yq[c]);
 }
 
 // One regression: the windows' predictions accumulated into every pixel.
+template <int W>
 class Regression {
  public:
   Regression(const Regressor& g, const Plane& y, int r, int stride)
@@ -210,10 +235,25 @@ class Regression {
         stride_(stride),
         w_(y.width),
         side_(2 * r + 1),
-        invR_(g.spatial ? 1.0f / float(r) : 0.0f),
+        m_(g.columns()),
+        f0_(g.spatial ? 1 + kSpatial : 1),
+        leads_(size_t(side_ * side_ * W), 0.0f),
         acc_(size_t(y.width) * y.height * 3, 0),
         wacc_(size_t(y.width) * y.height, 0),
-        wacc1_(stride > 1 ? size_t(y.width) * y.height : 0, 0) {}
+        wacc1_(stride > 1 ? size_t(y.width) * y.height : 0, 0) {
+    // Each offset's constant and screen offsets, added to the feature
+    // differences: the rows' lanes there are zero.
+    const float invR = 1.0f / float(r);
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        float* lead = &leads_[size_t((dy + r) * side_ + (dx + r)) * W];
+        lead[0] = 1;
+        if (g.spatial) {
+          lead[1] = float(dx) * invR;
+          lead[2] = float(dy) * invR;
+        }
+      }
+  }
 
   // Fits the windows centred on the pixels of rows [y0, y1) where
   // isCentre(x, y), with the weights of `wr`. Windows overlap, so the rows
@@ -225,7 +265,7 @@ class Regression {
     for (int parity = 0; parity < 2; ++parity) {
       tbb::parallel_for(0, (y1 - y0 + band - 1) / band, [&](int b) {
         if (b % 2 != parity) return;
-        WindowSystem s(side_);
+        WindowSystem<W> s(side_);
         for (int py = y0 + b * band; py < std::min(y1, y0 + (b + 1) * band); ++py)
           for (int px = 0; px < w_; ++px)
             if (isCentre(px, py)) fitWindow(wr, px, py, s, first);
@@ -244,10 +284,10 @@ class Regression {
   }
 
  private:
-  void fitWindow(const WeightRows& wr, int px, int py, WindowSystem& s, bool first) {
+  void fitWindow(const WeightRows& wr, int px, int py, WindowSystem<W>& s, bool first) {
     gather(wr, px, py, s);
-    alignas(32) float beta[3][M] = {};
-    if (!solveWindow(s, 1 + kSpatial + g_.nf, g_.ridge, g_.featNoise, beta)) {
+    alignas(32) float beta[3][W] = {};
+    if (!solveWindow(s, m_, g_.ridge, g_.featNoise, beta)) {
       // Degenerate window (only the pixel itself): the weighted mean.
       for (int c = 0; c < 3; ++c)
         beta[c][0] = s.wsum > 0 ? float(s.B[c][0] / s.wsum) : y_.at(px, py, c);
@@ -256,34 +296,36 @@ class Regression {
   }
 
   // The window's design rows and normal equations.
-  void gather(const WeightRows& wr, int px, int py, WindowSystem& s) const {
+  void gather(const WeightRows& wr, int px, int py, WindowSystem<W>& s) const {
+    constexpr int V = W / 8;
     const int r = r_, nf = g_.nf;
     const size_t n = size_t(w_) * (wr.r1 - wr.r0), base = size_t(wr.r0) * w_;
     const float* weights = wr.data.data();
     const size_t p = size_t(py) * w_ + px - base;
-    const float* fp = &g_.feat[(size_t(py) * w_ + px) * nf];
+    Float8 centre[V];
+    std::memcpy(centre, &g_.rows[(size_t(py) * w_ + px) * W], sizeof centre);
     s.clear();
     for (int dy = -r; dy <= r; ++dy)
       for (int dx = -r; dx <= r; ++dx) {
-        const float wt = weights[size_t((dy + r) * side_ + (dx + r)) * n + p];
+        const int o = (dy + r) * side_ + (dx + r);
+        const float wt = weights[size_t(o) * n + p];
         if (wt < 1e-6f) continue;
         const int q = (py + dy) * w_ + (px + dx);
-        DesignRow& xq = s.X[size_t(s.rows)];
-        const float* fq = &g_.feat[size_t(q) * nf];
-        xq.fill(0);
-        xq[0] = 1;
-        xq[1] = float(dx) * invR_;
-        xq[2] = float(dy) * invR_;
-        for (int j = 0; j < nf; ++j) xq[size_t(j + 1 + kSpatial)] = fq[j] - fp[j];
-        accumulateRow(s, xq, wt, &y_.data[size_t(q) * 3]);
+        Float8 x[V], lead[V];
+        std::memcpy(x, &g_.rows[size_t(q) * W], sizeof x);
+        std::memcpy(lead, &leads_[size_t(o) * W], sizeof lead);
+        for (int v = 0; v < V; ++v) x[v] = (x[v] - centre[v]) + lead[v];
+        auto& xq = s.X[size_t(s.rows)];
+        std::memcpy(xq.data(), x, sizeof x);
+        accumulateRow(s, xq, m_, wt, &y_.data[size_t(q) * 3]);
         const float* vq = &g_.featVar[size_t(q) * nf];
-        for (int j = 0; j < nf; ++j) s.noise[j + 1 + kSpatial] += wt * vq[j];
+        for (int j = 0; j < nf; ++j) s.noise[f0_ + j] += wt * vq[j];
         s.Q[size_t(s.rows)] = q;
         // The window's prediction lands in q only as far as q, from its own
         // side, takes p as alike: variance cancellation is one-sided, so a
         // noisy p would otherwise claim clean, darker neighbours (a
         // highlight's black surround).
-        s.W[size_t(s.rows)] =
+        s.Wq[size_t(s.rows)] =
             g_.symmetric
                 ? std::min(wt, weights[size_t((r - dy) * side_ + (r - dx)) * n + size_t(q) - base])
                 : wt;
@@ -293,14 +335,14 @@ class Regression {
   }
 
   // Every pixel of the window takes this window's prediction.
-  void spread(const WindowSystem& s, const float beta[3][M], bool first) {
+  void spread(const WindowSystem<W>& s, const float beta[3][W], bool first) {
     for (int i = 0; i < s.rows; ++i) {
-      const DesignRow& xq = s.X[size_t(i)];
+      const auto& xq = s.X[size_t(i)];
       const size_t q = size_t(s.Q[size_t(i)]);
-      const float wt = s.W[size_t(i)];
+      const float wt = s.Wq[size_t(i)];
       for (int c = 0; c < 3; ++c) {
         float pred = 0;
-        for (int a = 0; a < M; ++a) pred += xq[size_t(a)] * beta[c][a];
+        for (int a = 0; a < m_; ++a) pred += xq[size_t(a)] * beta[c][a];
         acc_[q * 3 + c] += wt * pred;
       }
       wacc_[q] += wt;
@@ -310,8 +352,8 @@ class Regression {
 
   const Regressor& g_;
   const Plane& y_;
-  const int r_, stride_, w_, side_;
-  const float invR_;
+  const int r_, stride_, w_, side_, m_, f0_;
+  std::vector<float> leads_;  // per window offset, W floats
   std::vector<double> acc_, wacc_;
   std::vector<double> wacc1_;  // the first sweep's weights alone
 };
@@ -325,8 +367,16 @@ class Regression {
 // next tile's first, the last that reaches its rows.
 Plane Regressor::operator()(const Plane& y, const Plane& guide, const Plane& guideVar, int patch,
                             float k, int r, int stride) const {
+  if (paddedWidth(columns()) == 8) return regress<8>(y, guide, guideVar, patch, k, r, stride);
+  return regress<16>(y, guide, guideVar, patch, k, r, stride);
+}
+
+template <int W>
+Plane Regressor::regress(const Plane& y, const Plane& guide, const Plane& guideVar, int patch,
+                         float k, int r, int stride) const {
+  static_assert(kMaxColumns <= 16);
   const int w = y.width, h = y.height, side = 2 * r + 1;
-  Regression reg(*this, y, r, stride);
+  Regression<W> reg(*this, y, r, stride);
   const int tileRows = std::clamp(
       int(tileBytes / (sizeof(float) * size_t(w) * side * side)) - 2 * r, std::min(h, 64), h);
   const int nt = (h + tileRows - 1) / tileRows;
@@ -615,7 +665,8 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   if (st.kWide > 0) ks.push_back(st.kWide);
   const double steps = double(ks.size()) + (st.secondPass ? 1 : 0);
   std::array<WeightRows, 2> tiles;
-  const Regressor regress{pf.values,  pf.variance,  pf.nf,        st.ridge,     st.featNoise,
+  const std::vector<float> rows = designRows(pf.values, pf.nf, st.spatial);
+  const Regressor regress{rows,       pf.variance,  pf.nf,        st.ridge,     st.featNoise,
                           st.spatial, st.symmetric, st.geometric, st.tileBytes, tiles};
   const DualRegression dual{regress, A, B, halfVar, full, st.selectBlur, color};
   Candidates cand;

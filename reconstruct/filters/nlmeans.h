@@ -43,9 +43,12 @@ void patchDistances(const Plane& guide, const Plane& variance, int dx, int dy, i
 
 // The weight of a patch distance: exp(-max(0, d)) by the shared polynomial
 // exp (expNonPositive: libm's call per weight shows high in perf profiles of
-// nfor), and exactly 0 where that would underflow.
+// nfor), and exactly 0 where that would underflow. Written as a product
+// with the comparison, not a choice between the two, so that a row's loop
+// vectorises (GCC does not if-convert the choice); expNonPositive clamps
+// its argument, so it is defined for every d.
 inline float nlmeansWeight(float d) {
-  return d < 87.0f ? expNonPositive(-std::max(0.0f, d)) : 0.0f;
+  return expNonPositive(std::min(0.0f, -d)) * float(d < 87.0f);
 }
 
 // Weights from `guide` (with its variance) applied to `values`: the NL-means
