@@ -4,12 +4,19 @@
 // touching such a buffer otherwise costs thousands of page faults, a
 // noticeable share of nfor's first pass. Small requests, and kernels without
 // THP, get ordinary memory.
+//
+// Elements are default-initialised: sizing a vector of floats writes
+// nothing, so its pages are first touched by the threads that fill it, not
+// cleared by one thread up front. Only for buffers whose every element is
+// written before it is read.
 #pragma once
 
 #include <sys/mman.h>
 
 #include <cstdlib>
 #include <new>
+#include <type_traits>
+#include <utility>
 
 namespace kiln {
 
@@ -35,6 +42,15 @@ struct HugePageAllocator {
     return static_cast<T*>(p);
   }
   void deallocate(T* p, size_t) { std::free(p); }
+
+  template <class U>
+  void construct(U*) noexcept {
+    static_assert(std::is_trivially_default_constructible_v<U>);
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
 
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const {  // C++20 derives !=

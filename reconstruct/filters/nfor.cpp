@@ -33,6 +33,7 @@ Plane prefilterFeature(const Plane& a, const Plane& b, const Plane* variance, in
 }
 
 using WeightBuffer = std::vector<float, HugePageAllocator<float>>;
+using SumBuffer = std::vector<double, HugePageAllocator<double>>;
 
 constexpr int kMaxFeatures = 7;  // albedo 3, normal 3, depth 1
 // The design row: the constant, optionally the offset from the window's
@@ -63,6 +64,8 @@ void windowWeights(const Plane& guide, const Plane& var, int r, int f, float k, 
   const size_t n = size_t(w) * (r1 - r0), cn = size_t(w) * (c1 - c0);
   out.r0 = r0;
   out.r1 = r1;
+  // Grown without copying or clearing what it held: every entry is written.
+  if (n * side * side > out.data.capacity()) WeightBuffer().swap(out.data);
   out.data.resize(n * side * side);
   std::vector<float> d(cn), t(cn);
   for (int dy = -r; dy <= r; ++dy)
@@ -126,7 +129,13 @@ struct Regressor {
   float ridge, featNoise;
   bool spatial, symmetric, geometric;
   size_t tileBytes;
-  std::array<WeightRows, 2>& tiles;  // reused by every regression for its window weights
+  // Reused by every regression: the window weights' tiles and the sums of
+  // the predictions (a fresh buffer's pages were faulted in by one thread).
+  struct Scratch {
+    std::array<WeightRows, 2> tiles;
+    SumBuffer acc, wacc, wacc1;
+  };
+  Scratch& scratch;
 
   // Regresses `y` with NL-means weights from `guide` (radius r, patch
   // radius `patch`, sensitivity k), windows centred on every `stride`-th
@@ -238,9 +247,9 @@ class Regression {
         m_(g.columns()),
         f0_(g.spatial ? 1 + kSpatial : 1),
         leads_(size_t(side_ * side_ * W), 0.0f),
-        acc_(size_t(y.width) * y.height * 3, 0),
-        wacc_(size_t(y.width) * y.height, 0),
-        wacc1_(stride > 1 ? size_t(y.width) * y.height : 0, 0) {
+        acc_(zeroed(g.scratch.acc, size_t(y.width) * y.height * 3)),
+        wacc_(zeroed(g.scratch.wacc, size_t(y.width) * y.height)),
+        wacc1_(zeroed(g.scratch.wacc1, stride > 1 ? size_t(y.width) * y.height : 0)) {
     // Each offset's constant and screen offsets, added to the feature
     // differences: the rows' lanes there are zero.
     const float invR = 1.0f / float(r);
@@ -350,12 +359,21 @@ class Regression {
     }
   }
 
+  // `b` sized to n and cleared, by every thread.
+  static SumBuffer& zeroed(SumBuffer& b, size_t n) {
+    b.resize(n);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const auto& range) {
+      std::fill(b.begin() + ptrdiff_t(range.begin()), b.begin() + ptrdiff_t(range.end()), 0.0);
+    });
+    return b;
+  }
+
   const Regressor& g_;
   const Plane& y_;
   const int r_, stride_, w_, side_, m_, f0_;
   std::vector<float> leads_;  // per window offset, W floats
-  std::vector<double> acc_, wacc_;
-  std::vector<double> wacc1_;  // the first sweep's weights alone
+  SumBuffer &acc_, &wacc_;
+  SumBuffer& wacc1_;  // the first sweep's weights alone
 };
 
 // Windows centred on every stride-th pixel in x and y, then on every pixel
@@ -384,7 +402,7 @@ Plane Regressor::regress(const Plane& y, const Plane& guide, const Plane& guideV
   for (int t = 0; t <= nt; ++t) {
     if (t < nt) {
       const int y0 = t * tileRows, y1 = std::min(h, y0 + tileRows);
-      WeightRows& wr = tiles[size_t(t % 2)];
+      WeightRows& wr = scratch.tiles[size_t(t % 2)];
       windowWeights(guide, guideVar, r, patch, k, geometric, std::max(0, y0 - r),
                     std::min(h, y1 + r), wr);
       reg.sweep(
@@ -397,7 +415,7 @@ Plane Regressor::regress(const Plane& y, const Plane& guide, const Plane& guideV
           centre[size_t(py) * w + px] =
               !(px % stride == 0 && py % stride == 0) && reg.underweighted(size_t(py) * w + px);
       reg.sweep(
-          tiles[size_t((t - 1) % 2)], y0, y1,
+          scratch.tiles[size_t((t - 1) % 2)], y0, y1,
           [&](int px, int py) { return centre[size_t(py) * w + px] != 0; }, false);
     }
   }
@@ -664,10 +682,10 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   std::vector<float> ks = {st.kLow, st.kHigh};
   if (st.kWide > 0) ks.push_back(st.kWide);
   const double steps = double(ks.size()) + (st.secondPass ? 1 : 0);
-  std::array<WeightRows, 2> tiles;
+  Regressor::Scratch scratch;
   const std::vector<float> rows = designRows(pf.values, pf.nf, st.spatial);
   const Regressor regress{rows,       pf.variance,  pf.nf,        st.ridge,     st.featNoise,
-                          st.spatial, st.symmetric, st.geometric, st.tileBytes, tiles};
+                          st.spatial, st.symmetric, st.geometric, st.tileBytes, scratch};
   const DualRegression dual{regress, A, B, halfVar, full, st.selectBlur, color};
   Candidates cand;
   for (size_t i = 0; i < ks.size(); ++i) {

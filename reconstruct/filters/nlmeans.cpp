@@ -12,14 +12,27 @@ namespace kiln {
 namespace {
 // In-place separable box sum of radius f over a single-channel image.
 void boxSum(std::vector<float>& img, std::vector<float>& tmp, int w, int h, int f) {
-  tbb::parallel_for(0, h, [&](int y) {
-    const float* row = &img[size_t(y) * w];
-    float* o = &tmp[size_t(y) * w];
-    double s = 0;
-    for (int x = -f; x <= f; ++x) s += row[std::clamp(x, 0, w - 1)];
+  // Along the rows, kRows of them side by side: each row's running sum is
+  // one chain of dependent additions, and several chains interleaved keep
+  // the adder busy (the same sums, in the same order, as row by row).
+  constexpr int kRows = 8;
+  tbb::parallel_for(0, (h + kRows - 1) / kRows, [&](int blk) {
+    const int y0 = blk * kRows, n = std::min(kRows, h - y0);
+    const float* row[kRows];
+    float* o[kRows];
+    double s[kRows] = {};
+    for (int i = 0; i < kRows; ++i) {
+      row[i] = &img[size_t(y0 + std::min(i, n - 1)) * w];
+      o[i] = &tmp[size_t(y0 + std::min(i, n - 1)) * w];
+    }
+    for (int x = -f; x <= f; ++x)
+      for (int i = 0; i < kRows; ++i) s[i] += row[i][std::clamp(x, 0, w - 1)];
     for (int x = 0; x < w; ++x) {
-      o[x] = float(s);
-      s += row[std::clamp(x + f + 1, 0, w - 1)] - row[std::clamp(x - f, 0, w - 1)];
+      const int add = std::clamp(x + f + 1, 0, w - 1), sub = std::clamp(x - f, 0, w - 1);
+      for (int i = 0; i < kRows; ++i) {
+        o[i][x] = float(s[i]);
+        s[i] += row[i][add] - row[i][sub];
+      }
     }
   });
   // Down the columns, a block of them at a time so that every step reads
