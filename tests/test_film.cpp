@@ -180,6 +180,46 @@ TEST(Film, PixelsLeaveTheNarrowFormExactlyWhenTheirSumsOutgrowIt) {
   expectExact(mergeFilms({&b, &a}, {"b", "a"}), "merged");
 }
 
+// The film keeps no sums of the rest (the colour less the emission): each
+// sample's rest is the colour's fixed-point value less the emission's, so its
+// sums are theirs, exactly, wherever a pixel is held. A pixel whose given
+// rest sums are not (a checkpoint of an earlier version, which rounded the
+// rest apart) is kept in the wide form, unchanged.
+TEST(Film, TheRestsSumsAreTheColoursLessTheEmissions) {
+  Film film(2, 1);
+  PixelSums exact;
+  for (uint64_t i = 0; i < 64; ++i) {
+    PathSample s = sampleValue(i);
+    // Emission whose float difference from the colour rounds apart from
+    // the two values' own roundings.
+    s.emission = Color(0.1f + 1e-3f * float(i), 1.0f / 3.0f, 0.0f);
+    ASSERT_TRUE(film.add(0, 0, i, s));
+    const Color rest = s.L - s.emission;
+    exact.add(
+        {s.L.x, s.L.y, s.L.z, s.albedo.x, s.albedo.y, s.albedo.z, s.normal.x, s.normal.y,
+         s.normal.z, s.depth, s.emission.x, s.emission.y, s.emission.z, rest.x, rest.y, rest.z},
+        halfOfSample(i));
+  }
+  EXPECT_EQ(film.widePixels(), 0u);
+  const PixelSums held = film.sums(0, 0);
+  EXPECT_TRUE(held == exact);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_TRUE(held.sum[kRestValue + c] == held.sum[c] - held.sum[kEmissionValue + c]) << c;
+    EXPECT_TRUE(held.sumA[kRestValue + c] == held.sumA[c] - held.sumA[kEmissionValue + c]) << c;
+    const PixelStats p = film.pixel(0, 0);
+    EXPECT_NEAR(p.mean[kRestValue + c], p.mean[c] - p.mean[kEmissionValue + c], 0x1p-31) << c;
+    EXPECT_GT(p.m2[kRestValue + c], 0.0) << c;
+  }
+  PixelSums earlier = exact;
+  earlier.sum[kRestValue] += 1;
+  earlier.sumA[kRestValue] += 1;
+  film.setPixel(1, 0, earlier, 0);
+  EXPECT_EQ(film.widePixels(), 1u);
+  EXPECT_TRUE(film.sums(1, 0) == earlier);
+  film.setPixel(1, 0, exact, 0);  // a wide pixel stays wide, and exact
+  EXPECT_TRUE(film.sums(1, 0) == exact);
+}
+
 // README.md states the film's memory; the machine check in newFilm uses it.
 TEST(Film, MemoryPerPixelIsWhatTheReadmeSays) {
   std::ifstream in(std::string(KILN_SOURCE_DIR) + "/README.md");

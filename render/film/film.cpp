@@ -138,6 +138,28 @@ UInt192 toUInt192(UInt128 v) {
   return r;
 }
 
+// The rest's value k (kRestValue <= k < kSampleValues) from the colour's
+// and the emission's: a fixed-point value, or a sum of them.
+template <class T>
+T restOf(const T& colour, const T& emission) {
+  return colour - emission;
+}
+constexpr int colourOf(int k) {
+  return k - kRestValue;
+}
+constexpr int emissionOf(int k) {
+  return k - kRestValue + kEmissionValue;
+}
+
+// A sample's fixed-point values, the rest's derived.
+std::array<Int128, kSampleValues> fixedValues(const std::array<float, kSampleValues>& v) {
+  std::array<Int128, kSampleValues> q;
+  for (int k = 0; k < kSummedValues; ++k) q[size_t(k)] = toFixed(v[size_t(k)]);
+  for (int k = kSummedValues; k < kSampleValues; ++k)
+    q[size_t(k)] = restOf(q[size_t(colourOf(k))], q[size_t(emissionOf(k))]);
+  return q;
+}
+
 template <class Sums>
 PixelStats countsOf(const Sums& s) {
   PixelStats p;
@@ -163,8 +185,9 @@ void UInt192::add(const UInt192& o) {
 void PixelSums::add(const std::array<float, kSampleValues>& v, int half) {
   ++n;
   ++(half == 0 ? nA : nB);
+  const std::array<Int128, kSampleValues> fixed = fixedValues(v);
   for (int k = 0; k < kSampleValues; ++k) {
-    const Int128 q = toFixed(v[k]);
+    const Int128 q = fixed[size_t(k)];
     sum[k] += q;
     if (half == 0) sumA[k] += q;
     sumSq[k].add(square(UInt128(q < 0 ? -q : q)));
@@ -192,22 +215,33 @@ PixelStats statsOf(const PixelSums& s) {
 PixelStats statsOf(const CompactSums& s) {
   PixelStats p = countsOf(s);
   if (s.n == 0) return p;
-  for (int k = 0; k < kSampleValues; ++k)
+  for (int k = 0; k < kSummedValues; ++k)
     valueStats(s.sum[k], s.sumA[k], toUInt192(s.sumSq[k]), k, p);
+  for (int k = kSummedValues; k < kSampleValues; ++k)
+    valueStats(restOf(Int128(s.sum[colourOf(k)]), Int128(s.sum[emissionOf(k)])),
+               restOf(Int128(s.sumA[colourOf(k)]), Int128(s.sumA[emissionOf(k)])),
+               toUInt192(s.sumSq[k]), k, p);
   return p;
 }
 
 bool CompactSums::add(const std::array<float, kSampleValues>& v, int half) {
-  std::array<int64_t, kSampleValues> s, sa;
+  std::array<int64_t, kSummedValues> s, sa;
   std::array<UInt128, kSampleValues> sq;
-  for (int k = 0; k < kSampleValues; ++k) {
+  std::array<int64_t, kSampleValues> q;
+  for (int k = 0; k < kSummedValues; ++k) {
     const Int128 fixed = toFixed(v[k]);
     if (fixed <= -(Int128(1) << 62) || fixed >= (Int128(1) << 62)) return false;
-    const int64_t q = int64_t(fixed);
-    if (__builtin_add_overflow(sum[k], q, &s[k])) return false;
+    q[size_t(k)] = int64_t(fixed);
+    if (__builtin_add_overflow(sum[k], q[size_t(k)], &s[k])) return false;
     sa[k] = sumA[k];
-    if (half == 0 && __builtin_add_overflow(sumA[k], q, &sa[k])) return false;
-    const uint64_t m = q < 0 ? uint64_t(0) - uint64_t(q) : uint64_t(q);
+    if (half == 0 && __builtin_add_overflow(sumA[k], q[size_t(k)], &sa[k])) return false;
+  }
+  // Both terms lie within +-2^62, so the rest's value fits.
+  for (int k = kSummedValues; k < kSampleValues; ++k)
+    q[size_t(k)] = restOf(q[size_t(colourOf(k))], q[size_t(emissionOf(k))]);
+  for (int k = 0; k < kSampleValues; ++k) {
+    const int64_t v64 = q[size_t(k)];
+    const uint64_t m = v64 < 0 ? uint64_t(0) - uint64_t(v64) : uint64_t(v64);
     if (__builtin_add_overflow(sumSq[k], UInt128(m) * m, &sq[k])) return false;
   }
   sum = s;
@@ -220,18 +254,25 @@ bool CompactSums::add(const std::array<float, kSampleValues>& v, int half) {
 
 bool CompactSums::assign(const PixelSums& s) {
   for (int k = 0; k < kSampleValues; ++k)
+    if (s.sumSq[k].w[2] != 0) return false;
+  for (int k = 0; k < kSummedValues; ++k)
     if (s.sum[k] < INT64_MIN || s.sum[k] > INT64_MAX || s.sumA[k] < INT64_MIN ||
-        s.sumA[k] > INT64_MAX || s.sumSq[k].w[2] != 0)
+        s.sumA[k] > INT64_MAX)
+      return false;
+  for (int k = kSummedValues; k < kSampleValues; ++k)
+    if (s.sum[k] != restOf(s.sum[colourOf(k)], s.sum[emissionOf(k)]) ||
+        s.sumA[k] != restOf(s.sumA[colourOf(k)], s.sumA[emissionOf(k)]))
       return false;
   n = s.n;
   nA = s.nA;
   nB = s.nB;
   wide = 0;
-  for (int k = 0; k < kSampleValues; ++k) {
+  for (int k = 0; k < kSummedValues; ++k) {
     sum[k] = int64_t(s.sum[k]);
     sumA[k] = int64_t(s.sumA[k]);
-    sumSq[k] = UInt128(s.sumSq[k].w[0]) | (UInt128(s.sumSq[k].w[1]) << 64);
   }
+  for (int k = 0; k < kSampleValues; ++k)
+    sumSq[k] = UInt128(s.sumSq[k].w[0]) | (UInt128(s.sumSq[k].w[1]) << 64);
   return true;
 }
 
@@ -240,11 +281,15 @@ PixelSums CompactSums::widen() const {
   s.n = n;
   s.nA = nA;
   s.nB = nB;
-  for (int k = 0; k < kSampleValues; ++k) {
+  for (int k = 0; k < kSummedValues; ++k) {
     s.sum[k] = sum[k];
     s.sumA[k] = sumA[k];
-    s.sumSq[k] = toUInt192(sumSq[k]);
   }
+  for (int k = kSummedValues; k < kSampleValues; ++k) {
+    s.sum[k] = restOf(s.sum[colourOf(k)], s.sum[emissionOf(k)]);
+    s.sumA[k] = restOf(s.sumA[colourOf(k)], s.sumA[emissionOf(k)]);
+  }
+  for (int k = 0; k < kSampleValues; ++k) s.sumSq[k] = toUInt192(sumSq[k]);
   return s;
 }
 
@@ -253,12 +298,19 @@ PixelSums sumsFrom(const PixelStats& p) {
   s.n = p.n;
   s.nA = p.nA;
   s.nB = p.nB;
-  for (int k = 0; k < kSampleValues; ++k) {
+  for (int k = 0; k < kSummedValues; ++k) {
     const Int128 sumA = Int128(std::nearbyint(p.meanA[k] * p.nA * kTwo32));
     const Int128 sumB = Int128(std::nearbyint(p.meanB[k] * p.nB * kTwo32));
     s.sumA[k] = sumA;
     s.sum[k] = p.nA + p.nB == p.n ? sumA + sumB : Int128(std::nearbyint(p.mean[k] * p.n * kTwo32));
-    if (p.n == 0) continue;
+  }
+  // The rest's sums are the colour's less the emission's, as a film's are.
+  for (int k = kSummedValues; k < kSampleValues; ++k) {
+    s.sum[k] = restOf(s.sum[colourOf(k)], s.sum[emissionOf(k)]);
+    s.sumA[k] = restOf(s.sumA[colourOf(k)], s.sumA[emissionOf(k)]);
+  }
+  if (p.n == 0) return s;
+  for (int k = 0; k < kSampleValues; ++k) {
     Int128 a, r;
     divideFloor(s.sum[k], p.n, a, r);
     // sumSq = a^2 n + 2 a r + (M2 2^64 + r^2 / n): the inverse of statsOf.

@@ -35,6 +35,11 @@ namespace kiln {
 // filters need for what they smooth.
 inline constexpr int kSampleValues = 16;
 inline constexpr int kEmissionValue = 10, kRestValue = 13;
+// The rest's fixed-point value is the colour's less the emission's (each
+// rounded once), so its sums are theirs less the emission's, exactly: a
+// film keeps the sums of the values before the rest alone, and the squares
+// of all.
+inline constexpr int kSummedValues = kRestValue;
 
 // Fixed point of the sums: a value v is stored as round(v * 2^32), so the
 // film resolves 2^-33 (1.2e-10) absolutely. A sample with any value beyond
@@ -71,19 +76,21 @@ struct PixelSums {
 
 // The same exact state in the narrow form a Film keeps a pixel in while its
 // sums fit: 64-bit sums and 128-bit sums of squares, 32 bytes a value instead
-// of 56. Every ordinary pixel fits (a sum reaches 2^63 only past 2^31 in
+// of 56, and the rest's squares alone (its sums are derived). Every ordinary
+// pixel fits (a sum reaches 2^63 only past 2^31 in
 // value units, a sum of squares 2^128 only past 2^64), so the film takes a
 // little over half the memory; a pixel that would overflow moves, whole and
 // exact, to a PixelSums of its own (Film::add), so nothing is rounded.
 struct CompactSums {
   uint32_t n = 0, nA = 0, nB = 0;
   uint32_t wide = 0;  // 0, or 1 + the index of this pixel's PixelSums in the film's wide table
-  std::array<int64_t, kSampleValues> sum{}, sumA{};
+  std::array<int64_t, kSummedValues> sum{}, sumA{};
   std::array<UInt128, kSampleValues> sumSq{};
   // Adds the sample and returns true, or returns false and changes nothing
   // when a sum would no longer fit.
   bool add(const std::array<float, kSampleValues>& v, int half);
-  // False when `s` does not fit the narrow form.
+  // False when `s` does not fit the narrow form, or its rest's sums are not
+  // the colour's less the emission's (a checkpoint of an earlier version).
   bool assign(const PixelSums& s);
   PixelSums widen() const;
 };
