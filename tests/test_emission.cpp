@@ -66,6 +66,44 @@ TEST(Emission, IsTheLightsAndTheirMirrorImagesOnly) {
     }
 }
 
+// The albedo feature of a light seen from its front is its emitted colour
+// scaled to a largest channel of 1, not its (black) BSDF's; seen from the
+// back, where it emits nothing, its BSDF's. Deterministic: every sample of
+// the pixels checked lands on the one light.
+TEST(Emission, EmittersTakeTheirColourIntoTheAlbedo) {
+  auto scene = sceneFromString(R"(<scene version="3.0.0">
+  <integrator type="path"><integer name="max_depth" value="3"/></integrator>
+  <sensor type="perspective"><float name="fov" value="40"/>
+    <transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="8"/>
+      <rfilter type="box"/></film>
+  </sensor>
+  <shape type="rectangle">
+    <transform name="to_world"><scale x="0.7" y="0.7"/><translate x="-0.75"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="8, 4, 2"/></emitter>
+  </shape>
+  <shape type="rectangle">
+    <transform name="to_world">
+      <scale x="0.7" y="0.7"/><rotate y="1" angle="180"/><translate x="0.75"/>
+    </transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="8, 4, 2"/></emitter>
+  </shape>
+</scene>)");
+  for (const char* integrator : {"path", "bdpt"}) {
+    const Film film = renderScene(*scene, integrator, 16, 0, 5);
+    const PixelStats front = film.pixel(4, 4), back = film.pixel(11, 4);
+    EXPECT_GT(front.mean[0], 1.0) << integrator << ": pixel (4, 4) sees the front light";
+    EXPECT_EQ(back.mean[0], 0.0) << integrator << ": the back of a light is dark";
+    const double expected[3] = {1.0, 0.5, 0.25};
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(front.mean[size_t(3 + c)], expected[c], 1e-9) << integrator << " channel " << c;
+      EXPECT_EQ(back.mean[size_t(3 + c)], 0.0) << integrator << " channel " << c;
+    }
+  }
+}
+
 // Every unbiased integrator's emission (and the irradiance cache's) has the
 // same expectation as path tracing's: the image sums agree within their standard errors (two-sided,
 // family-wise level 1e-3 over the integrators). Metropolis's samples are

@@ -217,7 +217,7 @@ void randomWalk(const Context& c, const RussianRoulette& rr, Ray ray, Color beta
     path.push_back(v);
     const Vertex& cur = path.back();
     if (!featuresDone && !cur.bsdf->isNearSpecular()) {
-      features->albedo = cur.bsdf->albedo(cur.frame.toLocal(cur.wo), hit.uv);
+      features->albedo = featureAlbedo(*cur.bsdf, hit, cur.wo, cur.frame.toLocal(cur.wo));
       features->normal = hit.ns;
       features->depth = travelled;
       featuresDone = true;

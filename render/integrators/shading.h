@@ -28,6 +28,21 @@ struct ShadingPoint {
         uv(hit.uv) {}
 };
 
+// The albedo feature of the first non-specular hit: its BSDF's albedo, or,
+// where the hit sees the front of an emitter, the emitted colour scaled to a
+// largest channel of 1 (Tungsten and Cycles let emitters into the albedo
+// too). An emitter's own BSDF is often black, which made a light look like
+// a dark wall to the filters' features; the emission itself is not filtered
+// (its own AOV), but the light's pixels sit in its neighbours' windows.
+inline Color featureAlbedo(const BSDF& bsdf, const Hit& hit, const Vec3& wo, const Vec3& woLocal) {
+  if (hit.shape->isEmitter()) {
+    const Color e = hit.shape->areaLight->L(hit, wo);
+    const float m = std::max(e.x, std::max(e.y, e.z));
+    if (m > 0) return e / m;
+  }
+  return bsdf.albedo(woLocal, hit.uv);
+}
+
 // Traces a camera path segment by segment: counts each ray, adds up the
 // distance travelled, records the features of the first hit that is not
 // near-specular, and routes light that reaches the camera through
@@ -45,7 +60,7 @@ class CameraPath {
     const bool nearSpecular = sp.bsdf->isNearSpecular();
     specularThrough_ = specularThrough_ && nearSpecular;
     if (!featuresDone_ && !nearSpecular) {
-      out_.albedo = sp.bsdf->albedo(sp.woLocal, sp.uv);
+      out_.albedo = featureAlbedo(*sp.bsdf, hit, sp.wo, sp.woLocal);
       out_.normal = hit.ns;
       out_.depth = travelled_;
       featuresDone_ = true;
