@@ -184,7 +184,8 @@ struct WindowSystem {
 // m unknowns; false where the system is not positive definite.
 template <int W>
 bool solveWindow(const WindowSystem<W>& s, int m, float ridge, float featNoise, float beta[3][W]) {
-  std::array<double, W * W> L{};
+  // Every entry read (row a, column k < a) is written first, so no clearing.
+  std::array<double, W * W> L;
   for (int a = 0; a < m; ++a)
     for (int bb = 0; bb <= a; ++bb) {
       double v = s.A[bb][a] + (a == bb && a > 0 ? ridge * s.wsum + featNoise * s.noise[a] : 0.0);
