@@ -151,6 +151,24 @@ TEST_P(EveryFilter, RankDeficientFeaturesGiveFiniteSaneOutput) {
   EXPECT_LE(mse(f->output(), s.clean), mse(s.color, s.clean) * 1.0001);
 }
 
+TEST_P(EveryFilter, NoFeaturesGiveFiniteSaneOutput) {
+  // The features are optional inputs: with only the colour, its variance and
+  // halves, a regression has the constant alone.
+  const Synthetic s = makeSynthetic(
+      24, 20, 0.01f, [](int x, int) { return 0.2f + 0.02f * float(x); },
+      [](int, int) { return 0.5f; });
+  auto f = createFilter(GetParam());
+  f->setInput("color", s.color);
+  f->setInput("variance", s.variance);
+  f->setInput("halfA", s.halfA);
+  f->setInput("halfB", s.halfB);
+  f->commit();
+  ASSERT_TRUE(f->execute());
+  for (float v : f->output().data) ASSERT_TRUE(std::isfinite(v));
+  for (float v : f->errorEstimate().data) ASSERT_TRUE(std::isfinite(v));
+  EXPECT_LE(mse(f->output(), s.clean), mse(s.color, s.clean) * 1.0001);
+}
+
 TEST_P(EveryFilter, OneSampleInputGivesFiniteSaneOutput) {
   // At 1 spp the variance of the mean is undefined (written as 0) and one
   // half buffer is empty: the filter must stay finite and keep the energy.

@@ -105,15 +105,20 @@ constexpr int kMaxColumns = 1 + kSpatial + kMaxFeatures;
 constexpr int paddedWidth(int columns) {
   return columns <= 8 ? 8 : 16;
 }
+// The design row's column of the first feature: after the constant and,
+// with `spatial`, the two offsets.
+constexpr int firstFeatureColumn(bool spatial) {
+  return spatial ? 1 + kSpatial : 1;
+}
 
 // Every pixel's features placed in a design row of paddedWidth(columns)
 // floats, at the columns they take (after the constant and the offsets),
 // zero elsewhere: a window's row is then its pixel's less the centre's plus
 // the constant and offsets, whole vectors at a time (a row written float by
 // float and read back as vectors stalled the loads that followed).
-std::vector<float> designRows(const std::vector<float>& feat, int nf, bool spatial) {
-  const int f0 = spatial ? 1 + kSpatial : 1, width = paddedWidth(f0 + nf);
-  const size_t pixels = nf > 0 ? feat.size() / size_t(nf) : 0;
+// Without features a row is the constant alone (and the offsets).
+std::vector<float> designRows(const std::vector<float>& feat, int nf, bool spatial, size_t pixels) {
+  const int f0 = firstFeatureColumn(spatial), width = paddedWidth(f0 + nf);
   std::vector<float> rows(pixels * size_t(width), 0.0f);
   for (size_t i = 0; i < pixels; ++i)
     for (int j = 0; j < nf; ++j)
@@ -144,7 +149,7 @@ struct Regressor {
   Plane operator()(const Plane& y, const Plane& guide, const Plane& guideVar, int patch, float k,
                    int r, int stride) const;
   // The design row's columns: the constant, the offsets, the features.
-  int columns() const { return 1 + (spatial ? kSpatial : 0) + nf; }
+  int columns() const { return firstFeatureColumn(spatial) + nf; }
 
  private:
   template <int W>
@@ -246,7 +251,7 @@ class Regression {
         w_(y.width),
         side_(2 * r + 1),
         m_(g.columns()),
-        f0_(g.spatial ? 1 + kSpatial : 1),
+        f0_(firstFeatureColumn(g.spatial)),
         leads_(size_t(side_ * side_ * W), 0.0f),
         acc_(zeroed(g.scratch.acc, size_t(y.width) * y.height * 3)),
         wacc_(zeroed(g.scratch.wacc, size_t(y.width) * y.height)),
@@ -684,7 +689,7 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
   if (st.kWide > 0) ks.push_back(st.kWide);
   const double steps = double(ks.size()) + (st.secondPass ? 1 : 0);
   Regressor::Scratch scratch;
-  const std::vector<float> rows = designRows(pf.values, pf.nf, st.spatial);
+  const std::vector<float> rows = designRows(pf.values, pf.nf, st.spatial, size_t(w) * h);
   const Regressor regress{rows,       pf.variance,  pf.nf,        st.ridge,     st.featNoise,
                           st.spatial, st.symmetric, st.geometric, st.tileBytes, scratch};
   const DualRegression dual{regress, A, B, halfVar, full, st.selectBlur, color};
