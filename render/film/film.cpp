@@ -138,25 +138,27 @@ UInt192 toUInt192(UInt128 v) {
   return r;
 }
 
-// The rest's value k (kRestValue <= k < kSampleValues) from the colour's
-// and the emission's: a fixed-point value, or a sum of them.
-template <class T>
-T restOf(const T& colour, const T& emission) {
-  return colour - emission;
+// The rest's value k (kSummedValues <= k < kSampleValues) of an array of
+// per-value integers (fixed-point values, their sums or half sums): the
+// colour's less the emission's.
+template <class Values>
+Int128 restFrom(const Values& a, int k) {
+  return Int128(a[size_t(k - kRestValue)]) - Int128(a[size_t(k - kRestValue + kEmissionValue)]);
 }
-constexpr int colourOf(int k) {
-  return k - kRestValue;
+void deriveRest(std::array<Int128, kSampleValues>& a) {
+  for (int k = kSummedValues; k < kSampleValues; ++k) a[size_t(k)] = restFrom(a, k);
 }
-constexpr int emissionOf(int k) {
-  return k - kRestValue + kEmissionValue;
+bool restIsDerived(const std::array<Int128, kSampleValues>& a) {
+  for (int k = kSummedValues; k < kSampleValues; ++k)
+    if (a[size_t(k)] != restFrom(a, k)) return false;
+  return true;
 }
 
 // A sample's fixed-point values, the rest's derived.
 std::array<Int128, kSampleValues> fixedValues(const std::array<float, kSampleValues>& v) {
   std::array<Int128, kSampleValues> q;
   for (int k = 0; k < kSummedValues; ++k) q[size_t(k)] = toFixed(v[size_t(k)]);
-  for (int k = kSummedValues; k < kSampleValues; ++k)
-    q[size_t(k)] = restOf(q[size_t(colourOf(k))], q[size_t(emissionOf(k))]);
+  deriveRest(q);
   return q;
 }
 
@@ -218,9 +220,7 @@ PixelStats statsOf(const CompactSums& s) {
   for (int k = 0; k < kSummedValues; ++k)
     valueStats(s.sum[k], s.sumA[k], toUInt192(s.sumSq[k]), k, p);
   for (int k = kSummedValues; k < kSampleValues; ++k)
-    valueStats(restOf(Int128(s.sum[colourOf(k)]), Int128(s.sum[emissionOf(k)])),
-               restOf(Int128(s.sumA[colourOf(k)]), Int128(s.sumA[emissionOf(k)])),
-               toUInt192(s.sumSq[k]), k, p);
+    valueStats(restFrom(s.sum, k), restFrom(s.sumA, k), toUInt192(s.sumSq[k]), k, p);
   return p;
 }
 
@@ -237,8 +237,7 @@ bool CompactSums::add(const std::array<float, kSampleValues>& v, int half) {
     if (half == 0 && __builtin_add_overflow(sumA[k], q[size_t(k)], &sa[k])) return false;
   }
   // Both terms lie within +-2^62, so the rest's value fits.
-  for (int k = kSummedValues; k < kSampleValues; ++k)
-    q[size_t(k)] = restOf(q[size_t(colourOf(k))], q[size_t(emissionOf(k))]);
+  for (int k = kSummedValues; k < kSampleValues; ++k) q[size_t(k)] = int64_t(restFrom(q, k));
   for (int k = 0; k < kSampleValues; ++k) {
     const int64_t v64 = q[size_t(k)];
     const uint64_t m = v64 < 0 ? uint64_t(0) - uint64_t(v64) : uint64_t(v64);
@@ -259,10 +258,7 @@ bool CompactSums::assign(const PixelSums& s) {
     if (s.sum[k] < INT64_MIN || s.sum[k] > INT64_MAX || s.sumA[k] < INT64_MIN ||
         s.sumA[k] > INT64_MAX)
       return false;
-  for (int k = kSummedValues; k < kSampleValues; ++k)
-    if (s.sum[k] != restOf(s.sum[colourOf(k)], s.sum[emissionOf(k)]) ||
-        s.sumA[k] != restOf(s.sumA[colourOf(k)], s.sumA[emissionOf(k)]))
-      return false;
+  if (!restIsDerived(s.sum) || !restIsDerived(s.sumA)) return false;
   n = s.n;
   nA = s.nA;
   nB = s.nB;
@@ -285,10 +281,8 @@ PixelSums CompactSums::widen() const {
     s.sum[k] = sum[k];
     s.sumA[k] = sumA[k];
   }
-  for (int k = kSummedValues; k < kSampleValues; ++k) {
-    s.sum[k] = restOf(s.sum[colourOf(k)], s.sum[emissionOf(k)]);
-    s.sumA[k] = restOf(s.sumA[colourOf(k)], s.sumA[emissionOf(k)]);
-  }
+  deriveRest(s.sum);
+  deriveRest(s.sumA);
   for (int k = 0; k < kSampleValues; ++k) s.sumSq[k] = toUInt192(sumSq[k]);
   return s;
 }
@@ -305,10 +299,8 @@ PixelSums sumsFrom(const PixelStats& p) {
     s.sum[k] = p.nA + p.nB == p.n ? sumA + sumB : Int128(std::nearbyint(p.mean[k] * p.n * kTwo32));
   }
   // The rest's sums are the colour's less the emission's, as a film's are.
-  for (int k = kSummedValues; k < kSampleValues; ++k) {
-    s.sum[k] = restOf(s.sum[colourOf(k)], s.sum[emissionOf(k)]);
-    s.sumA[k] = restOf(s.sumA[colourOf(k)], s.sumA[emissionOf(k)]);
-  }
+  deriveRest(s.sum);
+  deriveRest(s.sumA);
   if (p.n == 0) return s;
   for (int k = 0; k < kSampleValues; ++k) {
     Int128 a, r;
