@@ -57,20 +57,23 @@ Synthetic makeSynthetic(int w, int h, float v, const std::function<float(int, in
   return s;
 }
 
-// The filter with the synthetic inputs and `params`, committed. Parameters
-// go in before commit(), as the CLI sets them: a later commit() clamps the
-// already clamped inputs again.
+// The filter with the synthetic inputs (the features unless told not to)
+// and `params`, committed. Parameters go in before commit(), as the CLI sets
+// them: a later commit() clamps the already clamped inputs again.
 std::unique_ptr<ReconstructionFilter> make(const std::string& name, const Synthetic& s,
-                                           const std::map<std::string, double>& params = {}) {
+                                           const std::map<std::string, double>& params = {},
+                                           bool features = true) {
   auto f = createFilter(name);
   for (const auto& [n, v] : params) f->setParameter(n, v);
   f->setInput("color", s.color);
   f->setInput("variance", s.variance);
   f->setInput("halfA", s.halfA);
   f->setInput("halfB", s.halfB);
-  f->setInput("albedo", s.albedo);
-  f->setInput("normal", s.normal);
-  f->setInput("depth", s.depth);
+  if (features) {
+    f->setInput("albedo", s.albedo);
+    f->setInput("normal", s.normal);
+    f->setInput("depth", s.depth);
+  }
   f->commit();
   return f;
 }
@@ -157,12 +160,7 @@ TEST_P(EveryFilter, NoFeaturesGiveFiniteSaneOutput) {
   const Synthetic s = makeSynthetic(
       24, 20, 0.01f, [](int x, int) { return 0.2f + 0.02f * float(x); },
       [](int, int) { return 0.5f; });
-  auto f = createFilter(GetParam());
-  f->setInput("color", s.color);
-  f->setInput("variance", s.variance);
-  f->setInput("halfA", s.halfA);
-  f->setInput("halfB", s.halfB);
-  f->commit();
+  auto f = make(GetParam(), s, {}, false);
   ASSERT_TRUE(f->execute());
   for (float v : f->output().data) ASSERT_TRUE(std::isfinite(v));
   for (float v : f->errorEstimate().data) ASSERT_TRUE(std::isfinite(v));
