@@ -333,7 +333,7 @@ class Regression {
         auto& xq = s.X[size_t(s.rows)];
         std::memcpy(xq.data(), x, sizeof x);
         accumulateRow(s, xq, m_, wt, &y_.data[size_t(q) * 3]);
-        const float* vq = &g_.featVar[size_t(q) * nf];
+        const float* vq = g_.featVar.data() + size_t(q) * nf;
         for (int j = 0; j < nf; ++j) s.noise[f0_ + j] += wt * vq[j];
         s.Q[size_t(s.rows)] = q;
         // The window's prediction lands in q only as far as q, from its own
@@ -440,12 +440,12 @@ Plane featureGuidedBlur(const Plane& v, const std::vector<float>& feat, int nf, 
   tbb::parallel_for(0, h, [&](int y) {
     std::vector<double> acc(size_t(v.channels));
     for (int x = 0; x < w; ++x) {
-      const float* fp = &feat[(size_t(y) * w + x) * nf];
+      const float* fp = feat.data() + (size_t(y) * w + x) * nf;
       std::fill(acc.begin(), acc.end(), 0.0);
       double ws = 0;
       for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy)
         for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
-          const float* fq = &feat[(size_t(qy) * w + qx) * nf];
+          const float* fq = feat.data() + (size_t(qy) * w + qx) * nf;
           float d2 = 0;
           for (int j = 0; j < nf; ++j) d2 += (fq[j] - fp[j]) * (fq[j] - fp[j]);
           const double wt = expNonPositive(-d2 / s2);
