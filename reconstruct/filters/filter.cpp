@@ -122,8 +122,11 @@ void ReconstructionFilter::splitEmission() {
   if (halves && !(hasInput("emissionHalfA") && hasInput("emissionHalfB"))) return;
   emission_ = std::move(inputs_["emission"]);
   auto subtract = [&](const char* from, const Plane& e) {
-    for (size_t i = 0; i < e.data.size(); ++i)
-      inputs_[from].data[i] = std::max(0.0f, inputs_[from].data[i] - e.data[i]);
+    std::vector<float>& to = inputs_[from].data;
+    tbb::parallel_for(size_t(0), e.data.size(), size_t(1) << 16, [&](size_t i0) {
+      const size_t i1 = std::min(e.data.size(), i0 + (size_t(1) << 16));
+      for (size_t i = i0; i < i1; ++i) to[i] = std::max(0.0f, to[i] - e.data[i]);
+    });
   };
   subtract("color", emission_);
   if (halves) {

@@ -11,17 +11,41 @@
 
 namespace kiln {
 
-bool planeFromImage(const Image& img, const std::vector<std::string>& names, Plane& out) {
-  std::vector<int> idx;
-  for (const auto& n : names) {
-    const int i = img.channel(n);
-    if (i < 0) return false;
-    idx.push_back(i);
+std::vector<Plane> planesFromImage(const Image& img,
+                                   const std::vector<std::vector<std::string>>& names) {
+  std::vector<Plane> planes(names.size());
+  // Per plane the image's channel of each of its channels; none when one is
+  // missing.
+  std::vector<std::vector<int>> index(names.size());
+  for (size_t p = 0; p < names.size(); ++p) {
+    for (const std::string& n : names[p]) index[p].push_back(img.channel(n));
+    if (std::find(index[p].begin(), index[p].end(), -1) != index[p].end()) {
+      index[p].clear();
+      continue;
+    }
+    planes[p] = Plane(img.width, img.height, int(names[p].size()));
   }
-  out = Plane(img.width, img.height, int(names.size()));
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x)
-      for (size_t c = 0; c < idx.size(); ++c) out.at(x, y, int(c)) = img.at(x, y, idx[c]);
+  // One pass over the interleaved image, rows in parallel: a large film's
+  // pixels span several cache lines, which one pass per plane would read
+  // again for every plane.
+  const size_t nc = img.channels.size();
+  tbb::parallel_for(0, img.height, [&](int y) {
+    for (size_t p = 0; p < planes.size(); ++p) {
+      if (index[p].empty()) continue;
+      const int k = int(index[p].size());
+      const float* from = img.data.data() + size_t(y) * img.width * nc;
+      float* to = planes[p].px(0, y);
+      for (int x = 0; x < img.width; ++x, from += nc, to += k)
+        for (int c = 0; c < k; ++c) to[c] = from[index[p][c]];
+    }
+  });
+  return planes;
+}
+
+bool planeFromImage(const Image& img, const std::vector<std::string>& names, Plane& out) {
+  std::vector<Plane> planes = planesFromImage(img, {names});
+  if (planes[0].empty() && !names.empty()) return false;
+  out = std::move(planes[0]);
   return true;
 }
 
@@ -54,13 +78,15 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
       {"emissionHalfA", {"emissionHalfA.R", "emissionHalfA.G", "emissionHalfA.B"}},
       {"emissionHalfB", {"emissionHalfB.R", "emissionHalfB.G", "emissionHalfB.B"}},
       {"restVariance", {"restVariance.R", "restVariance.G", "restVariance.B"}}};
+  std::vector<std::vector<std::string>> channels;
+  for (const Spec& s : specs) channels.push_back(s.channels);
+  std::vector<Plane> planes = planesFromImage(img, channels);
   std::vector<std::string> missing;
-  for (const Spec& s : specs) {
-    Plane p;
-    if (planeFromImage(img, s.channels, p)) {
-      f.setInput(s.input, std::move(p));
+  for (size_t i = 0; i < specs.size(); ++i) {
+    if (!planes[i].empty()) {
+      f.setInput(specs[i].input, std::move(planes[i]));
     } else {
-      missing.push_back(s.input);
+      missing.push_back(specs[i].input);
     }
   }
   if (!f.hasInput("color")) throw Error(name, 0, "has no R, G, B channels to filter");

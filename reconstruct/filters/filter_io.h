@@ -12,6 +12,9 @@ namespace kiln {
 
 // The named channels of `img` as one plane; false when one is missing.
 bool planeFromImage(const Image& img, const std::vector<std::string>& names, Plane& out);
+// Several planes at once, each empty when one of its channels is missing.
+std::vector<Plane> planesFromImage(const Image& img,
+                                   const std::vector<std::vector<std::string>>& names);
 
 // Sets every input the image provides and returns the names of those it
 // lacked (e.g. "halfA", "albedo").
