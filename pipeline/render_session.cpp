@@ -487,7 +487,7 @@ void RenderSession::writeOutputs() {
     Image img = filmToImage(film_, meta);
     if (ic_) {
       Plane aovs(cacheAovs.width, cacheAovs.height, int(kCacheAovNames.size()));
-      aovs.data = cacheAovs.data;
+      aovs.data.assign(cacheAovs.data.begin(), cacheAovs.data.end());
       setChannels(img, kCacheAovNames, aovs);
     }
     writeFiltered(img);

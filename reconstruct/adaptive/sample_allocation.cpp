@@ -40,7 +40,7 @@ Plane prepareErrorMap(const Plane& error, const AllocationOptions& opt) {
   for (float& v : e.data)
     if (!std::isfinite(v) || v < 0) v = 0;
   if (opt.clampQuantile < 1 && !e.data.empty()) {
-    std::vector<float> sorted = e.data;
+    std::vector<float> sorted(e.data.begin(), e.data.end());
     const size_t k = std::min(sorted.size() - 1, size_t(opt.clampQuantile * double(sorted.size())));
     std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(k), sorted.end());
     const float cap = sorted[k];

@@ -122,7 +122,7 @@ void ReconstructionFilter::splitEmission() {
   if (halves && !(hasInput("emissionHalfA") && hasInput("emissionHalfB"))) return;
   emission_ = std::move(inputs_["emission"]);
   auto subtract = [&](const char* from, const Plane& e) {
-    std::vector<float>& to = inputs_[from].data;
+    auto& to = inputs_[from].data;
     tbb::parallel_for(size_t(0), e.data.size(), size_t(1) << 16, [&](size_t i0) {
       const size_t i1 = std::min(e.data.size(), i0 + (size_t(1) << 16));
       for (size_t i = i0; i < i1; ++i) to[i] = std::max(0.0f, to[i] - e.data[i]);

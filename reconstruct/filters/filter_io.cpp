@@ -153,7 +153,7 @@ void setChannels(Image& img, const std::vector<std::string>& names, const Plane&
   }
   if (!added.empty()) {
     const size_t oldNc = img.channels.size(), nc = oldNc + added.size();
-    std::vector<float> data(size_t(img.width) * img.height * nc, 0.f);
+    ImageValues data(size_t(img.width) * img.height * nc);
     // An image without channels yet has no data to copy (nor an element to
     // point at).
     if (oldNc > 0)

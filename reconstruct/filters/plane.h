@@ -6,15 +6,21 @@
 #include <string>
 #include <vector>
 
+#include "render/core/zeroed_allocator.h"
+
 namespace kiln {
 
 struct Plane {
   int width = 0, height = 0, channels = 0;
-  std::vector<float> data;
+  // Zero-filled planes come from fresh pages, first touched by the
+  // threads that fill them (render/core/zeroed_allocator.h).
+  std::vector<float, ZeroedAllocator<float>> data;
 
   Plane() = default;
   Plane(int w, int h, int c, float fill = 0)
-      : width(w), height(h), channels(c), data(size_t(w) * h * c, fill) {}
+      : width(w), height(h), channels(c), data(size_t(w) * h * c) {
+    if (fill != 0) std::fill(data.begin(), data.end(), fill);
+  }
   bool empty() const { return data.empty(); }
   float& at(int x, int y, int c) { return data[(size_t(y) * width + x) * channels + c]; }
   float at(int x, int y, int c) const { return data[(size_t(y) * width + x) * channels + c]; }

@@ -49,7 +49,7 @@ RGBImage rgbOf(const Plane& p) {
   RGBImage img;
   img.width = p.width;
   img.height = p.height;
-  img.rgb = p.data;
+  img.rgb.assign(p.data.begin(), p.data.end());
   return img;
 }
 

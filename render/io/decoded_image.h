@@ -8,7 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "render/core/zeroed_allocator.h"
+
 namespace kiln {
+
+// An image's interleaved values. Sizing it writes nothing (the zeros come
+// from fresh pages), so a large film's pages are first touched by the
+// threads that decode into them, not cleared by one thread up front.
+using ImageValues = std::vector<float, ZeroedAllocator<float>>;
 
 struct DecodedImage {
   int width = 0, height = 0;
@@ -17,7 +24,7 @@ struct DecodedImage {
   // display-referred values (scaled to [0, 1] in `values`), floats linear ones.
   enum class Type { UInt8, Integer, Float } type = Type::Float;
   std::vector<uint8_t> bytes;  // UInt8 images read with keepBytes: interleaved bytes
-  std::vector<float> values;   // otherwise: interleaved values
+  ImageValues values;          // otherwise: interleaved values
   std::map<std::string, std::string> metadata;
 };
 

@@ -161,7 +161,7 @@ Imf::FrameBuffer interleavedSlices(const std::vector<std::string>& channels, int
 }  // namespace
 
 void writeExrFile(const std::string& path, int width, int height,
-                  const std::vector<std::string>& channels, const std::vector<float>& data,
+                  const std::vector<std::string>& channels, std::span<const float> data,
                   const ExrAttributes& attributes, ExrCompression compression) {
   if (data.size() != size_t(width) * height * channels.size())
     throw Error(path, 0, "image size does not match its pixels");
@@ -274,7 +274,7 @@ DecodedImage readExrFile(const std::string& path) {
     img.height = int(h);
     img.channels = readingOrder(names);
     const size_t nc = img.channels.size();
-    img.values.assign(size_t(w) * size_t(h) * nc, 0.0f);
+    img.values = ImageValues(size_t(w) * size_t(h) * nc);
     const Imf::FrameBuffer fb =
         interleavedSlices(img.channels, int(w), img.values.data(), dw.min.x, dw.min.y);
     file.setFrameBuffer(fb);

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,7 @@ struct ExrAttributes {
 // `path` as written; no atomic rename here (image_io does that). Throws
 // kiln::Error.
 void writeExrFile(const std::string& path, int width, int height,
-                  const std::vector<std::string>& channels, const std::vector<float>& data,
+                  const std::vector<std::string>& channels, std::span<const float> data,
                   const ExrAttributes& attributes, ExrCompression compression);
 // The same, with the pixels made a band of rows at a time: `fill(y0, y1, out)`
 // writes rows [y0, y1) interleaved into `out`, so that an image computed from

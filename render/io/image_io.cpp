@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -249,7 +250,7 @@ bool isFilmChannel(const std::string& name) {
 Image filmToImage(const Film& film, const RenderMetadata& meta) {
   const std::vector<FilmChannel>& chans = filmChannels();
   const int w = film.width(), h = film.height(), nc = int(chans.size());
-  std::vector<float> data(size_t(w) * h * nc);
+  ImageValues data(size_t(w) * h * nc);
   // Rows in parallel: deriving the statistics from the exact sums is most of
   // the cost of writing a large film.
   tbb::parallel_for(0, h, [&](int y) {
@@ -269,6 +270,80 @@ Image filmToImage(const Film& film, const RenderMetadata& meta) {
   return img;
 }
 
+namespace {
+// Row y of filmFromImage: the film's pixels from the image's channels
+// (`index` per film channel, -1 where not written).
+void fillFilmRow(Film& film, const Image& img, const std::vector<int>& index,
+                 const std::vector<FilmChannel>& chans, size_t nc, int y, const std::string& path) {
+  for (int x = 0; x < img.width; ++x) {
+    const float* d = &img.data[(size_t(y) * img.width + x) * nc];
+    auto count = [&](int c) {
+      const float v = d[index[c]];
+      if (!(v >= 0 && v <= kMaxExactCount) || v != std::floor(v))
+        throw Error(path, 0,
+                    "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " +
+                        chans[c].name + " = " + std::to_string(v) +
+                        ", not a sample count; the file is corrupt");
+      return uint32_t(v);
+    };
+    PixelStats p;
+    uint32_t rejected = 0;
+    for (size_t c = 0; c < chans.size(); ++c) {
+      const FilmChannel& ch = chans[c];
+      if (ch.s == Stat::Count) p.n = count(int(c));
+      if (ch.s == Stat::CountA) p.nA = count(int(c));
+      if (ch.s == Stat::CountB) p.nB = count(int(c));
+      if (ch.s == Stat::Rejected) rejected = count(int(c));
+    }
+    if (p.nA + p.nB != p.n)
+      throw Error(path, 0,
+                  "pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                      "): sppHalfA + sppHalfB != spp; the file is corrupt");
+    for (size_t c = 0; c < chans.size(); ++c) {
+      const FilmChannel& ch = chans[c];
+      if (index[c] < 0) {
+        // Not written (`--aovs stages`): the colour's less the emission's.
+        const int k = ch.k - kRestValue;
+        if (ch.s == Stat::Mean) p.mean[ch.k] = p.mean[k] - p.mean[kEmissionValue + k];
+        if (ch.s == Stat::HalfA) p.meanA[ch.k] = p.meanA[k] - p.meanA[kEmissionValue + k];
+        if (ch.s == Stat::HalfB) p.meanB[ch.k] = p.meanB[k] - p.meanB[kEmissionValue + k];
+        continue;
+      }
+      const double v = d[index[c]];
+      if (!std::isfinite(v))
+        throw Error(path, 0,
+                    "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " + ch.name +
+                        " = " + std::to_string(v) + "; the file is corrupt");
+      // Beyond the film's range its sums cannot hold the value (film.h).
+      const double limit = ch.s == Stat::Var ? kFilmValueLimit * kFilmValueLimit : kFilmValueLimit;
+      if (std::abs(v) > limit)
+        throw Error(path, 0,
+                    "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " + ch.name +
+                        " = " + std::to_string(v) +
+                        ", beyond the film's range of +-2^51; it cannot be continued");
+      switch (ch.s) {
+        case Stat::Mean:
+          p.mean[ch.k] = v;
+          break;
+        case Stat::Var:
+          // M2 back from the variance of the mean.
+          p.m2[ch.k] = p.n >= 2 ? v * double(p.n) * double(p.n - 1) : 0.0;
+          break;
+        case Stat::HalfA:
+          p.meanA[ch.k] = v;
+          break;
+        case Stat::HalfB:
+          p.meanB[ch.k] = v;
+          break;
+        default:
+          break;
+      }
+    }
+    film.setPixel(x, y, sumsFrom(p), rejected);
+  }
+}
+}  // namespace
+
 Film filmFromImage(const Image& img, const std::string& path) {
   const std::vector<FilmChannel>& chans = allFilmChannels();
   std::vector<int> index;
@@ -283,74 +358,18 @@ Film filmFromImage(const Image& img, const std::string& path) {
   }
   Film film(img.width, img.height);
   const size_t nc = img.channels.size();
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) {
-      const float* d = &img.data[(size_t(y) * img.width + x) * nc];
-      auto count = [&](int c) {
-        const float v = d[index[c]];
-        if (!(v >= 0 && v <= kMaxExactCount) || v != std::floor(v))
-          throw Error(path, 0,
-                      "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " +
-                          chans[c].name + " = " + std::to_string(v) +
-                          ", not a sample count; the file is corrupt");
-        return uint32_t(v);
-      };
-      PixelStats p;
-      uint32_t rejected = 0;
-      for (size_t c = 0; c < chans.size(); ++c) {
-        const FilmChannel& ch = chans[c];
-        if (ch.s == Stat::Count) p.n = count(int(c));
-        if (ch.s == Stat::CountA) p.nA = count(int(c));
-        if (ch.s == Stat::CountB) p.nB = count(int(c));
-        if (ch.s == Stat::Rejected) rejected = count(int(c));
-      }
-      if (p.nA + p.nB != p.n)
-        throw Error(path, 0,
-                    "pixel (" + std::to_string(x) + ", " + std::to_string(y) +
-                        "): sppHalfA + sppHalfB != spp; the file is corrupt");
-      for (size_t c = 0; c < chans.size(); ++c) {
-        const FilmChannel& ch = chans[c];
-        if (index[c] < 0) {
-          // Not written (`--aovs stages`): the colour's less the emission's.
-          const int k = ch.k - kRestValue;
-          if (ch.s == Stat::Mean) p.mean[ch.k] = p.mean[k] - p.mean[kEmissionValue + k];
-          if (ch.s == Stat::HalfA) p.meanA[ch.k] = p.meanA[k] - p.meanA[kEmissionValue + k];
-          if (ch.s == Stat::HalfB) p.meanB[ch.k] = p.meanB[k] - p.meanB[kEmissionValue + k];
-          continue;
-        }
-        const double v = d[index[c]];
-        if (!std::isfinite(v))
-          throw Error(path, 0,
-                      "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " +
-                          ch.name + " = " + std::to_string(v) + "; the file is corrupt");
-        // Beyond the film's range its sums cannot hold the value (film.h).
-        const double limit =
-            ch.s == Stat::Var ? kFilmValueLimit * kFilmValueLimit : kFilmValueLimit;
-        if (std::abs(v) > limit)
-          throw Error(path, 0,
-                      "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has " +
-                          ch.name + " = " + std::to_string(v) +
-                          ", beyond the film's range of +-2^51; it cannot be continued");
-        switch (ch.s) {
-          case Stat::Mean:
-            p.mean[ch.k] = v;
-            break;
-          case Stat::Var:
-            // M2 back from the variance of the mean.
-            p.m2[ch.k] = p.n >= 2 ? v * double(p.n) * double(p.n - 1) : 0.0;
-            break;
-          case Stat::HalfA:
-            p.meanA[ch.k] = v;
-            break;
-          case Stat::HalfB:
-            p.meanB[ch.k] = v;
-            break;
-          default:
-            break;
-        }
-      }
-      film.setPixel(x, y, sumsFrom(p), rejected);
+  // Rows in parallel, each stopping at its first bad pixel; the error
+  // reported is the first in row order, as a serial read would find it.
+  std::vector<std::exception_ptr> failed(size_t(img.height));
+  tbb::parallel_for(0, img.height, [&](int y) {
+    try {
+      fillFilmRow(film, img, index, chans, nc, y, path);
+    } catch (...) {
+      failed[size_t(y)] = std::current_exception();
     }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
   return film;
 }
 
@@ -366,7 +385,7 @@ void checkSampleCounts(const Film& film, uint64_t moreSamplesPerPixelAtMost,
                 "render fewer samples per pixel");
 }
 
-void writeImageEXR(const std::vector<float>& data, int w, int h,
+void writeImageEXR(std::span<const float> data, int w, int h,
                    const std::vector<std::string>& channels, const std::string& path,
                    const RenderMetadata& meta) {
   writeAtomically(path, [&](const std::string& tmp) {
@@ -409,7 +428,7 @@ void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadat
   writeImageEXR(fill, w, h, names, path, meta);
 }
 
-void writeRGBPNG(const std::vector<float>& rgb, int w, int h, const std::string& path,
+void writeRGBPNG(std::span<const float> rgb, int w, int h, const std::string& path,
                  float exposure) {
   if (rgb.size() != size_t(w) * h * 3) throw Error(path, 0, "image size does not match its pixels");
   const float scale = std::exp2(exposure);

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,7 +33,7 @@ FilmAovs filmAovs();
 // (names.size() floats each, row-major, the film's size).
 struct ExtraChannels {
   std::vector<std::string> names;
-  const std::vector<float>& values;
+  std::span<const float> values;
 };
 // Every writer here writes atomically: to a temporary name in the same
 // folder, then renames, so a failure never leaves a partial file. Throws
@@ -43,7 +44,7 @@ struct ExtraChannels {
 void writeFilmEXR(const Film& film, const std::string& path, const RenderMetadata& meta,
                   const std::vector<ExtraChannels>& extra = {});
 // Any float image with named channels (interleaved), atomically.
-void writeImageEXR(const std::vector<float>& data, int width, int height,
+void writeImageEXR(std::span<const float> data, int width, int height,
                    const std::vector<std::string>& channels, const std::string& path,
                    const RenderMetadata& meta);
 // The same, its pixels made a band of rows at a time by `fill` (exr_file.h).
@@ -69,7 +70,7 @@ void checkSampleCounts(const Film& film, uint64_t more, const std::string& path)
 // Mean radiance, clamped and sRGB-encoded to 8 bits; `exposure` in stops.
 void writeFilmPNG(const Film& film, const std::string& path, float exposure = 0);
 // An RGB float image (3 floats per pixel, row-major), tone-mapped the same way.
-void writeRGBPNG(const std::vector<float>& rgb, int width, int height, const std::string& path,
+void writeRGBPNG(std::span<const float> rgb, int width, int height, const std::string& path,
                  float exposure = 0);
 // Every stored sample as one deep sample (OpenEXR deep scanline). Channels:
 // R G B, albedo.R/G/B, N.X/Y/Z, Z (distance), sampleIndex (uint).
@@ -78,7 +79,7 @@ void writeSamplesDeepEXR(const Film& film, const std::string& path, const Render
 struct Image {
   int width = 0, height = 0;
   std::vector<std::string> channels;
-  std::vector<float> data;  // interleaved, channels.size() per pixel
+  ImageValues data;  // interleaved, channels.size() per pixel
   std::map<std::string, std::string> metadata;
 
   int channel(const std::string& name) const;  // -1 when absent
