@@ -2,8 +2,9 @@
 # Every include names its file from the repository root ("render/film/film.h").
 add_library(kiln_render_deps INTERFACE)
 target_include_directories(kiln_render_deps INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(kiln_render_deps INTERFACE embree TBB::tbb OpenEXR::OpenEXR PNG::PNG
-                                                 ${CMAKE_DL_LIBS})
+target_link_libraries(kiln_render_deps INTERFACE embree TBB::tbb OpenEXR::OpenEXR
+                                                 OpenEXR::OpenEXRCore PkgConfig::libdeflate
+                                                 PNG::PNG ${CMAKE_DL_LIBS})
 
 set(KILN_RENDER_PARTS core scene shapes lights bsdfs textures integrators samplers film io)
 add_library(kiln_render STATIC)

@@ -12,6 +12,7 @@ add_executable(kiln_tests
   test_cornell.cpp
   test_determinism.cpp
   test_emission.cpp
+  test_exr_files.cpp
   test_environment.cpp
   test_film.cpp
   test_filters.cpp

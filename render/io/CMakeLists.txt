@@ -1,5 +1,9 @@
 add_library(kiln_render_io OBJECT
   exr_file.cpp
+  exr_core_file.cpp
+  exr_zip.cpp
+  exr_zip_reader.cpp
+  exr_zip_writer.cpp
   image_decoder.cpp
   image_io.cpp
   png_file.cpp

@@ -25,6 +25,8 @@
 
 #include "render/core/error.h"
 #include "render/core/plugin_table.h"
+#include "render/io/exr_zip_reader.h"
+#include "render/io/exr_zip_writer.h"
 
 namespace kiln {
 
@@ -69,14 +71,6 @@ void insertAttributes(Imf::Header& header, const ExrAttributes& a) {
   for (const auto& [k, v] : a.numbers) header.insert(k, Imf::FloatAttribute(float(v)));
 }
 
-// Numbers as the shortest text that reads back to the same value.
-template <class T>
-std::string shortest(T v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 // The layer of "albedoHalfA.R" is "albedoHalfA"; of "spp", "".
 std::string layerOf(const std::string& name) {
   const size_t dot = name.rfind('.');
@@ -108,7 +102,46 @@ std::string printable(const std::string& s) {
   return o;
 }
 
+// The files kiln writes (ZIP or ZIPS floats) through the faster reader;
+// false, having read nothing, for any other kind.
+bool readZipExr(const std::string& path, DecodedImage& img) {
+  const ZipExrReader file(path);
+  if (!file.readable()) return false;
+  checkExrImageSize(path, file.width(), file.height(), file.channels().size());
+  img.width = file.width();
+  img.height = file.height();
+  img.channels = readingOrder(file.channels());
+  std::vector<size_t> slot;
+  for (const std::string& c : file.channels())
+    slot.push_back(size_t(std::find(img.channels.begin(), img.channels.end(), c) -
+                          img.channels.begin()));
+  img.values = ImageValues(size_t(img.width) * size_t(img.height) * img.channels.size());
+  file.read(img.values.data(), img.channels.size(), slot);
+  img.metadata = file.metadata();
+  return true;
+}
+
 }  // namespace
+
+std::string exrNumberText(float v) {
+  char buf[64];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+std::string exrNumberText(double v) {
+  char buf[64];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+void checkExrImageSize(const std::string& path, int64_t w, int64_t h, size_t channels) {
+  const double values = double(w) * double(h) * double(channels);
+  if (w <= 0 || h <= 0 || channels == 0 || double(w) * h > double(1 << 28) ||
+      values > double(1u << 29) || w > kMaxImageSide || h > kMaxImageSide)
+    throw Error(path, 0,
+                "claims " + std::to_string(w) + "x" + std::to_string(h) + "x" +
+                    std::to_string(channels) +
+                    " values, more than kiln reads (2^28 pixels, 65536 on a side); the header "
+                    "is damaged or the image too large");
+}
 
 ExrCompression exrCompressionNamed(const std::string& name) {
   for (const CompressionName& n : kCompressions)
@@ -165,6 +198,17 @@ void writeExrFile(const std::string& path, int width, int height,
                   const ExrAttributes& attributes, ExrCompression compression) {
   if (data.size() != size_t(width) * height * channels.size())
     throw Error(path, 0, "image size does not match its pixels");
+  if (compression == ExrCompression::Zip || compression == ExrCompression::Zips) {
+    const size_t rowValues = size_t(width) * channels.size();
+    writeZipExrFile(
+        path, width, height, channels,
+        [&](int y0, int y1, float* out) {
+          std::copy(data.begin() + ptrdiff_t(size_t(y0) * rowValues),
+                    data.begin() + ptrdiff_t(size_t(y1) * rowValues), out);
+        },
+        attributes, compression == ExrCompression::Zips);
+    return;
+  }
   useEveryCore();
   try {
     Imf::OutputFile file(path.c_str(), flatHeader(width, height, channels, attributes, compression),
@@ -179,6 +223,9 @@ void writeExrFile(const std::string& path, int width, int height,
 void writeExrFile(const std::string& path, int width, int height,
                   const std::vector<std::string>& channels, const ExrRowFiller& fill,
                   const ExrAttributes& attributes, ExrCompression compression) {
+  if (compression == ExrCompression::Zip || compression == ExrCompression::Zips)
+    return writeZipExrFile(path, width, height, channels, fill, attributes,
+                           compression == ExrCompression::Zips);
   useEveryCore();
   // Bands of whole 16-line ZIP blocks, a few per core, so that OpenEXR
   // compresses a band's blocks in parallel.
@@ -242,9 +289,10 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
 
 DecodedImage readExrFile(const std::string& path) {
   checkExrHeader(path);
-  useEveryCore();
   DecodedImage img;
   img.type = DecodedImage::Type::Float;
+  if (readZipExr(path, img)) return img;
+  useEveryCore();
   try {
     Imf::InputFile file(path.c_str(), Imf::globalThreadCount());
     const Imf::Header& header = file.header();
@@ -262,14 +310,7 @@ DecodedImage readExrFile(const std::string& path) {
                         "resolution");
       names.push_back(it.name());
     }
-    const double values = double(w) * double(h) * double(names.size());
-    if (w <= 0 || h <= 0 || names.empty() || double(w) * h > double(1 << 28) ||
-        values > double(1u << 29) || w > kMaxImageSide || h > kMaxImageSide)
-      throw Error(path, 0,
-                  "claims " + std::to_string(w) + "x" + std::to_string(h) + "x" +
-                      std::to_string(names.size()) +
-                      " values, more than kiln reads (2^28 pixels, 65536 on a side); the header "
-                      "is damaged or the image too large");
+    checkExrImageSize(path, w, h, names.size());
     img.width = int(w);
     img.height = int(h);
     img.channels = readingOrder(names);
@@ -284,9 +325,9 @@ DecodedImage readExrFile(const std::string& path) {
       if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))
         img.metadata[it.name()] = s->value();
       else if (auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a))
-        img.metadata[it.name()] = shortest(f->value());
+        img.metadata[it.name()] = exrNumberText(f->value());
       else if (auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&a))
-        img.metadata[it.name()] = shortest(d->value());
+        img.metadata[it.name()] = exrNumberText(d->value());
       else if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
         img.metadata[it.name()] = std::to_string(i->value());
     }

@@ -72,5 +72,10 @@ void checkExrHeader(const std::string& path);
 // The longest side kiln reads from an image or a checkpoint: a damaged header
 // claiming more is refused before anything is allocated.
 inline constexpr int kMaxImageSide = 1 << 16;
+// Throws kiln::Error when an image of this size is more than kiln reads.
+void checkExrImageSize(const std::string& path, int64_t width, int64_t height, size_t channels);
+// An attribute's number as the shortest text that reads back to it.
+std::string exrNumberText(float v);
+std::string exrNumberText(double v);
 
 }  // namespace kiln

@@ -1,0 +1,39 @@
+// ZIP and ZIPS scanline EXRs of float channels read through OpenEXR's core
+// library, their blocks read and inflated in parallel by libdeflate
+// (exr_zip.h): the kind of file every stage writes. Other EXRs (tiled, deep,
+// multi-part, half floats, other compressions) are OpenEXR's C++ library's.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "render/io/exr_core_file.h"
+
+namespace kiln {
+
+class ZipExrReader {
+ public:
+  explicit ZipExrReader(const std::string& path);  // throws kiln::Error
+  // A single-part ZIP or ZIPS scanline image of full-resolution FLOAT
+  // channels; only then may read() be called.
+  bool readable() const { return readable_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const std::vector<std::string>& channels() const { return channels_; }  // the file's order
+  // The string, float, double and int attributes, numbers as text.
+  std::map<std::string, std::string> metadata() const;
+  // Every block: channel c of pixel (x, y), counted from the data window's
+  // corner, to out[(y * width + x) * stride + slot[c]]. Throws on a damaged
+  // block.
+  void read(float* out, size_t stride, const std::vector<size_t>& slot) const;
+
+ private:
+  std::string path_;
+  ExrCoreFile file_;
+  bool readable_ = false;
+  int width_ = 0, height_ = 0, minY_ = 0, lines_ = 1;
+  std::vector<std::string> channels_;
+};
+
+}  // namespace kiln
