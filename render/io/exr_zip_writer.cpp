@@ -1,7 +1,8 @@
 #include "render/io/exr_zip_writer.h"
 
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <bit>
@@ -56,33 +57,61 @@ void writeZipExrFile(const std::string& path, int width, int height,
 
   const size_t nc = channels.size(), w = size_t(width);
   const int lines = oneLinePerBlock ? 1 : 16;
-  // Bands of whole blocks, several per core, compressed in parallel.
-  const int band = 128;
-  std::vector<float> rows(size_t(band) * w * nc);
-  std::vector<std::vector<uint8_t>> blocks(size_t(band / lines));
+  // Work goes in groups of 16 rows (one ZIP block, or sixteen ZIPS blocks):
+  // made by `fill`, packed and compressed in parallel, written in order, so
+  // that no thread waits for a whole band to finish. A group's slot is free
+  // again once the group `slots` before it has been written.
+  constexpr int kGroup = 16;
+  struct Group {
+    int y0 = 0, y1 = 0;
+    std::vector<float> rows;
+    std::vector<std::vector<uint8_t>> blocks;
+  };
+  const size_t slots = 2 * size_t(tbb::this_task_arena::max_concurrency()) + 2;
+  std::vector<Group> groups(slots);
   tbb::enumerable_thread_specific<ThreadBuffers> buffers;
-  for (int y0 = 0; y0 < height; y0 += band) {
-    const int y1 = std::min(height, y0 + band);
-    fill(y0, y1, rows.data());
-    const int count = (y1 - y0 + lines - 1) / lines;
-    tbb::parallel_for(0, count, [&](int b) {
-      ThreadBuffers& t = buffers.local();
-      const int first = y0 + b * lines, last = std::min(y1, first + lines);
-      t.raw.resize(size_t(last - first) * w * nc);
-      float* to = t.raw.data();
-      for (int y = first; y < last; ++y) {
-        const float* row = rows.data() + size_t(y - y0) * w * nc;
-        for (size_t c : order)
-          for (size_t x = 0; x < w; ++x) *to++ = row[x * nc + c];
-      }
-      const std::vector<uint8_t>& packed = t.codec.compress(
-          reinterpret_cast<const uint8_t*>(t.raw.data()), t.raw.size() * sizeof(float));
-      blocks[size_t(b)].assign(packed.begin(), packed.end());
-    });
-    for (int b = 0; b < count; ++b)
-      file.check(exr_write_scanline_chunk(ctx, part, y0 + b * lines, blocks[size_t(b)].data(),
-                                          blocks[size_t(b)].size()));
-  }
+  int next = 0;
+  tbb::parallel_pipeline(
+      slots,
+      tbb::make_filter<void, Group*>(tbb::filter_mode::serial_in_order,
+                                     [&](tbb::flow_control& fc) -> Group* {
+                                       if (next * kGroup >= height) {
+                                         fc.stop();
+                                         return nullptr;
+                                       }
+                                       Group* g = &groups[size_t(next) % slots];
+                                       g->y0 = next * kGroup;
+                                       g->y1 = std::min(height, g->y0 + kGroup);
+                                       ++next;
+                                       return g;
+                                     }) &
+          tbb::make_filter<Group*, Group*>(
+              tbb::filter_mode::parallel,
+              [&](Group* g) {
+                g->rows.resize(size_t(g->y1 - g->y0) * w * nc);
+                fill(g->y0, g->y1, g->rows.data());
+                ThreadBuffers& t = buffers.local();
+                g->blocks.resize(size_t((g->y1 - g->y0 + lines - 1) / lines));
+                for (size_t b = 0; b < g->blocks.size(); ++b) {
+                  const int first = g->y0 + int(b) * lines, last = std::min(g->y1, first + lines);
+                  t.raw.resize(size_t(last - first) * w * nc);
+                  float* to = t.raw.data();
+                  for (int y = first; y < last; ++y) {
+                    const float* row = g->rows.data() + size_t(y - g->y0) * w * nc;
+                    for (size_t c : order)
+                      for (size_t x = 0; x < w; ++x) *to++ = row[x * nc + c];
+                  }
+                  const std::vector<uint8_t>& packed = t.codec.compress(
+                      reinterpret_cast<const uint8_t*>(t.raw.data()), t.raw.size() * sizeof(float));
+                  g->blocks[b].assign(packed.begin(), packed.end());
+                }
+                return g;
+              }) &
+          tbb::make_filter<Group*, void>(tbb::filter_mode::serial_in_order, [&](Group* g) {
+            for (size_t b = 0; b < g->blocks.size(); ++b)
+              file.check(exr_write_scanline_chunk(ctx, part, g->y0 + int(b) * lines,
+                                                  g->blocks[b].data(), g->blocks[b].size()));
+          }));
   file.finish();
 }
 
