@@ -131,8 +131,19 @@ bool ExrZipCodec::decompress(const uint8_t* block, size_t size, uint8_t* raw, si
   // The first byte is stored as it is; the predictor's sums start from it.
   if (n > 0) split_[0] = uint8_t(split_[0] + 128);
   undoPredictor(split_.data(), n);
-  const size_t half = (n + 1) / 2;
-  for (size_t i = 0; i < n / 2; ++i) {
+  // The halves interleaved back: even bytes from the first, odd ones from
+  // the second.
+  const size_t half = (n + 1) / 2, pairs = n / 2;
+  size_t i = 0;
+#if defined(__SSE2__)
+  for (; i + 16 <= pairs; i += 16) {
+    const __m128i even = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split_.data() + i));
+    const __m128i odd = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split_.data() + half + i));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(raw + 2 * i), _mm_unpacklo_epi8(even, odd));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(raw + 2 * i + 16), _mm_unpackhi_epi8(even, odd));
+  }
+#endif
+  for (; i < pairs; ++i) {
     raw[2 * i] = split_[i];
     raw[2 * i + 1] = split_[half + i];
   }
