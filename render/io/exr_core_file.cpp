@@ -10,14 +10,14 @@ namespace {
 void keepMessage(exr_const_context_t ctxt, exr_result_t code, const char* message) {
   void* user = nullptr;
   if (exr_get_user_data(ctxt, &user) == EXR_ERR_SUCCESS && user)
-    *static_cast<std::string*>(user) = message ? message : exr_get_default_error_message(code);
+    static_cast<ExrCoreFile*>(user)->keep(message ? message : exr_get_default_error_message(code));
 }
 }  // namespace
 
 ExrCoreFile::ExrCoreFile(const std::string& path, Mode mode) : path_(path), mode_(mode) {
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
   init.error_handler_fn = keepMessage;
-  init.user_data = &message_;
+  init.user_data = this;
   check(mode == Mode::Read ? exr_start_read(&ctx_, path.c_str(), &init)
                            : exr_start_write(&ctx_, path.c_str(), EXR_WRITE_FILE_DIRECTLY, &init));
 }
@@ -26,16 +26,28 @@ ExrCoreFile::~ExrCoreFile() {
   if (ctx_) exr_finish(&ctx_);
 }
 
+void ExrCoreFile::keep(const char* message) {
+  const std::lock_guard<std::mutex> lock(messageMutex_);
+  message_ = message;
+}
+
 void ExrCoreFile::check(exr_result_t r) const {
   if (r == EXR_ERR_SUCCESS) return;
+  std::string message;
+  {
+    const std::lock_guard<std::mutex> lock(messageMutex_);
+    message = message_.empty() ? exr_get_default_error_message(r) : message_;
+  }
   throw Error(
       path_, 0,
       std::string(mode_ == Mode::Read ? "cannot read the image: " : "cannot write the image: ") +
-          (message_.empty() ? exr_get_default_error_message(r) : message_.c_str()));
+          message);
 }
 
 void ExrCoreFile::finish() {
-  check(exr_finish(&ctx_));
+  const exr_result_t r = exr_finish(&ctx_);
+  ctx_ = nullptr;
+  check(r);
 }
 
 }  // namespace kiln

@@ -4,6 +4,7 @@
 
 #include <OpenEXR/openexr.h>
 
+#include <mutex>
 #include <string>
 
 namespace kiln {
@@ -17,13 +18,17 @@ class ExrCoreFile {
   ExrCoreFile& operator=(const ExrCoreFile&) = delete;
 
   exr_context_t get() const { return ctx_; }
-  // Throws kiln::Error unless `r` is success.
+  // Throws kiln::Error unless `r` is success. Safe from several threads
+  // reading one file's blocks at once.
   void check(exr_result_t r) const;
+  // The core library's message for the last failure (its error callback).
+  void keep(const char* message);
   // Writes what is left (the chunk offsets) and closes the file.
   void finish();
 
  private:
   std::string path_, message_;
+  mutable std::mutex messageMutex_;
   Mode mode_;
   exr_context_t ctx_ = nullptr;
 };

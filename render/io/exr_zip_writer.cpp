@@ -53,7 +53,10 @@ void writeZipExrFile(const std::string& path, int width, int height,
   std::map<std::string, size_t> given;
   for (size_t c = 0; c < channels.size(); ++c) given[channels[c]] = c;
   std::vector<size_t> order;
-  for (int c = 0; c < list->num_channels; ++c) order.push_back(given.at(list->entries[c].name.str));
+  for (int c = 0; c < list->num_channels; ++c) {
+    const exr_attr_string_t& name = list->entries[c].name;
+    order.push_back(given.at(std::string(name.str, size_t(name.length))));
+  }
 
   const size_t nc = channels.size(), w = size_t(width);
   const int lines = oneLinePerBlock ? 1 : 16;
