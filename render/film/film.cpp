@@ -12,13 +12,16 @@ namespace {
 constexpr double kTwo32 = 4294967296.0;
 constexpr double kTwo64 = kTwo32 * kTwo32;
 
-// v * 2^32 rounded to the nearest integer; |v| <= 2^51, so it fits 84 bits
-// (exact in double: a float's 24 bits times a power of two, rounded once).
-// Every ordinary value fits 64 bits, where the rounding is one instruction.
-Int128 toFixed(float v) {
-  const double s = double(v) * kTwo32;
+// s rounded to the nearest integer (ties to even, as nearbyint). Every
+// ordinary value fits 64 bits, where the rounding is one instruction.
+Int128 roundToInteger(double s) {
   if (std::fabs(s) < 0x1p62) return std::llrint(s);
   return Int128(std::nearbyint(s));
+}
+// v * 2^32 rounded to the nearest integer; |v| <= 2^51, so it fits 84 bits
+// (exact in double: a float's 24 bits times a power of two, rounded once).
+Int128 toFixed(float v) {
+  return roundToInteger(double(v) * kTwo32);
 }
 
 // Adds v * 2^64 (a carry into the upper two words).
@@ -60,6 +63,11 @@ double toDouble(const UInt192& x) {
 
 UInt192 fromDouble(double x) {  // x >= 0, rounded down to an integer
   UInt192 r;
+  // Ordinary squares fit 63 bits, where truncating is rounding down.
+  if (x < 0x1p63) {
+    r.w[0] = uint64_t(int64_t(x));
+    return r;
+  }
   const double w2 = std::floor(x / (kTwo64 * kTwo64));
   x -= w2 * kTwo64 * kTwo64;
   const double w1 = std::floor(x / kTwo64);
@@ -293,10 +301,10 @@ PixelSums sumsFrom(const PixelStats& p) {
   s.nA = p.nA;
   s.nB = p.nB;
   for (int k = 0; k < kSummedValues; ++k) {
-    const Int128 sumA = Int128(std::nearbyint(p.meanA[k] * p.nA * kTwo32));
-    const Int128 sumB = Int128(std::nearbyint(p.meanB[k] * p.nB * kTwo32));
+    const Int128 sumA = roundToInteger(p.meanA[k] * p.nA * kTwo32);
+    const Int128 sumB = roundToInteger(p.meanB[k] * p.nB * kTwo32);
     s.sumA[k] = sumA;
-    s.sum[k] = p.nA + p.nB == p.n ? sumA + sumB : Int128(std::nearbyint(p.mean[k] * p.n * kTwo32));
+    s.sum[k] = p.nA + p.nB == p.n ? sumA + sumB : roundToInteger(p.mean[k] * p.n * kTwo32);
   }
   // The rest's sums are the colour's less the emission's, as a film's are.
   deriveRest(s.sum);
