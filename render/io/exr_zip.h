@@ -3,9 +3,9 @@
 // A ZIP block is a chunk's bytes split into its even and its odd bytes, each
 // byte then replaced by its difference from the one before (plus 128), and
 // the whole compressed as a zlib stream (OpenEXR's ImfZip). libdeflate writes
-// and reads the same zlib streams in about two thirds of zlib's time to
-// compress and half its time to inflate (docs/speed.md), so Kiln's stage
-// files go through this codec and any OpenEXR reader still reads them.
+// and reads the same zlib streams faster than zlib does (docs/speed.md), so
+// Kiln's stage files go through this codec and any OpenEXR reader still reads
+// them.
 #pragma once
 
 #include <cstddef>
