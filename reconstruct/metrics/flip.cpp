@@ -1,5 +1,7 @@
 #include "reconstruct/metrics/flip.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -116,7 +118,9 @@ struct Prepared {
 Prepared opponent(const RGBImage& srgb) {
   Prepared p;
   for (auto& c : p.channel) c = cv::Mat(srgb.height, srgb.width, CV_64F);
-  for (int y = 0; y < srgb.height; ++y)
+  // Rows in parallel: every pixel's transform is its own (and most of the
+  // metric's time, in pow).
+  tbb::parallel_for(0, srgb.height, [&](int y) {
     for (int x = 0; x < srgb.width; ++x) {
       Vec lin;
       for (int c = 0; c < 3; ++c) {
@@ -126,6 +130,7 @@ Prepared opponent(const RGBImage& srgb) {
       const Vec o = xyzToYcxcz(rgbToXyz(lin));
       for (int c = 0; c < 3; ++c) p.channel[c].at<double>(y, x) = o[size_t(c)];
     }
+  });
   return p;
 }
 
@@ -154,7 +159,7 @@ std::vector<float> ldrFlipMap(const RGBImage& test, const RGBImage& ref, double 
   const cv::Mat pointT = featureMagnitude(yt, pointK), pointR = featureMagnitude(yr, pointK);
 
   std::vector<float> out(size_t(ref.width) * ref.height);
-  for (int y = 0; y < ref.height; ++y)
+  tbb::parallel_for(0, ref.height, [&](int y) {
     for (int x = 0; x < ref.width; ++x) {
       auto lab = [&](const cv::Mat* f) {
         Vec rgb = xyzToRgb(
@@ -170,6 +175,7 @@ std::vector<float> ldrFlipMap(const RGBImage& test, const RGBImage& ref, double 
       const double ef = std::pow(df / std::sqrt(2.0), qf);
       out[size_t(y) * ref.width + x] = float(std::pow(std::min(dc, 1.0), 1 - ef));
     }
+  });
   return out;
 }
 
@@ -214,7 +220,10 @@ std::vector<float> hdrFlipMap(const RGBImage& test, const RGBImage& ref, double 
     auto mapped = [&](const RGBImage& im) {
       RGBImage o = im;
       const double k = std::exp2(e);
-      for (float& v : o.rgb) v = float(toSrgb(tone(double(v) * k)));
+      tbb::parallel_for(size_t(0), o.rgb.size(), size_t(4096), [&](size_t i0) {
+        const size_t i1 = std::min(o.rgb.size(), i0 + 4096);
+        for (size_t i = i0; i < i1; ++i) o.rgb[i] = float(toSrgb(tone(double(o.rgb[i]) * k)));
+      });
       return o;
     };
     const std::vector<float> m = ldrFlipMap(mapped(test), mapped(ref), ppd);
