@@ -113,8 +113,8 @@ bool readZipExr(const std::string& path, DecodedImage& img) {
   img.channels = readingOrder(file.channels());
   std::vector<size_t> slot;
   for (const std::string& c : file.channels())
-    slot.push_back(size_t(std::find(img.channels.begin(), img.channels.end(), c) -
-                          img.channels.begin()));
+    slot.push_back(
+        size_t(std::find(img.channels.begin(), img.channels.end(), c) - img.channels.begin()));
   img.values = ImageValues(size_t(img.width) * size_t(img.height) * img.channels.size());
   file.read(img.values.data(), img.channels.size(), slot);
   img.metadata = file.metadata();
@@ -123,13 +123,19 @@ bool readZipExr(const std::string& path, DecodedImage& img) {
 
 }  // namespace
 
-std::string exrNumberText(float v) {
+namespace {
+template <class T>
+std::string shortestText(T v) {
   char buf[64];
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
+}  // namespace
+
+std::string exrNumberText(float v) {
+  return shortestText(v);
+}
 std::string exrNumberText(double v) {
-  char buf[64];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+  return shortestText(v);
 }
 
 void checkExrImageSize(const std::string& path, int64_t w, int64_t h, size_t channels) {
@@ -169,10 +175,6 @@ Imf::Header flatHeader(int width, int height, const std::vector<std::string>& ch
                        const ExrAttributes& attributes, ExrCompression compression) {
   Imf::Header header(width, height);
   header.compression() = imfCompression(compression);
-  // zlib's fastest level: stage files are written once and read once, and on
-  // noisy floats OpenEXR's default level saves little size for much time
-  // (docs/speed.md).
-  header.zipCompressionLevel() = 1;
   for (const std::string& c : channels) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
   insertAttributes(header, attributes);
   return header;
@@ -227,8 +229,9 @@ void writeExrFile(const std::string& path, int width, int height,
     return writeZipExrFile(path, width, height, channels, fill, attributes,
                            compression == ExrCompression::Zips);
   useEveryCore();
-  // Bands of whole 16-line ZIP blocks, a few per core, so that OpenEXR
-  // compresses a band's blocks in parallel.
+  // Bands of whole blocks (RLE's one line, PIZ's 32), a few per core, so that
+  // OpenEXR compresses a band's blocks in parallel. ZIP and ZIPS went to
+  // writeZipExrFile above.
   const int band = 128;
   std::vector<float> rows(size_t(band) * size_t(width) * channels.size());
   try {

@@ -79,11 +79,11 @@ void splitAndPredict(const uint8_t* raw, size_t n, std::vector<uint8_t>& out) {
 }  // namespace
 
 const std::vector<uint8_t>& ExrZipCodec::compress(const uint8_t* raw, size_t n) {
-  splitAndPredict(raw, n, packed_);
-  std::vector<uint8_t>& out = split_;
+  splitAndPredict(raw, n, predicted_);
+  std::vector<uint8_t>& out = stored_;
   out.resize(libdeflate_zlib_compress_bound(lib_->compressor, n));
   const size_t size =
-      libdeflate_zlib_compress(lib_->compressor, packed_.data(), n, out.data(), out.size());
+      libdeflate_zlib_compress(lib_->compressor, predicted_.data(), n, out.data(), out.size());
   if (size == 0 || size >= n) {
     out.assign(raw, raw + n);
     return out;
@@ -122,32 +122,33 @@ bool ExrZipCodec::decompress(const uint8_t* block, size_t size, uint8_t* raw, si
     return true;
   }
   if (size > n) return false;
-  split_.resize(n);
+  predicted_.resize(n);
   size_t got = 0;
-  if (libdeflate_zlib_decompress(lib_->decompressor, block, size, split_.data(), n, &got) !=
+  if (libdeflate_zlib_decompress(lib_->decompressor, block, size, predicted_.data(), n, &got) !=
           LIBDEFLATE_SUCCESS ||
       got != n)
     return false;
   // The first byte is stored as it is; the predictor's sums start from it.
-  if (n > 0) split_[0] = uint8_t(split_[0] + 128);
-  undoPredictor(split_.data(), n);
+  if (n > 0) predicted_[0] = uint8_t(predicted_[0] + 128);
+  undoPredictor(predicted_.data(), n);
   // The halves interleaved back: even bytes from the first, odd ones from
   // the second.
   const size_t half = (n + 1) / 2, pairs = n / 2;
   size_t i = 0;
 #if defined(__SSE2__)
   for (; i + 16 <= pairs; i += 16) {
-    const __m128i even = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split_.data() + i));
-    const __m128i odd = _mm_loadu_si128(reinterpret_cast<const __m128i*>(split_.data() + half + i));
+    const __m128i even = _mm_loadu_si128(reinterpret_cast<const __m128i*>(predicted_.data() + i));
+    const __m128i odd =
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(predicted_.data() + half + i));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(raw + 2 * i), _mm_unpacklo_epi8(even, odd));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(raw + 2 * i + 16), _mm_unpackhi_epi8(even, odd));
   }
 #endif
   for (; i < pairs; ++i) {
-    raw[2 * i] = split_[i];
-    raw[2 * i + 1] = split_[half + i];
+    raw[2 * i] = predicted_[i];
+    raw[2 * i + 1] = predicted_[half + i];
   }
-  if (n % 2) raw[n - 1] = split_[half - 1];
+  if (n % 2) raw[n - 1] = predicted_[half - 1];
   return true;
 }
 

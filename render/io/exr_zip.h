@@ -34,7 +34,8 @@ class ExrZipCodec {
  private:
   struct Libdeflate;
   std::unique_ptr<Libdeflate> lib_;
-  std::vector<uint8_t> split_, packed_;
+  // The bytes split and predicted (what is deflated), and a block as stored.
+  std::vector<uint8_t> predicted_, stored_;
 };
 
 }  // namespace kiln
