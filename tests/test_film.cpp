@@ -180,6 +180,45 @@ TEST(Film, PixelsLeaveTheNarrowFormExactlyWhenTheirSumsOutgrowIt) {
   expectExact(mergeFilms({&b, &a}, {"b", "a"}), "merged");
 }
 
+// A narrow pixel's statistics take a shorter road (64-bit sums, divisions
+// through reciprocals) while its sums are ordinary; whichever road, they must
+// be bitwise those of the same sums held wide, for values of every size and
+// sign, sums on either side of where the shorter road ends, and any counts.
+TEST(Film, NarrowPixelsGiveTheWideFormsStatisticsBitwise) {
+  const int counts[] = {1, 2, 3, 5, 16, 17, 255, 1000};
+  int checked = 0;
+  for (uint64_t pixel = 0; pixel < 4000; ++pixel) {
+    const int n = counts[pixel % std::size(counts)];
+    const uint64_t kind = (pixel / std::size(counts)) % 5;
+    CompactSums c;
+    bool fits = true;
+    for (int i = 0; i < n && fits; ++i) {
+      std::array<float, kSampleValues> v;
+      for (int k = 0; k < kSampleValues; ++k) {
+        const float u = toUnitFloat(hash4(7, pixel, uint64_t(i), uint64_t(k)));
+        const float sign = hash4(8, pixel, uint64_t(i), uint64_t(k)) & 1 ? -1.0f : 1.0f;
+        // Magnitudes from 2^-30 to 2^28 in value units; kind 3 puts every sum
+        // near 2^51 in fixed point (2^19 in value units), kind 4 is constant.
+        const float magnitude =
+            kind == 3 ? std::ldexp(1.0f + u, 18) / float(n) : std::exp2(-30.0f + 58.0f * u);
+        v[size_t(k)] = kind == 4 ? 0.37f : kind == 0 ? std::fabs(magnitude) : sign * magnitude;
+      }
+      fits = c.add(v, halfOfSample(uint64_t(i) + pixel));
+    }
+    if (!fits) continue;
+    const PixelStats p = statsOf(c), q = statsOf(c.widen());
+    ASSERT_EQ(p.n, q.n);
+    for (int k = 0; k < kSampleValues; ++k) {
+      EXPECT_EQ(p.mean[k], q.mean[k]) << "pixel " << pixel << " value " << k;
+      EXPECT_EQ(p.m2[k], q.m2[k]) << "pixel " << pixel << " value " << k;
+      EXPECT_EQ(p.meanA[k], q.meanA[k]) << "pixel " << pixel << " value " << k;
+      EXPECT_EQ(p.meanB[k], q.meanB[k]) << "pixel " << pixel << " value " << k;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 3000);
+}
+
 // The film keeps no sums of the rest (the colour less the emission): each
 // sample's rest is the colour's fixed-point value less the emission's, so its
 // sums are theirs, exactly, wherever a pixel is held. A pixel whose given

@@ -179,6 +179,74 @@ PixelStats countsOf(const Sums& s) {
   return p;
 }
 
+// floor(s / n) and s mod n through a reciprocal: for |s| < 2^51 the rounded
+// product s * (1 / n) is within one of s / n, so one correction step makes
+// the quotient exact, at a fraction of the cost of an integer division.
+constexpr int64_t kReciprocalLimit = int64_t(1) << 51;
+
+struct Divisor {
+  int64_t n;
+  double inverse;
+  explicit Divisor(uint32_t count) : n(count), inverse(1.0 / count) {}
+
+  void divideFloor(int64_t s, int64_t& a, int64_t& r) const {
+    if (s <= -kReciprocalLimit || s >= kReciprocalLimit) {
+      a = s / n;
+      r = s % n;
+    } else {
+      a = int64_t(double(s) * inverse);
+      r = s - a * n;
+      if (r >= n) {
+        ++a;
+        r -= n;
+      }
+    }
+    if (r < 0) {
+      --a;
+      r += n;
+    }
+  }
+  // meanOf(s, n).
+  double mean(int64_t s) const {
+    int64_t a, r;
+    divideFloor(s, a, r);
+    return (double(a) + double(r) / double(n)) / kTwo32;
+  }
+};
+
+// statsOf for a compact pixel whose sums lie within +-2^51 and whose squares'
+// sums below 2^126 (every ordinary pixel): the same integers and the same
+// double operations as valueStats, so bitwise its result, with the divisions
+// by the counts done through reciprocals and the sums in 64 bits. Returns
+// false, with p unchanged, for any other pixel.
+bool ordinaryStats(const CompactSums& s, PixelStats& p) {
+  for (int k = 0; k < kSummedValues; ++k)
+    if (s.sum[k] <= -kReciprocalLimit || s.sum[k] >= kReciprocalLimit ||
+        s.sumA[k] <= -kReciprocalLimit || s.sumA[k] >= kReciprocalLimit)
+      return false;
+  for (int k = 0; k < kSampleValues; ++k)
+    if ((uint64_t(s.sumSq[k] >> 64) >> 62) != 0) return false;
+  const Divisor all(s.n), halfA(s.nA ? s.nA : 1), halfB(s.nB ? s.nB : 1);
+  const double n = double(s.n);
+  for (int k = 0; k < kSampleValues; ++k) {
+    // The rest's sums (the colour's less the emission's) lie within +-2^52.
+    const int64_t sum = k < kSummedValues ? s.sum[k] : int64_t(restFrom(s.sum, k));
+    const int64_t sumA = k < kSummedValues ? s.sumA[k] : int64_t(restFrom(s.sumA, k));
+    int64_t a, r;
+    all.divideFloor(sum, a, r);
+    p.mean[k] = (double(a) + double(r) / n) / kTwo32;
+    // The squares about a (squaresAboutMean): never negative and below 2^127,
+    // with every term of the difference within a signed 128-bit integer.
+    const UInt128 d =
+        UInt128(Int128(s.sumSq[k]) - Int128(a) * a * int64_t(s.n) - 2 * Int128(a) * r);
+    const double squares = double(uint64_t(d >> 64)) * kTwo64 + double(uint64_t(d));
+    p.m2[k] = std::max(0.0, squares - double(r) * double(r) / n) / kTwo64;
+    p.meanA[k] = s.nA ? halfA.mean(sumA) : 0.0;
+    p.meanB[k] = s.nB ? halfB.mean(sum - sumA) : 0.0;
+  }
+  return true;
+}
+
 }  // namespace
 
 void UInt192::add(UInt128 v) {
@@ -225,6 +293,7 @@ PixelStats statsOf(const PixelSums& s) {
 PixelStats statsOf(const CompactSums& s) {
   PixelStats p = countsOf(s);
   if (s.n == 0) return p;
+  if (ordinaryStats(s, p)) return p;
   for (int k = 0; k < kSummedValues; ++k)
     valueStats(s.sum[k], s.sumA[k], toUInt192(s.sumSq[k]), k, p);
   for (int k = kSummedValues; k < kSampleValues; ++k)
