@@ -99,10 +99,19 @@ void writeZipExrFile(const std::string& path, int width, int height,
                   const int first = g->y0 + int(b) * lines, last = std::min(g->y1, first + lines);
                   t.raw.resize(size_t(last - first) * w * nc);
                   float* to = t.raw.data();
-                  for (int y = first; y < last; ++y) {
+                  for (int y = first; y < last; ++y, to += w * nc) {
                     const float* row = g->rows.data() + size_t(y - g->y0) * w * nc;
-                    for (size_t c : order)
-                      for (size_t x = 0; x < w; ++x) *to++ = row[x * nc + c];
+                    // A run of pixels at a time, whose channels stay in the
+                    // first-level cache while each goes to its own row.
+                    constexpr size_t kRun = 32;
+                    for (size_t x0 = 0; x0 < w; x0 += kRun) {
+                      const size_t x1 = std::min(w, x0 + kRun);
+                      for (size_t j = 0; j < nc; ++j) {
+                        const size_t c = order[j];
+                        float* out = to + j * w;
+                        for (size_t x = x0; x < x1; ++x) out[x] = row[x * nc + c];
+                      }
+                    }
                   }
                   const std::vector<uint8_t>& packed = t.codec.compress(
                       reinterpret_cast<const uint8_t*>(t.raw.data()), t.raw.size() * sizeof(float));

@@ -166,53 +166,87 @@ const std::vector<FilmChannel>& allFilmChannels() {
   return chans;
 }
 
-// The channels written under the current `--aovs`.
-const std::vector<FilmChannel>& filmChannels() {
+// The channels a later stage reads (`--aovs stages`).
+const std::vector<FilmChannel>& stageFilmChannels() {
   static const std::vector<FilmChannel> stages = [] {
     std::vector<FilmChannel> ch;
     for (const FilmChannel& c : allFilmChannels())
       if (!c.derived) ch.push_back(c);
     return ch;
   }();
-  return processAovs == FilmAovs::All ? allFilmChannels() : stages;
+  return stages;
+}
+
+// The channels written under the current `--aovs`.
+const std::vector<FilmChannel>& filmChannels() {
+  return processAovs == FilmAovs::All ? allFilmChannels() : stageFilmChannels();
 }
 
 // Integers are stored in float channels: exact up to 2^24.
 constexpr double kMaxExactCount = double(kMaxPixelSamples);
 
-// One pixel's film channels, in filmChannels() order.
-void fillFilmPixel(const Film& film, int x, int y, float* d) {
-  const std::vector<FilmChannel>& chans = filmChannels();
-  const PixelStats p = film.pixel(x, y);
-  for (size_t c = 0; c < chans.size(); ++c) {
-    const FilmChannel& ch = chans[c];
-    switch (ch.s) {
+// Where each written channel's value lies in a pixel's statistics laid out
+// in one row of doubles: means, variances of the mean, half A's and half B's
+// means (kSampleValues each), then the counts and the rejected samples.
+enum StatsRow : int {
+  kMeans = 0,
+  kVariances = kSampleValues,
+  kHalfAs = 2 * kSampleValues,
+  kHalfBs = 3 * kSampleValues,
+  kCounts = 4 * kSampleValues,
+  kStatsRowSize = kCounts + 4
+};
+std::vector<int> statsRowIndices(const std::vector<FilmChannel>& chans) {
+  std::vector<int> at;
+  for (const FilmChannel& ch : chans) switch (ch.s) {
       case Stat::Mean:
-        d[c] = float(p.mean[ch.k]);
+        at.push_back(kMeans + ch.k);
         break;
       case Stat::Var:
-        d[c] = float(p.varianceOfMean(ch.k));
+        at.push_back(kVariances + ch.k);
         break;
       case Stat::HalfA:
-        d[c] = float(p.meanA[ch.k]);
+        at.push_back(kHalfAs + ch.k);
         break;
       case Stat::HalfB:
-        d[c] = float(p.meanB[ch.k]);
+        at.push_back(kHalfBs + ch.k);
         break;
       case Stat::Count:
-        d[c] = float(p.n);
+        at.push_back(kCounts);
         break;
       case Stat::CountA:
-        d[c] = float(p.nA);
+        at.push_back(kCounts + 1);
         break;
       case Stat::CountB:
-        d[c] = float(p.nB);
+        at.push_back(kCounts + 2);
         break;
       case Stat::Rejected:
-        d[c] = float(film.rejected(x, y));
+        at.push_back(kCounts + 3);
         break;
     }
+  return at;
+}
+
+// One pixel's film channels, in filmChannels() order: its statistics laid
+// out once, then gathered (every value, counts included, is exact in double,
+// so its float is the one a direct conversion gives).
+void fillFilmPixel(const Film& film, int x, int y, float* d) {
+  static const std::vector<int> stagesAt = statsRowIndices(stageFilmChannels()),
+                                allAt = statsRowIndices(allFilmChannels());
+  const std::vector<int>& at = processAovs == FilmAovs::All ? allAt : stagesAt;
+  const PixelStats p = film.pixel(x, y);
+  double row[kStatsRowSize];
+  for (int k = 0; k < kSampleValues; ++k) {
+    row[kMeans + k] = p.mean[size_t(k)];
+    row[kVariances + k] = p.varianceOfMean(k);
+    row[kHalfAs + k] = p.meanA[size_t(k)];
+    row[kHalfBs + k] = p.meanB[size_t(k)];
   }
+  row[kCounts] = p.n;
+  row[kCounts + 1] = p.nA;
+  row[kCounts + 2] = p.nB;
+  row[kCounts + 3] = film.rejected(x, y);
+  for (size_t c = 0; c < at.size(); ++c) d[c] = float(row[at[c]]);
 }
 
 std::vector<std::string> namesOf(const std::vector<FilmChannel>& chans) {
