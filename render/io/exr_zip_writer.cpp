@@ -21,7 +21,7 @@ namespace {
 
 struct ThreadBuffers {
   ExrZipCodec codec;
-  std::vector<float> raw;
+  std::vector<float> row, raw;  // one row as `fill` makes it; a block's rows as stored
 };
 
 }  // namespace
@@ -61,13 +61,13 @@ void writeZipExrFile(const std::string& path, int width, int height,
   const size_t nc = channels.size(), w = size_t(width);
   const int lines = oneLinePerBlock ? 1 : 16;
   // Work goes in groups of 16 rows (one ZIP block, or sixteen ZIPS blocks):
-  // made by `fill`, packed and compressed in parallel, written in order, so
-  // that no thread waits for a whole band to finish. A group's slot is free
+  // made by `fill` a row at a time, packed and compressed in parallel,
+  // written in order, so that no thread waits for a whole band to finish
+  // and only the compressed blocks wait in the slots. A group's slot is free
   // again once the group `slots` before it has been written.
   constexpr int kGroup = 16;
   struct Group {
     int y0 = 0, y1 = 0;
-    std::vector<float> rows;
     std::vector<std::vector<uint8_t>> blocks;
   };
   const size_t slots = 2 * size_t(tbb::this_task_arena::max_concurrency()) + 2;
@@ -91,16 +91,16 @@ void writeZipExrFile(const std::string& path, int width, int height,
           tbb::make_filter<Group*, Group*>(
               tbb::filter_mode::parallel,
               [&](Group* g) {
-                g->rows.resize(size_t(g->y1 - g->y0) * w * nc);
-                fill(g->y0, g->y1, g->rows.data());
                 ThreadBuffers& t = buffers.local();
+                t.row.resize(w * nc);
                 g->blocks.resize(size_t((g->y1 - g->y0 + lines - 1) / lines));
                 for (size_t b = 0; b < g->blocks.size(); ++b) {
                   const int first = g->y0 + int(b) * lines, last = std::min(g->y1, first + lines);
                   t.raw.resize(size_t(last - first) * w * nc);
                   float* to = t.raw.data();
                   for (int y = first; y < last; ++y, to += w * nc) {
-                    const float* row = g->rows.data() + size_t(y - g->y0) * w * nc;
+                    fill(y, y + 1, t.row.data());
+                    const float* row = t.row.data();
                     // A run of pixels at a time, whose channels stay in the
                     // first-level cache while each goes to its own row.
                     constexpr size_t kRun = 32;
