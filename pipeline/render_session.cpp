@@ -133,6 +133,7 @@ class RenderSession {
   void newFilm();
   void checkSampleMap();
   void applyShard();
+  void retireIfPlain();
   void prepareIrradianceCache();
   RenderMetadata metadataOf(const Film& f, double seconds) const;
   RenderOptions renderOptions();
@@ -358,6 +359,18 @@ void RenderSession::applyShard() {
   part_ = shard_.active ? shard_.label : resumedPart_;
 }
 
+// A plain render (one whole film, every pixel the scene's spp, no time limit
+// or periodic checkpoints, nothing kept beyond its EXR) needs a pixel's exact
+// sums only while the pixel takes samples: the film retires each tile's
+// block once the tile is done (Film::startRetiring), which bounds its memory
+// by the EXR's floats rather than the sums. The image is the same.
+void RenderSession::retireIfPlain() {
+  const bool plain = !r_.adaptive && r_.sampleMap.empty() && r_.resume.empty() &&
+                     r_.accumulate.empty() && !shard_.active && r_.samples.empty() &&
+                     r_.checkpointEvery <= 0 && r_.timeLimit <= 0;
+  if (plain && film_.blank()) film_.startRetiring(filmRecordFormat());
+}
+
 void RenderSession::prepareIrradianceCache() {
   if (!ic_) return;
   const int budget =
@@ -542,6 +555,7 @@ RenderReport RenderSession::run() {
   makeFilm();
   checkSampleMap();
   applyShard();
+  retireIfPlain();
   render();
   writeOutputs();
   finishCheckpoint();

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <bit>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -67,6 +68,60 @@ TEST(Checkpoint, DamagedFilesAreClearErrors) {
   EXPECT_THROW(readCheckpoint((fs::path(dir) / "missing.ckpt").string()), Error);
 }
 
+// A retiring film (a plain render's) keeps only the records of the blocks
+// it has retired: its checkpoint holds those records and the other pixels'
+// sums, and the film read back writes bitwise the EXR of the film that kept
+// every sum.
+TEST(Checkpoint, HoldsARetiringFilmsRecordsBesideTheOtherPixelsSums) {
+  auto scene = sceneFromString(insideSphereScene(0.5, 1.0, 40));
+  const Film whole = renderScene(*scene, "path", 5);
+  ASSERT_EQ(whole.width(), 40);
+  Film retiring(whole.width(), whole.height());
+  retiring.startRetiring(filmRecordFormat());
+  for (int y = 0; y < whole.height(); ++y)
+    for (int x = 0; x < whole.width(); ++x)
+      retiring.setPixel(x, y, whole.sums(x, y), whole.rejected(x, y));
+  // Blocks of 16 x 16: 3 by 3, the right and bottom ones cut by the edge.
+  ASSERT_EQ(retiring.blockCount(), 9);
+  for (int b : {0, 2, 4, 8}) retiring.retireBlock(b);
+  EXPECT_TRUE(retiring.retired(15, 15));
+  EXPECT_FALSE(retiring.retired(16, 0));
+  EXPECT_TRUE(retiring.retired(39, 39));
+  EXPECT_THROW(retiring.pixel(3, 3), Error);
+  EXPECT_EQ(retiring.taken(3, 3), whole.taken(3, 3));
+  EXPECT_EQ(retiring.totalSamples(), whole.totalSamples());
+  const std::string dir = testing::TempDir();
+  const std::string path = (fs::path(dir) / "retiring.ckpt").string();
+  writeCheckpoint(retiring, {1, 5, 5, 3, "independent", "path", "s.xml", 0, ""}, path);
+  const Checkpoint c = readCheckpoint(path);
+  ASSERT_TRUE(c.film.retiring());
+  EXPECT_EQ(c.film.totalSamples(), whole.totalSamples());
+  for (int y = 0; y < whole.height(); ++y)
+    for (int x = 0; x < whole.width(); ++x) {
+      ASSERT_EQ(c.film.retired(x, y), retiring.retired(x, y)) << x << ", " << y;
+      EXPECT_EQ(c.film.taken(x, y), whole.taken(x, y));
+      if (!c.film.retired(x, y)) {
+        EXPECT_TRUE(c.film.sums(x, y) == whole.sums(x, y));
+      }
+    }
+  const Film copy = c.film;
+  const RenderMetadata meta;
+  const std::string a = (fs::path(dir) / "whole.exr").string(),
+                    b = (fs::path(dir) / "retired.exr").string(),
+                    d = (fs::path(dir) / "copy.exr").string();
+  writeFilmEXR(whole, a, meta);
+  writeFilmEXR(c.film, b, meta);
+  writeFilmEXR(copy, d, meta);
+  const Image x = readImage(a), y = readImage(b), z = readImage(d);
+  ASSERT_EQ(x.channels, y.channels);
+  ASSERT_EQ(x.data.size(), y.data.size());
+  for (size_t i = 0; i < x.data.size(); ++i) {
+    ASSERT_EQ(std::bit_cast<uint32_t>(x.data[i]), std::bit_cast<uint32_t>(y.data[i]))
+        << "channel " << x.channels[i % x.channels.size()];
+    ASSERT_EQ(std::bit_cast<uint32_t>(x.data[i]), std::bit_cast<uint32_t>(z.data[i]));
+  }
+}
+
 // A pixel whose counts cannot be, in a file whose checksum is sound, is
 // named; the same pixel in a file that fails its checksum is called damaged.
 TEST(Checkpoint, AnImpossiblePixelIsNamedOnlyInAnIntactFile) {
@@ -78,9 +133,10 @@ TEST(Checkpoint, AnImpossiblePixelIsNamedOnlyInAnIntactFile) {
   std::ifstream in(path, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // The pixels are the last width * height records before the checksum; a
-  // record is the first index, four counts, then per value two 128-bit sums
-  // and a 192-bit sum of squares. It starts with the first index, then n.
-  const size_t record = 8 + 4 * 4 + size_t(kSampleValues) * 7 * 8;
+  // record is the first index, four counts, what it holds, then per value two
+  // 128-bit sums and a 192-bit sum of squares. It starts with the first
+  // index, then n.
+  const size_t record = 8 + 4 * 4 + 4 + size_t(kSampleValues) * 7 * 8;
   const size_t pixels = bytes.size() - 8 - record * size_t(film.width() * film.height());
   const size_t n = pixels + record * size_t(film.width() + 1) + 8;  // pixel (1, 1)
   bytes[n] ^= 0x40;
@@ -145,6 +201,33 @@ TEST_F(Resume, AfterSigintIsBitwiseTheUninterruptedRender) {
   ASSERT_TRUE(fs::exists(part + ".ckpt"));
   const double spp = std::stod(readImage(part).metadata.at("kiln:spp"));
   EXPECT_LT(spp, 2048) << "the render finished before the signal; the test needs it to stop early";
+  resume(part);
+  expectSameImage(full, part);
+}
+
+// A plain render (no periodic checkpoints, no time limit) retires each
+// tile's block of the film once the tile is done. Stopped by SIGINT about
+// half-way (timed by the uninterrupted render), its checkpoint holds the
+// finished tiles' records beside the other pixels' sums, and the resumed
+// render is bitwise the one that never stopped.
+TEST_F(Resume, AfterSigintOfAPlainRenderIsBitwiseTheUninterruptedRender) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string full = reference("2048");
+  const auto whole = std::chrono::steady_clock::now() - t0;
+  const std::string part = out("plain.exr");
+  const pid_t pid = spawnKiln(args(part, "2048"));
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(whole / 2);
+  kill(pid, SIGINT);
+  ASSERT_EQ(waitKiln(pid), 130);
+  ASSERT_TRUE(fs::exists(part + ".ckpt"));
+  const Image img = readImage(part);
+  int finished = 0, short_ = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      (img.at(x, y, img.channel("spp")) == 2048 ? finished : short_)++;
+  EXPECT_GT(finished, 0) << "no tile finished before the signal";
+  EXPECT_GT(short_, 0) << "the render finished before the signal";
   resume(part);
   expectSameImage(full, part);
 }

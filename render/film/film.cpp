@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
 
 #include "render/core/error.h"
 
@@ -391,6 +394,65 @@ PixelSums sumsFrom(const PixelStats& p) {
   return s;
 }
 
+// A retiring film's state. Each block's sums are kBlockSide^2 pixels, row
+// by row (an edge block's spare pixels stay empty), null until first
+// written.
+struct Film::Blocks {
+  static constexpr size_t kBlockPixels = size_t(kBlockSide) * kBlockSide;
+  RecordFormat format;
+  std::vector<std::atomic<CompactSums*>> live;
+  std::vector<uint8_t> retired;  // per block; each written by one thread
+  std::mutex m;                  // for the pool and the blocks' first writes
+  std::vector<CompactSums*> pool;
+  std::vector<float, ZeroedAllocator<float>> records;  // format.channels a pixel
+  std::atomic<uint64_t> retiredSamples{0};
+
+  Blocks(int w, int h, int count, RecordFormat f)
+      : format(std::move(f)),
+        live(size_t(count)),
+        retired(size_t(count), 0),
+        records(size_t(w) * h * size_t(format.channels)) {}
+  Blocks(const Blocks& o)
+      : format(o.format),
+        live(o.live.size()),
+        retired(o.retired),
+        records(o.records),
+        retiredSamples(o.retiredSamples.load()) {
+    for (size_t b = 0; b < live.size(); ++b)
+      if (const CompactSums* c = o.live[b].load()) {
+        CompactSums* d = allocate();
+        std::memcpy(static_cast<void*>(d), c, bytes());
+        live[b].store(d);
+      }
+  }
+  Blocks& operator=(const Blocks&) = delete;
+  ~Blocks() {
+    for (auto& block : live) std::free(block.load());
+    for (CompactSums* c : pool) std::free(c);
+  }
+
+  size_t bytes() const { return kBlockPixels * sizeof(CompactSums); }
+  // Zeroed by the system: an all-zero CompactSums is an empty pixel.
+  CompactSums* allocate() const {
+    void* p = std::calloc(kBlockPixels, sizeof(CompactSums));
+    if (!p) throw std::bad_alloc();
+    return static_cast<CompactSums*>(p);
+  }
+  CompactSums* acquire(size_t block) {
+    std::lock_guard<std::mutex> lock(m);
+    CompactSums* c = live[block].load(std::memory_order_relaxed);
+    if (c) return c;
+    if (pool.empty()) {
+      c = allocate();
+    } else {
+      c = pool.back();
+      pool.pop_back();
+    }
+    live[block].store(c, std::memory_order_release);
+    return c;
+  }
+};
+
 Film::Film(int width, int height, bool keepSamples)
     : w_(width),
       h_(height),
@@ -420,7 +482,7 @@ bool Film::add(int x, int y, uint64_t sampleIndex, const PathSample& s) {
     return false;
   }
   const int half = halfOfSample(sampleIndex);
-  CompactSums& c = px_[i];
+  CompactSums& c = writableCell(x, y);
   // Only this thread adds to this pixel, so no other can promote it meanwhile.
   if (c.wide == 0 && !c.add(v, half)) promote(c, c.widen());
   if (c.wide != 0) {
@@ -440,7 +502,7 @@ void Film::setFirst(int x, int y, uint64_t index) {
   if (index != 0) blank_.store(false);
   if (first_.empty()) {
     if (index == 0) return;
-    first_.assign(px_.size(), 0);
+    first_.assign(size_t(w_) * h_, 0);
   }
   first_[size_t(y) * w_ + x] = index;
 }
@@ -448,7 +510,7 @@ void Film::setFirst(int x, int y, uint64_t index) {
 void Film::setPixel(int x, int y, const PixelSums& s, uint32_t rejected, uint64_t first) {
   const size_t i = size_t(y) * w_ + x;
   blank_.store(false);
-  CompactSums& c = px_[i];
+  CompactSums& c = writableCell(x, y);
   if (c.wide != 0)
     wide_[c.wide - 1] = s;
   else if (!c.assign(s))
@@ -560,7 +622,125 @@ uint64_t Film::rejectedSamples() const {
 uint64_t Film::totalSamples() const {
   uint64_t r = 0;
   for (const auto& p : px_) r += p.n;
+  if (blocks_) {
+    const Blocks& b = *blocks_.p;
+    r += b.retiredSamples.load();
+    for (const auto& block : b.live)
+      if (const CompactSums* c = block.load(std::memory_order_acquire))
+        for (size_t i = 0; i < b.kBlockPixels; ++i) r += c[i].n;
+  }
   return r;
+}
+
+Film::BlocksPtr::BlocksPtr() = default;
+Film::BlocksPtr::BlocksPtr(const BlocksPtr& o)
+    : p(o.p ? std::make_unique<Blocks>(*o.p) : nullptr) {}
+Film::BlocksPtr::BlocksPtr(BlocksPtr&& o) noexcept = default;
+Film::BlocksPtr& Film::BlocksPtr::operator=(const BlocksPtr& o) {
+  if (this != &o) p = o.p ? std::make_unique<Blocks>(*o.p) : nullptr;
+  return *this;
+}
+Film::BlocksPtr& Film::BlocksPtr::operator=(BlocksPtr&& o) noexcept = default;
+Film::BlocksPtr::~BlocksPtr() = default;
+
+namespace {
+const CompactSums kEmptyPixel{};
+
+Error retiredPixelError(int x, int y) {
+  return Error("film pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+               ") is retired: only its record is kept");
+}
+}  // namespace
+
+const CompactSums& Film::blockCell(int x, int y) const {
+  const size_t b = blockOf(x, y);
+  if (blocks_.p->retired[b]) throw retiredPixelError(x, y);
+  const CompactSums* c = blocks_.p->live[b].load(std::memory_order_acquire);
+  return c ? c[inBlock(x, y)] : kEmptyPixel;
+}
+
+CompactSums& Film::writableBlockCell(int x, int y) {
+  Blocks& blocks = *blocks_.p;
+  const size_t b = blockOf(x, y);
+  if (blocks.retired[b]) throw retiredPixelError(x, y);
+  CompactSums* c = blocks.live[b].load(std::memory_order_acquire);
+  if (!c) c = blocks.acquire(b);
+  return c[inBlock(x, y)];
+}
+
+void Film::startRetiring(RecordFormat format) {
+  if (!blank() || keep_ || !first_.empty() || retiring())
+    throw Error("only a blank film that keeps no samples can retire its pixels");
+  if (format.channels <= 0 || !format.fill || format.countAt < 0 || format.countAAt < 0 ||
+      format.countBAt < 0 || format.countAt >= format.channels ||
+      format.countAAt >= format.channels || format.countBAt >= format.channels)
+    throw Error("a film's record format needs its channels, a fill and where the counts are");
+  blocks_.p = std::make_unique<Blocks>(w_, h_, blockCount(), std::move(format));
+  px_ = {};
+}
+
+void Film::retireBlock(int block) {
+  Blocks& blocks = *blocks_.p;
+  const size_t b = size_t(block);
+  if (blocks.retired[b]) return;
+  const int x0 = (block % blocksX()) * kBlockSide, y0 = (block / blocksX()) * kBlockSide;
+  const int x1 = std::min(w_, x0 + kBlockSide), y1 = std::min(h_, y0 + kBlockSide);
+  const size_t nc = size_t(blocks.format.channels);
+  CompactSums* c = blocks.live[b].load(std::memory_order_acquire);
+  uint64_t samples = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const CompactSums& p = c ? c[inBlock(x, y)] : kEmptyPixel;
+      const PixelStats stats = p.wide ? statsOf(wide_[p.wide - 1]) : statsOf(p);
+      const size_t i = size_t(y) * w_ + x;
+      blocks.format.fill(stats, rejected_[i], &blocks.records[i * nc]);
+      samples += stats.n;
+    }
+  blocks.retired[b] = 1;
+  blocks.retiredSamples += samples;
+  if (!c) return;
+  // Cleared here, by the thread that finished the block, so that the next
+  // block starts from an empty one without new pages from the system.
+  std::memset(static_cast<void*>(c), 0, blocks.bytes());
+  std::lock_guard<std::mutex> lock(blocks.m);
+  blocks.live[b].store(nullptr, std::memory_order_relaxed);
+  blocks.pool.push_back(c);
+}
+
+bool Film::retired(int x, int y) const {
+  return blocks_ && blocks_.p->retired[blockOf(x, y)] != 0;
+}
+
+std::span<const float> Film::record(int x, int y) const {
+  if (!retired(x, y))
+    throw Error("film pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                ") has no record: it is not retired");
+  const size_t nc = size_t(blocks_.p->format.channels);
+  return {&blocks_.p->records[(size_t(y) * w_ + x) * nc], nc};
+}
+
+const RecordFormat& Film::recordFormat() const {
+  if (!blocks_) throw Error("the film does not retire its pixels");
+  return blocks_.p->format;
+}
+
+uint32_t Film::retiredCount(int x, int y) const {
+  return uint32_t(record(x, y)[size_t(blocks_.p->format.countAt)]);
+}
+
+void Film::setRetired(int x, int y, std::span<const float> rec, uint32_t rejected, uint64_t first) {
+  Blocks& blocks = *blocks_.p;
+  if (rec.size() != size_t(blocks.format.channels))
+    throw Error("a retired pixel's record has " + std::to_string(rec.size()) + " values, not " +
+                std::to_string(blocks.format.channels));
+  const size_t i = size_t(y) * w_ + x, b = blockOf(x, y);
+  if (blocks.live[b].load()) throw Error("a block of the film is both retired and in flight");
+  blank_.store(false);
+  std::copy(rec.begin(), rec.end(), &blocks.records[i * rec.size()]);
+  blocks.retired[b] = 1;
+  blocks.retiredSamples += uint64_t(rec[size_t(blocks.format.countAt)]);
+  rejected_[i] = rejected;
+  setFirst(x, y, first);
 }
 
 }  // namespace kiln

@@ -18,6 +18,9 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -108,6 +111,16 @@ PixelStats statsOf(const CompactSums& s);  // bitwise statsOf(s.widen())
 // The nearest sums to given statistics (a film read back from its EXR floats).
 PixelSums sumsFrom(const PixelStats& p);
 
+// What a retired pixel keeps (Film::startRetiring): the floats its EXR
+// holds, made from its statistics and rejected count by `fill`, and where
+// among them its counts are, so that the film still knows how many samples
+// it took.
+struct RecordFormat {
+  int channels = 0;
+  std::function<void(const PixelStats&, uint32_t rejected, float* out)> fill;
+  int countAt = -1, countAAt = -1, countBAt = -1;
+};
+
 class Film {
  public:
   Film() = default;
@@ -119,12 +132,13 @@ class Film {
   // value beyond kFilmValueLimit (counted in outOfRangeSamples too).
   bool add(int x, int y, uint64_t sampleIndex, const PathSample& s);
 
+  // Both throw for a retired pixel, whose sums are gone (read its record).
   PixelStats pixel(int x, int y) const {
-    const CompactSums& c = px_[size_t(y) * w_ + x];
+    const CompactSums& c = cell(x, y);
     return c.wide ? statsOf(wide_[c.wide - 1]) : statsOf(c);
   }
   PixelSums sums(int x, int y) const {
-    const CompactSums& c = px_[size_t(y) * w_ + x];
+    const CompactSums& c = cell(x, y);
     return c.wide ? wide_[c.wide - 1] : c.widen();
   }
   // Pixels whose sums outgrew the narrow form.
@@ -137,7 +151,7 @@ class Film {
   uint64_t first(int x, int y) const { return first_.empty() ? 0 : first_[size_t(y) * w_ + x]; }
   uint64_t taken(int x, int y) const {
     const size_t i = size_t(y) * w_ + x;
-    return first(x, y) + uint64_t(px_[i].n) + rejected_[i];
+    return first(x, y) + uint64_t(retired(x, y) ? retiredCount(x, y) : cell(x, y).n) + rejected_[i];
   }
   // True until a sample is added or a pixel set: every pixel is empty and
   // starts at index 0, so a render need not read (and so touch) its pages.
@@ -156,6 +170,31 @@ class Film {
   // Memory one pixel takes, for refusing a film the machine cannot hold.
   static constexpr size_t kBytesPerPixel =
       sizeof(CompactSums) + sizeof(uint32_t) + sizeof(uint64_t);
+
+  // Retiring, for a render that gives each pixel all its samples at once
+  // and writes only its EXR: the exact sums are then needed only while a
+  // pixel takes samples. From startRetiring() (on a blank film without kept
+  // samples) the sums are held a block of kBlockSide x kBlockSide pixels at
+  // a time (blocks row by row, as the render's tiles), each block's memory
+  // taken from a pool when the block is first written; once every pixel of
+  // a block has taken its last sample, retireBlock() turns them into their
+  // records and returns the memory to the pool. The film then holds its
+  // records (what the EXR holds) and the blocks in flight instead of every
+  // exact sum.
+  static constexpr int kBlockSide = 16;
+  void startRetiring(RecordFormat format);
+  bool retiring() const { return bool(blocks_); }
+  int blocksX() const { return (w_ + kBlockSide - 1) / kBlockSide; }
+  int blockCount() const { return blocksX() * ((h_ + kBlockSide - 1) / kBlockSide); }
+  // No thread may add to the block's pixels during or after the call.
+  void retireBlock(int block);
+  bool retired(int x, int y) const;
+  std::span<const float> record(int x, int y) const;
+  const RecordFormat& recordFormat() const;
+  // Restores a retired pixel (a checkpoint's): every pixel of its block
+  // must be restored so before the film is read.
+  void setRetired(int x, int y, std::span<const float> record, uint32_t rejected,
+                  uint64_t first = 0);
 
   // One entry per accepted sample when keepSamples was set: the values and the
   // sample index.
@@ -180,6 +219,34 @@ class Film {
   // first touched by the threads that render into them.
   // px_[i].n, nA and nB are the pixel's counts in either form.
   std::vector<CompactSums, ZeroedAllocator<CompactSums>> px_;
+  // While retiring: the blocks' sums, the pool and the records (film.cpp),
+  // copied whole with the film.
+  struct Blocks;
+  struct BlocksPtr {
+    std::unique_ptr<Blocks> p;
+    BlocksPtr();
+    BlocksPtr(const BlocksPtr& o);
+    BlocksPtr(BlocksPtr&& o) noexcept;
+    BlocksPtr& operator=(const BlocksPtr& o);
+    BlocksPtr& operator=(BlocksPtr&& o) noexcept;
+    ~BlocksPtr();
+    explicit operator bool() const { return bool(p); }
+  } blocks_;
+  const CompactSums& cell(int x, int y) const {
+    return blocks_ ? blockCell(x, y) : px_[size_t(y) * w_ + x];
+  }
+  CompactSums& writableCell(int x, int y) {
+    return blocks_ ? writableBlockCell(x, y) : px_[size_t(y) * w_ + x];
+  }
+  const CompactSums& blockCell(int x, int y) const;
+  CompactSums& writableBlockCell(int x, int y);
+  size_t blockOf(int x, int y) const {
+    return size_t(y / kBlockSide) * size_t(blocksX()) + size_t(x / kBlockSide);
+  }
+  static size_t inBlock(int x, int y) {
+    return size_t(y % kBlockSide) * kBlockSide + size_t(x % kBlockSide);
+  }
+  uint32_t retiredCount(int x, int y) const;
   // The pixels that left the narrow form; a pixel is only ever added to by
   // one thread at a time, but different threads may append here at once.
   tbb::concurrent_vector<PixelSums> wide_;

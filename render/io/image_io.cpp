@@ -227,14 +227,11 @@ std::vector<int> statsRowIndices(const std::vector<FilmChannel>& chans) {
   return at;
 }
 
-// One pixel's film channels, in filmChannels() order: its statistics laid
-// out once, then gathered (every value, counts included, is exact in double,
-// so its float is the one a direct conversion gives).
-void fillFilmPixel(const Film& film, int x, int y, float* d) {
-  static const std::vector<int> stagesAt = statsRowIndices(stageFilmChannels()),
-                                allAt = statsRowIndices(allFilmChannels());
-  const std::vector<int>& at = processAovs == FilmAovs::All ? allAt : stagesAt;
-  const PixelStats p = film.pixel(x, y);
+// One pixel's channels, those whose places in the statistics row are `at`,
+// from its statistics: laid out once, then gathered (every value, counts
+// included, is exact in double, so its float is the one a direct conversion
+// gives).
+void fillFromStats(const PixelStats& p, uint32_t rejected, const std::vector<int>& at, float* d) {
   double row[kStatsRowSize];
   for (int k = 0; k < kSampleValues; ++k) {
     row[kMeans + k] = p.mean[size_t(k)];
@@ -245,8 +242,27 @@ void fillFilmPixel(const Film& film, int x, int y, float* d) {
   row[kCounts] = p.n;
   row[kCounts + 1] = p.nA;
   row[kCounts + 2] = p.nB;
-  row[kCounts + 3] = film.rejected(x, y);
+  row[kCounts + 3] = rejected;
   for (size_t c = 0; c < at.size(); ++c) d[c] = float(row[at[c]]);
+}
+
+const std::vector<int>& statsRowIndices() {
+  static const std::vector<int> stagesAt = statsRowIndices(stageFilmChannels()),
+                                allAt = statsRowIndices(allFilmChannels());
+  return processAovs == FilmAovs::All ? allAt : stagesAt;
+}
+
+// One pixel's film channels, in filmChannels() order; a retired pixel's are
+// its record, made by the same code when it retired.
+void fillFilmPixel(const Film& film, int x, int y, float* d) {
+  if (film.retired(x, y)) {
+    const std::span<const float> rec = film.record(x, y);
+    if (rec.size() != filmChannels().size())
+      throw Error("the film's records were made for other --aovs than it is written with");
+    std::copy(rec.begin(), rec.end(), d);
+    return;
+  }
+  fillFromStats(film.pixel(x, y), film.rejected(x, y), statsRowIndices(), d);
 }
 
 std::vector<std::string> namesOf(const std::vector<FilmChannel>& chans) {
@@ -259,6 +275,21 @@ std::vector<std::string> namesOf(const std::vector<FilmChannel>& chans) {
 
 void setFilmAovs(FilmAovs aovs) {
   processAovs = aovs;
+}
+
+RecordFormat filmRecordFormat() {
+  const std::vector<FilmChannel>& chans = filmChannels();
+  RecordFormat f;
+  f.channels = int(chans.size());
+  for (size_t c = 0; c < chans.size(); ++c) {
+    if (chans[c].s == Stat::Count) f.countAt = int(c);
+    if (chans[c].s == Stat::CountA) f.countAAt = int(c);
+    if (chans[c].s == Stat::CountB) f.countBAt = int(c);
+  }
+  f.fill = [&at = statsRowIndices()](const PixelStats& p, uint32_t rejected, float* out) {
+    fillFromStats(p, rejected, at, out);
+  };
+  return f;
 }
 FilmAovs filmAovs() {
   return processAovs;
@@ -477,8 +508,14 @@ void writeFilmPNG(const Film& film, const std::string& path, float exposure) {
   std::vector<float> rgb(size_t(w) * h * 3);
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
+      float* out = &rgb[(size_t(y) * w + x) * 3];
+      // A record's first channels are R, G, B, the means' floats.
+      if (film.retired(x, y)) {
+        std::copy_n(film.record(x, y).data(), 3, out);
+        continue;
+      }
       const PixelStats p = film.pixel(x, y);
-      for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = float(p.mean[c]);
+      for (int c = 0; c < 3; ++c) out[c] = float(p.mean[c]);
     }
   });
   writeRGBPNG(rgb, w, h, path, exposure);

@@ -28,6 +28,9 @@ struct Image;
 enum class FilmAovs { Stages, All };
 void setFilmAovs(FilmAovs aovs);
 FilmAovs filmAovs();
+// What a retiring film keeps of each pixel: its channels under the current
+// `--aovs`, as writeFilmEXR writes them.
+RecordFormat filmRecordFormat();
 
 // Channels written after the film's: names, and values interleaved per pixel
 // (names.size() floats each, row-major, the film's size).
