@@ -207,27 +207,36 @@ TEST_F(Resume, AfterSigintIsBitwiseTheUninterruptedRender) {
 
 // A plain render (no periodic checkpoints, no time limit) retires each
 // tile's block of the film once the tile is done. Stopped by SIGINT about
-// half-way (timed by the uninterrupted render), its checkpoint holds the
+// half-way (timed by the uninterrupted render; one thread each, so that the
+// two go at one pace and the tiles in order), its checkpoint holds the
 // finished tiles' records beside the other pixels' sums, and the resumed
 // render is bitwise the one that never stopped.
 TEST_F(Resume, AfterSigintOfAPlainRenderIsBitwiseTheUninterruptedRender) {
+  const std::string full = out("plain-full.exr"), part = out("plain.exr");
+  std::vector<std::string> a = args(full, "2048");
+  a.push_back("--threads");
+  a.push_back("1");
+  std::string cmd;
+  for (size_t i = 1; i < a.size(); ++i) cmd += " " + a[i];
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string full = reference("2048");
+  ASSERT_EQ(kiln("render" + cmd).code, 0);
   const auto whole = std::chrono::steady_clock::now() - t0;
-  const std::string part = out("plain.exr");
-  const pid_t pid = spawnKiln(args(part, "2048"));
+  a = args(part, "2048");
+  a.push_back("--threads");
+  a.push_back("1");
+  const pid_t pid = spawnKiln(a);
   ASSERT_GT(pid, 0);
   std::this_thread::sleep_for(whole / 2);
   kill(pid, SIGINT);
   ASSERT_EQ(waitKiln(pid), 130);
   ASSERT_TRUE(fs::exists(part + ".ckpt"));
   const Image img = readImage(part);
-  int finished = 0, short_ = 0;
+  int finished = 0, unfinished = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
-      (img.at(x, y, img.channel("spp")) == 2048 ? finished : short_)++;
+      (img.at(x, y, img.channel("spp")) == 2048 ? finished : unfinished)++;
   EXPECT_GT(finished, 0) << "no tile finished before the signal";
-  EXPECT_GT(short_, 0) << "the render finished before the signal";
+  EXPECT_GT(unfinished, 0) << "the render finished before the signal";
   resume(part);
   expectSameImage(full, part);
 }
