@@ -559,6 +559,7 @@ RenderReport RenderSession::run() {
   render();
   writeOutputs();
   finishCheckpoint();
+  report_.tileByTile = film_.retiring();
   report_.width = w_;
   report_.height = h_;
   report_.sceneSpp = scene_->spp();

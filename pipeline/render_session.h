@@ -76,6 +76,9 @@ struct RenderReport {
   double estimatedRelMSE = 0;
   // Set when a uniform render stopped short and left a checkpoint.
   std::string checkpoint;
+  // The render took its tiles one by one to their full spp (a plain render,
+  // whose film retires them).
+  bool tileByTile = false;
 };
 
 // Throws kiln::Error, naming the file, for anything wrong with the request

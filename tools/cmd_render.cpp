@@ -66,7 +66,12 @@ void printSummary(const RenderRequest& r, const RenderReport& rep) {
     std::printf("kiln render: adaptive (%s), estimated relMSE %.4g%s\n", rep.adaptiveError.c_str(),
                 rep.estimatedRelMSE,
                 r.targetError > 0 ? (rep.targetMet ? " (target met)" : " (target not met)") : "");
-  if (st.stoppedEarly && !r.adaptive && r.sampleMap.empty() && st.completedSpp < rep.sceneSpp)
+  if (st.stoppedEarly && rep.tileByTile)
+    std::fprintf(stderr,
+                 "kiln: warning: stopped early at %.4g spp on average; the tiles it finished have "
+                 "%d, the rest fewer or none\n",
+                 rep.averageSpp, rep.sceneSpp);
+  else if (st.stoppedEarly && !r.adaptive && r.sampleMap.empty() && st.completedSpp < rep.sceneSpp)
     std::fprintf(stderr, "kiln: warning: stopped after %d of %d spp; some pixels have more\n",
                  st.completedSpp, rep.sceneSpp);
   else if (st.stoppedEarly)
