@@ -162,13 +162,16 @@ void expectSameImage(const std::string& a, const std::string& b) {
 
 class Resume : public Cli {
  protected:
-  std::vector<std::string> args(const std::string& o, const std::string& spp = "512") {
-    return {"render", cornell,  "-D", "resx=48", "-D", "resy=48", "--spp",
-            spp,      "--seed", "3",  "-q",      "-o", o};
+  std::vector<std::string> args(const std::string& o, const std::string& spp = "512",
+                                const std::vector<std::string>& more = {}) {
+    std::vector<std::string> a = {"render", cornell,  "-D", "resx=48", "-D", "resy=48", "--spp",
+                                  spp,      "--seed", "3",  "-q",      "-o", o};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
   }
-  std::string reference(const std::string& spp = "512") {
+  std::string reference(const std::string& spp = "512", const std::vector<std::string>& more = {}) {
     const std::string full = out("full" + spp + ".exr");
-    std::vector<std::string> a = args(full, spp);
+    std::vector<std::string> a = args(full, spp, more);
     std::string cmd;
     for (size_t i = 1; i < a.size(); ++i) cmd += " " + a[i];
     EXPECT_EQ(kiln("render" + cmd).code, 0);
@@ -212,19 +215,12 @@ TEST_F(Resume, AfterSigintIsBitwiseTheUninterruptedRender) {
 // finished tiles' records beside the other pixels' sums, and the resumed
 // render is bitwise the one that never stopped.
 TEST_F(Resume, AfterSigintOfAPlainRenderIsBitwiseTheUninterruptedRender) {
-  const std::string full = out("plain-full.exr"), part = out("plain.exr");
-  std::vector<std::string> a = args(full, "2048");
-  a.push_back("--threads");
-  a.push_back("1");
-  std::string cmd;
-  for (size_t i = 1; i < a.size(); ++i) cmd += " " + a[i];
+  const std::vector<std::string> oneThread = {"--threads", "1"};
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(kiln("render" + cmd).code, 0);
+  const std::string full = reference("2048", oneThread);
   const auto whole = std::chrono::steady_clock::now() - t0;
-  a = args(part, "2048");
-  a.push_back("--threads");
-  a.push_back("1");
-  const pid_t pid = spawnKiln(a);
+  const std::string part = out("plain.exr");
+  const pid_t pid = spawnKiln(args(part, "2048", oneThread));
   ASSERT_GT(pid, 0);
   std::this_thread::sleep_for(whole / 2);
   kill(pid, SIGINT);

@@ -98,11 +98,21 @@ void divideFloor(Int128 s, uint32_t n, Int128& a, Int128& r) {
   }
 }
 
+// A mean from the floor quotient a and remainder r of its fixed-point sum
+// by the count n, and M2 from the squares about a: the double steps every
+// form of the statistics shares, so that they agree bitwise.
+double meanFrom(double a, double r, double n) {
+  return (a + r / n) / kTwo32;
+}
+double m2From(double squares, double r, double n) {
+  return std::max(0.0, squares - r * r / n) / kTwo64;
+}
+
 double meanOf(Int128 s, uint32_t n) {
   if (n == 0) return 0.0;
   Int128 a, r;
   divideFloor(s, n, a, r);
-  return (double(a) + double(r) / n) / kTwo32;
+  return meanFrom(double(a), double(r), n);
 }
 
 // sumSq - (a^2 n + 2 a r), modulo 2^192, for s = a n + r.
@@ -133,11 +143,9 @@ UInt192 squaresAboutMean(const UInt192& sumSq, Int128 a, Int128 r, uint32_t n) {
 void valueStats(Int128 sum, Int128 sumA, const UInt192& sumSq, int k, PixelStats& p) {
   Int128 a, r;
   divideFloor(sum, p.n, a, r);
-  p.mean[k] = (double(a) + double(r) / p.n) / kTwo32;
+  p.mean[k] = meanFrom(double(a), double(r), p.n);
   // sum of (q - mean)^2 = sumSq - sum^2 / n = d - r^2 / n, with d >= r^2 / n.
-  const UInt192 d = squaresAboutMean(sumSq, a, r, p.n);
-  const double rr = double(r) * double(r) / p.n;
-  p.m2[k] = std::max(0.0, toDouble(d) - rr) / kTwo64;
+  p.m2[k] = m2From(toDouble(squaresAboutMean(sumSq, a, r, p.n)), double(r), p.n);
   p.meanA[k] = meanOf(sumA, p.nA);
   p.meanB[k] = meanOf(sum - sumA, p.nB);
 }
@@ -213,7 +221,7 @@ struct Divisor {
   double mean(int64_t s) const {
     int64_t a, r;
     divideFloor(s, a, r);
-    return (double(a) + double(r) / double(n)) / kTwo32;
+    return meanFrom(double(a), double(r), double(n));
   }
 };
 
@@ -237,13 +245,13 @@ bool ordinaryStats(const CompactSums& s, PixelStats& p) {
     const int64_t sumA = k < kSummedValues ? s.sumA[k] : int64_t(restFrom(s.sumA, k));
     int64_t a, r;
     all.divideFloor(sum, a, r);
-    p.mean[k] = (double(a) + double(r) / n) / kTwo32;
+    p.mean[k] = meanFrom(double(a), double(r), n);
     // The squares about a (squaresAboutMean): never negative and below 2^127,
     // with every term of the difference within a signed 128-bit integer.
     const UInt128 d =
         UInt128(Int128(s.sumSq[k]) - Int128(a) * a * int64_t(s.n) - 2 * Int128(a) * r);
     const double squares = double(uint64_t(d >> 64)) * kTwo64 + double(uint64_t(d));
-    p.m2[k] = std::max(0.0, squares - double(r) * double(r) / n) / kTwo64;
+    p.m2[k] = m2From(squares, double(r), n);
     p.meanA[k] = s.nA ? halfA.mean(sumA) : 0.0;
     p.meanB[k] = s.nB ? halfB.mean(sum - sumA) : 0.0;
   }
@@ -691,7 +699,7 @@ void Film::retireBlock(int block) {
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       const CompactSums& p = c ? c[inBlock(x, y)] : kEmptyPixel;
-      const PixelStats stats = p.wide ? statsOf(wide_[p.wide - 1]) : statsOf(p);
+      const PixelStats stats = statsOfCell(p);
       const size_t i = size_t(y) * w_ + x;
       blocks.format.fill(stats, rejected_[i], &blocks.records[i * nc]);
       samples += stats.n;

@@ -133,10 +133,7 @@ class Film {
   bool add(int x, int y, uint64_t sampleIndex, const PathSample& s);
 
   // Both throw for a retired pixel, whose sums are gone (read its record).
-  PixelStats pixel(int x, int y) const {
-    const CompactSums& c = cell(x, y);
-    return c.wide ? statsOf(wide_[c.wide - 1]) : statsOf(c);
-  }
+  PixelStats pixel(int x, int y) const { return statsOfCell(cell(x, y)); }
   PixelSums sums(int x, int y) const {
     const CompactSums& c = cell(x, y);
     return c.wide ? wide_[c.wide - 1] : c.widen();
@@ -247,6 +244,9 @@ class Film {
     return size_t(y % kBlockSide) * kBlockSide + size_t(x % kBlockSide);
   }
   uint32_t retiredCount(int x, int y) const;
+  PixelStats statsOfCell(const CompactSums& c) const {
+    return c.wide ? statsOf(wide_[c.wide - 1]) : statsOf(c);
+  }
   // The pixels that left the narrow form; a pixel is only ever added to by
   // one thread at a time, but different threads may append here at once.
   tbb::concurrent_vector<PixelSums> wide_;

@@ -246,7 +246,8 @@ void fillFromStats(const PixelStats& p, uint32_t rejected, const std::vector<int
   for (size_t c = 0; c < at.size(); ++c) d[c] = float(row[at[c]]);
 }
 
-const std::vector<int>& statsRowIndices() {
+// The indices for the channels written under the current `--aovs`.
+const std::vector<int>& writtenStatsRowIndices() {
   static const std::vector<int> stagesAt = statsRowIndices(stageFilmChannels()),
                                 allAt = statsRowIndices(allFilmChannels());
   return processAovs == FilmAovs::All ? allAt : stagesAt;
@@ -262,7 +263,7 @@ void fillFilmPixel(const Film& film, int x, int y, float* d) {
     std::copy(rec.begin(), rec.end(), d);
     return;
   }
-  fillFromStats(film.pixel(x, y), film.rejected(x, y), statsRowIndices(), d);
+  fillFromStats(film.pixel(x, y), film.rejected(x, y), writtenStatsRowIndices(), d);
 }
 
 std::vector<std::string> namesOf(const std::vector<FilmChannel>& chans) {
@@ -286,7 +287,7 @@ RecordFormat filmRecordFormat() {
     if (chans[c].s == Stat::CountA) f.countAAt = int(c);
     if (chans[c].s == Stat::CountB) f.countBAt = int(c);
   }
-  f.fill = [&at = statsRowIndices()](const PixelStats& p, uint32_t rejected, float* out) {
+  f.fill = [&at = writtenStatsRowIndices()](const PixelStats& p, uint32_t rejected, float* out) {
     fillFromStats(p, rejected, at, out);
   };
   return f;
