@@ -133,6 +133,7 @@ class RenderSession {
   void newFilm();
   void checkSampleMap();
   void applyShard();
+  bool plainRender() const;
   void retireIfPlain();
   void prepareIrradianceCache();
   RenderMetadata metadataOf(const Film& f, double seconds) const;
@@ -300,16 +301,20 @@ void RenderSession::makeFilm() {
 }
 
 void RenderSession::newFilm() {
-  // Refuse, before allocating, a film this machine cannot hold.
+  // Refuse, before allocating, a film this machine cannot hold. A plain
+  // render's film retires its pixels (retireIfPlain), and takes the records'
+  // memory instead of the sums' (the sums' pages are never touched).
   const double pixels = double(w_) * h_;
   const bool keep = !r_.samples.empty();
-  const double bytes = pixels * double(Film::kBytesPerPixel) +
+  const size_t perPixel = plainRender() ? Film::retiringBytesPerPixel(filmRecordFormat().channels)
+                                        : Film::kBytesPerPixel;
+  const double bytes = pixels * double(perPixel) +
                        (keep ? pixels * scene_->spp() * sizeof(Film::StoredSample) : 0.0);
   const double ram = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
   if (ram > 0 && bytes > 0.8 * ram)
     throw Error(r_.scene, 0,
                 "the film needs " + std::to_string(int(bytes / (1 << 30))) + " GiB (" +
-                    std::to_string(Film::kBytesPerPixel) + " bytes per pixel" +
+                    std::to_string(perPixel) + " bytes per pixel" +
                     (keep ? " plus the kept samples" : "") + "), more than this machine's " +
                     std::to_string(int(ram / (1 << 30))) +
                     " GiB allows; lower the resolution (-D resx=... -D resy=...)" +
@@ -364,11 +369,14 @@ void RenderSession::applyShard() {
 // sums only while the pixel takes samples: the film retires each tile's
 // block once the tile is done (Film::startRetiring), which bounds its memory
 // by the EXR's floats rather than the sums. The image is the same.
+bool RenderSession::plainRender() const {
+  return !r_.adaptive && r_.sampleMap.empty() && r_.resume.empty() && r_.accumulate.empty() &&
+         r_.shard.empty() && r_.samplesFrom < 0 && r_.samplesTo < 0 && r_.samples.empty() &&
+         r_.checkpointEvery <= 0 && r_.timeLimit <= 0 && integrator_->retiresTiles();
+}
+
 void RenderSession::retireIfPlain() {
-  const bool plain = !r_.adaptive && r_.sampleMap.empty() && r_.resume.empty() &&
-                     r_.accumulate.empty() && !shard_.active && r_.samples.empty() &&
-                     r_.checkpointEvery <= 0 && r_.timeLimit <= 0;
-  if (plain && film_.blank()) film_.startRetiring(filmRecordFormat());
+  if (plainRender() && !shard_.active && film_.blank()) film_.startRetiring(filmRecordFormat());
 }
 
 void RenderSession::prepareIrradianceCache() {

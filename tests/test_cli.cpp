@@ -5,6 +5,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -20,6 +21,7 @@
 #include <thread>
 
 #include "reconstruct/filters/filter.h"
+#include "render/film/film.h"
 #include "render/io/image_io.h"
 #include "render/samplers/sampler.h"
 #include "tests/cli_helpers.h"
@@ -604,6 +606,46 @@ TEST_F(Cli, NoStageWritesANonFinitePixelFromBadInput) {
   EXPECT_NE(resumed.code, 0);
   EXPECT_NE(resumed.output.find("the file is corrupt"), std::string::npos) << resumed.output;
   EXPECT_FALSE(fs::exists(out("acc.exr")));
+}
+
+// Peak resident memory of `kiln ARGS...` in bytes.
+double peakBytesOf(const std::vector<std::string>& args) {
+  const pid_t pid = spawnKiln(args);
+  int status = 0;
+  rusage usage{};
+  if (pid <= 0 || wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) ||
+      WEXITSTATUS(status) != 0)
+    return -1;
+  return double(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+// The measure of a film's memory: the peak RSS of a large render
+// minus a small one's, per pixel of difference, file output included. A
+// plain render keeps its pixels' records, not their sums (README.md).
+TEST_F(Cli, APlainRenderTakesItsRecordsMemoryNotTheSums) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's shadow memory is part of every RSS";
+#else
+  const auto peak = [&](int side) {
+    return peakBytesOf({"render", cornell, "-D", "resx=" + std::to_string(side), "-D",
+                        "resy=" + std::to_string(side), "-D", "max_depth=2", "--spp", "1",
+                        "--threads", "2", "-o", out("m" + std::to_string(side) + ".exr")});
+  };
+  const double small = peak(64), large = peak(1024);
+  ASSERT_GT(small, 0);
+  ASSERT_GT(large, 0);
+  const double perPixel = (large - small) / (1024.0 * 1024 - 64.0 * 64);
+  // The records and the rejected counts, and a margin for what else grows
+  // with the image (the writer's rows, the tiles' blocks): well below the
+  // exact film's Film::kBytesPerPixel, which a film that kept its sums takes.
+  const double records = double(Film::retiringBytesPerPixel(filmRecordFormat().channels));
+  EXPECT_LT(perPixel, records + 64) << "records " << records;
+  EXPECT_LT(records + 64, double(Film::kBytesPerPixel));
+  std::ifstream in(std::string(KILN_SOURCE_DIR) + "/README.md");
+  const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string claim = std::to_string(filmRecordFormat().channels * 4) + " bytes a pixel";
+  EXPECT_NE(readme.find(claim), std::string::npos) << "README.md lacks: " << claim;
+#endif
 }
 
 }  // namespace

@@ -167,6 +167,12 @@ class Film {
   // Memory one pixel takes, for refusing a film the machine cannot hold.
   static constexpr size_t kBytesPerPixel =
       sizeof(CompactSums) + sizeof(uint32_t) + sizeof(uint64_t);
+  // The same for a film that retires its pixels into records of
+  // `recordChannels` floats (startRetiring): the records and the rejected
+  // counts; the blocks in flight are a few per thread, whatever the size.
+  static constexpr size_t retiringBytesPerPixel(int recordChannels) {
+    return size_t(recordChannels) * sizeof(float) + sizeof(uint32_t);
+  }
 
   // Retiring, for a render that gives each pixel all its samples at once
   // and writes only its EXR: the exact sums are then needed only while a

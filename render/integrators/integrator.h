@@ -55,6 +55,11 @@ class Integrator {
   // Adds opt.spp samples per pixel (or opt.samplesPerPixel's) to `film`.
   virtual RenderStats render(const Scene& scene, const Sampler& sampler, Film& film,
                              const RenderOptions& opt) const = 0;
+  // True when render() finishes a retiring film's tiles one at a time
+  // (Film::retireBlock). Another integrator given a retiring film would
+  // bring every block to life beside the records, more memory than the
+  // exact film alone: it gets the exact film.
+  virtual bool retiresTiles() const { return false; }
 
   int maxDepth = -1;  // Mitsuba's meaning: 1 = emitters seen directly, -1 = unlimited
   RussianRoulette rr;
@@ -73,6 +78,7 @@ class RayIntegrator : public Integrator {
  public:
   RenderStats render(const Scene& scene, const Sampler& sampler, Film& film,
                      const RenderOptions& opt) const override;
+  bool retiresTiles() const override { return true; }
   virtual PathSample sample(const Scene& scene, const Ray& cameraRay, Sampler& sampler,
                             uint64_t& rays) const = 0;
   // False for the estimators that find light only by hitting emitters:
