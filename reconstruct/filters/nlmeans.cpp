@@ -10,31 +10,66 @@
 namespace kiln {
 
 namespace {
+// One row's box sums of the small radius F, each from its 2F + 1 taps: no
+// chain runs from pixel to pixel, so the loop is vectorised. The taps are
+// added in double, as the running sums below are, and the sums of a few
+// floats are exact in double whatever the order, so both give the same.
+template <int F>
+void rowBoxSums(const float* __restrict row, float* __restrict o, int w) {
+  const auto tap = [&](int x) { return double(row[std::clamp(x, 0, w - 1)]); };
+  const int x0 = std::min(F, w), x1 = std::max(x0, w - F);
+  for (int x = 0; x < x0; ++x) {
+    double s = 0;
+    for (int j = -F; j <= F; ++j) s += tap(x + j);
+    o[x] = float(s);
+  }
+  for (int x = x0; x < x1; ++x) {
+    double s = 0;
+    for (int j = -F; j <= F; ++j) s += double(row[x + j]);
+    o[x] = float(s);
+  }
+  for (int x = x1; x < w; ++x) {
+    double s = 0;
+    for (int j = -F; j <= F; ++j) s += tap(x + j);
+    o[x] = float(s);
+  }
+}
+
 // In-place separable box sum of radius f over a single-channel image.
 void boxSum(std::vector<float>& img, std::vector<float>& tmp, int w, int h, int f) {
-  // Along the rows, kRows of them side by side: each row's running sum is
-  // one chain of dependent additions, and several chains interleaved keep
-  // the adder busy (the same sums, in the same order, as row by row).
+  // Along the rows: the patches' radii 1 to 3 tap by tap; a larger radius
+  // as running sums, kRows rows side by side: each row's running sum is one
+  // chain of dependent additions, and several chains interleaved keep the
+  // adder busy (the same sums, in the same order, as row by row).
   constexpr int kRows = 8;
-  tbb::parallel_for(0, (h + kRows - 1) / kRows, [&](int blk) {
-    const int y0 = blk * kRows, n = std::min(kRows, h - y0);
-    const float* row[kRows];
-    float* o[kRows];
-    double s[kRows] = {};
-    for (int i = 0; i < kRows; ++i) {
-      row[i] = &img[size_t(y0 + std::min(i, n - 1)) * w];
-      o[i] = &tmp[size_t(y0 + std::min(i, n - 1)) * w];
-    }
-    for (int x = -f; x <= f; ++x)
-      for (int i = 0; i < kRows; ++i) s[i] += row[i][std::clamp(x, 0, w - 1)];
-    for (int x = 0; x < w; ++x) {
-      const int add = std::clamp(x + f + 1, 0, w - 1), sub = std::clamp(x - f, 0, w - 1);
+  if (f >= 1 && f <= 3)
+    tbb::parallel_for(0, h, [&](int y) {
+      const float* row = &img[size_t(y) * w];
+      float* o = &tmp[size_t(y) * w];
+      if (f == 1) rowBoxSums<1>(row, o, w);
+      if (f == 2) rowBoxSums<2>(row, o, w);
+      if (f == 3) rowBoxSums<3>(row, o, w);
+    });
+  else
+    tbb::parallel_for(0, (h + kRows - 1) / kRows, [&](int blk) {
+      const int y0 = blk * kRows, n = std::min(kRows, h - y0);
+      const float* row[kRows];
+      float* o[kRows];
+      double s[kRows] = {};
       for (int i = 0; i < kRows; ++i) {
-        o[i][x] = float(s[i]);
-        s[i] += row[i][add] - row[i][sub];
+        row[i] = &img[size_t(y0 + std::min(i, n - 1)) * w];
+        o[i] = &tmp[size_t(y0 + std::min(i, n - 1)) * w];
       }
-    }
-  });
+      for (int x = -f; x <= f; ++x)
+        for (int i = 0; i < kRows; ++i) s[i] += row[i][std::clamp(x, 0, w - 1)];
+      for (int x = 0; x < w; ++x) {
+        const int add = std::clamp(x + f + 1, 0, w - 1), sub = std::clamp(x - f, 0, w - 1);
+        for (int i = 0; i < kRows; ++i) {
+          o[i][x] = float(s[i]);
+          s[i] += row[i][add] - row[i][sub];
+        }
+      }
+    });
   // Down the columns, a block of them at a time so that every step reads
   // whole rows (the same sums, in the same order, as column by column).
   constexpr int kBlock = 64;
