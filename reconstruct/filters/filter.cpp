@@ -150,7 +150,8 @@ Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool hal
     for (int x = 0; x < c.width; ++x) {
       double n = spp ? std::max(1.0f, spp->at(x, y, 0)) : 1.0;
       if (half) n = std::max(1.0, n / 2);
-      const double growth = std::pow(n, 0.25);
+      // Wanted only past the median test below, which most pixels stop at.
+      double growth = -1;
       for (int ch = 0; ch < 3; ++ch) {
         // A pixel whose samples all agree is exact, never a firefly.
         if (var.at(x, y, ch) <= 0) continue;
@@ -182,6 +183,7 @@ Plane fireflyBounds(const Plane& c, const Plane& var, const Plane* spp, bool hal
           }
         std::nth_element(vals.begin(), vals.begin() + 4, vals.end());
         std::nth_element(devs.begin(), devs.begin() + 4, devs.end());
+        if (growth < 0) growth = std::pow(n, 0.25);
         const double bound = vals[4] + k * std::max(devs[4], 1e-3f) * growth;
         // A pixel between its neighbourhood's median and an exact neighbour's
         // value, and at least a quarter of the way to it, is a surface edge
