@@ -608,6 +608,7 @@ TEST_F(Cli, NoStageWritesANonFinitePixelFromBadInput) {
   EXPECT_FALSE(fs::exists(out("acc.exr")));
 }
 
+#if !defined(__SANITIZE_ADDRESS__)
 // Peak resident memory of `kiln ARGS...` in bytes.
 double peakBytesOf(const std::vector<std::string>& args) {
   const pid_t pid = spawnKiln(args);
@@ -618,6 +619,7 @@ double peakBytesOf(const std::vector<std::string>& args) {
     return -1;
   return double(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
 }
+#endif
 
 // The measure of a film's memory: the peak RSS of a large render
 // minus a small one's, per pixel of difference, file output included. A
