@@ -812,8 +812,9 @@ TEST(CoarseScale, AClusterOfFirefliesIsClampedAtTheCoarseScale) {
 
 // nfor's coarse scale: inputs are downsampled as means, variances of the
 // mean and counts; a change moves a flat region toward the coarse output by
-// the error estimates' weight g = e_D / (e_D + e_C), and a fine pixel unlike
-// every coarse pixel near it takes only its like neighbours' changes.
+// the gain, times the likeness of C and D; a coarse value far from the fine
+// mean is not taken, and a fine pixel unlike every coarse pixel near it
+// takes only its like neighbours' changes.
 TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
   std::map<std::string, Plane> in;
   in["color"] = Plane(4, 2, 3);
@@ -837,33 +838,38 @@ TEST(CoarseScale, DownsamplesMeansVariancesAndCounts) {
   EXPECT_FLOAT_EQ(out.at("spp").at(0, 0, 0), 64);
 }
 
-TEST(CoarseScale, MovesLikePixelsByTheErrorWeightAndKeepsUnlikeOnes) {
+TEST(CoarseScale, MovesLikePixelsByTheGainAndKeepsUnlikeOnes) {
   const int W = 16, H = 16;
+  const float g = 0.8f;
   Plane out(W, H, 3, 1.0f), error(W, H, 3, 3.0f);
   // A bright block in the right half's top corner; the rest is flat at 1.
   for (int y = 0; y < 4; ++y)
     for (int x = 12; x < 16; ++x)
       for (int c = 0; c < 3; ++c) out.at(x, y, c) = 100;
-  // The coarse output is 1.2 everywhere the fine one is flat, with a third
-  // of the fine error: g = 3 / (3 + 1) = 0.75, so flat pixels become 1.15.
-  Plane coarse(W / 2, H / 2, 3, 1.2f), coarseError(W / 2, H / 2, 3, 1.0f);
+  // The coarse output is 1.1 where the fine one is flat (its noise at a
+  // coarser scale), and 60 over the block: a blur the fine mean is far from.
+  Plane coarse(W / 2, H / 2, 3, 1.1f), coarseError(W / 2, H / 2, 3, 1.0f);
   for (int y = 0; y < 2; ++y)
     for (int x = 6; x < 8; ++x)
       for (int c = 0; c < 3; ++c) coarse.at(x, y, c) = 60;
-  const Plane fineOut = out;
-  addCoarseScale(coarse, coarseError, Plane(W / 2, H / 2, 3, 3.0f), {}, {}, out, error);
-  EXPECT_NEAR(out.at(2, 8, 0), 1.15f, 1e-5f);
-  EXPECT_NEAR(error.at(2, 8, 0), 3 + 0.75f * (1 - 3), 1e-5f);
-  // The bright block moves by g (60 - 100), and the flat pixel beside it,
-  // whose coarse neighbours include the block, takes only its like
-  // neighbours' change (the block's would make it negative).
-  EXPECT_NEAR(out.at(13, 1, 0), 100 + 0.75f * (60 - 100), 1e-3f);
+  addCoarseScale(coarse, coarseError, Plane(W / 2, H / 2, 3, 3.0f), g, {}, {}, out, error);
+  // Each coarse neighbour's likeness of C and D: exp(-3 (C - D)^2 /
+  // (0.4^2 (C^2 + D^2 + 0.01) + e_D)), e_D = 3 here.
+  const auto like = [](float c, float d) {
+    return std::exp(-3 * (c - d) * (c - d) / (0.16f * (c * c + d * d + 0.01f) + 3));
+  };
+  // Flat: the four coarse neighbours alike, C 10% above D.
+  EXPECT_NEAR(out.at(2, 8, 0), 1 + like(1.1f, 1) * g * 0.1f, 1e-5f);
+  EXPECT_NEAR(error.at(2, 8, 0), 3 + like(1.1f, 1) * g * (1 - 3), 1e-5f);
+  // The block's coarse value is 40% off its fine mean, far beyond D's
+  // error: it moves by a ninth of g (60 - 100).
+  EXPECT_NEAR(out.at(13, 1, 0), 100 + like(60, 100) * g * (60 - 100), 1e-3f);
+  EXPECT_LT(like(60, 100), 0.12f);
+  // The flat pixel beside it, whose coarse neighbours include the block,
+  // takes only its like neighbours' change (the block's would make it
+  // negative).
   EXPECT_GT(out.at(11, 1, 0), 1.0f);
-  EXPECT_LE(out.at(11, 1, 0), 1.15f + 1e-5f);
-  // With equal error estimates the two scales count alike: g = 1/2.
-  Plane o2 = fineOut, e2(W, H, 3, 1.0f);
-  addCoarseScale(coarse, coarseError, Plane(W / 2, H / 2, 3, 1.0f), {}, {}, o2, e2);
-  EXPECT_NEAR(o2.at(2, 8, 0), 1.1f, 1e-5f);
+  EXPECT_LE(out.at(11, 1, 0), 1 + g * 0.1f + 1e-5f);
 }
 
 }  // namespace

@@ -32,8 +32,13 @@ Plane downsample(const Plane& p, float scale) {
 // distances at the spreads below, and the colour's relative difference.
 // The spreads are a tenth or less of each feature's range: a coarse pixel
 // across an edge in any of them does not count.
+// C against D compares two estimates of one mean, each with its own noise,
+// so it is allowed twice the spread, and D's estimated error besides: a
+// difference within what D may be off by is D's noise, not C's bias (the
+// energy of a cluster of fireflies that the fine filter spread and the
+// coarse clamp removed).
 constexpr float kAlbedoSpread = 0.05f, kNormalSpread = 0.05f, kDepthSpread = 0.02f,
-                kColourSpread = 0.2f;
+                kColourSpread = 0.2f, kChangeSpread = 0.4f;
 
 }  // namespace
 
@@ -46,7 +51,7 @@ Plane downsampleInput(const std::string& name, const Plane& p) {
 }
 
 void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
-                    const std::map<std::string, Plane>& features,
+                    float gain, const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error) {
   const int W = out.width, H = out.height, w = coarseOut.width, h = coarseOut.height;
   const Plane D = downsampleMean(out);
@@ -54,10 +59,8 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
   // Per coarse pixel and channel: the change, and the change of the error.
   Plane change(w, h, 3), errorChange(w, h, 3);
   for (size_t i = 0; i < change.data.size(); ++i) {
-    const float ed = eD.data[i], ec = coarseError.data[i];
-    const float g = ed + ec > 0 ? ed / (ed + ec) : 0.5f;
-    change.data[i] = g * (coarseOut.data[i] - D.data[i]);
-    errorChange.data[i] = g * (ec - ed);
+    change.data[i] = gain * (coarseOut.data[i] - D.data[i]);
+    errorChange.data[i] = gain * (coarseError.data[i] - eD.data[i]);
   }
   struct Guide {
     const Plane *fine, *coarse;
@@ -100,8 +103,10 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
             }
           }
           for (int c = 0; c < 3; ++c) {
-            const float f = out.at(x, y, c), d = D.at(u, v, c);
+            const float f = out.at(x, y, c), d = D.at(u, v, c), co = coarseOut.at(u, v, c);
             e += (f - d) * (f - d) / (kColourSpread * kColourSpread * (f * f + d * d + 1e-2f));
+            e += (co - d) * (co - d) /
+                 (kChangeSpread * kChangeSpread * (co * co + d * d + 1e-2f) + eD.at(u, v, c));
           }
           const float wt = bilinear * expNonPositive(-e);
           ws += wt;

@@ -23,18 +23,26 @@ Plane downsampleInput(const std::string& name, const Plane& p);
 
 // The fine output's low frequencies moved toward the coarse output's. Per
 // coarse pixel c the change is g (C_c - D_c), D the fine output's 2x2 mean
-// and g = e_D / (e_D + e_C) from the two error estimates (e_D = boxError,
-// the estimate of D itself; the mean of the fine pixels' estimates would
-// count their independent errors four times over): an inverse-error
-// weighting of two estimates of the same mean. Each fine pixel takes its
-// four nearest coarse pixels' changes with bilinear weights times their
-// likeness (features and colour), and the sum is not renormalised: a fine
-// pixel unlike every coarse pixel near it (a dark pixel beside a light)
-// keeps its own value. The error estimate moves by the same weights.
-// `features` are the fine inputs (albedo, normal and depth are read; any may
-// be absent), `coarseFeatures` theirs downsampled.
+// and g the `gain`. Its default, 4/5, is the inverse-variance weight of two
+// unbiased estimates of the same mean of which one has a quarter of the
+// other's variance: what a 2x2 box does to the input's variance, with both
+// filters averaging alike windows of their own pixels. The error estimates
+// cannot choose g themselves (they overstate both scales' errors by one to
+// two orders of magnitude at 16 spp, docs/reconstruction.md); bias is kept
+// out instead by likeness. Each fine pixel takes its four nearest coarse
+// pixels' changes with bilinear weights times their likeness (features,
+// the fine pixel's colour against D, and C against D beyond D's estimated
+// error, so that a coarse value far from the fine mean, a highlight's blur
+// onto the dark beside it, is not taken), and the sum is not renormalised: a fine pixel unlike
+// every coarse pixel near it (a dark pixel beside a light) keeps its own value. The error estimate
+// moves by the same weights toward the two estimates' mix (1 - g) e_D + g e_C, e_D = boxError the
+// estimate of D itself (the mean of the fine pixels' estimates would count their independent errors
+// four times over): an upper bound on the mix's error however the two
+// errors correlate. `features` are the fine inputs (albedo, normal and
+// depth are read; any may be absent), `coarseFeatures` theirs downsampled.
+inline constexpr double kCoarseGain = 0.8;
 void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
-                    const std::map<std::string, Plane>& features,
+                    float gain, const std::map<std::string, Plane>& features,
                     const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error);
 
 }  // namespace kiln

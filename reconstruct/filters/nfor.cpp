@@ -508,14 +508,15 @@ Settings readSettings(const std::function<double(const char*)>& param) {
       !within(s.varRadius, 0, 16) || !(s.varFeature >= 0) || !(s.kWide >= 0) ||
       !(s.secondScale > 0) || !(tileMB >= 1) || !within(s.secondRadius, 1, 16) ||
       !within(s.secondStride, 1, s.secondRadius) || !within(s.featRadius, 0, 16) ||
-      !within(s.featPatch, 0, 5) || !(s.featK > 0) || !within(s.coarse, 0, 4))
+      !within(s.featPatch, 0, 5) || !(s.featK > 0) || !within(s.coarse, 0, 4) ||
+      !(param("coarse_gain") > 0 && param("coarse_gain") <= 1))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "feature_noise >= 0, 1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
         "sharpness > 0, 0 <= var_radius <= 16, var_feature >= 0, k_wide >= 0, "
         "second_scale > 0, tile_mb >= 1, 1 <= second_radius <= 16, "
         "1 <= second_stride <= second_radius, 0 <= feature_radius <= 16, "
-        "0 <= feature_patch <= 5, feature_k > 0 and 0 <= coarse <= 4");
+        "0 <= feature_patch <= 5, feature_k > 0, 0 <= coarse <= 4 and 0 < coarse_gain <= 1");
   s.tileBytes = size_t(tileMB * double(1 << 20));
   return s;
 }
@@ -749,8 +750,8 @@ void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Pl
               coarse.reportBlur());
   Plane error = boxBlur(blendError_, reportBlur());
   const Plane before = error;
-  addCoarseScale(coarse.output(), coarse.errorEstimate(), boxError, allInputs(), inputs, out,
-                 error);
+  addCoarseScale(coarse.output(), coarse.errorEstimate(), boxError, float(param("coarse_gain")),
+                 allInputs(), inputs, out, error);
   // The estimates keep their own smoothing: each moves by the reported
   // estimate's change.
   for (size_t i = 0; i < error.data.size(); ++i) {

@@ -48,6 +48,7 @@
 // with its figures, is in docs/reconstruction.md.
 #pragma once
 
+#include "reconstruct/filters/coarse_scale.h"
 #include "reconstruct/filters/filter.h"
 
 namespace kiln {
@@ -87,9 +88,12 @@ class NFORFilter final : public BlendingFilter {
             {"feature_radius", 5, "NL-means window radius of the feature prefilter (sec. 4.1)"},
             {"feature_patch", 1, "its patch radius"},
             {"feature_k", 0.5, "its sensitivity"},
-            {"coarse", 1,
-             "coarser scales (each half the last's size) whose nfor output replaces the "
-             "finer one's low frequencies where its error estimate is lower; 0: none"},
+            {"coarse", 2,
+             "coarser scales (each half the last's size) whose nfor output moves the finer "
+             "one's low frequencies where features and colour agree; 0: none"},
+            {"coarse_gain", kCoarseGain,
+             "how far a coarser scale moves them, in (0, 1] (4/5: the inverse-variance weight "
+             "of a quarter of the variance)"},
             {"tile_mb", 128,
              "megabytes of window weights computed at a time (rows of the image; two such "
              "tiles are held): bounds the memory on large frames; the output is the same up to "
