@@ -852,7 +852,11 @@ TEST(CoarseScale, MovesLikePixelsByTheGainAndKeepsUnlikeOnes) {
   for (int y = 0; y < 2; ++y)
     for (int x = 6; x < 8; ++x)
       for (int c = 0; c < 3; ++c) coarse.at(x, y, c) = 60;
-  addCoarseScale(coarse, coarseError, Plane(W / 2, H / 2, 3, 3.0f), g, {}, {}, out, error);
+  const Plane fine = out;
+  Plane clampError;
+  addCoarseScale(coarse, coarseError, Plane(), Plane(W / 2, H / 2, 3, 3.0f), g, {}, {}, out, error,
+                 clampError);
+  EXPECT_EQ(clampError.data, Plane(W, H, 3).data);
   // Each coarse neighbour's likeness of C and D: exp(-3 (C - D)^2 /
   // (0.4^2 (C^2 + D^2 + 0.01) + e_D)), e_D = 3 here.
   const auto like = [](float c, float d) {
@@ -870,6 +874,16 @@ TEST(CoarseScale, MovesLikePixelsByTheGainAndKeepsUnlikeOnes) {
   // negative).
   EXPECT_GT(out.at(11, 1, 0), 1.0f);
   EXPECT_LE(out.at(11, 1, 0), 1 + g * 0.1f + 1e-5f);
+  // A coarse estimate above the fine one does not raise the fine
+  // estimate; what the coarse clamp removed comes apart, g times its square.
+  Plane o2 = fine, e2(W, H, 3, 3.0f), removed(W / 2, H / 2, 3, 0.0f);
+  removed.at(1, 4, 0) = 2;
+  addCoarseScale(coarse, Plane(W / 2, H / 2, 3, 9.0f), removed, Plane(W / 2, H / 2, 3, 3.0f), g, {},
+                 {}, o2, e2, clampError);
+  EXPECT_EQ(e2.data, Plane(W, H, 3, 3.0f).data);
+  EXPECT_EQ(clampError.at(6, 6, 1), 0.0f);
+  EXPECT_GT(clampError.at(2, 8, 0), 0.0f);
+  EXPECT_LE(clampError.at(2, 8, 0), g * 4 + 1e-5f);
 }
 
 }  // namespace

@@ -50,17 +50,21 @@ Plane downsampleInput(const std::string& name, const Plane& p) {
   return downsample(p, isVariance(name) ? 1 / 16.0f : name == "spp" ? 1.0f : 0.25f);
 }
 
-void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
-                    float gain, const std::map<std::string, Plane>& features,
-                    const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error) {
+void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& coarseRemoved,
+                    const Plane& boxError, float gain, const std::map<std::string, Plane>& features,
+                    const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error,
+                    Plane& clampError) {
   const int W = out.width, H = out.height, w = coarseOut.width, h = coarseOut.height;
   const Plane D = downsampleMean(out);
   const Plane& eD = boxError;
   // Per coarse pixel and channel: the change, and the change of the error.
-  Plane change(w, h, 3), errorChange(w, h, 3);
+  Plane change(w, h, 3), errorChange(w, h, 3), removedChange(w, h, 3);
+  clampError = Plane(W, H, 3);
   for (size_t i = 0; i < change.data.size(); ++i) {
     change.data[i] = gain * (coarseOut.data[i] - D.data[i]);
-    errorChange.data[i] = gain * (coarseError.data[i] - eD.data[i]);
+    const float r = coarseRemoved.empty() ? 0.0f : coarseRemoved.data[i];
+    errorChange.data[i] = std::min(0.0f, gain * (coarseError.data[i] - r * r - eD.data[i]));
+    removedChange.data[i] = gain * r * r;
   }
   struct Guide {
     const Plane *fine, *coarse;
@@ -88,7 +92,7 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
       const float cx = (float(x) + 0.5f) / 2 - 0.5f;
       const int x0 = int(std::floor(cx));
       const float fx = cx - float(x0);
-      float acc[3] = {}, accE[3] = {}, ws = 0;
+      float acc[3] = {}, accE[3] = {}, accR[3] = {}, ws = 0;
       for (int oy = 0; oy < 2; ++oy)
         for (int ox = 0; ox < 2; ++ox) {
           const int u = std::clamp(x0 + ox, 0, w - 1), v = std::clamp(y0 + oy, 0, h - 1);
@@ -113,12 +117,14 @@ void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plan
           for (int c = 0; c < 3; ++c) {
             acc[c] += wt * change.at(u, v, c);
             accE[c] += wt * errorChange.at(u, v, c);
+            accR[c] += wt * removedChange.at(u, v, c);
           }
         }
       const float norm = 1 / std::max(ws, 1.0f);
       for (int c = 0; c < 3; ++c) {
         out.at(x, y, c) = std::max(0.0f, out.at(x, y, c) + acc[c] * norm);
         error.at(x, y, c) = std::max(0.0f, error.at(x, y, c) + accE[c] * norm);
+        clampError.at(x, y, c) = accR[c] * norm;
       }
     }
   });

@@ -33,16 +33,27 @@ Plane downsampleInput(const std::string& name, const Plane& p);
 // pixels' changes with bilinear weights times their likeness (features,
 // the fine pixel's colour against D, and C against D beyond D's estimated
 // error, so that a coarse value far from the fine mean, a highlight's blur
-// onto the dark beside it, is not taken), and the sum is not renormalised: a fine pixel unlike
-// every coarse pixel near it (a dark pixel beside a light) keeps its own value. The error estimate
-// moves by the same weights toward the two estimates' mix (1 - g) e_D + g e_C, e_D = boxError the
-// estimate of D itself (the mean of the fine pixels' estimates would count their independent errors
-// four times over): an upper bound on the mix's error however the two
-// errors correlate. `features` are the fine inputs (albedo, normal and
-// depth are read; any may be absent), `coarseFeatures` theirs downsampled.
+// onto the dark beside it, is not taken), and the sum is not renormalised:
+// a fine pixel unlike every coarse pixel near it (a dark pixel beside a
+// light) keeps its own value.
+//
+// The error estimate moves by the same weights: toward the mix
+// (1 - g) e_D + g e_C where that is lower, never up (e_D = boxError, the
+// estimate of D itself, for the mean of the fine pixels' estimates would
+// count their independent errors four times over; e_C the coarse filter's
+// estimate less its clamp's removed values squared): the coarse estimate
+// overstates its error more than the fine one does, and g does not rest on
+// them. `clampError` is set to what the coarse clamp took (`coarseRemoved`,
+// may be empty), squared, times g and the same weights: the caller adds it
+// to the reported estimate, which must still see it, and not to the
+// estimate candidates are chosen by, beside which an unclamped candidate
+// (auto's box) would win wherever the clamp acted and pass the fireflies
+// through. `features` are the fine inputs (albedo, normal and depth are
+// read; any may be absent), `coarseFeatures` theirs downsampled.
 inline constexpr double kCoarseGain = 0.8;
-void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& boxError,
-                    float gain, const std::map<std::string, Plane>& features,
-                    const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error);
+void addCoarseScale(const Plane& coarseOut, const Plane& coarseError, const Plane& coarseRemoved,
+                    const Plane& boxError, float gain, const std::map<std::string, Plane>& features,
+                    const std::map<std::string, Plane>& coarseFeatures, Plane& out, Plane& error,
+                    Plane& clampError);
 
 }  // namespace kiln

@@ -58,6 +58,9 @@ class ReconstructionFilter {
   // at 128^2, nfor's r = 0.89 against 0.72); this one is not inflated where
   // the true error is small.
   const Plane& selectionEstimate() const { return selection_; }
+  // What the firefly clamp took from the colour (empty when it did not
+  // run); both estimates above count its square.
+  const Plane& clampRemoved() const { return removed_; }
   // Seconds the last execute() spent on the output alone, without the error
   // estimate (which, for most filters, filters both halves again).
   double outputSeconds() const { return outputSeconds_; }

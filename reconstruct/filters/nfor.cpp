@@ -750,13 +750,14 @@ void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Pl
               coarse.reportBlur());
   Plane error = boxBlur(blendError_, reportBlur());
   const Plane before = error;
-  addCoarseScale(coarse.output(), coarse.errorEstimate(), boxError, float(param("coarse_gain")),
-                 allInputs(), inputs, out, error);
+  Plane clampError;
+  addCoarseScale(coarse.output(), coarse.errorEstimate(), coarse.clampRemoved(), boxError,
+                 float(param("coarse_gain")), allInputs(), inputs, out, error, clampError);
   // The estimates keep their own smoothing: each moves by the reported
-  // estimate's change.
+  // estimate's change, and the reported one by what the coarse clamp took.
   for (size_t i = 0; i < error.data.size(); ++i) {
     const float d = error.data[i] - before.data[i];
-    blendError_.data[i] = std::max(0.0f, blendError_.data[i] + d);
+    blendError_.data[i] = std::max(0.0f, blendError_.data[i] + d + clampError.data[i]);
     blendSelection_.data[i] = std::max(0.0f, blendSelection_.data[i] + d);
   }
 }
