@@ -27,9 +27,9 @@ Plane downsampleInput(const std::string& name, const Plane& p);
 // unbiased estimates of the same mean of which one has a quarter of the
 // other's variance: what a 2x2 box does to the input's variance, with both
 // filters averaging alike windows of their own pixels. The error estimates
-// cannot choose g themselves (they overstate both scales' errors by one to
-// two orders of magnitude at 16 spp, docs/reconstruction.md); bias is kept
-// out instead by likeness. Each fine pixel takes its four nearest coarse
+// cannot choose g themselves (at low sample counts they overstate both
+// scales' errors many times over, docs/reconstruction.md); bias is kept out
+// instead by likeness. Each fine pixel takes its four nearest coarse
 // pixels' changes with bilinear weights times their likeness (features,
 // the fine pixel's colour against D, and C against D beyond D's estimated
 // error, so that a coarse value far from the fine mean, a highlight's blur
