@@ -36,10 +36,10 @@
 //      regression of themselves (each with weights from the other, larger
 //      patches and window: the guide is far less noisy now), blended with the
 //      first pass's output by the same error estimate (`second_scale`).
-// Then a coarser scale (`coarse`, coarse_scale.h): nfor on the inputs
-// downsampled by two replaces the output's low frequencies where the error
-// estimates favour it, which removes the blotches of residual noise wider
-// than the window.
+// Then coarser scales (`coarse`, coarse_scale.h): nfor on the inputs
+// downsampled by two (and again) moves the output's low frequencies toward
+// its own by a fixed gain where features and colour agree, which removes
+// most of the blotches of residual noise wider than the window.
 // The paper's NL-means filtering of the selection maps is replaced by the
 // smoothing of the MSE estimates. Half A is filtered with weights from B and
 // vice versa; the output is their mean. As the variance falls the NL-means
