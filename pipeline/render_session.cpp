@@ -376,7 +376,7 @@ bool RenderSession::plainRender() const {
 }
 
 void RenderSession::retireIfPlain() {
-  if (plainRender() && !shard_.active && film_.blank()) film_.startRetiring(filmRecordFormat());
+  if (plainRender() && film_.blank()) film_.startRetiring(filmRecordFormat());
 }
 
 void RenderSession::prepareIrradianceCache() {

@@ -868,7 +868,7 @@ TEST(CoarseScale, MovesLikePixelsByTheGainAndKeepsUnlikeOnes) {
   // The block's coarse value is 40% off its fine mean, far beyond D's
   // error: it moves by a ninth of g (60 - 100).
   EXPECT_NEAR(out.at(13, 1, 0), 100 + like(60, 100) * g * (60 - 100), 1e-3f);
-  EXPECT_LT(like(60, 100), 0.12f);
+  EXPECT_LT(100 - out.at(13, 1, 0), 0.12f * g * 40);
   // The flat pixel beside it, whose coarse neighbours include the block,
   // takes only its like neighbours' change (the block's would make it
   // negative).

@@ -472,6 +472,7 @@ struct Settings {
   int featRadius, featPatch;
   float featK;
   int coarse;
+  float coarseGain;
 };
 
 Settings readSettings(const std::function<double(const char*)>& param) {
@@ -501,6 +502,7 @@ Settings readSettings(const std::function<double(const char*)>& param) {
   s.featPatch = int(param("feature_patch"));
   s.featK = float(param("feature_k"));
   s.coarse = int(param("coarse"));
+  s.coarseGain = float(param("coarse_gain"));
   auto within = [](int v, int lo, int hi) { return v >= lo && v <= hi; };
   if (!within(s.radius, 1, 16) || !within(s.patch, 0, 5) || !within(s.secondPatch, 0, 5) ||
       !(s.ridge > 0) || !(s.featNoise >= 0) || !within(s.stride, 1, s.radius) || !(s.kLow > 0) ||
@@ -509,7 +511,7 @@ Settings readSettings(const std::function<double(const char*)>& param) {
       !(s.secondScale > 0) || !(tileMB >= 1) || !within(s.secondRadius, 1, 16) ||
       !within(s.secondStride, 1, s.secondRadius) || !within(s.featRadius, 0, 16) ||
       !within(s.featPatch, 0, 5) || !(s.featK > 0) || !within(s.coarse, 0, 4) ||
-      !(param("coarse_gain") > 0 && param("coarse_gain") <= 1))
+      !(s.coarseGain > 0 && s.coarseGain <= 1))
     throw Error(
         "nfor: need 1 <= radius <= 16, 0 <= patch, second_patch <= 5, ridge > 0, "
         "feature_noise >= 0, 1 <= stride <= radius, k_low > 0, k_high > 0, 0 <= select_blur <= 16, "
@@ -712,14 +714,15 @@ void NFORFilter::filter(const Plane& color, const Plane& variance, Plane& out,
     outA = blendByWeights(cand.outsA, sel);
     outB = blendByWeights(cand.outsB, sel);
   }
-  if (st.coarse > 0 && w >= 8 && h >= 8) coarseScale(st.coarse, out, outA, outB);
+  if (st.coarse > 0 && w >= 8 && h >= 8) coarseScale(st.coarse, st.coarseGain, out, outA, outB);
   if (progress) progress(1.0);
 }
 
 // The inputs as this filter holds them after commit() (the rest of the
 // radiance) go to an nfor of one fewer scale at half the size, with the
 // same parameters and the spatial regressors.
-void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB) {
+void NFORFilter::coarseScale(int scales, float gain, Plane& out, const Plane& outA,
+                             const Plane& outB) {
   NFORFilter coarse;
   // The colour and halves go before the firefly clamp: the coarse filter
   // clamps at its own scale, where a cluster of outliers that the fine
@@ -751,8 +754,8 @@ void NFORFilter::coarseScale(int scales, Plane& out, const Plane& outA, const Pl
   Plane error = boxBlur(blendError_, reportBlur());
   const Plane before = error;
   Plane clampError;
-  addCoarseScale(coarse.output(), coarse.errorEstimate(), coarse.clampRemoved(), boxError,
-                 float(param("coarse_gain")), allInputs(), inputs, out, error, clampError);
+  addCoarseScale(coarse.output(), coarse.errorEstimate(), coarse.clampRemoved(), boxError, gain,
+                 allInputs(), inputs, out, error, clampError);
   // The estimates keep their own smoothing: each moves by the reported
   // estimate's change, and the reported one by what the coarse clamp took.
   for (size_t i = 0; i < error.data.size(); ++i) {

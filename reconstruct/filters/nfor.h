@@ -112,7 +112,7 @@ class NFORFilter final : public BlendingFilter {
   bool keepsUnclamped() const override { return param("coarse") > 0; }
 
  private:
-  void coarseScale(int scales, Plane& out, const Plane& outA, const Plane& outB);
+  void coarseScale(int scales, float gain, Plane& out, const Plane& outA, const Plane& outB);
 };
 
 }  // namespace kiln

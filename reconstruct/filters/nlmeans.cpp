@@ -10,27 +10,22 @@
 namespace kiln {
 
 namespace {
-// One row's box sums of the small radius F, each from its 2F + 1 taps: no
-// chain runs from pixel to pixel, so the loop is vectorised. The taps are
-// added in double, as the running sums below are, and the sums of a few
-// floats are exact in double whatever the order, so both give the same.
+// One row's box sums of the small radius F, each from its 2F + 1 taps added
+// in double: no chain runs from pixel to pixel, so the interior's loop is
+// vectorised. (Not bitwise the running sums below, which add each step's
+// difference of two taps rounded to float.)
 template <int F>
 void rowBoxSums(const float* __restrict row, float* __restrict o, int w) {
-  const auto tap = [&](int x) { return double(row[std::clamp(x, 0, w - 1)]); };
   const int x0 = std::min(F, w), x1 = std::max(x0, w - F);
-  for (int x = 0; x < x0; ++x) {
-    double s = 0;
-    for (int j = -F; j <= F; ++j) s += tap(x + j);
-    o[x] = float(s);
-  }
   for (int x = x0; x < x1; ++x) {
     double s = 0;
     for (int j = -F; j <= F; ++j) s += double(row[x + j]);
     o[x] = float(s);
   }
-  for (int x = x1; x < w; ++x) {
+  // The ends, where the taps are clamped to the row.
+  for (int x = 0; x < w; x = x + 1 == x0 ? x1 : x + 1) {
     double s = 0;
-    for (int j = -F; j <= F; ++j) s += tap(x + j);
+    for (int j = -F; j <= F; ++j) s += double(row[std::clamp(x + j, 0, w - 1)]);
     o[x] = float(s);
   }
 }

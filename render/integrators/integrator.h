@@ -57,8 +57,8 @@ class Integrator {
                              const RenderOptions& opt) const = 0;
   // True when render() finishes a retiring film's tiles one at a time
   // (Film::retireBlock). Another integrator given a retiring film would
-  // bring every block to life beside the records, more memory than the
-  // exact film alone: it gets the exact film.
+  // bring every block to life and retire none, the exact film's memory
+  // through a pool to no purpose: it gets the exact film.
   virtual bool retiresTiles() const { return false; }
 
   int maxDepth = -1;  // Mitsuba's meaning: 1 = emitters seen directly, -1 = unlimited
