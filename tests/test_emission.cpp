@@ -1,7 +1,8 @@
 // The emission AOV and the filters' bypass of it: the AOV holds the lights
 // and their mirror images and nothing else, every integrator writes the same
-// expectation, the identity filter gives back the colour, and no filter takes
-// a sub-pixel light's energy.
+// expectation, the identity filter gives back the colour, no filter takes
+// a sub-pixel light's energy, and a light's partly covered edge is smoothed
+// along the edge alone, less as the samples grow.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include "cache/integrator_ic.h"
 #include "cache/priming.h"
 #include "reconstruct/adaptive/error_estimate.h"
+#include "reconstruct/filters/emission_edges.h"
 #include "reconstruct/filters/filter.h"
 #include "reconstruct/filters/filter_io.h"
 #include "render/core/error.h"
@@ -164,12 +166,13 @@ TEST(Emission, EveryIntegratorWritesTheSameExpectation) {
   }
 }
 
-// With the identity filter the emission added back to the filtered rest is
-// the colour, up to float rounding.
+// With the identity filter (no clamp, the light's edge kept as sampled) the
+// emission added back to the filtered rest is the colour, up to float
+// rounding.
 TEST(Emission, IdentityFilterGivesBackTheColour) {
   auto scene = emissionScene(32);
   const Image img = filmToImage(renderScene(*scene, "path", 16, 0, 5), {});
-  const FilterResult r = runFilter(img, "box", {"fireflies=0"}, "input");
+  const FilterResult r = runFilter(img, "box", {"fireflies=0", "emission_edges=0"}, "input");
   const RGBImage in = rgbOf(img, "input"), out = rgbOf(r.color);
   for (size_t i = 0; i < in.rgb.size(); ++i)
     EXPECT_NEAR(out.rgb[i], in.rgb[i], 1e-5f * (1 + in.rgb[i])) << i;
@@ -262,6 +265,108 @@ TEST(Emission, TheRelativeEstimateBesideALightIsNotTheLightsError) {
   ASSERT_FALSE(est.unseen.empty());
   EXPECT_GT(samplingWeight(est).at(x, y, 0), 100.0f);
   EXPECT_LT(est.error.at(x, y, 0), 1.0f);
+}
+
+// Emission planes for the edge tests: a light of radiance `kLe` covering
+// rows [0, 4) of a 48 x 10 image (every sample hit it: no variance), the
+// rest dark.
+constexpr float kLe = 17;
+struct EdgeInput {
+  Plane emission{48, 10, 3}, variance{48, 10, 3};
+  EdgeInput() {
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 48; ++x) set(x, y, kLe, 0);
+  }
+  void set(int x, int y, float e, float v) {
+    for (int c = 0; c < 3; ++c) {
+      emission.at(x, y, c) = e;
+      variance.at(x, y, c) = v;
+    }
+  }
+  // A pixel that `hits` of n samples found on the light: the mean and the
+  // variance of the mean of those n values.
+  void sampled(int x, int y, int hits, int n) {
+    const double p = double(hits) / n;
+    set(x, y, float(kLe * p), float(double(kLe) * kLe * p * (1 - p) / (n - 1)));
+  }
+};
+
+// The row along the light's edge, 1 sample of 16 on the light at every
+// eighth pixel and none elsewhere: the true share is a constant 1/128 (what
+// the hits average to), which a filter keeping the samples' counts misses by
+// their binomial noise. Smoothed along the row its squared error falls by
+// more than half (each run of 7 pixels averages the counts), the row keeps
+// its energy within 5% (runs are cut short at its ends), and every pixel off
+// the edge (the light, the dark rows, a lone hit below) is bitwise as it was.
+TEST(EmissionEdges, ARowAlongALightsEdgeTakesItsMeanAndKeepsItsEnergy) {
+  EdgeInput in;
+  for (int x = 0; x < 48; ++x) in.sampled(x, 4, x % 8 == 0 ? 1 : 0, 16);
+  in.sampled(20, 8, 1, 16);  // a lone hit, beside no covered pixel
+  const Plane out = smoothEmissionEdges(in.emission, in.variance, 3);
+  const double truth = kLe / 128.0;
+  double before = 0, after = 0, eIn = 0, eOut = 0;
+  for (int x = 0; x < 48; ++x) {
+    const double a = in.emission.at(x, 4, 1), b = out.at(x, 4, 1);
+    before += (a - truth) * (a - truth);
+    after += (b - truth) * (b - truth);
+    eIn += a;
+    eOut += b;
+  }
+  std::printf("edge row: squared error %.4g -> %.4g, energy kept %.4f\n", before, after,
+              eOut / eIn);
+  EXPECT_LT(after, 0.5 * before);
+  EXPECT_NEAR(eOut / eIn, 1.0, 0.05);
+  for (int y = 0; y < 10; ++y) {
+    if (y == 4) continue;
+    for (int x = 0; x < 48; ++x)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(out.at(x, y, c), in.emission.at(x, y, c)) << x << "," << y;
+      }
+  }
+}
+
+// A light smaller than a pixel hit once, a light one pixel large (each of
+// its neighbours has it on a different side, so no run forms) and a pixel
+// between two lights (covered on two sides) are kept as sampled.
+TEST(EmissionEdges, LoneHitsSmallLightsAndCornersAreKept) {
+  Plane e(24, 24, 3), v(24, 24, 3);
+  auto put = [&](int x, int y, float value, float var) {
+    for (int c = 0; c < 3; ++c) e.at(x, y, c) = value, v.at(x, y, c) = var;
+  };
+  put(3, 3, kLe / 16, kLe * kLe / 256.0f);  // one hit of 16
+  put(12, 12, kLe, 0);                      // a light of one pixel
+  put(11, 12, kLe / 16, kLe * kLe / 256.0f);
+  put(13, 12, kLe / 8, kLe * kLe / 128.0f);
+  for (int x = 0; x < 24; ++x) put(x, 18, kLe, 0), put(x, 20, kLe, 0);  // a gap between lights
+  for (int x = 0; x < 24; x += 3) put(x, 19, kLe / 16, kLe * kLe / 256.0f);
+  const Plane out = smoothEmissionEdges(e, v, 3);
+  EXPECT_TRUE(out.data == e.data);
+}
+
+// Consistency: along an edge whose true share changes from pixel to pixel
+// (a curved light's rim), the values are the truth and their variance of
+// the mean falls as 1/n. The change made shrinks at every doubling of n
+// and is under 1% of the row's values at 4096 samples: the smoothing tends
+// to the identity as the samples grow.
+TEST(EmissionEdges, TheChangeVanishesAsTheSamplesGrow) {
+  double last = INFINITY;
+  for (int n = 16; n <= 4096; n *= 2) {
+    EdgeInput in;
+    for (int x = 0; x < 48; ++x) {
+      const double p = 0.05 + 0.4 * (x % 5 == 0) + 0.2 * ((x / 7) % 2);
+      in.set(x, 4, float(kLe * p), float(double(kLe) * kLe * p * (1 - p) / n));
+    }
+    const Plane out = smoothEmissionEdges(in.emission, in.variance, 3);
+    double change = 0, total = 0;
+    for (int x = 0; x < 48; ++x) {
+      change += std::abs(out.at(x, 4, 1) - in.emission.at(x, 4, 1));
+      total += in.emission.at(x, 4, 1);
+    }
+    std::printf("%5d samples: change %.4g of the row\n", n, change / total);
+    EXPECT_LT(change / total, last) << n;
+    last = change / total;
+  }
+  EXPECT_LT(last, 0.01);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@ add_library(kiln_reconstruct_filters OBJECT
   filter.cpp
   filter_io.cpp
   coarse_scale.cpp
+  emission_edges.cpp
   nfor.cpp
   nlmeans.cpp
   plane_ops.cpp

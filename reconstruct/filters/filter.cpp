@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "reconstruct/filters/emission_edges.h"
 #include "reconstruct/filters/plane_ops.h"
 #include "render/core/error.h"
 
@@ -74,7 +75,8 @@ void ReconstructionFilter::commit() {
                   std::to_string(p.height) + " but color is " + std::to_string(c.width) + "x" +
                   std::to_string(c.height));
   // Every filter takes the firefly treatment; the rest are its own.
-  std::map<std::string, double> known = {{"fireflies", defaultFireflies()}};
+  std::map<std::string, double> known = {{"fireflies", defaultFireflies()},
+                                         {"emission_edges", kEmissionEdgesRadius}};
   for (const auto& pi : parameters()) known[pi.name] = pi.defaultValue;
   for (auto& [n, v] : params_) {
     if (!known.count(n)) {
@@ -88,6 +90,9 @@ void ReconstructionFilter::commit() {
   for (auto& [k, d] : known)
     if (!params_.count(k)) params_[k] = d;
   if (param("fireflies") < 0) throw Error("fireflies must be 0 (off) or a positive k");
+  const double edges = param("emission_edges");
+  if (edges < 0 || edges > 16 || edges != std::floor(edges))
+    throw Error("emission_edges must be a whole number of pixels from 0 (off) to 16");
   if (!prepared_) {
     sanitise();
     splitEmission();
@@ -112,7 +117,8 @@ void ReconstructionFilter::commit() {
 // neighbours, and a firefly clamp cannot tell a light one sample of sixteen
 // hit from an outlier. So the filter (and the clamp) get the rest of the
 // radiance, with the rest's own variance, and execute() adds the emission
-// back as it is, its variance to the error estimate.
+// back as it is (but for a light's partly covered edge, emission_edges.h),
+// its variance to the error estimate.
 void ReconstructionFilter::splitEmission() {
   emission_ = emissionVariance_ = Plane();
   if (!hasInput("emission") || !hasInput("restVariance")) return;
@@ -310,7 +316,12 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
       selection_.data[i] += r2;
     }
   if (!emission_.empty()) {
-    for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += emission_.data[i];
+    const int edges = int(param("emission_edges"));
+    Plane smoothed;
+    if (edges > 0 && !emissionVariance_.empty())
+      smoothed = smoothEmissionEdges(emission_, emissionVariance_, edges);
+    const Plane& emission = smoothed.empty() ? emission_ : smoothed;
+    for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += emission.data[i];
     // The unfiltered emission's error is its variance of the mean; smoothed
     // over the 5 x 5 pixels the dual-buffer estimates cover, as one pixel's
     // squared error is as noisy as the variance is large.

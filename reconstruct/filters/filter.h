@@ -9,7 +9,8 @@
 // present ("albedoVariance", "normalVariance", "depthVariance"). With
 // "emission" and "restVariance" (and "emissionHalfA/B", "emissionVariance")
 // the filter smooths only the colour minus the emission and adds the
-// emission back unfiltered.
+// emission back, unfiltered but for the partly covered pixels along a
+// light's edge (emission_edges.h).
 #pragma once
 
 #include <functional>
@@ -90,6 +91,10 @@ class ReconstructionFilter {
   // passes one candidate's outlier through (figures in
   // docs/reconstruction.md).
   virtual double defaultFireflies() const { return 5; }
+  // The default of the shared `emission_edges` parameter: how many pixels
+  // either side a light's edge pixel is smoothed along the edge
+  // (emission_edges.h; 0: the emission is added back as it is).
+  static constexpr double kEmissionEdgesRadius = 5;
 
  protected:
   // Filters `color` (with its `variance` of the mean) into `out`. Features

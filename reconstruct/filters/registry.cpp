@@ -59,6 +59,12 @@ std::vector<PluginDoc> filterDocs() {
                               ">= 0",
                               "clamp a pixel brighter than its 3x3 median by more than k sigma "
                               "n^(1/4) (0: off)"});
+    doc.parameters.push_back(
+        {"emission_edges", "int", formatNumber(ReconstructionFilter::kEmissionEdgesRadius),
+         "0 - 16",
+         "smooth a seen light's partly covered edge pixels along the edge, this many pixels "
+         "either side, by how far their spread exceeds their noise (0: the emission as "
+         "sampled)"});
     for (const auto& p : filter->parameters()) {
       doc.parameters.push_back({p.name, "float", formatNumber(p.defaultValue), "", p.description});
     }
