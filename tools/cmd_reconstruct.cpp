@@ -62,7 +62,9 @@ void addReconstructCommand(CLI::App& app) {
                       " (default auto: box and nfor blended per pixel by their estimated errors)");
   cmd->add_option("--param", args->params,
                   "Filter parameter key=value (repeatable); every filter takes fireflies=K "
-                  "(clamp outliers, 0 = off); `kiln list filters` shows each filter's parameters");
+                  "(clamp outliers, 0 = off) and emission_edges=R (smooth a light's partly "
+                  "covered edge R pixels along it, 0 = off); `kiln list filters` shows each "
+                  "filter's parameters");
   cmd->add_option("--error-map", args->errorMap, "Also write the error estimate as an EXR here");
   cmd->add_option("--png", args->png, "Also write the filtered image as a tone-mapped PNG");
   addQuietFlag(cmd, args->quiet);
