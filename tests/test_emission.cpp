@@ -296,26 +296,33 @@ struct EdgeInput {
 // the hits average to), which a filter keeping the samples' counts misses by
 // their binomial noise. Smoothed along the row its squared error falls by
 // more than half (each run of 7 pixels averages the counts), the row keeps
-// its energy within 5% (runs are cut short at its ends), and every pixel off
-// the edge (the light, the dark rows, a lone hit below) is bitwise as it was.
+// its energy up to float rounding (the moves are exchanges), the error reported
+// for it falls with it, and every pixel off the edge (the light, the dark
+// rows, a lone hit below) is bitwise as it was.
 TEST(EmissionEdges, ARowAlongALightsEdgeTakesItsMeanAndKeepsItsEnergy) {
   EdgeInput in;
   for (int x = 0; x < 48; ++x) in.sampled(x, 4, x % 8 == 0 ? 1 : 0, 16);
   in.sampled(20, 8, 1, 16);  // a lone hit, beside no covered pixel
-  const Plane out = smoothEmissionEdges(in.emission, in.variance, 3);
+  const SmoothedEmission smoothed = smoothEmissionEdges(in.emission, in.variance, 3);
+  const Plane& out = smoothed.emission;
   const double truth = kLe / 128.0;
-  double before = 0, after = 0, eIn = 0, eOut = 0;
+  double before = 0, after = 0, eIn = 0, eOut = 0, estimated = 0;
   for (int x = 0; x < 48; ++x) {
     const double a = in.emission.at(x, 4, 1), b = out.at(x, 4, 1);
     before += (a - truth) * (a - truth);
     after += (b - truth) * (b - truth);
     eIn += a;
     eOut += b;
+    estimated += smoothed.variance.at(x, 4, 1);
   }
-  std::printf("edge row: squared error %.4g -> %.4g, energy kept %.4f\n", before, after,
-              eOut / eIn);
+  std::printf("edge row: squared error %.4g -> %.4g (estimated %.4g), energy kept %.4f\n", before,
+              after, estimated, eOut / eIn);
   EXPECT_LT(after, 0.5 * before);
-  EXPECT_NEAR(eOut / eIn, 1.0, 0.05);
+  EXPECT_NEAR(eOut / eIn, 1.0, 1e-6);
+  // The reported error follows the smoothing down (the input's variance
+  // overstates it by the factor the smoothing gained) to within a factor 3.
+  EXPECT_GT(estimated, after / 3);
+  EXPECT_LT(estimated, after * 3);
   for (int y = 0; y < 10; ++y) {
     if (y == 4) continue;
     for (int x = 0; x < 48; ++x)
@@ -339,8 +346,9 @@ TEST(EmissionEdges, LoneHitsSmallLightsAndCornersAreKept) {
   put(13, 12, kLe / 8, kLe * kLe / 128.0f);
   for (int x = 0; x < 24; ++x) put(x, 18, kLe, 0), put(x, 20, kLe, 0);  // a gap between lights
   for (int x = 0; x < 24; x += 3) put(x, 19, kLe / 16, kLe * kLe / 256.0f);
-  const Plane out = smoothEmissionEdges(e, v, 3);
-  EXPECT_TRUE(out.data == e.data);
+  const SmoothedEmission out = smoothEmissionEdges(e, v, 3);
+  EXPECT_TRUE(out.emission.data == e.data);
+  EXPECT_TRUE(out.variance.data == v.data);
 }
 
 // Consistency: along an edge whose true share changes from pixel to pixel
@@ -356,7 +364,7 @@ TEST(EmissionEdges, TheChangeVanishesAsTheSamplesGrow) {
       const double p = 0.05 + 0.4 * (x % 5 == 0) + 0.2 * ((x / 7) % 2);
       in.set(x, 4, float(kLe * p), float(double(kLe) * kLe * p * (1 - p) / n));
     }
-    const Plane out = smoothEmissionEdges(in.emission, in.variance, 3);
+    const Plane out = smoothEmissionEdges(in.emission, in.variance, 3).emission;
     double change = 0, total = 0;
     for (int x = 0; x < 48; ++x) {
       change += std::abs(out.at(x, 4, 1) - in.emission.at(x, 4, 1));

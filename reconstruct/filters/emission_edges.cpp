@@ -27,7 +27,7 @@ constexpr std::array<std::array<int, 2>, 5> kOffset = {{{0, 0}, {0, -1}, {0, 1},
 
 }  // namespace
 
-Plane smoothEmissionEdges(const Plane& emission, const Plane& variance, int radius) {
+SmoothedEmission smoothEmissionEdges(const Plane& emission, const Plane& variance, int radius) {
   if (emission.channels != 3 || variance.channels != 3 || !emission.sameSize(variance))
     throw std::invalid_argument("smoothEmissionEdges: two 3-channel planes of one size");
   const int w = emission.width, h = emission.height;
@@ -77,6 +77,10 @@ Plane smoothEmissionEdges(const Plane& emission, const Plane& variance, int radi
   // share of the run's spread its noise does not explain. 1 (kept) off the
   // edge, on runs of fewer than 3 pixels and where no sample varied.
   std::vector<double> keep(n, 1.0);
+  // The run's per-channel variance of the mean and its length, for the
+  // error of the smoothed value.
+  std::vector<std::array<double, 3>> pooled(n);
+  std::vector<int> members(n, 0);
   tbb::parallel_for(0, h, [&](int y) {
     std::vector<size_t> run;
     for (int x = 0; x < w; ++x) {
@@ -98,6 +102,12 @@ Plane smoothEmissionEdges(const Plane& emission, const Plane& variance, int radi
       for (size_t j : run) spread += (L[j] - meanL) * (L[j] - meanL);
       const double tau2 = std::max(0.0, spread / (m - 1) - meanV);
       keep[i] = tau2 / (meanV + tau2);
+      members[i] = int(run.size());
+      for (int c = 0; c < 3; ++c) {
+        double v = 0;
+        for (size_t j : run) v += std::max(0.0f, variance.data[j * 3 + size_t(c)]);
+        pooled[i][size_t(c)] = v / m;
+      }
     }
   });
   // Each pair of run members exchanges a share of its difference, the same
@@ -105,7 +115,7 @@ Plane smoothEmissionEdges(const Plane& emission, const Plane& variance, int radi
   // length): the run's energy is kept exactly, and a pixel amid a run of
   // one noise moves to keep * its value + (1 - keep) * the run's mean.
   const double share = 1.0 / (2 * radius + 1);
-  Plane out = emission;
+  SmoothedEmission out{emission, variance};
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
@@ -118,8 +128,18 @@ Plane smoothEmissionEdges(const Plane& emission, const Plane& variance, int radi
                               double(emission.data[i * 3 + size_t(c)]));
       });
       for (int c = 0; c < 3; ++c)
-        out.data[i * 3 + size_t(c)] =
+        out.emission.data[i * 3 + size_t(c)] =
             float(std::max(0.0, double(emission.data[i * 3 + size_t(c)]) + moved[c]));
+      // The shrunk value's expected squared error where the run's spread
+      // is its noise plus tau^2: keep * v (the shrinkage's Bayes risk) plus
+      // the run mean's own variance in the part taken from it. A pixel no
+      // sample hit thus reports its run's noise, not its own zero.
+      if (members[i] == 0) continue;
+      const double k = keep[i], m = members[i];
+      for (int c = 0; c < 3; ++c) {
+        const double v = pooled[i][size_t(c)];
+        out.variance.data[i * 3 + size_t(c)] = float(k * v + (1 - k) * (1 - k) * v / m);
+      }
     }
   });
   return out;

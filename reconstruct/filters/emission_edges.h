@@ -29,8 +29,14 @@
 
 namespace kiln {
 
+struct SmoothedEmission {
+  Plane emission;
+  // The smoothed emission's expected squared error per pixel: the input's
+  // variance of the mean off the edges.
+  Plane variance;
+};
 // `emission` and its `variance` of the mean, 3 channels each; radius >= 1.
 // Pixels that are not on a light's edge come back bitwise as they were.
-Plane smoothEmissionEdges(const Plane& emission, const Plane& variance, int radius);
+SmoothedEmission smoothEmissionEdges(const Plane& emission, const Plane& variance, int radius);
 
 }  // namespace kiln

@@ -317,16 +317,19 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
     }
   if (!emission_.empty()) {
     const int edges = int(param("emission_edges"));
-    Plane smoothed;
+    SmoothedEmission smoothed;
     if (edges > 0 && !emissionVariance_.empty())
       smoothed = smoothEmissionEdges(emission_, emissionVariance_, edges);
-    const Plane& emission = smoothed.empty() ? emission_ : smoothed;
+    const bool onEdges = !smoothed.emission.empty();
+    const Plane& emission = onEdges ? smoothed.emission : emission_;
+    const Plane& emissionVariance = onEdges ? smoothed.variance : emissionVariance_;
     for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += emission.data[i];
-    // The unfiltered emission's error is its variance of the mean; smoothed
-    // over the 5 x 5 pixels the dual-buffer estimates cover, as one pixel's
-    // squared error is as noisy as the variance is large.
+    // The emission's error is its variance of the mean (on a light's edge,
+    // the smoothed value's); smoothed over the 5 x 5 pixels the dual-buffer
+    // estimates cover, as one pixel's squared error is as noisy as the
+    // variance is large.
     if (!emissionVariance_.empty()) {
-      const Plane ev = smoothReported(emissionVariance_, 2);
+      const Plane ev = smoothReported(emissionVariance, 2);
       for (size_t i = 0; i < error_.data.size(); ++i) {
         error_.data[i] += ev.data[i];
         selection_.data[i] += ev.data[i];
