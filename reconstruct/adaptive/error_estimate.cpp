@@ -61,12 +61,9 @@ PixelErrorEstimate estimatePixelError(const Image& img, const std::string& estim
   if (estimator == "filtered") {
     FilterResult r = runFilter(img, filter, params, path, {}, true);
     out.error = relative(r.error, r.color);
-    Plane ev;
-    if (planeFromImage(img, {"emissionVariance.R", "emissionVariance.G", "emissionVariance.B"},
-                       ev)) {
-      zeroInvalidValues(ev);
-      out.unseen = relative(boxBlur(ev, 2), r.color);
-    }
+    // The emission's error as the filter left it: on a light's edge the
+    // smoothed value's, elsewhere its variance of the mean.
+    if (!r.emissionError.empty()) out.unseen = relative(boxBlur(r.emissionError, 2), r.color);
     out.filtered = std::move(r.color);
     out.mse = std::move(r.error);
     out.filterSeconds = r.seconds;

@@ -315,6 +315,7 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
       error_.data[i] += r2;
       selection_.data[i] += r2;
     }
+  emissionError_ = Plane();
   if (!emission_.empty()) {
     const int edges = int(param("emission_edges"));
     SmoothedEmission smoothed;
@@ -322,14 +323,14 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
       smoothed = smoothEmissionEdges(emission_, emissionVariance_, edges);
     const bool onEdges = !smoothed.emission.empty();
     const Plane& emission = onEdges ? smoothed.emission : emission_;
-    const Plane& emissionVariance = onEdges ? smoothed.variance : emissionVariance_;
+    emissionError_ = onEdges ? std::move(smoothed.variance) : emissionVariance_;
     for (size_t i = 0; i < output_.data.size(); ++i) output_.data[i] += emission.data[i];
     // The emission's error is its variance of the mean (on a light's edge,
     // the smoothed value's); smoothed over the 5 x 5 pixels the dual-buffer
     // estimates cover, as one pixel's squared error is as noisy as the
     // variance is large.
     if (!emissionVariance_.empty()) {
-      const Plane ev = smoothReported(emissionVariance, 2);
+      const Plane ev = smoothReported(emissionError_, 2);
       for (size_t i = 0; i < error_.data.size(); ++i) {
         error_.data[i] += ev.data[i];
         selection_.data[i] += ev.data[i];

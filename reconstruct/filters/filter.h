@@ -62,6 +62,11 @@ class ReconstructionFilter {
   // What the firefly clamp took from the colour (empty when it did not
   // run); both estimates above count its square.
   const Plane& clampRemoved() const { return removed_; }
+  // The expected squared error of the emission execute() added back, per
+  // pixel (its variance of the mean; on a light's smoothed edge, the
+  // smoothed value's), before the 5 x 5 smoothing both estimates take;
+  // empty without an emission input.
+  const Plane& emissionError() const { return emissionError_; }
   // Seconds the last execute() spent on the output alone, without the error
   // estimate (which, for most filters, filters both halves again).
   double outputSeconds() const { return outputSeconds_; }
@@ -133,7 +138,8 @@ class ReconstructionFilter {
   std::map<std::string, double> params_;
   Plane output_, error_, selection_;
   Plane emission_, emissionVariance_;  // split off by commit(), added back by execute()
-  Plane removed_;                      // what the firefly clamp took from the colour
+  Plane emissionError_;
+  Plane removed_;  // what the firefly clamp took from the colour
   std::map<std::string, Plane> unclamped_;
   const std::map<std::string, Plane>* unclampedFrom_ = nullptr;
   std::vector<std::string> warnings_;

@@ -128,6 +128,7 @@ FilterResult runFilter(const Image& img, const std::string& name,
   r.outputSeconds = f->outputSeconds();
   r.color = f->output();
   r.error = f->errorEstimate();
+  r.emissionError = f->emissionError();
   r.warnings = f->warnings();
   // Say which of the inputs a filter can use the image lacked.
   std::string lacked;

@@ -23,6 +23,7 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
 
 struct FilterResult {
   Plane color, error;
+  Plane emissionError;       // ReconstructionFilter::emissionError()
   double seconds = 0;        // output and error estimate
   double outputSeconds = 0;  // the output alone
   std::vector<std::string> warnings;
