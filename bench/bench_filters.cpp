@@ -59,7 +59,7 @@ RGBImage runOidn(const BenchFiltersArgs& a, const Image& noisy, double& seconds)
   }
   // The second run's time: the first pays for PyTorch's warm-up.
   seconds = numberAfter(r.output, "fastest", script);
-  RGBImage rgb = rgbOf(readImage(out), out);
+  RGBImage rgb = rgbOf(readImageChannels(out, {"R", "G", "B"}), out);
   fs::remove(out);
   return rgb;
 }

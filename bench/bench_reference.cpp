@@ -15,7 +15,7 @@ RGBImage benchReference(const std::string& scenePath, const std::string& referen
       (std::filesystem::path(scenePath).parent_path() / "TungstenRender.exr").string();
   if (path.empty() && std::filesystem::exists(beside)) path = beside;
   if (!path.empty() && std::filesystem::exists(path)) {
-    RGBImage ref = rgbOf(readImage(path), path);
+    RGBImage ref = rgbOf(readImageChannels(path, {"R", "G", "B"}), path);
     if (ref.width != scene.width()) {
       const int f = ref.width / scene.width();
       if (f * scene.width() != ref.width || f * scene.height() != ref.height)

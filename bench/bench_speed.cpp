@@ -84,7 +84,7 @@ void runCycles(const BenchSpeedArgs& a, const std::string& out, const BenchScene
     return;
   }
   const double seconds = numberAfter(r.output, "cycles: render call,", a.blender);
-  const double e = relMSE(rgbOf(readImage(out), out), bs.reference);
+  const double e = relMSE(rgbOf(readImageChannels(out, {"R", "G", "B"}), out), bs.reference);
   const size_t v = r.output.find("Blender ");
   const std::string version =
       v == std::string::npos ? "Blender" : r.output.substr(v, r.output.find('\n', v) - v);
@@ -127,7 +127,7 @@ void runBenchSpeed(const BenchSpeedArgs& a) {
     const std::string out = tmp + "-" + s + ".exr";
     const ChildRun r = runKiln(withScene({"render", "--rfilter", "box", "--spp",
                                           std::to_string(a.spp), "--sampler", s, "-q", "-o", out}));
-    const double e = relMSE(rgbOf(readImage(out), out), bs.reference);
+    const double e = relMSE(rgbOf(readImageChannels(out, {"R", "G", "B"}), out), bs.reference);
     std::printf("  %-12s %9.3f %12.4g %12.1f\n", s.c_str(), r.seconds, e, 1 / (e * r.seconds));
     bestKiln = std::max(bestKiln, 1 / (e * r.seconds));
   }

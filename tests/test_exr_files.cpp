@@ -1,7 +1,8 @@
 // The ZIP and ZIPS films kiln writes and reads through libdeflate
 // (render/io/exr_zip.h) against OpenEXR's own C++ library: every value's bits
 // come back, whether a block is stored compressed or, where compression would
-// not shrink it, as it is; a damaged block is an error naming the file.
+// not shrink it, as it is; a damaged block is an error naming the file; a
+// subset of the channels reads back as the whole file's.
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -124,6 +125,44 @@ TEST(ExrFiles, ADamagedZipBlockIsAnErrorNamingTheFile) {
     FAIL() << "a damaged block was read";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+// Reading some channels (`only`) gives those channels' values bitwise as a
+// whole read does, in the same order, and no others, through kiln's ZIP
+// reader and through OpenEXR's for the other compressions; a name the file
+// lacks is left out, and none kept gives an image with no channels.
+TEST(ExrFiles, ASubsetOfTheChannelsReadsBackAsTheWholeFilesValues) {
+  for (const ExrCompression c :
+       {ExrCompression::Zip, ExrCompression::Zips, ExrCompression::Piz, ExrCompression::None}) {
+    const std::string path = out("subset-" + std::to_string(int(c)) + ".exr");
+    const TestImage img(false);
+    writeExrFile(path, img.w, img.h, img.names, img.values, {{{"kiln:note", "y"}}, {}}, c);
+    const DecodedImage whole = readExrFile(path);
+    const std::vector<std::string> only = {"zero", "R", "missing", "a.ramp"};
+    const DecodedImage part = readExrFile(path, &only);
+    EXPECT_EQ(part.metadata.at("kiln:note"), "y");
+    std::vector<std::string> expected;
+    for (const std::string& n : whole.channels)
+      if (n == "zero" || n == "R" || n == "a.ramp") expected.push_back(n);
+    ASSERT_EQ(part.channels, expected) << path;
+    const size_t pixels = size_t(img.w) * img.h;
+    ASSERT_EQ(part.values.size(), pixels * expected.size());
+    for (size_t k = 0; k < expected.size(); ++k) {
+      const size_t c0 =
+          size_t(std::find(whole.channels.begin(), whole.channels.end(), expected[k]) -
+                 whole.channels.begin());
+      for (size_t p = 0; p < pixels; ++p)
+        ASSERT_EQ(std::memcmp(&part.values[p * expected.size() + k],
+                              &whole.values[p * whole.channels.size() + c0], 4),
+                  0)
+            << path << " " << expected[k] << " pixel " << p;
+    }
+    const std::vector<std::string> none = {"missing"};
+    const DecodedImage empty = readExrFile(path, &none);
+    EXPECT_TRUE(empty.channels.empty());
+    EXPECT_TRUE(empty.values.empty());
+    EXPECT_EQ(empty.width, img.w);
   }
 }
 

@@ -104,7 +104,7 @@ RGBImage referenceFor(const RGBImage& ref, const RGBImage& x, const std::string&
 
 Row measure(const std::string& path, const RGBImage& ref, const std::vector<std::string>& metrics,
             const Crop& c, bool keepImages) {
-  const Image img = readImage(path);
+  const Image img = readImageChannels(path, {"R", "G", "B"});
   RGBImage x = rgbOf(img, path);
   RGBImage r = referenceFor(ref, x, path);
   Row row{path, 0, metaNumber(img, "kiln:spp"), {}, 0, {}, {}, {}};
@@ -209,7 +209,7 @@ void runCompare(const CompareArgs& a) {
   const std::vector<std::string> metrics = metricsOf(a);
   checkOutputs(a);
   const Crop c = cropOf(a.crop);
-  const Image refImage = readImage(a.ref);
+  const Image refImage = readImageChannels(a.ref, {"R", "G", "B"});
   const RGBImage ref = rgbOf(refImage, a.ref);
   size_t badRef = 0;
   for (float v : ref.rgb) badRef += !std::isfinite(v);

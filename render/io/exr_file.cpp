@@ -102,21 +102,34 @@ std::string printable(const std::string& s) {
   return o;
 }
 
+// The channels of `names` that `only` lists (all of them without it), in
+// their order.
+std::vector<std::string> kept(std::vector<std::string> names,
+                              const std::vector<std::string>* only) {
+  if (only)
+    std::erase_if(names, [&](const std::string& n) {
+      return std::find(only->begin(), only->end(), n) == only->end();
+    });
+  return names;
+}
+
 // The files kiln writes (ZIP or ZIPS floats) through the faster reader;
 // false, having read nothing, for any other kind.
-bool readZipExr(const std::string& path, DecodedImage& img) {
+bool readZipExr(const std::string& path, const std::vector<std::string>* only, DecodedImage& img) {
   const ZipExrReader file(path);
   if (!file.readable()) return false;
   checkExrImageSize(path, file.width(), file.height(), file.channels().size());
   img.width = file.width();
   img.height = file.height();
-  img.channels = readingOrder(file.channels());
+  img.channels = kept(readingOrder(file.channels()), only);
   std::vector<size_t> slot;
-  for (const std::string& c : file.channels())
-    slot.push_back(
-        size_t(std::find(img.channels.begin(), img.channels.end(), c) - img.channels.begin()));
+  for (const std::string& c : file.channels()) {
+    const auto at = std::find(img.channels.begin(), img.channels.end(), c);
+    slot.push_back(at == img.channels.end() ? ZipExrReader::kSkip
+                                            : size_t(at - img.channels.begin()));
+  }
   img.values = ImageValues(size_t(img.width) * size_t(img.height) * img.channels.size());
-  file.read(img.values.data(), img.channels.size(), slot);
+  if (!img.channels.empty()) file.read(img.values.data(), img.channels.size(), slot);
   img.metadata = file.metadata();
   return true;
 }
@@ -290,11 +303,11 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
   }
 }
 
-DecodedImage readExrFile(const std::string& path) {
+DecodedImage readExrFile(const std::string& path, const std::vector<std::string>* only) {
   checkExrHeader(path);
   DecodedImage img;
   img.type = DecodedImage::Type::Float;
-  if (readZipExr(path, img)) return img;
+  if (readZipExr(path, only, img)) return img;
   useEveryCore();
   try {
     Imf::InputFile file(path.c_str(), Imf::globalThreadCount());
@@ -316,13 +329,15 @@ DecodedImage readExrFile(const std::string& path) {
     checkExrImageSize(path, w, h, names.size());
     img.width = int(w);
     img.height = int(h);
-    img.channels = readingOrder(names);
+    img.channels = kept(readingOrder(names), only);
     const size_t nc = img.channels.size();
     img.values = ImageValues(size_t(w) * size_t(h) * nc);
-    const Imf::FrameBuffer fb =
-        interleavedSlices(img.channels, int(w), img.values.data(), dw.min.x, dw.min.y);
-    file.setFrameBuffer(fb);
-    file.readPixels(dw.min.y, dw.max.y);
+    if (nc > 0) {
+      const Imf::FrameBuffer fb =
+          interleavedSlices(img.channels, int(w), img.values.data(), dw.min.x, dw.min.y);
+      file.setFrameBuffer(fb);
+      file.readPixels(dw.min.y, dw.max.y);
+    }
     for (auto it = header.begin(); it != header.end(); ++it) {
       const Imf::Attribute& a = it.attribute();
       if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))

@@ -63,7 +63,9 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
 // A flat image read back: every channel as float (`values`, interleaved), and
 // every string and number attribute as a string ("kiln:spp" -> "32"). Checks
 // the header first (checkExrHeader). Throws kiln::Error naming `path`.
-DecodedImage readExrFile(const std::string& path);
+// With `only`, just those of the file's channels that it names are kept: the
+// others are decoded (they share the file's blocks) but never stored.
+DecodedImage readExrFile(const std::string& path, const std::vector<std::string>* only = nullptr);
 
 // Refuses a file that is not OpenEXR, or whose header is truncated or claims
 // more bytes or pixels than a real file here holds.

@@ -101,8 +101,10 @@ void ZipExrReader::read(float* out, size_t stride, const std::vector<size_t>& sl
       const float* from = t.raw.data();
       for (int y = y0; y < y1; ++y) {
         float* row = out + size_t(y) * w * stride;
-        for (size_t c = 0; c < nc; ++c, from += w)
+        for (size_t c = 0; c < nc; ++c, from += w) {
+          if (slot[c] == kSkip) continue;
           for (size_t x = 0; x < w; ++x) row[x * stride + slot[c]] = from[x];
+        }
       }
     } catch (...) {
       failed[size_t(b)] = std::current_exception();

@@ -24,8 +24,9 @@ class ZipExrReader {
   // The string, float, double and int attributes, numbers as text.
   std::map<std::string, std::string> metadata() const;
   // Every block: channel c of pixel (x, y), counted from the data window's
-  // corner, to out[(y * width + x) * stride + slot[c]]. Throws on a damaged
-  // block.
+  // corner, to out[(y * width + x) * stride + slot[c]], or nowhere where
+  // slot[c] is kSkip. Throws on a damaged block.
+  static constexpr size_t kSkip = size_t(-1);
   void read(float* out, size_t stride, const std::vector<size_t>& slot) const;
 
  private:

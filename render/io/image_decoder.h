@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "render/io/decoded_image.h"
 
@@ -14,5 +15,8 @@ namespace kiln {
 // than kiln reads (kMaxImageSide, 2^29 values), or when the module cannot be
 // loaded (naming the folders searched).
 DecodedImage decodeImageFile(const std::string& path, bool keepBytes);
+// The same with only the channels `only` names (those the file has): an EXR's
+// others are never stored; another format's are dropped once decoded.
+DecodedImage decodeImageChannels(const std::string& path, const std::vector<std::string>& only);
 
 }  // namespace kiln

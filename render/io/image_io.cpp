@@ -551,8 +551,8 @@ int Image::channel(const std::string& name) const {
   return -1;
 }
 
-Image readImage(const std::string& path) {
-  DecodedImage d = decodeImageFile(path, false);
+namespace {
+Image imageOf(DecodedImage d) {
   Image img;
   img.width = d.width;
   img.height = d.height;
@@ -560,6 +560,15 @@ Image readImage(const std::string& path) {
   img.data = std::move(d.values);
   img.metadata = std::move(d.metadata);
   return img;
+}
+}  // namespace
+
+Image readImage(const std::string& path) {
+  return imageOf(decodeImageFile(path, false));
+}
+
+Image readImageChannels(const std::string& path, const std::vector<std::string>& channels) {
+  return imageOf(decodeImageChannels(path, channels));
 }
 
 }  // namespace kiln

@@ -92,6 +92,9 @@ struct Image {
 };
 
 Image readImage(const std::string& path);
+// Only the named channels the file has (a comparison's R, G, B of a film's
+// sixty): an EXR's others are decoded with their blocks but never held.
+Image readImageChannels(const std::string& path, const std::vector<std::string>& channels);
 
 // Linear to sRGB-encoded, clamped to [0, 1]: the tone map of every PNG and of
 // the PSNR/SSIM metrics.
