@@ -271,7 +271,10 @@ TEST_F(Cli, StartsWithoutOpenImageIOAndLoadsItOnlyForOtherFormats) {
 // --exr-compression changes how the EXRs are stored, not what they hold: a
 // render and its reconstruction written with each compression read back
 // (through OpenImageIO) as the ZIP-written files' pixels, and name their
-// compression; an unknown name is refused.
+// compression; reconstructing each of those renders gives the ZIP render's
+// output (ZIP and ZIPS inputs are read block by block into the filter and
+// again for the channels passed through, the others whole); an unknown name
+// is refused.
 TEST_F(Cli, ExrCompressionChangesTheFileNotThePixels) {
   auto pixelsOf = [](const std::string& path, std::string& compression) {
     auto in = OIIO::ImageInput::open(path);
@@ -301,6 +304,8 @@ TEST_F(Cli, ExrCompressionChangesTheFileNotThePixels) {
               0);
     EXPECT_EQ(pixelsOf(out(c + "-f.exr"), got), filtered) << c;
     EXPECT_EQ(got, c);
+    ASSERT_EQ(kiln("reconstruct " + out(c + ".exr") + " -q -o " + out(c + "-in-f.exr")).code, 0);
+    EXPECT_EQ(pixelsOf(out(c + "-in-f.exr"), got), filtered) << c << " input";
   }
   const CliResult bad = kiln("render " + base + " --exr-compression dwaa -o " + out("x.exr"));
   EXPECT_NE(bad.code, 0);

@@ -22,10 +22,10 @@ void runReconstruct(const ReconstructArgs& a) {
   checkWritable(a.output);
   if (!a.errorMap.empty()) checkWritable(a.errorMap);
   if (!a.png.empty()) checkWritable(a.png);
-  const Image img = readImage(a.input);
+  FilterInputFile in(a.input);
   Progress bar("reconstruct", 1000, !a.quiet && Progress::stderrIsTerminal());
   double last = 0;
-  const FilterResult r = runFilter(img, a.filter, a.params, a.input, [&](double f) {
+  const FilterResult r = runFilter(in, a.filter, a.params, [&](double f) {
     bar.advance(uint64_t(std::max(0.0, f - last) * 1000));
     last = std::max(last, f);
     return true;
@@ -35,15 +35,15 @@ void runReconstruct(const ReconstructArgs& a) {
     std::fprintf(stderr, "kiln: warning: %s: %s\n", a.input.c_str(), w.c_str());
   std::map<std::string, std::string> meta = {{"kiln:filter", a.filter},
                                              {"kiln:filterSeconds", std::to_string(r.seconds)}};
-  writeFilteredEXR(img, r.color, r.error, a.output, meta);
+  writeFilteredEXR(in, r.color, r.error, a.output, meta);
   if (!a.errorMap.empty()) {
     RenderMetadata md;
     md.strings["kiln:filter"] = a.filter;
     writeImageEXR(r.error.data, r.error.width, r.error.height, {"R", "G", "B"}, a.errorMap, md);
   }
   if (!a.png.empty()) writeRGBPNG(r.color.data, r.color.width, r.color.height, a.png);
-  std::printf("kiln reconstruct: %s, %dx%d, %.3f s -> %s\n", a.filter.c_str(), img.width,
-              img.height, r.seconds, a.output.c_str());
+  std::printf("kiln reconstruct: %s, %dx%d, %.3f s -> %s\n", a.filter.c_str(), in.width(),
+              in.height(), r.seconds, a.output.c_str());
 }
 
 }  // namespace

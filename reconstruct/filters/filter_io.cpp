@@ -1,13 +1,19 @@
 #include "reconstruct/filters/filter_io.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <functional>
+#include <memory>
 #include <stdexcept>
 
 #include "render/core/error.h"
+#include "render/io/exr_file.h"
+#include "render/io/exr_zip_reader.h"
 
 namespace kiln {
 
@@ -49,13 +55,15 @@ bool planeFromImage(const Image& img, const std::vector<std::string>& names, Pla
   return true;
 }
 
-std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
-                                         const std::string& name) {
-  struct Spec {
-    const char* input;
-    std::vector<std::string> channels;
-  };
-  const std::vector<Spec> specs = {
+namespace {
+
+// Each filter input and the EXR channels it is made of (DESIGN.md's names).
+struct InputSpec {
+  const char* input;
+  std::vector<std::string> channels;
+};
+const std::vector<InputSpec>& inputSpecs() {
+  static const std::vector<InputSpec> specs = {
       {"color", {"R", "G", "B"}},
       {"variance", {"variance.R", "variance.G", "variance.B"}},
       {"halfA", {"halfA.R", "halfA.G", "halfA.B"}},
@@ -78,9 +86,20 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
       {"emissionHalfA", {"emissionHalfA.R", "emissionHalfA.G", "emissionHalfA.B"}},
       {"emissionHalfB", {"emissionHalfB.R", "emissionHalfB.G", "emissionHalfB.B"}},
       {"restVariance", {"restVariance.R", "restVariance.G", "restVariance.B"}}};
+  return specs;
+}
+
+std::vector<std::vector<std::string>> specChannels() {
   std::vector<std::vector<std::string>> channels;
-  for (const Spec& s : specs) channels.push_back(s.channels);
-  std::vector<Plane> planes = planesFromImage(img, channels);
+  for (const InputSpec& s : inputSpecs()) channels.push_back(s.channels);
+  return channels;
+}
+
+// Sets each non-empty plane (inputSpecs() order) as its input and returns
+// the names of the inputs left empty.
+std::vector<std::string> setFilterPlanes(ReconstructionFilter& f, std::vector<Plane> planes,
+                                         const std::string& name) {
+  const std::vector<InputSpec>& specs = inputSpecs();
   std::vector<std::string> missing;
   for (size_t i = 0; i < specs.size(); ++i) {
     if (!planes[i].empty()) {
@@ -100,12 +119,21 @@ std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& i
   return missing;
 }
 
-FilterResult runFilter(const Image& img, const std::string& name,
-                       const std::vector<std::string>& params, const std::string& nameForErrors,
-                       const ProgressCallback& progress, bool relativeError) {
+}  // namespace
+
+std::vector<std::string> setFilterInputs(ReconstructionFilter& f, const Image& img,
+                                         const std::string& name) {
+  return setFilterPlanes(f, planesFromImage(img, specChannels()), name);
+}
+
+namespace {
+
+FilterResult runFilterOn(std::vector<Plane> planes, const std::string& name,
+                         const std::vector<std::string>& params, const std::string& nameForErrors,
+                         const ProgressCallback& progress, bool relativeError) {
   auto f = createFilter(name);
   f->setRelativeErrorSmoothing(relativeError);
-  const std::vector<std::string> missing = setFilterInputs(*f, img, nameForErrors);
+  const std::vector<std::string> missing = setFilterPlanes(*f, std::move(planes), nameForErrors);
   for (const std::string& kv : params) {
     const size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -139,6 +167,62 @@ FilterResult runFilter(const Image& img, const std::string& name,
   return r;
 }
 
+}  // namespace
+
+FilterResult runFilter(const Image& img, const std::string& name,
+                       const std::vector<std::string>& params, const std::string& nameForErrors,
+                       const ProgressCallback& progress, bool relativeError) {
+  return runFilterOn(planesFromImage(img, specChannels()), name, params, nameForErrors, progress,
+                     relativeError);
+}
+
+FilterInputFile::FilterInputFile(const std::string& path) : path_(path) {
+  if (std::filesystem::path(path).extension() == ".exr" && std::filesystem::exists(path)) {
+    checkExrHeader(path);
+    auto file = std::make_unique<ZipExrReader>(path);
+    if (file->readable()) {
+      checkExrImageSize(path, file->width(), file->height(), file->channels().size());
+      width_ = file->width();
+      height_ = file->height();
+      channels_ = exrReadingOrder(file->channels());
+      metadata_ = file->metadata();
+      // Each spec's plane, where the file has all its channels, filled
+      // straight from the file's blocks.
+      const auto specs = specChannels();
+      planes_.resize(specs.size());
+      std::vector<ZipExrReader::Target> to(file->channels().size());
+      for (size_t p = 0; p < specs.size(); ++p) {
+        std::vector<size_t> at;
+        for (const std::string& n : specs[p]) {
+          const auto it = std::find(file->channels().begin(), file->channels().end(), n);
+          if (it == file->channels().end()) break;
+          at.push_back(size_t(it - file->channels().begin()));
+        }
+        if (at.size() != specs[p].size()) continue;
+        planes_[p] = Plane(width_, height_, int(at.size()));
+        for (size_t c = 0; c < at.size(); ++c) to[at[c]] = {planes_[p].data.data() + c, at.size()};
+      }
+      file->read(to);
+      file_ = std::move(file);
+      return;
+    }
+  }
+  image_ = readImage(path);
+  width_ = image_.width;
+  height_ = image_.height;
+  channels_ = image_.channels;
+  metadata_ = image_.metadata;
+  planes_ = planesFromImage(image_, specChannels());
+}
+
+FilterInputFile::~FilterInputFile() = default;
+
+FilterResult runFilter(FilterInputFile& in, const std::string& name,
+                       const std::vector<std::string>& params, const ProgressCallback& progress) {
+  if (in.planes_.empty()) throw Error(in.path_, 0, "the filter's inputs were taken already");
+  return runFilterOn(std::move(in.planes_), name, params, in.path_, progress, false);
+}
+
 void setChannels(Image& img, const std::vector<std::string>& names, const Plane& p) {
   if (p.width != img.width || p.height != img.height || p.channels != int(names.size()))
     throw Error("a plane does not fit the image it is written into");
@@ -170,29 +254,40 @@ void setChannels(Image& img, const std::vector<std::string>& names, const Plane&
         img.data[(size_t(y) * img.width + x) * nc + size_t(idx[c])] = p.at(x, y, int(c));
 }
 
-void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
-                      const std::string& path, const std::map<std::string, std::string>& meta) {
-  if (!color.sameSize(error) || color.width != img.width || color.height != img.height ||
+namespace {
+
+// Where row y of the input's channels is: channel k's value at pixel x at
+// base[offset[k] + x * pixelStride].
+struct InputRow {
+  const float* base;
+  size_t pixelStride;
+};
+using InputRows = std::function<InputRow(int y, ZipExrReader::BlockBuffers& buffers)>;
+
+void writeFiltered(const std::vector<std::string>& inChannels, const std::vector<size_t>& offset,
+                   const std::map<std::string, std::string>& inMetadata, int width, int height,
+                   const InputRows& rows, const Plane& color, const Plane& error,
+                   const std::string& path, const std::map<std::string, std::string>& meta) {
+  if (!color.sameSize(error) || color.width != width || color.height != height ||
       color.channels != 3 || error.channels != 3)
     throw Error("a plane does not fit the image it is written into");
-  // Each output channel's source: values[pixel * stride], the input's own
-  // channel or a component of the filtered colour or its error. The filtered
-  // colour replaces R, G, B; error.R/G/B are added unless present.
+  // Each output channel's source: the input's channel k (`plane` null), or
+  // component k of the filtered colour or its error. The filtered colour
+  // replaces R, G, B; error.R/G/B are added unless present.
   struct Source {
-    const float* values;
-    size_t stride;
+    const Plane* plane;
+    size_t k;
   };
-  const size_t inNc = img.channels.size();
   // The input's channels pass through, but for those only `--aovs all` keeps.
   std::vector<std::string> names;
   std::vector<Source> source;
-  for (size_t c = 0; c < inNc; ++c)
-    if (filmAovs() == FilmAovs::All || !isDerivedFilmChannel(img.channels[c])) {
-      names.push_back(img.channels[c]);
-      source.push_back({img.data.data() + c, inNc});
+  for (size_t c = 0; c < inChannels.size(); ++c)
+    if (filmAovs() == FilmAovs::All || !isDerivedFilmChannel(inChannels[c])) {
+      names.push_back(inChannels[c]);
+      source.push_back({nullptr, c});
     }
-  auto place = [&](const std::string& name, const Plane& p, int c) {
-    const Source s{p.data.data() + c, 3};
+  auto place = [&](const std::string& name, const Plane& p, size_t c) {
+    const Source s{&p, c};
     const auto at = std::find(names.begin(), names.end(), name);
     if (at != names.end()) {
       source[size_t(at - names.begin())] = s;
@@ -202,30 +297,69 @@ void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
     }
   };
   const char* rgb[3] = {"R", "G", "B"};
-  for (int c = 0; c < 3; ++c) place(rgb[c], color, c);
-  for (int c = 0; c < 3; ++c) place(std::string("error.") + rgb[c], error, c);
+  for (size_t c = 0; c < 3; ++c) place(rgb[c], color, c);
+  for (size_t c = 0; c < 3; ++c) place(std::string("error.") + rgb[c], error, c);
   const size_t nc = names.size();
-  const int w = img.width;
+  const int w = width;
+  tbb::enumerable_thread_specific<ZipExrReader::BlockBuffers> buffers;
   // Streamed a band of rows at a time: the input is never copied whole. The
   // input's other channels pass through; the non-finite values among them
   // (the filter replaced and reported them) do not.
   const ExrRowFiller fill = [&](int y0, int y1, float* out) {
     tbb::parallel_for(y0, y1, [&](int y) {
+      const InputRow in = rows(y, buffers.local());
       for (int x = 0; x < w; ++x) {
         const size_t px = size_t(y) * w + x;
         float* o = out + (size_t(y - y0) * w + x) * nc;
         for (size_t c = 0; c < nc; ++c) {
-          const float v = source[c].values[px * source[c].stride];
+          const Source& s = source[c];
+          const float v = s.plane ? s.plane->data[px * 3 + s.k]
+                                  : in.base[offset[s.k] + size_t(x) * in.pixelStride];
           o[c] = std::isfinite(v) ? v : 0.0f;
         }
       }
     });
   };
   RenderMetadata md;
-  for (const auto& [k, v] : img.metadata)
+  for (const auto& [k, v] : inMetadata)
     if (k.rfind("kiln:", 0) == 0) md.strings[k] = v;
   for (const auto& [k, v] : meta) md.strings[k] = v;
-  writeImageEXR(fill, img.width, img.height, names, path, md);
+  writeImageEXR(fill, width, height, names, path, md);
+}
+
+}  // namespace
+
+void writeFilteredEXR(const Image& img, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta) {
+  const size_t nc = img.channels.size();
+  std::vector<size_t> offset(nc);
+  for (size_t c = 0; c < nc; ++c) offset[c] = c;
+  const InputRows rows = [&](int y, ZipExrReader::BlockBuffers&) {
+    return InputRow{img.data.data() + size_t(y) * size_t(img.width) * nc, nc};
+  };
+  writeFiltered(img.channels, offset, img.metadata, img.width, img.height, rows, color, error, path,
+                meta);
+}
+
+void writeFilteredEXR(const FilterInputFile& in, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta) {
+  if (!in.file_) {
+    writeFilteredEXR(in.image_, color, error, path, meta);
+    return;
+  }
+  // The file's lines hold each channel's row one after another, in the
+  // file's order; the input's channels are in reading order.
+  const ZipExrReader& file = *in.file_;
+  std::vector<size_t> offset;
+  for (const std::string& n : in.channels_)
+    offset.push_back(size_t(std::find(file.channels().begin(), file.channels().end(), n) -
+                            file.channels().begin()) *
+                     size_t(in.width_));
+  const InputRows rows = [&](int y, ZipExrReader::BlockBuffers& b) {
+    return InputRow{file.line(y, b), 1};
+  };
+  writeFiltered(in.channels_, offset, in.metadata_, in.width_, in.height_, rows, color, error, path,
+                meta);
 }
 
 }  // namespace kiln

@@ -2,6 +2,8 @@
 // EXR written back with the input's AOVs and metadata.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,47 @@ struct FilterResult {
 FilterResult runFilter(const Image& img, const std::string& filter,
                        const std::vector<std::string>& params, const std::string& nameForErrors,
                        const ProgressCallback& progress = {}, bool relativeError = false);
+
+class ZipExrReader;
+
+// A filter's input file for `kiln reconstruct`. Where it is a ZIP or ZIPS
+// float EXR (what every stage writes), the filter's planes are filled
+// straight from its blocks, and the output's pass-through channels are read
+// from it again as the output is written, so the image of all its channels
+// is never held (at 2048^2 a film's 59 channels are 990 MB). Any other image
+// is read whole. Throws kiln::Error naming the path.
+class FilterInputFile {
+ public:
+  explicit FilterInputFile(const std::string& path);
+  ~FilterInputFile();
+  FilterInputFile(const FilterInputFile&) = delete;
+  FilterInputFile& operator=(const FilterInputFile&) = delete;
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const std::map<std::string, std::string>& metadata() const { return metadata_; }
+
+ private:
+  friend FilterResult runFilter(FilterInputFile& in, const std::string& filter,
+                                const std::vector<std::string>& params,
+                                const ProgressCallback& progress);
+  friend void writeFilteredEXR(const FilterInputFile& in, const Plane& color, const Plane& error,
+                               const std::string& path,
+                               const std::map<std::string, std::string>& meta);
+  std::string path_;
+  int width_ = 0, height_ = 0;
+  std::vector<std::string> channels_;  // in reading order
+  std::map<std::string, std::string> metadata_;
+  std::vector<Plane> planes_;           // until runFilter takes them
+  std::unique_ptr<ZipExrReader> file_;  // a ZIP or ZIPS file, read again for writing
+  Image image_;                         // any other, whole
+};
+// runFilter() on the file's planes, which the filter takes (once).
+FilterResult runFilter(FilterInputFile& in, const std::string& filter,
+                       const std::vector<std::string>& params,
+                       const ProgressCallback& progress = {});
+// writeFilteredEXR() with the file's channels passed through.
+void writeFilteredEXR(const FilterInputFile& in, const Plane& color, const Plane& error,
+                      const std::string& path, const std::map<std::string, std::string>& meta);
 
 // Overwrites the named channels of `img` with the plane's, appending those it
 // lacks.

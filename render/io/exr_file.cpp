@@ -303,6 +303,10 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
   }
 }
 
+std::vector<std::string> exrReadingOrder(std::vector<std::string> names) {
+  return readingOrder(std::move(names));
+}
+
 DecodedImage readExrFile(const std::string& path, const std::vector<std::string>* only) {
   checkExrHeader(path);
   DecodedImage img;

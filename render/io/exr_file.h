@@ -67,6 +67,10 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
 // others are decoded (they share the file's blocks) but never stored.
 DecodedImage readExrFile(const std::string& path, const std::vector<std::string>* only = nullptr);
 
+// The order readExrFile gives a file's channels in: layer by layer, the
+// unnamed layer first, R, G, B, A before the rest of each.
+std::vector<std::string> exrReadingOrder(std::vector<std::string> names);
+
 // Refuses a file that is not OpenEXR, or whose header is truncated or claims
 // more bytes or pixels than a real file here holds.
 void checkExrHeader(const std::string& path);

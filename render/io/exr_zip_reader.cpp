@@ -66,13 +66,36 @@ std::map<std::string, std::string> ZipExrReader::metadata() const {
   return m;
 }
 
+void ZipExrReader::decodeBlock(int b, BlockBuffers& t) const {
+  const size_t nc = channels_.size(), w = size_t(width_);
+  const int y0 = b * lines_, y1 = std::min(height_, y0 + lines_);
+  const size_t n = size_t(y1 - y0) * w * nc * sizeof(float);
+  exr_chunk_info_t info;
+  file_.check(exr_read_scanline_chunk_info(file_.get(), 0, minY_ + y0, &info));
+  if (info.unpacked_size != n || info.packed_size > n)
+    throw Error(path_, 0,
+                "cannot read the image: block " + std::to_string(b) +
+                    " does not hold its lines' pixels; the file is damaged");
+  t.packed.resize(size_t(info.packed_size));
+  file_.check(exr_read_chunk(file_.get(), 0, &info, t.packed.data()));
+  t.raw.resize(n / sizeof(float));
+  if (!t.codec.decompress(t.packed.data(), t.packed.size(),
+                          reinterpret_cast<uint8_t*>(t.raw.data()), n))
+    throw Error(path_, 0,
+                "cannot read the image: block " + std::to_string(b) +
+                    " does not inflate to its pixels; the file is damaged");
+  t.block = b;
+}
+
 void ZipExrReader::read(float* out, size_t stride, const std::vector<size_t>& slot) const {
-  struct Buffers {
-    ExrZipCodec codec;
-    std::vector<uint8_t> block;
-    std::vector<float> raw;
-  };
-  tbb::enumerable_thread_specific<Buffers> buffers;
+  std::vector<Target> to(slot.size());
+  for (size_t c = 0; c < slot.size(); ++c)
+    if (slot[c] != kSkip) to[c] = {out + slot[c], stride};
+  read(to);
+}
+
+void ZipExrReader::read(const std::vector<Target>& to) const {
+  tbb::enumerable_thread_specific<BlockBuffers> buffers;
   const size_t nc = channels_.size(), w = size_t(width_);
   const int blocks = (height_ + lines_ - 1) / lines_;
   // Each block stops at its first failure; the error reported is the first
@@ -80,38 +103,28 @@ void ZipExrReader::read(float* out, size_t stride, const std::vector<size_t>& sl
   std::vector<std::exception_ptr> failed(static_cast<size_t>(blocks));
   tbb::parallel_for(0, blocks, [&](int b) {
     try {
-      Buffers& t = buffers.local();
-      const int y0 = b * lines_, y1 = std::min(height_, y0 + lines_);
-      const size_t n = size_t(y1 - y0) * w * nc * sizeof(float);
-      exr_chunk_info_t info;
-      file_.check(exr_read_scanline_chunk_info(file_.get(), 0, minY_ + y0, &info));
-      if (info.unpacked_size != n || info.packed_size > n)
-        throw Error(path_, 0,
-                    "cannot read the image: block " + std::to_string(b) +
-                        " does not hold its lines' pixels; the file is damaged");
-      t.block.resize(size_t(info.packed_size));
-      file_.check(exr_read_chunk(file_.get(), 0, &info, t.block.data()));
-      t.raw.resize(n / sizeof(float));
-      if (!t.codec.decompress(t.block.data(), t.block.size(),
-                              reinterpret_cast<uint8_t*>(t.raw.data()), n))
-        throw Error(path_, 0,
-                    "cannot read the image: block " + std::to_string(b) +
-                        " does not inflate to its pixels; the file is damaged");
+      BlockBuffers& t = buffers.local();
+      decodeBlock(b, t);
       // Per line, each channel's values one after another.
       const float* from = t.raw.data();
-      for (int y = y0; y < y1; ++y) {
-        float* row = out + size_t(y) * w * stride;
+      for (int y = b * lines_; y < std::min(height_, (b + 1) * lines_); ++y)
         for (size_t c = 0; c < nc; ++c, from += w) {
-          if (slot[c] == kSkip) continue;
-          for (size_t x = 0; x < w; ++x) row[x * stride + slot[c]] = from[x];
+          if (!to[c].base) continue;
+          float* row = to[c].base + size_t(y) * w * to[c].stride;
+          for (size_t x = 0; x < w; ++x) row[x * to[c].stride] = from[x];
         }
-      }
     } catch (...) {
       failed[size_t(b)] = std::current_exception();
     }
   });
   for (const std::exception_ptr& e : failed)
     if (e) std::rethrow_exception(e);
+}
+
+const float* ZipExrReader::line(int y, BlockBuffers& t) const {
+  const int b = y / lines_;
+  if (t.block != b) decodeBlock(b, t);
+  return t.raw.data() + size_t(y - b * lines_) * size_t(width_) * channels_.size();
 }
 
 }  // namespace kiln

@@ -4,11 +4,13 @@
 // multi-part, half floats, other compressions) are OpenEXR's C++ library's.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "render/io/exr_core_file.h"
+#include "render/io/exr_zip.h"
 
 namespace kiln {
 
@@ -28,8 +30,31 @@ class ZipExrReader {
   // slot[c] is kSkip. Throws on a damaged block.
   static constexpr size_t kSkip = size_t(-1);
   void read(float* out, size_t stride, const std::vector<size_t>& slot) const;
+  // Every block, channel c of pixel i (row-major) to to[c].base[i *
+  // to[c].stride]; nowhere where to[c].base is null. Channels may go to
+  // separate images (a filter's planes) in one pass over the file.
+  struct Target {
+    float* base = nullptr;
+    size_t stride = 0;
+  };
+  void read(const std::vector<Target>& to) const;
+
+  // One thread's block in memory: lines read one at a time (a file passed
+  // through into another as it is written) inflate each block once while
+  // they go down it.
+  struct BlockBuffers {
+    int block = -1;
+    ExrZipCodec codec;
+    std::vector<uint8_t> packed;
+    std::vector<float> raw;
+  };
+  // Line y, counted from the data window's top, as the file stores it:
+  // channel c's width() values at [c * width()]. Valid until `t` is used
+  // again. Safe from several threads, each with its own buffers.
+  const float* line(int y, BlockBuffers& t) const;
 
  private:
+  void decodeBlock(int b, BlockBuffers& t) const;
   std::string path_;
   ExrCoreFile file_;
   bool readable_ = false;
