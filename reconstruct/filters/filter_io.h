@@ -44,9 +44,9 @@ class ZipExrReader;
 // A filter's input file for `kiln reconstruct`. Where it is a ZIP or ZIPS
 // float EXR (what every stage writes), the filter's planes are filled
 // straight from its blocks, and the output's pass-through channels are read
-// from it again as the output is written, so the image of all its channels
-// is never held (at 2048^2 a film's 59 channels are 990 MB). Any other image
-// is read whole. Throws kiln::Error naming the path.
+// from it again as the output is written, so the image of all its channels,
+// the largest buffer a large frame's reconstruction would hold, never is.
+// Any other image is read whole. Throws kiln::Error naming the path.
 class FilterInputFile {
  public:
   explicit FilterInputFile(const std::string& path);
