@@ -8,12 +8,15 @@
 #include <stdexcept>
 #include <vector>
 
+#include "render/core/math.h"
+
 namespace kiln {
 
 namespace {
 
-double luminance(const float* v) {
-  return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
+double luminanceAt(const Plane& p, size_t i) {
+  const float* v = &p.data[i * 3];
+  return luminance(Color(v[0], v[1], v[2]));
 }
 
 // A pixel every sample of which saw the same emission: its variance of the
@@ -32,14 +35,14 @@ SmoothedEmission smoothEmissionEdges(const Plane& emission, const Plane& varianc
     throw std::invalid_argument("smoothEmissionEdges: two 3-channel planes of one size");
   const int w = emission.width, h = emission.height;
   const size_t n = size_t(w) * h;
-  std::vector<double> L(n), V(n);
+  auto L = [&](size_t i) { return luminanceAt(emission, i); };
+  auto V = [&](size_t i) { return std::max(0.0, luminanceAt(variance, i)); };
   std::vector<uint8_t> covered(n), side(n, kNone);
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
-      L[i] = luminance(emission.px(x, y));
-      V[i] = std::max(0.0, luminance(variance.px(x, y)));
-      covered[i] = L[i] > 0 && V[i] <= kCoveredRelativeVariance * L[i] * L[i];
+      const double l = L(i);
+      covered[i] = l > 0 && V(i) <= kCoveredRelativeVariance * l * l;
     }
   });
   tbb::parallel_for(0, h, [&](int y) {
@@ -73,42 +76,49 @@ SmoothedEmission smoothEmissionEdges(const Plane& emission, const Plane& varianc
         visit(j);
       }
   };
-  // How much of its own value a pixel keeps against its run's mean: the
-  // share of the run's spread its noise does not explain. 1 (kept) off the
-  // edge, on runs of fewer than 3 pixels and where no sample varied.
+  // The run's statistics: its length m, the mean variance of the mean v
+  // (luminance, and per channel for the error of the smoothed value) and
+  // how much of its own value a pixel keeps against the run's mean, the
+  // share of the run's spread its noise does not explain (tau^2 / (v +
+  // tau^2)). A pixel keeps all (`smoothed` false) off the edge, on runs of
+  // fewer than 3 pixels and where no sample varied.
+  struct RunStats {
+    bool smoothed = false;
+    double m = 1, keep = 1;
+    std::array<double, 3> v{};
+  };
+  auto statsOf = [&](int x, int y, std::vector<size_t>& run) {
+    RunStats r;
+    const size_t i = size_t(y) * w + x;
+    if (side[i] == kNone) return r;
+    run.assign(1, i);
+    forRun(x, y, [&](size_t j) { run.push_back(j); });
+    if (run.size() < 3) return r;
+    r.m = double(run.size());
+    double meanV = 0, meanL = 0;
+    for (size_t j : run) {
+      meanV += V(j);
+      meanL += L(j);
+    }
+    meanV /= r.m;
+    meanL /= r.m;
+    if (!(meanV > 0)) return r;
+    double spread = 0;
+    for (size_t j : run) spread += (L(j) - meanL) * (L(j) - meanL);
+    const double tau2 = std::max(0.0, spread / (r.m - 1) - meanV);
+    r.smoothed = true;
+    r.keep = tau2 / (meanV + tau2);
+    for (int c = 0; c < 3; ++c) {
+      double v = 0;
+      for (size_t j : run) v += std::max(0.0f, variance.data[j * 3 + size_t(c)]);
+      r.v[size_t(c)] = v / r.m;
+    }
+    return r;
+  };
   std::vector<double> keep(n, 1.0);
-  // The run's per-channel variance of the mean and its length, for the
-  // error of the smoothed value.
-  std::vector<std::array<double, 3>> pooled(n);
-  std::vector<int> members(n, 0);
   tbb::parallel_for(0, h, [&](int y) {
     std::vector<size_t> run;
-    for (int x = 0; x < w; ++x) {
-      const size_t i = size_t(y) * w + x;
-      if (side[i] == kNone) continue;
-      run.assign(1, i);
-      forRun(x, y, [&](size_t j) { run.push_back(j); });
-      if (run.size() < 3) continue;
-      const double m = double(run.size());
-      double meanV = 0, meanL = 0;
-      for (size_t j : run) {
-        meanV += V[j];
-        meanL += L[j];
-      }
-      meanV /= m;
-      meanL /= m;
-      if (!(meanV > 0)) continue;
-      double spread = 0;
-      for (size_t j : run) spread += (L[j] - meanL) * (L[j] - meanL);
-      const double tau2 = std::max(0.0, spread / (m - 1) - meanV);
-      keep[i] = tau2 / (meanV + tau2);
-      members[i] = int(run.size());
-      for (int c = 0; c < 3; ++c) {
-        double v = 0;
-        for (size_t j : run) v += std::max(0.0f, variance.data[j * 3 + size_t(c)]);
-        pooled[i][size_t(c)] = v / m;
-      }
-    }
+    for (int x = 0; x < w; ++x) keep[size_t(y) * w + x] = statsOf(x, y, run).keep;
   });
   // Each pair of run members exchanges a share of its difference, the same
   // share both ways (the mean of what the two give up, over the whole run's
@@ -117,6 +127,7 @@ SmoothedEmission smoothEmissionEdges(const Plane& emission, const Plane& varianc
   const double share = 1.0 / (2 * radius + 1);
   SmoothedEmission out{emission, variance};
   tbb::parallel_for(0, h, [&](int y) {
+    std::vector<size_t> run;
     for (int x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
       if (side[i] == kNone) continue;
@@ -134,11 +145,12 @@ SmoothedEmission smoothEmissionEdges(const Plane& emission, const Plane& varianc
       // is its noise plus tau^2: keep * v (the shrinkage's Bayes risk) plus
       // the run mean's own variance in the part taken from it. A pixel no
       // sample hit thus reports its run's noise, not its own zero.
-      if (members[i] == 0) continue;
-      const double k = keep[i], m = members[i];
+      const RunStats r = statsOf(x, y, run);
+      if (!r.smoothed) continue;
       for (int c = 0; c < 3; ++c) {
-        const double v = pooled[i][size_t(c)];
-        out.variance.data[i * 3 + size_t(c)] = float(k * v + (1 - k) * (1 - k) * v / m);
+        const double v = r.v[size_t(c)];
+        out.variance.data[i * 3 + size_t(c)] =
+            float(r.keep * v + (1 - r.keep) * (1 - r.keep) * v / r.m);
       }
     }
   });

@@ -329,7 +329,7 @@ bool ReconstructionFilter::execute(const ProgressCallback& progress) {
     // the smoothed value's); smoothed over the 5 x 5 pixels the dual-buffer
     // estimates cover, as one pixel's squared error is as noisy as the
     // variance is large.
-    if (!emissionVariance_.empty()) {
+    if (!emissionError_.empty()) {
       const Plane ev = smoothReported(emissionError_, 2);
       for (size_t i = 0; i < error_.data.size(); ++i) {
         error_.data[i] += ev.data[i];

@@ -55,7 +55,6 @@ class FilterInputFile {
   FilterInputFile& operator=(const FilterInputFile&) = delete;
   int width() const { return width_; }
   int height() const { return height_; }
-  const std::map<std::string, std::string>& metadata() const { return metadata_; }
 
  private:
   friend FilterResult runFilter(FilterInputFile& in, const std::string& filter,

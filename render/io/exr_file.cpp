@@ -77,25 +77,6 @@ std::string layerOf(const std::string& name) {
   return dot == std::string::npos ? std::string() : name.substr(0, dot);
 }
 
-// Channels in the order OpenImageIO gives them (and earlier kiln files were
-// read in): layer by layer, the unnamed layer first, and in each layer R, G,
-// B, A before the rest, which keep the file's (alphabetical) order.
-std::vector<std::string> readingOrder(std::vector<std::string> names) {
-  auto rank = [](const std::string& n) {
-    const std::string c = n.substr(n.rfind('.') == std::string::npos ? 0 : n.rfind('.') + 1);
-    static const char* first[] = {"R", "G", "B", "A"};
-    for (int i = 0; i < 4; ++i)
-      if (c == first[i]) return i;
-    return 4;
-  };
-  std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) {
-    const std::string la = layerOf(a), lb = layerOf(b);
-    if (la != lb) return la < lb;
-    return rank(a) < rank(b);
-  });
-  return names;
-}
-
 std::string printable(const std::string& s) {
   std::string o;
   for (unsigned char c : s) o += c >= 0x20 && c < 0x7f ? char(c) : '?';
@@ -121,15 +102,15 @@ bool readZipExr(const std::string& path, const std::vector<std::string>* only, D
   checkExrImageSize(path, file.width(), file.height(), file.channels().size());
   img.width = file.width();
   img.height = file.height();
-  img.channels = kept(readingOrder(file.channels()), only);
-  std::vector<size_t> slot;
-  for (const std::string& c : file.channels()) {
-    const auto at = std::find(img.channels.begin(), img.channels.end(), c);
-    slot.push_back(at == img.channels.end() ? ZipExrReader::kSkip
-                                            : size_t(at - img.channels.begin()));
-  }
+  img.channels = kept(exrReadingOrder(file.channels()), only);
   img.values = ImageValues(size_t(img.width) * size_t(img.height) * img.channels.size());
-  if (!img.channels.empty()) file.read(img.values.data(), img.channels.size(), slot);
+  const size_t nc = img.channels.size();
+  std::vector<ZipExrReader::Target> to(file.channels().size());
+  for (size_t c = 0; c < to.size(); ++c) {
+    const auto at = std::find(img.channels.begin(), img.channels.end(), file.channels()[c]);
+    if (at != img.channels.end()) to[c] = {img.values.data() + (at - img.channels.begin()), nc};
+  }
+  if (nc > 0) file.read(to);
   img.metadata = file.metadata();
   return true;
 }
@@ -303,8 +284,23 @@ void writeDeepExrFile(const std::string& path, const DeepSamples& deep,
   }
 }
 
+// Channels in the order OpenImageIO gives them (and earlier kiln files were
+// read in): layer by layer, the unnamed layer first, and in each layer R, G,
+// B, A before the rest, which keep the file's (alphabetical) order.
 std::vector<std::string> exrReadingOrder(std::vector<std::string> names) {
-  return readingOrder(std::move(names));
+  auto rank = [](const std::string& n) {
+    const std::string c = n.substr(n.rfind('.') == std::string::npos ? 0 : n.rfind('.') + 1);
+    static const char* first[] = {"R", "G", "B", "A"};
+    for (int i = 0; i < 4; ++i)
+      if (c == first[i]) return i;
+    return 4;
+  };
+  std::stable_sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) {
+    const std::string la = layerOf(a), lb = layerOf(b);
+    if (la != lb) return la < lb;
+    return rank(a) < rank(b);
+  });
+  return names;
 }
 
 DecodedImage readExrFile(const std::string& path, const std::vector<std::string>* only) {
@@ -333,7 +329,7 @@ DecodedImage readExrFile(const std::string& path, const std::vector<std::string>
     checkExrImageSize(path, w, h, names.size());
     img.width = int(w);
     img.height = int(h);
-    img.channels = kept(readingOrder(names), only);
+    img.channels = kept(exrReadingOrder(names), only);
     const size_t nc = img.channels.size();
     img.values = ImageValues(size_t(w) * size_t(h) * nc);
     if (nc > 0) {

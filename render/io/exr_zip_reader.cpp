@@ -87,13 +87,6 @@ void ZipExrReader::decodeBlock(int b, BlockBuffers& t) const {
   t.block = b;
 }
 
-void ZipExrReader::read(float* out, size_t stride, const std::vector<size_t>& slot) const {
-  std::vector<Target> to(slot.size());
-  for (size_t c = 0; c < slot.size(); ++c)
-    if (slot[c] != kSkip) to[c] = {out + slot[c], stride};
-  read(to);
-}
-
 void ZipExrReader::read(const std::vector<Target>& to) const {
   tbb::enumerable_thread_specific<BlockBuffers> buffers;
   const size_t nc = channels_.size(), w = size_t(width_);

@@ -25,14 +25,11 @@ class ZipExrReader {
   const std::vector<std::string>& channels() const { return channels_; }  // the file's order
   // The string, float, double and int attributes, numbers as text.
   std::map<std::string, std::string> metadata() const;
-  // Every block: channel c of pixel (x, y), counted from the data window's
-  // corner, to out[(y * width + x) * stride + slot[c]], or nowhere where
-  // slot[c] is kSkip. Throws on a damaged block.
-  static constexpr size_t kSkip = size_t(-1);
-  void read(float* out, size_t stride, const std::vector<size_t>& slot) const;
-  // Every block, channel c of pixel i (row-major) to to[c].base[i *
-  // to[c].stride]; nowhere where to[c].base is null. Channels may go to
-  // separate images (a filter's planes) in one pass over the file.
+  // Every block: channel c (the file's order) of pixel i, counted row-major
+  // from the data window's corner, to to[c].base[i * to[c].stride]; nowhere
+  // where to[c].base is null. Channels may go to one interleaved image or to
+  // separate ones (a filter's planes) in one pass over the file. Throws on a
+  // damaged block.
   struct Target {
     float* base = nullptr;
     size_t stride = 0;
